@@ -1,0 +1,42 @@
+cmake_minimum_required(VERSION 3.25)
+project(wavelod VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Wavelet-based level of detail: an off-line cooker and a lean runtime")
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
+
+option(WAVELOD_BUILD_TESTS "Build the unit, corpus and CLI tests" ON)
+option(WAVELOD_BUILD_BENCH "Build the benchmarks" ON)
+option(WAVELOD_ASAN_TESTS "Also build the bad-input corpus test under AddressSanitizer" ON)
+
+# Warnings apply to our targets only, through this interface library.
+add_library(wavelod_warnings INTERFACE)
+target_compile_options(wavelod_warnings INTERFACE -Wall -Wextra -Wshadow -Wnon-virtual-dtor
+                       -Wno-missing-field-initializers)
+
+find_package(Threads REQUIRED)
+find_package(glm REQUIRED)
+find_package(meshoptimizer REQUIRED)
+find_package(TinyGLTF REQUIRED)
+
+# runtime/ joins the build with the asset decoder (issue 4); until then it holds only its README.
+add_subdirectory(cooker)
+
+if(WAVELOD_BUILD_TESTS)
+  find_package(doctest REQUIRED)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+if(WAVELOD_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

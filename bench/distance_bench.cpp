@@ -1,0 +1,177 @@
+// Mesh distance at the scale the foundation issue sets: one million samples against a mesh of over
+// a million triangles. The baseline is meshopt_simplify halving the same 1.1M-triangle mesh in the
+// same run, so the printed ratios carry over between machines; the absolute times are printed too.
+//
+//   build/bin/distance_bench [--benchmark_filter=...]
+#include "bvh.h"
+#include "distance.h"
+#include "io/mesh_io.h"
+
+#include <benchmark/benchmark.h>
+#include <meshoptimizer.h>
+
+#include <glm/geometric.hpp>
+
+#include <cstdio>
+#include <map>
+#include <unordered_map>
+
+using namespace wavelod;
+
+namespace
+{
+
+// 1->4 midpoint subdivision with each new vertex pushed along the normal by a small deterministic
+// offset, so that the fine mesh is a different surface (non-zero distances) of the same shape.
+Mesh subdivide(const Mesh& m, float bump)
+{
+    Mesh out;
+    out.positions = m.positions;
+    std::unordered_map<uint64_t, uint32_t> midpoints;
+    auto midpoint = [&](uint32_t a, uint32_t b, const glm::vec3& normal) {
+        uint64_t key = (uint64_t(std::min(a, b)) << 32) | std::max(a, b);
+        auto it = midpoints.find(key);
+        if (it != midpoints.end())
+            return it->second;
+        uint32_t hash = (a * 2654435761u) ^ (b * 40503u);
+        float offset = bump * (float(hash % 1000) / 500.0f - 1.0f);
+        uint32_t index = uint32_t(out.positions.size());
+        out.positions.push_back((m.positions[a] + m.positions[b]) * 0.5f + normal * offset);
+        midpoints.emplace(key, index);
+        return index;
+    };
+    for (size_t t = 0; t < m.triangleCount(); ++t)
+    {
+        uint32_t a = m.indices[t * 3], b = m.indices[t * 3 + 1], c = m.indices[t * 3 + 2];
+        glm::vec3 n = glm::cross(m.positions[b] - m.positions[a], m.positions[c] - m.positions[a]);
+        float len = glm::length(n);
+        n = len > 0.0f ? n / len : glm::vec3(0.0f);
+        uint32_t ab = midpoint(a, b, n), bc = midpoint(b, c, n), ca = midpoint(c, a, n);
+        out.indices.insert(out.indices.end(), {a, ab, ca, b, bc, ab, c, ca, bc, ab, bc, ca});
+    }
+    return out;
+}
+
+struct Fixture
+{
+    Mesh bunny;
+    Mesh fine;  // 1.1M triangles
+    Mesh fine2; // another 1.1M-triangle version of the bunny
+    Fixture()
+    {
+        bunny = readMesh(WAVELOD_BUNNY_PATH);
+        float diagonal = float(computeBounds(bunny).diagonal());
+        fine = subdivide(subdivide(bunny, diagonal * 1e-4f), diagonal * 1e-4f);
+        fine2 = subdivide(subdivide(bunny, diagonal * 2e-4f), 0.0f);
+    }
+};
+
+const Fixture& fixture()
+{
+    static Fixture f;
+    return f;
+}
+
+void baselineMeshoptSimplify(benchmark::State& state)
+{
+    const Mesh& m = fixture().fine;
+    std::vector<unsigned int> out(m.indices.size());
+    for (auto _ : state)
+    {
+        size_t n = meshopt_simplify(out.data(), m.indices.data(), m.indices.size(), &m.positions[0].x,
+                                    m.positions.size(), sizeof(glm::vec3), m.indices.size() / 2, 1e-2f);
+        benchmark::DoNotOptimize(n);
+    }
+    state.counters["triangles"] = double(m.triangleCount());
+}
+
+void bvhBuild(benchmark::State& state)
+{
+    const Mesh& m = fixture().fine;
+    for (auto _ : state)
+    {
+        TriangleBvh bvh(m);
+        benchmark::DoNotOptimize(bvh.nodeCount());
+    }
+    state.counters["triangles"] = double(m.triangleCount());
+}
+
+// The issue's figure: 1M area samples (on the 70k-triangle bunny) against the 1.1M-triangle mesh,
+// BVH build included, all cores.
+void samplesAgainstMillionTriangles(benchmark::State& state)
+{
+    const Fixture& f = fixture();
+    DistanceOptions options;
+    options.samples = 1000000;
+    options.threads = unsigned(state.range(0));
+    for (auto _ : state)
+    {
+        TriangleBvh bvh(f.fine);
+        SideDistance d = measureDistance(f.bunny, bvh, options);
+        benchmark::DoNotOptimize(d.rms);
+    }
+    state.counters["samples"] = double(options.samples);
+    state.counters["threads"] = double(options.threads);
+}
+
+// Two-sided compare of two 1.1M-triangle meshes with 1M samples on each side (two BVH builds).
+void compareTwoMillionTriangleMeshes(benchmark::State& state)
+{
+    const Fixture& f = fixture();
+    DistanceOptions options;
+    options.samples = 1000000;
+    for (auto _ : state)
+    {
+        DistanceReport r = compareMeshes(f.fine, f.fine2, options);
+        benchmark::DoNotOptimize(r.rms);
+    }
+}
+
+class RatioReporter : public benchmark::ConsoleReporter
+{
+public:
+    RatioReporter() : benchmark::ConsoleReporter(OO_Tabular) {}
+
+    void ReportRuns(const std::vector<Run>& runs) override
+    {
+        for (const Run& run : runs)
+            if (run.run_type == Run::RT_Aggregate && run.aggregate_name == "median")
+                seconds[run.run_name.function_name + (run.run_name.args.empty() ? "" : "/" + run.run_name.args)] = run.GetAdjustedRealTime() * 1e-9 *
+                                                      (run.time_unit == benchmark::kMillisecond ? 1e6 : 1.0);
+        ConsoleReporter::ReportRuns(runs);
+    }
+    std::map<std::string, double> seconds;
+};
+
+} // namespace
+
+BENCHMARK(baselineMeshoptSimplify)->Unit(benchmark::kMillisecond)->Iterations(1)->Repetitions(3)->ReportAggregatesOnly();
+BENCHMARK(bvhBuild)->Unit(benchmark::kMillisecond)->Iterations(1)->Repetitions(3)->ReportAggregatesOnly();
+BENCHMARK(samplesAgainstMillionTriangles)
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1)
+    ->Repetitions(3)
+    ->ReportAggregatesOnly();
+BENCHMARK(compareTwoMillionTriangleMeshes)->Unit(benchmark::kMillisecond)->Iterations(1)->Repetitions(3)->ReportAggregatesOnly();
+
+int main(int argc, char** argv)
+{
+    benchmark::Initialize(&argc, argv);
+    const Fixture& f = fixture();
+    std::printf("bunny %zu triangles; fine meshes %zu and %zu triangles\n", f.bunny.triangleCount(),
+                f.fine.triangleCount(), f.fine2.triangleCount());
+    RatioReporter reporter;
+    benchmark::RunSpecifiedBenchmarks(&reporter);
+
+    auto it = reporter.seconds.find("baselineMeshoptSimplify");
+    if (it == reporter.seconds.end())
+        return 0;
+    const double baseline = it->second;
+    std::printf("\n%-42s %10s %12s\n", "benchmark (median)", "seconds", "x baseline");
+    for (const auto& [name, s] : reporter.seconds)
+        std::printf("%-42s %10.3f %12.2f\n", name.c_str(), s, s / baseline);
+    benchmark::Shutdown();
+    return 0;
+}

@@ -1,0 +1,35 @@
+# The cooker: mesh I/O, analysis and measurement now; range images, decimation, remeshing, wavelet
+# analysis and the asset writer as they land. A static library that the CLI, tests and benchmarks
+# share, so each is compiled once.
+set(WAVELOD_COOKER_SOURCES
+    mesh.cpp
+    mesh_report.cpp
+    bvh.cpp
+    distance.cpp
+    io/file.cpp
+    io/mesh_io.cpp
+    io/obj.cpp
+    io/off.cpp
+    io/ply.cpp
+    io/gltf.cpp)
+
+function(wavelod_cooker_library name)
+  add_library(${name} STATIC ${WAVELOD_COOKER_SOURCES})
+  target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(${name} PUBLIC glm::glm PRIVATE meshoptimizer::meshoptimizer TinyGLTF::TinyGLTF
+                        Threads::Threads wavelod_warnings)
+endfunction()
+
+wavelod_cooker_library(wavelod_cooker)
+
+add_executable(wavelod cli/main.cpp cli/args.cpp cli/info.cpp cli/convert.cpp cli/compare.cpp)
+target_compile_definitions(wavelod PRIVATE WAVELOD_VERSION="${PROJECT_VERSION}")
+target_link_libraries(wavelod PRIVATE wavelod_cooker wavelod_warnings)
+
+if(WAVELOD_ASAN_TESTS)
+  # The same sources under AddressSanitizer and UBSan, for the hostile-input corpus test.
+  wavelod_cooker_library(wavelod_cooker_asan)
+  target_compile_options(wavelod_cooker_asan PUBLIC -fsanitize=address,undefined -fno-omit-frame-pointer
+                         -fno-sanitize-recover=undefined)
+  target_link_options(wavelod_cooker_asan PUBLIC -fsanitize=address,undefined)
+endif()

@@ -1,0 +1,280 @@
+#include "bvh.h"
+
+#include <glm/geometric.hpp>
+
+#include <algorithm>
+
+namespace wavelod
+{
+
+glm::vec3 closestPointOnTriangle(const glm::vec3& p, const glm::vec3& a, const glm::vec3& b, const glm::vec3& c)
+{
+    // Voronoi regions of the vertices, then of the edges, then the face.
+    const glm::vec3 ab = b - a, ac = c - a, ap = p - a;
+    const float d1 = glm::dot(ab, ap), d2 = glm::dot(ac, ap);
+    if (d1 <= 0.0f && d2 <= 0.0f)
+        return a;
+
+    const glm::vec3 bp = p - b;
+    const float d3 = glm::dot(ab, bp), d4 = glm::dot(ac, bp);
+    if (d3 >= 0.0f && d4 <= d3)
+        return b;
+
+    const float vc = d1 * d4 - d3 * d2;
+    if (vc <= 0.0f && d1 >= 0.0f && d3 <= 0.0f)
+        return a + ab * (d1 / (d1 - d3));
+
+    const glm::vec3 cp = p - c;
+    const float d5 = glm::dot(ab, cp), d6 = glm::dot(ac, cp);
+    if (d6 >= 0.0f && d5 <= d6)
+        return c;
+
+    const float vb = d5 * d2 - d1 * d6;
+    if (vb <= 0.0f && d2 >= 0.0f && d6 <= 0.0f)
+        return a + ac * (d2 / (d2 - d6));
+
+    const float va = d3 * d6 - d5 * d4;
+    if (va <= 0.0f && (d4 - d3) >= 0.0f && (d5 - d6) >= 0.0f)
+        return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
+
+    const float sum = va + vb + vc;
+    if (!(sum > 0.0f)) // a degenerate triangle that fell through: its edges hold the answer
+    {
+        glm::vec3 best = a;
+        float best_d = glm::dot(ap, ap);
+        const glm::vec3 edges[3][2] = {{a, b}, {b, c}, {c, a}};
+        for (const auto& e : edges)
+        {
+            glm::vec3 d = e[1] - e[0];
+            float len = glm::dot(d, d);
+            float t = len > 0.0f ? std::clamp(glm::dot(p - e[0], d) / len, 0.0f, 1.0f) : 0.0f;
+            glm::vec3 q = e[0] + d * t;
+            float dq = glm::dot(p - q, p - q);
+            if (dq < best_d)
+                best_d = dq, best = q;
+        }
+        return best;
+    }
+    const float denom = 1.0f / sum;
+    return a + ab * (vb * denom) + ac * (vc * denom);
+}
+
+namespace
+{
+
+struct Box
+{
+    glm::vec3 min{std::numeric_limits<float>::infinity()};
+    glm::vec3 max{-std::numeric_limits<float>::infinity()};
+
+    void extend(const glm::vec3& p)
+    {
+        min = glm::min(min, p);
+        max = glm::max(max, p);
+    }
+    void extend(const Box& b)
+    {
+        min = glm::min(min, b.min);
+        max = glm::max(max, b.max);
+    }
+    float halfArea() const
+    {
+        glm::vec3 d = max - min;
+        return d.x < 0.0f ? 0.0f : d.x * d.y + d.y * d.z + d.z * d.x;
+    }
+};
+
+constexpr int kBins = 16;
+constexpr uint32_t kMaxLeafSize = 4;
+// Past this depth nodes split at the median, so the depth stays below kMaxSahDepth + log2(n) and
+// a query's fixed-size stack (kStackSize) cannot overflow even on adversarial input.
+constexpr uint32_t kMaxSahDepth = 64;
+constexpr int kStackSize = 128;
+
+inline float boxDistanceSq(const glm::vec3& p, const glm::vec3& min, const glm::vec3& max)
+{
+    glm::vec3 d = glm::max(glm::max(min - p, p - max), glm::vec3(0.0f));
+    return glm::dot(d, d);
+}
+
+} // namespace
+
+TriangleBvh::TriangleBvh(const Mesh& mesh)
+{
+    const size_t count = mesh.triangleCount();
+    if (count == 0)
+        return;
+
+    std::vector<Box> boxes(count);
+    std::vector<glm::vec3> centroids(count);
+    std::vector<uint32_t> order(count);
+    for (size_t t = 0; t < count; ++t)
+    {
+        for (int k = 0; k < 3; ++k)
+            boxes[t].extend(mesh.positions[mesh.indices[t * 3 + k]]);
+        centroids[t] = (boxes[t].min + boxes[t].max) * 0.5f;
+        order[t] = uint32_t(t);
+    }
+
+    nodes_.reserve(2 * count / kMaxLeafSize + 1);
+    nodes_.push_back({});
+    struct Task
+    {
+        uint32_t node, begin, end, depth;
+    };
+    std::vector<Task> stack{{0, 0, uint32_t(count), 0}};
+
+    while (!stack.empty())
+    {
+        Task task = stack.back();
+        stack.pop_back();
+
+        Box bounds, centre_bounds;
+        for (uint32_t i = task.begin; i < task.end; ++i)
+        {
+            bounds.extend(boxes[order[i]]);
+            centre_bounds.extend(centroids[order[i]]);
+        }
+        Node& node = nodes_[task.node];
+        node.min = bounds.min;
+        node.max = bounds.max;
+        const uint32_t n = task.end - task.begin;
+
+        // Binned SAH over the widest centroid axis.
+        int axis = 0;
+        glm::vec3 extent = centre_bounds.max - centre_bounds.min;
+        if (extent.y > extent[axis])
+            axis = 1;
+        if (extent.z > extent[axis])
+            axis = 2;
+
+        uint32_t mid = task.begin;
+        if (n > kMaxLeafSize && extent[axis] > 0.0f && task.depth < kMaxSahDepth)
+        {
+            Box bin_boxes[kBins];
+            uint32_t bin_counts[kBins] = {};
+            const float scale = kBins / extent[axis];
+            auto binOf = [&](uint32_t t) {
+                int b = int((centroids[t][axis] - centre_bounds.min[axis]) * scale);
+                return std::min(b, kBins - 1);
+            };
+            for (uint32_t i = task.begin; i < task.end; ++i)
+            {
+                int b = binOf(order[i]);
+                bin_boxes[b].extend(boxes[order[i]]);
+                ++bin_counts[b];
+            }
+            float right_cost[kBins];
+            Box right;
+            uint32_t right_count = 0;
+            for (int b = kBins - 1; b > 0; --b)
+            {
+                right.extend(bin_boxes[b]);
+                right_count += bin_counts[b];
+                right_cost[b] = right.halfArea() * float(right_count);
+            }
+            Box left;
+            uint32_t left_count = 0;
+            float best_cost = std::numeric_limits<float>::infinity();
+            int best_split = -1;
+            for (int b = 0; b + 1 < kBins; ++b)
+            {
+                left.extend(bin_boxes[b]);
+                left_count += bin_counts[b];
+                float cost = left.halfArea() * float(left_count) + right_cost[b + 1];
+                if (left_count > 0 && left_count < n && cost < best_cost)
+                    best_cost = cost, best_split = b;
+            }
+            if (best_split >= 0)
+                mid = uint32_t(std::partition(order.begin() + task.begin, order.begin() + task.end,
+                                              [&](uint32_t t) { return binOf(t) <= best_split; }) -
+                               order.begin());
+        }
+        if (n > kMaxLeafSize && (mid == task.begin || mid == task.end))
+        {
+            // No useful SAH split (identical centroids, or too deep): split at the median centroid.
+            mid = task.begin + n / 2;
+            std::nth_element(order.begin() + task.begin, order.begin() + mid, order.begin() + task.end,
+                             [&](uint32_t a, uint32_t b) { return centroids[a][axis] < centroids[b][axis]; });
+        }
+
+        if (n <= kMaxLeafSize)
+        {
+            node.first = task.begin;
+            node.count = n;
+            continue;
+        }
+        uint32_t left_index = uint32_t(nodes_.size());
+        node.first = left_index;
+        node.count = 0;
+        nodes_.push_back({});
+        nodes_.push_back({});
+        stack.push_back({left_index + 1, mid, task.end, task.depth + 1});
+        stack.push_back({left_index, task.begin, mid, task.depth + 1});
+    }
+
+    triangles_.resize(count);
+    ids_ = std::move(order);
+    for (size_t i = 0; i < count; ++i)
+    {
+        const uint32_t* v = &mesh.indices[size_t(ids_[i]) * 3];
+        triangles_[i] = {mesh.positions[v[0]], mesh.positions[v[1]], mesh.positions[v[2]]};
+    }
+}
+
+TriangleBvh::Closest TriangleBvh::closestPoint(const glm::vec3& p, float max_distance_sq) const
+{
+    Closest best;
+    best.distance_sq = max_distance_sq;
+    if (nodes_.empty())
+        return best;
+
+    struct Entry
+    {
+        uint32_t node;
+        float distance_sq;
+    };
+    Entry stack[kStackSize];
+    int top = 0;
+    stack[top++] = {0, boxDistanceSq(p, nodes_[0].min, nodes_[0].max)};
+
+    while (top > 0)
+    {
+        Entry entry = stack[--top];
+        if (entry.distance_sq >= best.distance_sq)
+            continue;
+        const Node& node = nodes_[entry.node];
+        if (node.count > 0)
+        {
+            for (uint32_t i = node.first; i < node.first + node.count; ++i)
+            {
+                const Triangle& t = triangles_[i];
+                glm::vec3 q = closestPointOnTriangle(p, t.a, t.b, t.c);
+                glm::vec3 d = q - p;
+                float dist = glm::dot(d, d);
+                if (dist < best.distance_sq)
+                {
+                    best.distance_sq = dist;
+                    best.point = q;
+                    best.triangle = ids_[i];
+                }
+            }
+            continue;
+        }
+        const Node& left = nodes_[node.first];
+        const Node& right = nodes_[node.first + 1];
+        float dl = boxDistanceSq(p, left.min, left.max);
+        float dr = boxDistanceSq(p, right.min, right.max);
+        // Nearer child on top of the stack so it is searched first.
+        Entry near_entry{node.first, dl}, far_entry{node.first + 1, dr};
+        if (dr < dl)
+            std::swap(near_entry, far_entry);
+        if (far_entry.distance_sq < best.distance_sq)
+            stack[top++] = far_entry;
+        if (near_entry.distance_sq < best.distance_sq)
+            stack[top++] = near_entry;
+    }
+    return best;
+}
+
+} // namespace wavelod

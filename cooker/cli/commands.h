@@ -1,0 +1,30 @@
+// The subcommands of the wavelod tool. Each takes its arguments (after the command name) and
+// returns the process exit code; bad input throws Error (exit 1), a bad command line UsageError
+// (exit 2).
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace wavelod::cli
+{
+
+struct Command
+{
+    const char* name;
+    const char* summary;
+    const char* usage; // the full --help text
+    int (*run)(const std::vector<std::string>& args);
+};
+
+int runInfo(const std::vector<std::string>& args);
+int runConvert(const std::vector<std::string>& args);
+int runCompare(const std::vector<std::string>& args);
+
+extern const Command kCommands[];
+extern const size_t kCommandCount;
+
+// Prints an import's warnings to stderr, one line each.
+void printWarnings(const std::vector<std::string>& warnings);
+
+} // namespace wavelod::cli

@@ -1,0 +1,142 @@
+// wavelod: the cooker's command-line tool. `wavelod help` lists the commands.
+#include "../error.h"
+#include "args.h"
+#include "commands.h"
+
+#include <cstdio>
+#include <cstring>
+#include <new>
+
+namespace wavelod::cli
+{
+
+const Command kCommands[] = {
+    {"info", "print a mesh's size, topology and bounds",
+     "usage: wavelod info FILE [--json]\n"
+     "\n"
+     "Reads a mesh (.gltf, .glb, .obj, .ply, .off), welds it by position and reports vertices,\n"
+     "triangles, bounds, connected components, boundary loops, non-manifold edges and vertices,\n"
+     "Euler characteristic and genus, and degenerate triangles.\n"
+     "\n"
+     "  --json   one JSON object on stdout instead of the text report\n",
+     runInfo},
+    {"convert", "convert a mesh between glTF, GLB, OBJ, PLY and OFF",
+     "usage: wavelod convert IN OUT [--json]\n"
+     "\n"
+     "Reads IN, welds it by position and writes OUT in the format its extension names\n"
+     "(.gltf with an embedded buffer, .glb, .obj, binary .ply, .off). Positions only.\n"
+     "OUT appears complete or not at all.\n",
+     runConvert},
+    {"compare", "measure the distance between two surfaces (Metro-style)",
+     "usage: wavelod compare REFERENCE CANDIDATE [--samples N] [--seed S] [--threads T]\n"
+     "                       [--no-vertices] [--json]\n"
+     "\n"
+     "Two-sided surface distance: N area-weighted samples on each surface (default 1000000), the\n"
+     "exact closest point on the other through a BVH. Prints Hausdorff, mean and RMS distance,\n"
+     "also relative to the reference's bounding-box diagonal, and PSNR = 20 log10(diagonal/RMS).\n"
+     "Every vertex is measured too (for the maximum only) unless --no-vertices. The figures depend\n"
+     "only on the meshes, N and the seed (default 1), not on the thread count (default: all cores).\n",
+     runCompare},
+};
+const size_t kCommandCount = sizeof(kCommands) / sizeof(kCommands[0]);
+
+void printWarnings(const std::vector<std::string>& warnings)
+{
+    for (const std::string& w : warnings)
+        std::fprintf(stderr, "warning: %s\n", w.c_str());
+}
+
+namespace
+{
+
+void printUsage(FILE* out)
+{
+    std::fprintf(out, "usage: wavelod COMMAND [ARGS]\n\nwavelod cooks meshes into wavelet level-of-detail assets.\n\n"
+                      "commands:\n");
+    for (size_t i = 0; i < kCommandCount; ++i)
+        std::fprintf(out, "  %-9s %s\n", kCommands[i].name, kCommands[i].summary);
+    std::fprintf(out, "\n'wavelod help COMMAND' or 'wavelod COMMAND --help' describes one command.\n");
+}
+
+const Command* findCommand(const char* name)
+{
+    for (size_t i = 0; i < kCommandCount; ++i)
+        if (std::strcmp(kCommands[i].name, name) == 0)
+            return &kCommands[i];
+    return nullptr;
+}
+
+} // namespace
+
+int main(int argc, char** argv)
+{
+    if (argc < 2)
+    {
+        printUsage(stderr);
+        return 2;
+    }
+    const char* name = argv[1];
+    if (!std::strcmp(name, "--help") || !std::strcmp(name, "-h"))
+    {
+        printUsage(stdout);
+        return 0;
+    }
+    if (!std::strcmp(name, "--version"))
+    {
+        std::printf("wavelod %s\n", WAVELOD_VERSION);
+        return 0;
+    }
+    if (!std::strcmp(name, "help"))
+    {
+        const Command* command = argc > 2 ? findCommand(argv[2]) : nullptr;
+        if (argc > 2 && !command)
+        {
+            std::fprintf(stderr, "wavelod: unknown command '%s'\n", argv[2]);
+            return 2;
+        }
+        if (command)
+            std::fputs(command->usage, stdout);
+        else
+            printUsage(stdout);
+        return 0;
+    }
+
+    const Command* command = findCommand(name);
+    if (!command)
+    {
+        std::fprintf(stderr, "wavelod: unknown command '%s'\n\n", name);
+        printUsage(stderr);
+        return 2;
+    }
+    std::vector<std::string> args(argv + 2, argv + argc);
+    for (const std::string& a : args)
+        if (a == "--help" || a == "-h")
+        {
+            std::fputs(command->usage, stdout);
+            return 0;
+        }
+
+    try
+    {
+        return command->run(args);
+    }
+    catch (const UsageError& e)
+    {
+        std::fprintf(stderr, "wavelod %s: %s\n\n%s", name, e.what(), command->usage);
+        return 2;
+    }
+    catch (const Error& e)
+    {
+        std::fprintf(stderr, "wavelod %s: %s\n", name, e.what());
+        return 1;
+    }
+    catch (const std::bad_alloc&)
+    {
+        std::fprintf(stderr, "wavelod %s: out of memory\n", name);
+        return 1;
+    }
+}
+
+} // namespace wavelod::cli
+
+int main(int argc, char** argv) { return wavelod::cli::main(argc, argv); }

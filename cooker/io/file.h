@@ -1,0 +1,31 @@
+// Whole-file reading with the checks hostile paths need, and writing that never leaves a partial
+// output file behind.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace wavelod
+{
+
+// Largest input file the cooker reads (its contents are held in memory).
+constexpr uint64_t kMaxInputFileBytes = uint64_t(4) << 30;
+
+// Reads a regular file into memory; refuses directories, devices and pipes (a glTF buffer URI
+// of /dev/zero must not hang the importer) and files over kMaxInputFileBytes.
+// Throws Error naming the path.
+std::string readFile(const std::string& path);
+
+// Writes bytes to a temporary file next to path and renames it over path once everything was
+// written, so a failure leaves no partial file. Throws Error naming the path.
+void writeFileAtomic(const std::string& path, std::string_view bytes);
+
+// "dir/name.ext" -> ".ext" in lower case ("" when there is none).
+std::string fileExtension(const std::string& path);
+
+// "dir/name.ext" -> "name.ext"
+std::string fileName(const std::string& path);
+
+} // namespace wavelod

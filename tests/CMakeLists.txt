@@ -1,0 +1,43 @@
+include(doctest)
+
+# Real meshes from Debian packages (installed by scripts/setup). fandisk ships inside CGAL's data
+# archive; it is extracted into the build tree once, at configure time.
+set(WAVELOD_BUNNY /usr/share/glmark2/models/bunny.obj)
+set(WAVELOD_ASSIMP_MODELS /usr/share/assimp/models)
+set(WAVELOD_CGAL_DATA /usr/share/doc/libcgal-dev/data.tar.gz)
+set(WAVELOD_DATA_DIR ${PROJECT_BINARY_DIR}/data)
+set(WAVELOD_FANDISK ${WAVELOD_DATA_DIR}/data/meshes/fandisk.off)
+if(NOT EXISTS ${WAVELOD_FANDISK} AND EXISTS ${WAVELOD_CGAL_DATA})
+  file(ARCHIVE_EXTRACT INPUT ${WAVELOD_CGAL_DATA} DESTINATION ${WAVELOD_DATA_DIR}
+       PATTERNS data/meshes/fandisk.off data/meshes/fandisk_large.off)
+endif()
+foreach(path ${WAVELOD_BUNNY} ${WAVELOD_ASSIMP_MODELS} ${WAVELOD_FANDISK})
+  if(NOT EXISTS ${path})
+    message(WARNING "test data ${path} is missing: run scripts/setup (the tests that need it will fail)")
+  endif()
+endforeach()
+
+function(wavelod_test_data target)
+  target_compile_definitions(${target} PRIVATE WAVELOD_BUNNY_PATH="${WAVELOD_BUNNY}"
+                             WAVELOD_FANDISK_PATH="${WAVELOD_FANDISK}"
+                             WAVELOD_ASSIMP_MODELS_DIR="${WAVELOD_ASSIMP_MODELS}")
+endfunction()
+
+add_executable(wavelod_tests test_main.cpp fixtures.cpp mesh_io_test.cpp mesh_report_test.cpp bvh_test.cpp
+               distance_test.cpp)
+target_link_libraries(wavelod_tests PRIVATE wavelod_cooker doctest::doctest wavelod_warnings)
+wavelod_test_data(wavelod_tests)
+doctest_discover_tests(wavelod_tests)
+
+if(WAVELOD_ASAN_TESTS)
+  add_executable(wavelod_corpus_asan test_main.cpp fixtures.cpp corpus_test.cpp)
+  target_link_libraries(wavelod_corpus_asan PRIVATE wavelod_cooker_asan doctest::doctest wavelod_warnings)
+  wavelod_test_data(wavelod_corpus_asan)
+  add_test(NAME corpus.asan COMMAND wavelod_corpus_asan)
+  set_tests_properties(corpus.asan PROPERTIES TIMEOUT 600
+                       ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1:abort_on_error=1;UBSAN_OPTIONS=print_stacktrace=1")
+endif()
+
+add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:wavelod> ${WAVELOD_BUNNY}
+         ${WAVELOD_FANDISK} ${WAVELOD_ASSIMP_MODELS})
+set_tests_properties(cli PROPERTIES TIMEOUT 300)

@@ -1,0 +1,100 @@
+#!/usr/bin/env bash
+# End-to-end checks of the wavelod command line: exit codes, --json output, round trips through
+# every format on real meshes, and bad input refused without partial output.
+# usage: cli_test.sh WAVELOD BUNNY FANDISK ASSIMP_MODELS_DIR
+set -u
+wavelod=$1 bunny=$2 fandisk=$3 assimp=$4
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+failures=0 checks=0
+
+check() { # check DESCRIPTION EXPECTED_RC COMMAND...
+  local what=$1 want=$2; shift 2
+  checks=$((checks + 1))
+  "$@" >"$tmp/out" 2>"$tmp/err"
+  local rc=$?
+  if [ "$rc" -ne "$want" ]; then
+    echo "FAIL: $what: exit $rc, expected $want"; sed 's/^/  | /' "$tmp/err" | head -5
+    failures=$((failures + 1))
+    return 1
+  fi
+}
+contains() { # contains DESCRIPTION FILE TEXT
+  checks=$((checks + 1))
+  if ! grep -qF -- "$3" "$2"; then
+    echo "FAIL: $1: '$3' not in output"; head -c 600 "$2" | sed 's/^/  | /'
+    failures=$((failures + 1))
+  fi
+}
+json_number() { grep -o "\"$1\":[-0-9.e+]*" "$tmp/out" | head -1 | cut -d: -f2; }
+below() { # below DESCRIPTION VALUE LIMIT
+  checks=$((checks + 1))
+  if ! awk -v v="$2" -v l="$3" 'BEGIN { exit !(v != "" && v + 0 < l + 0) }'; then
+    echo "FAIL: $1: $2 is not below $3"; failures=$((failures + 1))
+  fi
+}
+
+# Command line handling
+check "--help" 0 "$wavelod" --help && contains "--help lists commands" "$tmp/out" "compare"
+check "no arguments" 2 "$wavelod"
+check "unknown command" 2 "$wavelod" frobnicate
+check "info --help" 0 "$wavelod" info --help && contains "info usage" "$tmp/out" "usage: wavelod info"
+check "info without a file" 2 "$wavelod" info
+check "unknown option" 2 "$wavelod" info "$bunny" --jsn
+check "bad --samples" 2 "$wavelod" compare "$bunny" "$bunny" --samples many
+check "--version" 0 "$wavelod" --version
+
+# The bunny: info, convert to each format, compare back
+check "info bunny" 0 "$wavelod" info "$bunny" --json
+contains "bunny triangles" "$tmp/out" '"triangles":69666'
+contains "bunny genus" "$tmp/out" '"genus":0'
+contains "bunny closed" "$tmp/out" '"closed":true'
+for ext in gltf glb obj ply off; do
+  check "convert bunny to $ext" 0 "$wavelod" convert "$bunny" "$tmp/bunny.$ext"
+  check "compare bunny with its $ext copy" 0 "$wavelod" compare "$bunny" "$tmp/bunny.$ext" --samples 20000 --json
+  below "bunny $ext round trip distance" "$(json_number hausdorff_relative)" 1e-6
+done
+check "text compare" 0 "$wavelod" compare "$bunny" "$tmp/bunny.ply" --samples 1000
+contains "compare prints psnr" "$tmp/out" "psnr"
+
+# fandisk (CGAL's OFF) through glTF and back
+check "info fandisk" 0 "$wavelod" info "$fandisk"
+contains "fandisk genus" "$tmp/out" "euler / genus   2 / 0"
+check "convert fandisk" 0 "$wavelod" convert "$fandisk" "$tmp/fandisk.glb" --json
+contains "fandisk convert json" "$tmp/out" '"triangles":12946'
+check "compare fandisk" 0 "$wavelod" compare "$fandisk" "$tmp/fandisk.glb" --samples 20000 --json
+below "fandisk round trip distance" "$(json_number hausdorff_relative)" 1e-6
+
+# glTF 2.0 sample models from assimp-testmodels
+for model in glTF2/BoxTextured-glTF/BoxTextured.gltf glTF2/BoxTextured-glTF-Embedded/BoxTextured.gltf \
+             glTF2/2CylinderEngine-glTF-Binary/2CylinderEngine.glb glTF2/simple_skin/simple_skin.gltf \
+             glTF2/cameras/Cameras.gltf; do
+  check "info $model" 0 "$wavelod" info "$assimp/$model" --json
+  check "convert $model" 0 "$wavelod" convert "$assimp/$model" "$tmp/model.obj"
+done
+
+# A simplified bunny is measurably different; the figures are deterministic for a seed
+check "compare bunny with a cube" 0 "$wavelod" compare "$bunny" "$tmp/fandisk.glb" --samples 5000 --json
+cp "$tmp/out" "$tmp/first.json"
+check "repeat compare" 0 "$wavelod" compare "$bunny" "$tmp/fandisk.glb" --samples 5000 --json --threads 1
+checks=$((checks + 1))
+if [ "$(grep -o '"rms":[^,]*' "$tmp/first.json")" != "$(grep -o '"rms":[^,]*' "$tmp/out")" ]; then
+  echo "FAIL: compare is not deterministic across thread counts"; failures=$((failures + 1))
+fi
+
+# Bad input: exit 1, one line naming the file, no output file
+for bad in invalid/empty.ply invalid/OutOfMemory.off glTF2/IndexOutOfRange/IndexOutOfRange.gltf \
+           glTF2/BoxWithInfinites-glTF-Binary/BoxWithInfinites.glb; do
+  check "refuse $bad" 1 "$wavelod" convert "$assimp/$bad" "$tmp/bad.glb"
+  contains "message names $bad" "$tmp/err" "$assimp/$bad"
+  checks=$((checks + 1))
+  if [ "$(wc -l <"$tmp/err")" -ne 1 ]; then echo "FAIL: $bad: message is not one line"; failures=$((failures + 1)); fi
+  checks=$((checks + 1))
+  if ls "$tmp" | grep -q '^bad\.glb'; then echo "FAIL: $bad left an output file"; failures=$((failures + 1)); fi
+done
+check "missing file" 1 "$wavelod" info "$tmp/nothing.obj"
+check "unwritable output" 1 "$wavelod" convert "$bunny" "$tmp/no/such/dir/out.ply"
+check "unknown output format" 2 "$wavelod" convert "$bunny" "$tmp/out.xyz"
+
+echo "$((checks - failures)) passed, $failures failed"
+[ "$failures" -eq 0 ]

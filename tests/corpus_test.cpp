@@ -1,0 +1,151 @@
+// Hostile input: every file of assimp-testmodels (real models, and files made to break importers:
+// indices out of range, infinities, missing buffers, wrong types, empty files), then truncations
+// and byte corruptions of each file that loads. Each must load or be refused with an Error whose
+// message names the file; built with AddressSanitizer and UBSan, so a memory error or a leak
+// fails the run.
+#include "fixtures.h"
+
+#include "error.h"
+#include "io/file.h"
+#include "io/mesh_io.h"
+
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <random>
+
+#include <unistd.h>
+
+using namespace wavelod;
+
+namespace
+{
+
+enum class Outcome
+{
+    Loaded,
+    Refused,
+};
+
+// Anything but a mesh or an Error (another exception type, a message without the path or over
+// several lines) fails the test.
+Outcome tryRead(const std::string& path)
+{
+    try
+    {
+        readMesh(path);
+        return Outcome::Loaded;
+    }
+    catch (const Error& e)
+    {
+        std::string message = e.what();
+        CHECK_MESSAGE(message.find(path) != std::string::npos, "message does not name the file: " << message);
+        CHECK_MESSAGE(message.find('\n') == std::string::npos, "message is not one line: " << message);
+        return Outcome::Refused;
+    }
+}
+
+std::vector<std::string> corpusFiles()
+{
+    std::vector<std::string> files;
+    for (const auto& entry : std::filesystem::recursive_directory_iterator(test::assimpModelsDir()))
+        if (entry.is_regular_file())
+            files.push_back(entry.path().string());
+    std::sort(files.begin(), files.end());
+    return files;
+}
+
+bool isOurFormat(const std::string& path) { return formatFromExtension(path) != MeshFormat::Unknown; }
+
+} // namespace
+
+TEST_CASE("corpus: every assimp test model loads or is refused with a message")
+{
+    std::vector<std::string> files = corpusFiles();
+    REQUIRE_MESSAGE(files.size() > 500, "assimp-testmodels is not installed (run scripts/setup)");
+    size_t loaded = 0, refused = 0, ours_loaded = 0;
+    for (const std::string& path : files)
+    {
+        CAPTURE(path);
+        Outcome outcome = tryRead(path);
+        loaded += outcome == Outcome::Loaded;
+        refused += outcome == Outcome::Refused;
+        ours_loaded += outcome == Outcome::Loaded && isOurFormat(path);
+    }
+    MESSAGE(files.size() << " files: " << loaded << " loaded, " << refused << " refused");
+    CHECK(loaded + refused == files.size());
+    // The glTF 2.0, OBJ, PLY and OFF sample models that are well-formed do load.
+    CHECK(ours_loaded >= 70);
+}
+
+TEST_CASE("corpus: the known-malformed files are refused, not loaded")
+{
+    const std::string dir = test::assimpModelsDir();
+    for (const char* name :
+         {"glTF2/IndexOutOfRange/IndexOutOfRange.gltf", "glTF2/IndexOutOfRange/AllIndicesOutOfRange.gltf",
+          "glTF2/BoxWithInfinites-glTF-Binary/BoxWithInfinites.glb", "glTF2/MissingBin/BoxTextured.gltf",
+          "invalid/empty.off", "invalid/empty.ply", "invalid/OutOfMemory.off", "invalid/malformed.obj"})
+    {
+        CAPTURE(name);
+        CHECK(tryRead(dir + "/" + name) == Outcome::Refused);
+    }
+}
+
+TEST_CASE("corpus: truncated and corrupted copies of the loadable models never crash")
+{
+    std::vector<std::string> sources;
+    for (const std::string& path : corpusFiles())
+        if (isOurFormat(path) && std::filesystem::file_size(path) < (1u << 20) && tryRead(path) == Outcome::Loaded)
+            sources.push_back(path);
+    REQUIRE(sources.size() >= 40);
+
+    // The copies sit next to their source so that relative glTF buffer URIs still resolve.
+    const std::string scratch = std::filesystem::temp_directory_path() / ("wavelod-corpus-" + std::to_string(getpid()));
+    std::mt19937_64 rng(12345);
+    size_t attempts = 0, refused = 0;
+    for (const std::string& source : sources)
+    {
+        const std::string bytes = readFile(source);
+        const std::string dir = scratch + "/" + std::to_string(attempts);
+        std::filesystem::create_directories(dir);
+        for (const auto& sibling : std::filesystem::directory_iterator(std::filesystem::path(source).parent_path()))
+            if (sibling.is_regular_file() && fileExtension(sibling.path().string()) == ".bin")
+                std::filesystem::copy_file(sibling.path(), dir + "/" + sibling.path().filename().string(),
+                                           std::filesystem::copy_options::overwrite_existing);
+        const std::string copy = dir + "/" + fileName(source);
+        CAPTURE(source);
+
+        // Truncations at 24 lengths spread over the file, and the first 64 bytes one by one.
+        std::vector<size_t> lengths;
+        for (size_t i = 0; i < 64 && i < bytes.size(); ++i)
+            lengths.push_back(i);
+        for (size_t k = 1; k <= 24; ++k)
+            lengths.push_back(bytes.size() * k / 25);
+        for (size_t length : lengths)
+        {
+            writeFileAtomic(copy, std::string_view(bytes).substr(0, length));
+            refused += tryRead(copy) == Outcome::Refused;
+            ++attempts;
+        }
+        // 24 copies with 1 to 8 random bytes replaced by random values or by digits and signs that
+        // keep text formats parseable for longer.
+        static const char kTextBytes[] = "0123456789-+.e \n/#";
+        for (int k = 0; k < 24; ++k)
+        {
+            std::string corrupt = bytes;
+            int changes = 1 + int(rng() % 8);
+            for (int c = 0; c < changes && !corrupt.empty(); ++c)
+            {
+                size_t at = size_t(rng() % corrupt.size());
+                corrupt[at] = (rng() & 1) ? char(rng()) : kTextBytes[rng() % (sizeof(kTextBytes) - 1)];
+            }
+            writeFileAtomic(copy, corrupt);
+            refused += tryRead(copy) == Outcome::Refused;
+            ++attempts;
+        }
+    }
+    std::filesystem::remove_all(scratch);
+    MESSAGE(attempts << " damaged files, " << refused << " refused, the rest loaded");
+    CHECK(refused > attempts / 4);
+}

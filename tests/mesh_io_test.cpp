@@ -1,0 +1,357 @@
+// Import and export: every format's features, round trips, and refusals of malformed files.
+#include "fixtures.h"
+
+#include "error.h"
+#include "io/file.h"
+#include "io/mesh_io.h"
+#include "mesh_report.h"
+
+#include <doctest/doctest.h>
+
+#include <glm/geometric.hpp>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <string>
+
+using namespace wavelod;
+
+namespace
+{
+
+std::string tempDir()
+{
+    static std::string dir = [] {
+        std::filesystem::path p = std::filesystem::temp_directory_path() / ("wavelod-io-test-" + std::to_string(getpid()));
+        std::filesystem::create_directories(p);
+        return p.string();
+    }();
+    return dir;
+}
+
+std::string writeTemp(const std::string& name, const std::string& contents)
+{
+    std::string path = tempDir() + "/" + name;
+    writeFileAtomic(path, contents);
+    return path;
+}
+
+Mesh parse(const std::string& name, const std::string& contents, ImportReport* report = nullptr)
+{
+    return readMesh(writeTemp(name, contents), report);
+}
+
+bool sameMesh(const Mesh& a, const Mesh& b)
+{
+    return a.positions == b.positions && a.indices == b.indices;
+}
+
+// The message must name the file and say what is wrong.
+void requireRefused(const std::string& name, const std::string& contents, const std::string& problem)
+{
+    std::string path = writeTemp(name, contents);
+    try
+    {
+        readMesh(path);
+        FAIL("accepted malformed " << name);
+    }
+    catch (const Error& e)
+    {
+        std::string message = e.what();
+        CHECK_MESSAGE(message.find(path) != std::string::npos, message);
+        CHECK_MESSAGE(message.find(problem) != std::string::npos, message);
+        CHECK_MESSAGE(message.find('\n') == std::string::npos, message);
+    }
+}
+
+std::string binaryPly(bool big_endian)
+{
+    // A quad (as one 4-gon) with double x, float y, short z and a uint-counted int list.
+    std::string s = std::string("ply\nformat ") + (big_endian ? "binary_big_endian" : "binary_little_endian") +
+                    " 1.0\nelement vertex 4\nproperty double x\nproperty float y\nproperty short z\n"
+                    "element face 1\nproperty list uint int vertex_indices\nend_header\n";
+    auto put = [&](const void* p, size_t n) {
+        const char* c = static_cast<const char*>(p);
+        for (size_t i = 0; i < n; ++i)
+            s += big_endian ? c[n - 1 - i] : c[i];
+    };
+    const double xs[4] = {0, 1, 1, 0};
+    const float ys[4] = {0, 0, 1, 1};
+    for (int i = 0; i < 4; ++i)
+    {
+        int16_t z = int16_t(i == 2 ? -3 : 0);
+        put(&xs[i], 8);
+        put(&ys[i], 4);
+        put(&z, 2);
+    }
+    uint32_t n = 4;
+    put(&n, 4);
+    for (int32_t i = 0; i < 4; ++i)
+        put(&i, 4);
+    return s;
+}
+
+} // namespace
+
+TEST_CASE("obj: reads polygons, negative indices and v/t/n corners")
+{
+    ImportReport report;
+    Mesh m = parse("poly.obj",
+                   "# a quad and a triangle\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nvn 0 0 1\n"
+                   "f 1/1/1 2/1/1 3/1/1 4/1/1\nv 2 2 2\nf -5//1 -3//1 -1//1\nl 1 2\n",
+                   &report);
+    CHECK(m.positions.size() == 5);
+    REQUIRE(m.triangleCount() == 3);
+    CHECK(m.indices == std::vector<uint32_t>{0, 1, 2, 0, 2, 3, 0, 2, 4});
+    CHECK(report.format == MeshFormat::Obj);
+    CHECK(report.dropped_attributes.size() == 2);
+    CHECK(report.warnings.size() == 1); // the line element
+}
+
+TEST_CASE("obj: refuses bad indices and coordinates")
+{
+    requireRefused("zero.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n", "bad face index");
+    requireRefused("range.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n", "refers to vertex 4");
+    requireRefused("before.obj", "v 0 0 0\nf -1 -2 -3\n", "points before the first vertex");
+    requireRefused("nan.obj", "v 0 nan 0\n", "not a finite number");
+    requireRefused("short.obj", "v 0 0\n", "three numeric coordinates");
+}
+
+TEST_CASE("off: reads the CGAL dialect with comments, colours and polygons")
+{
+    ImportReport report;
+    Mesh m = parse("colour.off",
+                   "COFF\n# comment\n4 2 0\n0 0 0 255 0 0 255\n1 0 0 0 255 0 255\n1 1 0 0 0 255 255\n"
+                   "0 1 0 9 9 9 255\n4 0 1 2 3 0.5 0.5 0.5\n3 0 2 3\n",
+                   &report);
+    CHECK(m.positions.size() == 4);
+    CHECK(m.triangleCount() == 3);
+    CHECK(report.dropped_attributes == std::vector<std::string>{"colours"});
+
+    Mesh inline_counts = parse("inline.off", "OFF 3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+    CHECK(inline_counts.triangleCount() == 1);
+}
+
+TEST_CASE("off: refuses impossible counts before allocating")
+{
+    requireRefused("huge.off", "OFF\n353535235358 6 0\n0 0 0\n", "more than the file can hold");
+    requireRefused("range.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n", "refers to vertex 3 of 3");
+    requireRefused("binary.off", "OFF BINARY\n", "binary OFF is not supported");
+    requireRefused("truncated.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n", "more than the file can hold");
+    requireRefused("noface.off", "OFF\n3 1 0\n0.0 0.0 0.0\n1.0 0.0 0.0\n0.0 1.0 0.0\n", "face 0 needs a vertex count");
+    requireRefused("shortvertex.off", "OFF\n3 1 0\n0.0 0.0 0.0\n1.0 0.0\n0.0 1.0 0.0 \n3 0 1 2\n",
+                   "vertex 1 needs three numeric coordinates");
+}
+
+TEST_CASE("ply: ascii with mixed property types and extra elements")
+{
+    ImportReport report;
+    Mesh m = parse("ascii.ply",
+                   "ply\nformat ascii 1.0\ncomment test\nelement vertex 3\nproperty float x\nproperty double y\n"
+                   "property int z\nproperty uchar red\nelement face 1\nproperty list uchar uint vertex_index\n"
+                   "element edge 1\nproperty int v1\nproperty int v2\nend_header\n"
+                   "0 0 0 1\n1 0 0 2\n0 1.5 7 3\n3 0 1 2\n0 1\n",
+                   &report);
+    REQUIRE(m.positions.size() == 3);
+    CHECK(m.positions[2] == glm::vec3(0, 1.5f, 7));
+    CHECK(m.triangleCount() == 1);
+    CHECK(report.warnings.size() == 1); // the edge element
+}
+
+TEST_CASE("ply: binary little and big endian read the same mesh")
+{
+    Mesh le = parse("le.ply", binaryPly(false));
+    Mesh be = parse("be.ply", binaryPly(true));
+    REQUIRE(le.positions.size() == 4);
+    CHECK(le.positions[2] == glm::vec3(1, 1, -3));
+    CHECK(le.triangleCount() == 2);
+    CHECK(sameMesh(le, be));
+}
+
+TEST_CASE("ply: refuses every truncation of a binary file")
+{
+    std::string full = binaryPly(false);
+    size_t header = full.find("end_header\n") + 11;
+    for (size_t length = 0; length < full.size(); ++length)
+    {
+        std::string path = writeTemp("cut.ply", full.substr(0, length));
+        CHECK_THROWS_AS(readMesh(path), Error);
+    }
+    CHECK(header < full.size());
+}
+
+TEST_CASE("ply: refuses malformed headers and data")
+{
+    requireRefused("nomagic.ply", "plx\n", "not a PLY file");
+    requireRefused("noformat.ply", "ply\nelement vertex 0\nend_header\n", "no format line");
+    requireRefused("badtype.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty half x\nend_header\n",
+                   "unknown property type");
+    requireRefused("huge.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 4000000000\nproperty float x\n"
+                               "property float y\nproperty float z\nend_header\n",
+                   "file is truncated");
+    requireRefused("index.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                                "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+                                "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 5\n",
+                   "refers to vertex 5 of 3");
+    requireRefused("noxyz.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nend_header\n1\n",
+                   "lacks scalar x, y and z");
+    requireRefused("range.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty uchar x\nproperty uchar y\n"
+                                "property uchar z\nend_header\n1 2 300\n",
+                   "bad value '300'");
+}
+
+TEST_CASE("gltf: reads strips, fans, sparse accessors and node transforms")
+{
+    // A unit quad in the xy plane written by our encoder reads back unchanged.
+    Mesh quad;
+    quad.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1, 0}};
+    quad.indices = {0, 1, 2, 2, 1, 3};
+    std::string glb = encodeGltf(quad, true);
+    Mesh round = parse("quad.glb", glb);
+    CHECK(sameMesh(round, quad));
+
+    // Hand-written glTF over one buffer: the quad's 4 positions, strip indices 0 1 2 3, fan
+    // indices 0 1 3 2 (ubyte), and a sparse override of vertex 2. The strip's node is translated,
+    // the fan's node mirrored (which must flip the winding back), and the sparse mesh's node is a
+    // child of the mirrored one.
+    std::string buffer;
+    auto putFloat = [&](float f) { buffer.append(reinterpret_cast<const char*>(&f), 4); };
+    for (const glm::vec3& p : quad.positions)
+        putFloat(p.x), putFloat(p.y), putFloat(p.z);
+    buffer += std::string("\x00\x01\x02\x03", 4);
+    buffer += std::string("\x00\x01\x03\x02", 4); // fan order of the same quad
+    buffer += std::string("\x02\x00\x00\x00", 4); // sparse index 2 (uint)
+    putFloat(0), putFloat(2), putFloat(0);        // sparse value: vertex 2 moves to (0, 2, 0)
+    static const char* kBase64 = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    std::string b64;
+    for (size_t i = 0; i < buffer.size(); i += 3)
+    {
+        uint32_t v = uint32_t(uint8_t(buffer[i])) << 16;
+        if (i + 1 < buffer.size())
+            v |= uint32_t(uint8_t(buffer[i + 1])) << 8;
+        if (i + 2 < buffer.size())
+            v |= uint32_t(uint8_t(buffer[i + 2]));
+        b64 += kBase64[(v >> 18) & 63];
+        b64 += kBase64[(v >> 12) & 63];
+        b64 += i + 1 < buffer.size() ? kBase64[(v >> 6) & 63] : '=';
+        b64 += i + 2 < buffer.size() ? kBase64[v & 63] : '=';
+    }
+    std::string json = R"({"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0,1]}],
+      "nodes":[{"mesh":0,"translation":[10,0,0]},{"mesh":1,"scale":[-1,1,1],"children":[2]},{"mesh":2,"translation":[0,0,5]}],
+      "buffers":[{"byteLength":)" + std::to_string(buffer.size()) +
+                       R"(,"uri":"data:application/octet-stream;base64,)" + b64 + R"("}],
+      "bufferViews":[{"buffer":0,"byteOffset":0,"byteLength":48},{"buffer":0,"byteOffset":48,"byteLength":4},
+                     {"buffer":0,"byteOffset":52,"byteLength":4},{"buffer":0,"byteOffset":56,"byteLength":4},
+                     {"buffer":0,"byteOffset":60,"byteLength":12}],
+      "accessors":[{"bufferView":0,"componentType":5126,"count":4,"type":"VEC3","min":[0,0,0],"max":[1,1,0]},
+                   {"bufferView":1,"componentType":5121,"count":4,"type":"SCALAR"},
+                   {"bufferView":0,"componentType":5126,"count":4,"type":"VEC3",
+                    "sparse":{"count":1,"indices":{"bufferView":3,"componentType":5125},"values":{"bufferView":4}}},
+                   {"bufferView":2,"componentType":5121,"count":4,"type":"SCALAR"}],
+      "meshes":[{"primitives":[{"attributes":{"POSITION":0},"indices":1,"mode":5}]},
+                {"primitives":[{"attributes":{"POSITION":0},"indices":3,"mode":6},{"attributes":{"POSITION":0},"mode":1}]},
+                {"primitives":[{"attributes":{"POSITION":2,"NORMAL":0}}]}]})";
+    ImportReport report;
+    Mesh m = parse("hand.gltf", json, &report);
+    CHECK(report.primitives == 3);
+    CHECK(report.warnings.size() == 2); // the LINES primitive, and 4 list vertices (not a multiple of 3)
+    CHECK(report.dropped_attributes == std::vector<std::string>{"normals"});
+    MeshReport r = analyzeMesh(m);
+    CHECK(r.misoriented_edges == 0);
+    // strip: 2 triangles, fan: 2 triangles, plain list of 4 vertices without indices: 1 triangle
+    CHECK(m.triangleCount() == 5);
+    // The strip sits at x in [10, 11], the mirrored fan at x in [-1, 0]; the sparse vertex is at y = 2.
+    CHECK(r.bounds.min.x == doctest::Approx(-1));
+    CHECK(r.bounds.max.x == doctest::Approx(11));
+    CHECK(r.bounds.max.y == doctest::Approx(2));
+    // Every triangle of the strip and the mirrored fan faces +z, as the source quad does.
+    for (size_t t = 0; t < 4; ++t)
+    {
+        glm::vec3 a = m.positions[m.indices[t * 3]], b = m.positions[m.indices[t * 3 + 1]],
+                  c = m.positions[m.indices[t * 3 + 2]];
+        CHECK(glm::cross(b - a, c - a).z > 0.0f);
+    }
+}
+
+TEST_CASE("gltf: refuses out-of-range references with the file named")
+{
+    const std::string head = R"({"asset":{"version":"2.0"},"buffers":[{"byteLength":12,"uri":"data:application/octet-stream;base64,AAAAAAAAAAAAAAAA"}],)";
+    requireRefused("view.gltf",
+                   head + R"("bufferViews":[{"buffer":0,"byteLength":12}],
+                   "accessors":[{"bufferView":0,"componentType":5126,"count":2,"type":"VEC3"}],
+                   "meshes":[{"primitives":[{"attributes":{"POSITION":0}}]}]})",
+                   "runs past the end of its buffer view");
+    requireRefused("stride.gltf",
+                   head + R"("bufferViews":[{"buffer":0,"byteLength":12,"byteStride":4}],
+                   "accessors":[{"bufferView":0,"componentType":5126,"count":1,"type":"VEC3"}],
+                   "meshes":[{"primitives":[{"attributes":{"POSITION":0}}]}]})",
+                   "");
+    requireRefused("type.gltf",
+                   head + R"("bufferViews":[{"buffer":0,"byteLength":12}],
+                   "accessors":[{"bufferView":0,"componentType":5126,"count":1,"type":"VEC2"}],
+                   "meshes":[{"primitives":[{"attributes":{"POSITION":0}}]}]})",
+                   "has the wrong type");
+    requireRefused("devzero.gltf", R"({"asset":{"version":"2.0"},"buffers":[{"byteLength":12,"uri":"/dev/zero"}]})",
+                   "");
+    requireRefused("empty.gltf", "", "");
+}
+
+TEST_CASE("mesh io: the bunny round-trips through every format exactly")
+{
+    Mesh bunny = readMesh(test::bunnyPath());
+    REQUIRE(bunny.triangleCount() > 60000);
+    for (const char* ext : {".obj", ".ply", ".off", ".gltf", ".glb"})
+    {
+        CAPTURE(ext);
+        std::string path = tempDir() + "/bunny" + ext;
+        writeMesh(path, bunny);
+        Mesh back = readMesh(path);
+        CHECK(sameMesh(back, bunny));
+        // Writing what was read gives the same bytes: the encoders are deterministic and lossless.
+        std::string again = tempDir() + "/again" + ext;
+        writeMesh(again, back);
+        CHECK(readFile(again) == readFile(path));
+    }
+}
+
+TEST_CASE("mesh io: welding merges duplicated positions and drops unused vertices")
+{
+    Mesh soup;
+    // Two triangles of a quad as a soup, with -0 on one copy, and one unused vertex.
+    soup.positions = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {-0.0f, 0, 0}, {1, 1, 0}, {0, 1, 0}, {5, 5, 5}};
+    soup.indices = {0, 1, 2, 3, 4, 5};
+    CHECK(weldByPosition(soup) == 3);
+    CHECK(soup.positions.size() == 4);
+    MeshReport r = analyzeMesh(soup);
+    CHECK(r.boundary_edges == 4);
+    CHECK(r.components == 1);
+}
+
+TEST_CASE("mesh io: a failed write leaves no file behind")
+{
+    std::string dir = tempDir() + "/no-such-dir";
+    CHECK_THROWS_AS(writeMesh(dir + "/out.ply", test::cube()), Error);
+    CHECK(!std::filesystem::exists(dir));
+
+    // Overwriting keeps the old file until the new one is complete, and leaves no temporary.
+    std::string path = tempDir() + "/cube.off";
+    writeMesh(path, test::cube());
+    writeMesh(path, test::cube(2.0f));
+    size_t files = 0;
+    for (const auto& entry : std::filesystem::directory_iterator(tempDir()))
+        files += entry.path().filename().string().find(".tmp") != std::string::npos;
+    CHECK(files == 0);
+    CHECK(computeBounds(readMesh(path)).max == glm::vec3(2, 2, 2));
+    CHECK_THROWS_AS(writeMesh(tempDir() + "/cube.xyz", test::cube()), Error);
+}
+
+TEST_CASE("mesh io: unknown extensions are sniffed, directories refused")
+{
+    Mesh m = parse("cube.data", encodePly(test::cube()));
+    CHECK(m.triangleCount() == 12);
+    requireRefused("text.txt", "hello", "unsupported file format");
+    CHECK_THROWS_WITH_AS(readMesh(tempDir()), doctest::Contains("not a regular file"), Error);
+    CHECK_THROWS_WITH_AS(readMesh(tempDir() + "/missing.obj"), doctest::Contains("No such file"), Error);
+}
