@@ -6,6 +6,7 @@ set(WAVELOD_COOKER_SOURCES
     mesh_report.cpp
     bvh.cpp
     distance.cpp
+    decimate.cpp
     io/file.cpp
     io/mesh_io.cpp
     io/obj.cpp
@@ -22,7 +23,7 @@ endfunction()
 
 wavelod_cooker_library(wavelod_cooker)
 
-add_executable(wavelod cli/main.cpp cli/args.cpp cli/info.cpp cli/convert.cpp cli/compare.cpp)
+add_executable(wavelod cli/main.cpp cli/args.cpp cli/info.cpp cli/convert.cpp cli/compare.cpp cli/base.cpp)
 target_compile_definitions(wavelod PRIVATE WAVELOD_VERSION="${PROJECT_VERSION}")
 target_link_libraries(wavelod PRIVATE wavelod_cooker wavelod_warnings)
 

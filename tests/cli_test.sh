@@ -82,6 +82,24 @@ if [ "$(grep -o '"rms":[^,]*' "$tmp/first.json")" != "$(grep -o '"rms":[^,]*' "$
   echo "FAIL: compare is not deterministic across thread counts"; failures=$((failures + 1))
 fi
 
+# Base mesh: 1% by default, the topology kept, a JSON report, bad stop criteria refused
+check "base fandisk" 0 "$wavelod" base "$fandisk" -o "$tmp/fandisk-base.ply" --json
+contains "base json stop" "$tmp/out" '"stop":"target_triangles"'
+contains "base json triangles" "$tmp/out" '"base_triangles":130'
+check "info base" 0 "$wavelod" info "$tmp/fandisk-base.ply"
+contains "base keeps genus" "$tmp/out" "euler / genus   2 / 0"
+check "base compare" 0 "$wavelod" compare "$fandisk" "$tmp/fandisk-base.ply" --samples 50000 --json
+below "base within 2% of the diagonal" "$(json_number hausdorff_relative)" 0.02
+check "base text" 0 "$wavelod" base "$bunny" -o "$tmp/bunny-base.glb" --triangles 2000
+contains "base text report" "$tmp/out" "69666 -> 2000 triangles"
+check "base max error" 0 "$wavelod" base "$bunny" --output "$tmp/bunny-err.obj" --max-error 0.005 --json
+contains "base max error stop" "$tmp/out" '"stop":"max_error"'
+check "base without output" 2 "$wavelod" base "$bunny"
+check "base bad ratio" 2 "$wavelod" base "$bunny" -o "$tmp/x.obj" --ratio 2
+check "base of a broken file" 1 "$wavelod" base "$assimp/invalid/empty.ply" -o "$tmp/broken.obj"
+checks=$((checks + 1))
+if [ -e "$tmp/broken.obj" ]; then echo "FAIL: base left an output for a broken input"; failures=$((failures + 1)); fi
+
 # Bad input: exit 1, one line naming the file, no output file
 for bad in invalid/empty.ply invalid/OutOfMemory.off glTF2/IndexOutOfRange/IndexOutOfRange.gltf \
            glTF2/BoxWithInfinites-glTF-Binary/BoxWithInfinites.glb; do

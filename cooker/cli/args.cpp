@@ -13,6 +13,14 @@ Args::Args(const std::vector<std::string>& argv, const std::set<std::string>& fl
     for (size_t i = 0; i < argv.size(); ++i)
     {
         const std::string& arg = argv[i];
+        // Single-letter options: -o OUT.
+        if (!only_positional && arg.size() == 2 && arg[0] == '-' && arg[1] != '-' && options.count(arg.substr(1)))
+        {
+            if (i + 1 >= argv.size())
+                throw UsageError(arg + " needs a value");
+            options_[arg.substr(1)] = argv[++i];
+            continue;
+        }
         if (only_positional || arg.size() < 2 || arg.compare(0, 2, "--") != 0)
         {
             if (!only_positional && arg.size() >= 2 && arg[0] == '-' && arg != "-")

@@ -37,6 +37,18 @@ const Command kCommands[] = {
      "Every vertex is measured too (for the maximum only) unless --no-vertices. The figures depend\n"
      "only on the meshes, N and the seed (default 1), not on the thread count (default: all cores).\n",
      runCompare},
+    {"base", "decimate a mesh to its base mesh, keeping topology and creases",
+     "usage: wavelod base IN -o OUT [--triangles N | --ratio R | --max-error E]\n"
+     "                   [--feature-angle DEG] [--normal-angle DEG] [--min-quality Q] [--json]\n"
+     "\n"
+     "Topology-preserving vertex decimation (Schroeder et al. 1992). Stops at N triangles, at the\n"
+     "ratio R of the input's triangles, or when every further removal would exceed the error bound\n"
+     "E (relative to the bounding-box diagonal), whichever comes first; by default at 1%.\n"
+     "Edges sharper than the feature angle (default 30) survive as base edges. A removal is refused\n"
+     "when a new triangle would turn more than --normal-angle (default 60) from the removed fan's\n"
+     "plane or have a quality below --min-quality (default 0.05).\n"
+     "--json reports counts, refusals by reason, the error bound, cover-set size and the stop reason.\n",
+     runBase},
 };
 const size_t kCommandCount = sizeof(kCommands) / sizeof(kCommands[0]);
 

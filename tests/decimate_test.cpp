@@ -1,0 +1,376 @@
+// Base mesh decimation: topology and creases kept on real meshes, error bounds that hold, cover
+// sets that are complete, and bad input survived.
+#include "fixtures.h"
+
+#include "bvh.h"
+#include "decimate.h"
+#include "distance.h"
+#include "error.h"
+#include "io/mesh_io.h"
+#include "mesh_report.h"
+
+#include <doctest/doctest.h>
+#include <meshoptimizer.h>
+
+#include <glm/geometric.hpp>
+
+#include <algorithm>
+#include <map>
+#include <set>
+
+using namespace wavelod;
+
+namespace
+{
+
+// A torus with two holes cut into it: genus 1, two boundary loops.
+Mesh holedTorus()
+{
+    Mesh t = test::torus(160, 48);
+    Mesh out;
+    out.positions = t.positions;
+    for (size_t f = 0; f < t.triangleCount(); ++f)
+    {
+        glm::vec3 c = (t.positions[t.indices[f * 3]] + t.positions[t.indices[f * 3 + 1]] +
+                       t.positions[t.indices[f * 3 + 2]]) / 3.0f;
+        bool in_hole = glm::length(c - glm::vec3(1.3f, 0, 0)) < 0.15f || glm::length(c - glm::vec3(-1.0f, 0, 0.3f)) < 0.12f;
+        if (!in_hole)
+            out.indices.insert(out.indices.end(), t.indices.begin() + long(f * 3), t.indices.begin() + long(f * 3 + 3));
+    }
+    weldByPosition(out);
+    return out;
+}
+
+void requireSameTopology(const Mesh& input, const BaseMesh& base)
+{
+    MeshReport before = analyzeMesh(input), after = analyzeMesh(base.mesh);
+    CHECK(after.euler_characteristic == before.euler_characteristic);
+    CHECK(after.boundary_loops == before.boundary_loops);
+    CHECK(after.components == before.components);
+    CHECK(after.isManifold());
+    CHECK(after.isConsistentlyOriented());
+    CHECK(after.degenerate_triangles == 0);
+}
+
+float distanceToSegment(const glm::vec3& p, const glm::vec3& a, const glm::vec3& b)
+{
+    glm::vec3 d = b - a;
+    float t = glm::dot(d, d) > 0.0f ? std::clamp(glm::dot(p - a, d) / glm::dot(d, d), 0.0f, 1.0f) : 0.0f;
+    return glm::length(p - (a + d * t));
+}
+
+// Feature edges of a mesh as the decimator marks them: two-face edges sharper than `angle` degrees.
+std::vector<std::pair<uint32_t, uint32_t>> featureEdges(const Mesh& m, double angle)
+{
+    std::map<std::pair<uint32_t, uint32_t>, std::vector<uint32_t>> faces;
+    for (uint32_t f = 0; f < m.triangleCount(); ++f)
+        for (int k = 0; k < 3; ++k)
+        {
+            uint32_t a = m.indices[f * 3 + k], b = m.indices[f * 3 + (k + 1) % 3];
+            faces[{std::min(a, b), std::max(a, b)}].push_back(f);
+        }
+    auto normal = [&](uint32_t f) {
+        glm::vec3 a = m.positions[m.indices[f * 3]], b = m.positions[m.indices[f * 3 + 1]],
+                  c = m.positions[m.indices[f * 3 + 2]];
+        return glm::normalize(glm::cross(b - a, c - a));
+    };
+    std::vector<std::pair<uint32_t, uint32_t>> edges;
+    for (const auto& [edge, list] : faces)
+        if (list.size() == 2 && glm::dot(normal(list[0]), normal(list[1])) < float(std::cos(angle * M_PI / 180.0)))
+            edges.push_back(edge);
+    return edges;
+}
+
+size_t meshoptTriangles(const Mesh& m, size_t target, Mesh& out)
+{
+    out.positions = m.positions;
+    out.indices.resize(m.indices.size());
+    size_t n = meshopt_simplify(out.indices.data(), m.indices.data(), m.indices.size(), &m.positions[0].x,
+                                m.positions.size(), sizeof(glm::vec3), target * 3, 1.0f);
+    out.indices.resize(n);
+    return n / 3;
+}
+
+} // namespace
+
+TEST_CASE("decimate: classifies simple, boundary, interior-edge and corner vertices")
+{
+    std::vector<VertexClass> cube = classifyVertices(test::cube(), 30.0);
+    CHECK(std::count(cube.begin(), cube.end(), VertexClass::Corner) == 8);
+
+    Mesh plane = test::gridPlane(4);
+    std::vector<VertexClass> p = classifyVertices(plane, 30.0);
+    CHECK(p[6] == VertexClass::Simple);   // interior
+    CHECK(p[1] == VertexClass::Boundary); // on the border
+
+    // The plane folded by 90 degrees along x = 0.5: the fold's interior vertices are interior edges.
+    for (glm::vec3& v : plane.positions)
+        if (v.x > 0.5f)
+            v = glm::vec3(0.5f, v.y, v.x - 0.5f);
+    std::vector<VertexClass> folded = classifyVertices(plane, 30.0);
+    CHECK(folded[5 * 2 + 2] == VertexClass::InteriorEdge); // x = 0.5, y = 0.5
+    CHECK(folded[2] == VertexClass::Corner);               // a boundary vertex on the fold
+
+    std::vector<VertexClass> bow = classifyVertices(test::bowTie(), 30.0);
+    CHECK(bow[0] == VertexClass::Complex);
+}
+
+TEST_CASE("decimate: keeps the topology of the bunny, fandisk and a holed torus at 1%")
+{
+    Mesh torus = holedTorus();
+    REQUIRE(analyzeMesh(torus).boundary_loops == 2);
+    REQUIRE(*analyzeMesh(torus).genus == 1);
+    for (const Mesh& input : {readMesh(test::bunnyPath()), readMesh(test::fandiskPath()), torus})
+    {
+        DecimateOptions options;
+        options.target_ratio = 0.01;
+        DecimateReport report;
+        BaseMesh base = decimate(input, options, &report);
+        CAPTURE(input.triangleCount());
+        CHECK(report.stop == StopReason::TargetTriangles);
+        CHECK(base.mesh.triangleCount() <= (input.triangleCount() + 99) / 100);
+        requireSameTopology(input, base);
+        CHECK(report.removed_vertices + report.base_vertices == input.vertexCount());
+    }
+}
+
+TEST_CASE("decimate: keeps the creases of fandisk and stays within its error bound")
+{
+    const Mesh input = readMesh(test::fandiskPath());
+    DecimateOptions options;
+    options.target_ratio = 0.01;
+    DecimateReport report;
+    BaseMesh base = decimate(input, options, &report);
+    REQUIRE(base.mesh.triangleCount() > 0);
+
+    // Base vertices are input vertices, exactly.
+    TriangleBvh input_bvh(input);
+    for (size_t v = 0; v < base.mesh.vertexCount(); ++v)
+    {
+        REQUIRE(base.source_vertex[v] < input.vertexCount());
+        CHECK(base.mesh.positions[v] == input.positions[base.source_vertex[v]]);
+        CHECK(input_bvh.closestPoint(base.mesh.positions[v]).distance_sq == 0.0f);
+    }
+
+    // Every corner of the crease network is kept.
+    std::vector<VertexClass> classes = classifyVertices(input, options.feature_angle);
+    std::set<uint32_t> kept(base.source_vertex.begin(), base.source_vertex.end());
+    size_t corners = 0;
+    for (uint32_t v = 0; v < classes.size(); ++v)
+        if (classes[v] == VertexClass::Corner)
+        {
+            ++corners;
+            CHECK(kept.count(v) == 1);
+        }
+    CHECK(corners > 10);
+
+    // Crease chains that run between corners survive as chains of base edges: every point of
+    // them is within the error bound of a base crease edge, and every base crease edge runs
+    // along an input crease.
+    const auto input_features = featureEdges(input, options.feature_angle);
+    std::map<uint32_t, int> degree;
+    for (const auto& [a, b] : input_features)
+        ++degree[a], ++degree[b];
+    std::vector<std::pair<glm::vec3, glm::vec3>> base_segments;
+    for (size_t i = 0; i < base.feature_edges.size(); i += 2)
+        base_segments.push_back({base.mesh.positions[base.feature_edges[i]], base.mesh.positions[base.feature_edges[i + 1]]});
+    REQUIRE(base_segments.size() > 20);
+    const float bound = float(report.error_bound);
+
+    // Walk the chains of the input crease graph; check those with corners at both ends.
+    std::map<uint32_t, std::vector<uint32_t>> adjacency;
+    for (const auto& [a, b] : input_features)
+        adjacency[a].push_back(b), adjacency[b].push_back(a);
+    std::set<std::pair<uint32_t, uint32_t>> walked;
+    size_t checked_chains = 0;
+    for (const auto& [start, neighbours] : adjacency)
+    {
+        if (degree[start] < 3)
+            continue;
+        for (uint32_t next : neighbours)
+        {
+            std::vector<uint32_t> chain{start};
+            uint32_t prev = start, cur = next;
+            while (true)
+            {
+                chain.push_back(cur);
+                if (degree[cur] != 2)
+                    break;
+                uint32_t n0 = adjacency[cur][0], n1 = adjacency[cur][1];
+                uint32_t step = n0 == prev ? n1 : n0;
+                prev = cur;
+                cur = step;
+            }
+            if (degree[cur] < 3 || !walked.insert({std::min(start, cur), std::max(start, cur)}).second)
+                continue;
+            ++checked_chains;
+            for (size_t i = 0; i + 1 < chain.size(); ++i)
+            {
+                glm::vec3 mid = (input.positions[chain[i]] + input.positions[chain[i + 1]]) * 0.5f;
+                float best = INFINITY;
+                for (const auto& s : base_segments)
+                    best = std::min(best, distanceToSegment(mid, s.first, s.second));
+                CHECK(best <= bound);
+            }
+        }
+    }
+    CHECK(checked_chains > 10);
+    for (const auto& s : base_segments)
+    {
+        glm::vec3 mid = (s.first + s.second) * 0.5f;
+        float best = INFINITY;
+        for (const auto& [a, b] : input_features)
+            best = std::min(best, distanceToSegment(mid, input.positions[a], input.positions[b]));
+        CHECK(best <= bound);
+    }
+
+    // The measured distance stays within the bound, and below 1.25x meshopt_simplify's.
+    DistanceOptions d;
+    d.samples = 300000;
+    DistanceReport ours = compareMeshes(input, base.mesh, d);
+    CHECK(ours.hausdorff <= report.error_bound);
+    Mesh simplified;
+    size_t meshopt_count = meshoptTriangles(input, base.mesh.triangleCount(), simplified);
+    REQUIRE(meshopt_count == base.mesh.triangleCount());
+    DistanceReport theirs = compareMeshes(input, simplified, d);
+    MESSAGE("fandisk at " << meshopt_count << " triangles: Hausdorff/diagonal wavelod " << ours.relative(ours.hausdorff)
+                          << " (bound " << ours.relative(report.error_bound) << "), meshopt_simplify "
+                          << theirs.relative(theirs.hausdorff));
+    CHECK(ours.hausdorff <= 1.25 * theirs.hausdorff);
+}
+
+TEST_CASE("decimate: the error bound holds on the bunny at several sizes")
+{
+    const Mesh input = readMesh(test::bunnyPath());
+    for (size_t target : {7000, 2000, 700})
+    {
+        DecimateOptions options;
+        options.target_triangles = target;
+        DecimateReport report;
+        BaseMesh base = decimate(input, options, &report);
+        DistanceOptions d;
+        d.samples = 200000;
+        DistanceReport r = compareMeshes(input, base.mesh, d);
+        CAPTURE(target);
+        CHECK(base.mesh.triangleCount() == target);
+        CHECK(r.hausdorff <= report.error_bound);
+        // Per triangle: the bound of each base triangle covers the distance of its own samples.
+        TriangleBvh input_bvh(input);
+        for (size_t t = 0; t < base.mesh.triangleCount(); t += 7)
+        {
+            glm::vec3 a = base.mesh.positions[base.mesh.indices[t * 3]], b = base.mesh.positions[base.mesh.indices[t * 3 + 1]],
+                      c = base.mesh.positions[base.mesh.indices[t * 3 + 2]];
+            float far = std::sqrt(input_bvh.closestPoint((a + b + c) / 3.0f).distance_sq);
+            CHECK(far <= base.triangle_error[t] + 1e-6f * float(report.diagonal)); // float rounding of the centroid
+        }
+    }
+}
+
+TEST_CASE("decimate: stops at the maximum error and says why")
+{
+    const Mesh input = readMesh(test::fandiskPath());
+    DecimateOptions options;
+    options.max_error = 0.002;
+    DecimateReport report;
+    BaseMesh base = decimate(input, options, &report);
+    CHECK(report.stop == StopReason::MaxError);
+    CHECK(report.error_bound <= 0.002 * report.diagonal);
+    CHECK(base.mesh.triangleCount() < input.triangleCount() / 2);
+    DistanceReport r = compareMeshes(input, base.mesh, {200000});
+    CHECK(r.relative(r.hausdorff) <= 0.002);
+
+    options = {};
+    options.target_triangles = 1000;
+    base = decimate(input, options, &report);
+    CHECK(report.stop == StopReason::TargetTriangles);
+    CHECK(base.mesh.triangleCount() == 1000);
+}
+
+TEST_CASE("decimate: cover sets are complete and hold each base triangle's region")
+{
+    for (const std::string& path : {test::fandiskPath(), test::bunnyPath()})
+    {
+        CAPTURE(path);
+        const Mesh input = readMesh(path);
+        DecimateOptions options;
+        options.target_ratio = 0.01;
+        DecimateReport report;
+        BaseMesh base = decimate(input, options, &report);
+        const CoverSets& covers = base.covers;
+        REQUIRE(covers.triangleCount() == base.mesh.triangleCount());
+
+        std::vector<uint8_t> covered(input.triangleCount(), 0);
+        size_t total = 0, outside_bounds = 0;
+        for (size_t t = 0; t < covers.triangleCount(); ++t)
+        {
+            covers.forEach(t, [&](uint32_t f) {
+                covered[f] = 1;
+                ++total;
+                for (int k = 0; k < 3; ++k)
+                {
+                    glm::vec3 p = input.positions[input.indices[f * 3 + k]];
+                    outside_bounds += !(glm::all(glm::greaterThanEqual(p, covers.bounds[t].min)) &&
+                                        glm::all(glm::lessThanEqual(p, covers.bounds[t].max)));
+                }
+            });
+        }
+        CHECK(total == report.cover_total);
+        CHECK(outside_bounds == 0);
+        CHECK(std::count(covered.begin(), covered.end(), 0) == 0);
+
+        // The input surface nearest to points of a base triangle lies in its cover set.
+        TriangleBvh input_bvh(input);
+        size_t probes = 0;
+        for (size_t t = 0; t < base.mesh.triangleCount(); ++t)
+        {
+            glm::vec3 a = base.mesh.positions[base.mesh.indices[t * 3]], b = base.mesh.positions[base.mesh.indices[t * 3 + 1]],
+                      c = base.mesh.positions[base.mesh.indices[t * 3 + 2]];
+            for (glm::vec3 w : {glm::vec3(1, 1, 1) / 3.0f, glm::vec3(0.6f, 0.2f, 0.2f), glm::vec3(0.2f, 0.6f, 0.2f),
+                                glm::vec3(0.2f, 0.2f, 0.6f), glm::vec3(0.98f, 0.01f, 0.01f)})
+            {
+                glm::vec3 p = a * w.x + b * w.y + c * w.z;
+                TriangleBvh::Closest nearest = input_bvh.closestPoint(p);
+                float in_cover = INFINITY;
+                covers.forEach(t, [&](uint32_t f) {
+                    glm::vec3 q = closestPointOnTriangle(p, input.positions[input.indices[f * 3]],
+                                                         input.positions[input.indices[f * 3 + 1]],
+                                                         input.positions[input.indices[f * 3 + 2]]);
+                    in_cover = std::min(in_cover, glm::dot(q - p, q - p));
+                });
+                CHECK(std::sqrt(in_cover) <= std::sqrt(nearest.distance_sq) + 1e-6f * float(report.diagonal));
+                ++probes;
+            }
+            CHECK(covers.contains(t, covers.order[covers.ranges[covers.range_offsets[t]].begin]));
+        }
+        CHECK(probes == base.mesh.triangleCount() * 5);
+    }
+}
+
+TEST_CASE("decimate: survives non-manifold, degenerate and duplicated input")
+{
+    // A bunch of trouble in one mesh: a bow tie, a fin, a duplicated and a degenerate triangle,
+    // an isolated vertex, and two ordinary components (a sphere and a torus).
+    Mesh m = test::merged(test::merged(test::icosphere(3), test::torus(32, 16)), test::merged(test::bowTie(), test::fin()));
+    m.indices.insert(m.indices.end(), {0, 1, 2}); // duplicate of... a new face if not present
+    m.indices.insert(m.indices.end(), m.indices.begin(), m.indices.begin() + 3); // exact duplicate of face 0
+    m.indices.insert(m.indices.end(), {5, 5, 6});                                 // repeated corner
+    m.positions.push_back({9, 9, 9});                                             // isolated
+    DecimateOptions options;
+    options.target_ratio = 0.05;
+    DecimateReport report;
+    BaseMesh base;
+    REQUIRE_NOTHROW(base = decimate(m, options, &report));
+    CHECK(report.dropped_degenerate == 1);
+    CHECK(report.dropped_duplicate >= 1);
+    CHECK(report.vertex_classes[size_t(VertexClass::Complex)] >= 2);
+    MeshReport after = analyzeMesh(base.mesh);
+    CHECK(after.components == analyzeMesh(m).components);
+    CHECK(after.non_manifold_vertices >= 1);
+    CHECK(after.non_manifold_edges == 1);
+
+    CHECK_THROWS_WITH_AS(decimate(Mesh{}, options), doctest::Contains("no triangles"), Error);
+    Mesh flat;
+    flat.positions = {{0, 0, 0}, {1, 0, 0}};
+    flat.indices = {0, 0, 1, 1, 1, 0};
+    CHECK_THROWS_AS(decimate(flat, options), Error);
+}
