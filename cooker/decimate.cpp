@@ -11,7 +11,6 @@
 #include <array>
 #include <chrono>
 #include <cmath>
-#include <queue>
 
 namespace wavelod
 {
@@ -86,6 +85,23 @@ struct Triangulation
     std::vector<std::array<uint32_t, 2>> diagonals; // new interior edges
 };
 
+uint32_t spreadBits(uint32_t x) // 10 bits -> every third bit of 30
+{
+    x &= 0x3ff;
+    x = (x | (x << 16)) & 0x30000ff;
+    x = (x | (x << 8)) & 0x300f00f;
+    x = (x | (x << 4)) & 0x30c30c3;
+    x = (x | (x << 2)) & 0x9249249;
+    return x;
+}
+
+// 30-bit Morton code of a point in the unit cube.
+uint32_t mortonCode(const glm::vec3& unit)
+{
+    glm::vec3 u = glm::clamp(unit, glm::vec3(0.0f), glm::vec3(1.0f)) * 1023.0f;
+    return spreadBits(uint32_t(u.x)) | (spreadBits(uint32_t(u.y)) << 1) | (spreadBits(uint32_t(u.z)) << 2);
+}
+
 float triangleQuality(const glm::vec3& a, const glm::vec3& b, const glm::vec3& c)
 {
     float area2 = glm::length(glm::cross(b - a, c - a)); // twice the area
@@ -103,22 +119,104 @@ float distanceToLine(const glm::vec3& p, const glm::vec3& a, const glm::vec3& b)
     return glm::length(p - (a + d * t));
 }
 
-float distanceToTriangles(const glm::vec3& p, const std::vector<std::array<glm::vec3, 3>>& triangles)
+// A binary min-heap of vertices keyed by error, each vertex at most once, so that a new key moves
+// the vertex instead of leaving a stale copy behind. Ties go to the lower vertex index, which
+// keeps the result independent of insertion order.
+class VertexHeap
 {
-    float best = INFINITY;
-    for (const auto& t : triangles)
+public:
+    void reset(size_t vertex_count)
     {
-        glm::vec3 q = closestPointOnTriangle(p, t[0], t[1], t[2]);
-        best = std::min(best, glm::dot(q - p, q - p));
+        heap_.clear();
+        slot_.assign(vertex_count, kAbsent);
+        key_.assign(vertex_count, 0.0f);
     }
-    return std::sqrt(best);
-}
+
+    bool empty() const { return heap_.empty(); }
+    uint32_t top() const { return heap_[0]; }
+    float topKey() const { return key_[heap_[0]]; }
+    bool contains(uint32_t v) const { return slot_[v] != kAbsent; }
+
+    void set(uint32_t v, float key)
+    {
+        if (slot_[v] == kAbsent)
+        {
+            slot_[v] = uint32_t(heap_.size());
+            heap_.push_back(v);
+            key_[v] = key;
+            up(slot_[v]);
+            return;
+        }
+        float old = key_[v];
+        key_[v] = key;
+        if (less(key, v, old, v))
+            up(slot_[v]);
+        else
+            down(slot_[v]);
+    }
+
+    void erase(uint32_t v)
+    {
+        uint32_t i = slot_[v];
+        if (i == kAbsent)
+            return;
+        uint32_t last = heap_.back();
+        heap_.pop_back();
+        slot_[v] = kAbsent;
+        if (i == heap_.size())
+            return;
+        heap_[i] = last;
+        slot_[last] = i;
+        up(i);
+        down(slot_[last]);
+    }
+
+private:
+    static constexpr uint32_t kAbsent = UINT32_MAX;
+
+    static bool less(float ka, uint32_t a, float kb, uint32_t b) { return ka != kb ? ka < kb : a < b; }
+    bool lessAt(uint32_t i, uint32_t j) const { return less(key_[heap_[i]], heap_[i], key_[heap_[j]], heap_[j]); }
+
+    void swapAt(uint32_t i, uint32_t j)
+    {
+        std::swap(heap_[i], heap_[j]);
+        slot_[heap_[i]] = i;
+        slot_[heap_[j]] = j;
+    }
+    void up(uint32_t i)
+    {
+        while (i > 0 && lessAt(i, (i - 1) / 2))
+        {
+            swapAt(i, (i - 1) / 2);
+            i = (i - 1) / 2;
+        }
+    }
+    void down(uint32_t i)
+    {
+        for (;;)
+        {
+            uint32_t l = 2 * i + 1, r = l + 1, m = i;
+            if (l < heap_.size() && lessAt(l, m))
+                m = l;
+            if (r < heap_.size() && lessAt(r, m))
+                m = r;
+            if (m == i)
+                return;
+            swapAt(i, m);
+            i = m;
+        }
+    }
+
+    std::vector<uint32_t> heap_; // vertices
+    std::vector<uint32_t> slot_; // vertex -> index in heap_, or kAbsent
+    std::vector<float> key_;     // vertex -> key
+};
 
 class Decimator
 {
 public:
     Decimator(const Mesh& input, const DecimateOptions& options, DecimateReport& report)
-        : options_(options), report_(report), positions_(input.positions)
+        : options_(options), report_(report)
     {
         cleanInput(input);
         markFeatures();
@@ -136,9 +234,21 @@ public:
         const double max_error = options_.max_error > 0.0 ? options_.max_error * diagonal : INFINITY;
         max_error_ = max_error;
 
+        queue_.reset(positions_.size());
+        measured_.assign(positions_.size(), 0);
         for (uint32_t v = 0; v < positions_.size(); ++v)
-            push(VertexId{v});
+        {
+            if (vertex_faces_[v].empty())
+                continue;
+            Fan fan;
+            buildFan(VertexId{v}, fan);
+            if (removable(fan.type))
+                queue_.set(v, estimate(VertexId{v}, fan));
+        }
 
+        // Keys start as cheap estimates. The vertex on top is measured (its removal planned); if
+        // its measured error still puts it on top it goes, otherwise it is re-keyed and waits.
+        // A vertex whose fan changes keeps its key and is measured again when it comes up.
         report_.stop = StopReason::NoCandidates;
         Plan plan;
         while (!queue_.empty())
@@ -148,24 +258,29 @@ public:
                 report_.stop = StopReason::TargetTriangles;
                 break;
             }
-            Candidate c = queue_.top();
-            queue_.pop();
-            if (c.version != version_[c.vertex] || removed_[c.vertex])
-                continue;
+            const uint32_t v = queue_.top();
+            if (measured_[v] && double(queue_.topKey()) > max_error)
+            {
+                report_.stop = StopReason::MaxError;
+                break;
+            }
             Refusal refusal;
-            if (!plan.prepare(*this, VertexId{c.vertex}, refusal))
+            if (!plan.prepare(*this, VertexId{v}, refusal))
             {
                 if (refusal != Refusal::NotRemovable)
                     ++report_.refused[size_t(refusal)];
+                queue_.erase(v); // back when a neighbour's removal changes its fan
                 continue;
             }
-            // The queue is keyed by a cheap estimate; a vertex whose measured error is larger than
-            // the next key goes back with its measured error, so removals happen in error order.
-            if (!c.measured && !queue_.empty() && plan.error > queue_.top().error)
+            if (!measured_[v])
             {
-                queue_.push({plan.error, c.vertex, c.version, true});
-                continue;
+                measured_[v] = 1;
+                queue_.set(v, plan.error);
+                if (queue_.top() != v)
+                    continue;
             }
+            level_ = plan.error;
+            queue_.erase(v);
             apply(plan);
         }
         if (queue_.empty() && alive_faces_ <= target)
@@ -177,6 +292,8 @@ public:
     BaseMesh extract() const;
     void buildCoverSets(const std::vector<uint32_t>& alive, BaseMesh& base) const;
 
+    VertexClass classifyInput(uint32_t input_vertex) const { return classify(input_to_internal_[input_vertex]); }
+
     VertexClass classify(uint32_t v) const
     {
         Fan fan;
@@ -185,17 +302,6 @@ public:
     }
 
 private:
-    struct Candidate
-    {
-        float error;
-        uint32_t vertex;
-        uint32_t version;
-        bool measured; // error is the plan's measured error, not the estimate
-        bool operator<(const Candidate& o) const // for a min-heap on error; ties by vertex index
-        {
-            return error != o.error ? error > o.error : vertex > o.vertex;
-        }
-    };
 
     // ---- set-up ----
 
@@ -236,16 +342,37 @@ private:
         if (kept.empty())
             throw Error("the mesh has no triangles with three distinct corners");
 
+        // Vertices are renumbered in Morton order of their positions: removals follow the error,
+        // which jumps around the mesh, and neighbours in space should be neighbours in memory.
+        {
+            Bounds box;
+            for (const glm::vec3& p : input.positions)
+                box.extend(p);
+            const glm::vec3 extent = glm::max(box.size(), glm::vec3(1e-30f));
+            std::vector<std::pair<uint32_t, uint32_t>> keyed(input.positions.size());
+            for (uint32_t v = 0; v < input.positions.size(); ++v)
+                keyed[v] = {mortonCode((input.positions[v] - box.min) / extent), v};
+            std::sort(keyed.begin(), keyed.end());
+            internal_to_input_.resize(keyed.size());
+            input_to_internal_.resize(keyed.size());
+            positions_.resize(keyed.size());
+            for (uint32_t i = 0; i < keyed.size(); ++i)
+            {
+                internal_to_input_[i] = keyed[i].second;
+                input_to_internal_[keyed[i].second] = i;
+                positions_[i] = input.positions[keyed[i].second];
+            }
+        }
         vertex_faces_.assign(positions_.size(), {});
         feature_neighbours_.assign(positions_.size(), {});
-        version_.assign(positions_.size(), 0);
         removed_.assign(positions_.size(), 0);
         point_next_.assign(positions_.size(), kNoPoint);
         faces_.reserve(kept.size() * 2);
         input_faces_.resize(leaf_count_);
         leaf_kept_.assign(leaf_count_, 0);
         for (uint32_t t = 0; t < leaf_count_; ++t)
-            input_faces_[t] = {input.indices[t * 3], input.indices[t * 3 + 1], input.indices[t * 3 + 2]};
+            input_faces_[t] = {input_to_internal_[input.indices[t * 3]], input_to_internal_[input.indices[t * 3 + 1]],
+                               input_to_internal_[input.indices[t * 3 + 2]]};
         for (uint32_t t : kept)
         {
             addFace(input_faces_[t], 0.0f, t);
@@ -517,17 +644,15 @@ private:
         return d;
     }
 
-    void push(VertexId v)
+    // The fan of v changed: its key is stale. A vertex out of the queue (refused, or not removable
+    // before) comes back at the current error level, to be measured soon.
+    void touch(uint32_t v)
     {
-        uint32_t i = v.index;
-        ++version_[i];
-        if (removed_[i] || vertex_faces_[i].empty())
+        if (removed_[v] || vertex_faces_[v].empty())
             return;
-        Fan fan;
-        buildFan(v, fan);
-        if (!removable(fan.type))
-            return;
-        queue_.push({estimate(v, fan), i, version_[i], false});
+        measured_[v] = 0;
+        if (!queue_.contains(v))
+            queue_.set(v, level_);
     }
 
     // ---- hole filling by recursive loop splitting ----
@@ -659,23 +784,23 @@ private:
         }
         removed_[v] = 1;
         ++report_.removed_vertices;
-        ++version_[v];
         for (int i = 0; i < fan.k; ++i)
-            push(VertexId{fan.ring[i]});
+            touch(fan.ring[i]);
     }
 
     const DecimateOptions& options_;
     DecimateReport& report_;
     double max_error_ = INFINITY;
 
-    std::vector<glm::vec3> positions_;
+    std::vector<glm::vec3> positions_;        // internal vertex order
+    std::vector<uint32_t> internal_to_input_; // vertex renumbering (Morton order)
+    std::vector<uint32_t> input_to_internal_;
     std::vector<std::array<uint32_t, 3>> faces_;
     std::vector<uint8_t> face_alive_;
     std::vector<float> face_error_;
     std::vector<uint32_t> face_cover_; // cover node: < leaf_count_ an input triangle, else a merge node
     std::vector<std::vector<uint32_t>> vertex_faces_;
     std::vector<std::vector<uint32_t>> feature_neighbours_;
-    std::vector<uint32_t> version_;
     std::vector<uint8_t> removed_;
     size_t alive_faces_ = 0;
     // Removed original vertices, each listed on the current face nearest to it.
@@ -689,7 +814,9 @@ private:
     std::vector<uint32_t> node_begin_;    // merge node m's children start at node_children_[node_begin_[m]]
     std::vector<uint32_t> node_children_; // ... and end where the next node's start
 
-    std::priority_queue<Candidate> queue_;
+    VertexHeap queue_;
+    std::vector<uint8_t> measured_; // the vertex's key is the measured error of its current fan
+    float level_ = 0.0f;            // error of the latest removal
 
 };
 
@@ -730,34 +857,12 @@ bool Decimator::Plan::prepare(const Decimator& d, VertexId v, Refusal& refusal)
     if (!split)
         return false;
 
-    // Each new triangle is compared with the old triangle nearest to its centroid (the one it
-    // replaces there): it may turn by at most max_normal_angle, and never face away from the fan.
-    old_fan.clear();
-    for (int i = 0; i < fan.face_count; ++i)
-    {
-        const auto& f = d.faces_[fan.faces[i]];
-        old_fan.push_back({d.positions_[f[0]], d.positions_[f[1]], d.positions_[f[2]]});
-    }
-    const float cos_limit = float(std::cos(d.options_.max_normal_angle * M_PI / 180.0));
+    // Cheap checks first: sliver quality, facing the fan, and edges that would be duplicated.
     for (const auto& t : tri.triangles)
     {
         const glm::vec3 &a = d.positions_[t[0]], &b = d.positions_[t[1]], &c = d.positions_[t[2]];
-        glm::vec3 n = glm::cross(b - a, c - a);
-        float len = glm::length(n);
         refusal = Refusal::NormalFlip;
-        if (len <= 0.0f || glm::dot(n, normal) <= 0.0f)
-            return false;
-        const glm::vec3 centre = (a + b + c) / 3.0f;
-        float nearest = INFINITY;
-        glm::vec3 old_normal(0.0f);
-        for (const auto& o : old_fan)
-        {
-            glm::vec3 q = closestPointOnTriangle(centre, o[0], o[1], o[2]);
-            float dist = glm::dot(q - centre, q - centre);
-            if (dist < nearest)
-                nearest = dist, old_normal = glm::cross(o[1] - o[0], o[2] - o[0]);
-        }
-        if (glm::dot(n, old_normal) < cos_limit * len * glm::length(old_normal))
+        if (glm::dot(glm::cross(b - a, c - a), normal) <= 0.0f)
             return false;
         refusal = Refusal::Quality;
         if (triangleQuality(a, b, c) < float(d.options_.min_triangle_quality))
@@ -769,6 +874,50 @@ bool Decimator::Plan::prepare(const Decimator& d, VertexId v, Refusal& refusal)
             return false;
     if (fan.closed && fan.k == 3 && d.faceExists(fan.ring[0], fan.ring[1], fan.ring[2]))
         return false; // the last face of a tetrahedron-like closed piece
+
+    // Each new triangle against the old triangle nearest to its centroid (the one it replaces
+    // there): it may turn by at most max_normal_angle. The centroid's distance to the old fan is
+    // part of the error bound below.
+    old_fan.clear();
+    for (int i = 0; i < fan.face_count; ++i)
+    {
+        const auto& f = d.faces_[fan.faces[i]];
+        old_fan.push_back({d.positions_[f[0]], d.positions_[f[1]], d.positions_[f[2]]});
+    }
+    const float cos_limit = float(std::cos(d.options_.max_normal_angle * M_PI / 180.0));
+    float centroid_gap = 0.0f;
+    for (const auto& t : tri.triangles)
+    {
+        const glm::vec3 &a = d.positions_[t[0]], &b = d.positions_[t[1]], &c = d.positions_[t[2]];
+        const glm::vec3 n = glm::cross(b - a, c - a);
+        const glm::vec3 centre = (a + b + c) / 3.0f;
+        float nearest = INFINITY;
+        glm::vec3 old_normal(0.0f);
+        for (const auto& o : old_fan)
+        {
+            glm::vec3 q = closestPointOnTriangle(centre, o[0], o[1], o[2]);
+            float dist = glm::dot(q - centre, q - centre);
+            if (dist < nearest)
+                nearest = dist, old_normal = glm::cross(o[1] - o[0], o[2] - o[0]);
+        }
+        refusal = Refusal::NormalFlip;
+        if (glm::dot(n, old_normal) < cos_limit * glm::length(n) * glm::length(old_normal))
+            return false;
+        centroid_gap = std::max(centroid_gap, nearest);
+    }
+    // Edges of the ring lie on the old fan; only the new diagonals can stray from it.
+    for (const auto& e : tri.diagonals)
+    {
+        const glm::vec3 mid = (d.positions_[e[0]] + d.positions_[e[1]]) * 0.5f;
+        float nearest = INFINITY;
+        for (const auto& o : old_fan)
+        {
+            glm::vec3 q = closestPointOnTriangle(mid, o[0], o[1], o[2]);
+            nearest = std::min(nearest, glm::dot(q - mid, q - mid));
+        }
+        centroid_gap = std::max(centroid_gap, nearest);
+    }
+    centroid_gap = std::sqrt(centroid_gap);
 
     new_patch.clear();
     float carried = 0.0f;
@@ -795,20 +944,15 @@ bool Decimator::Plan::prepare(const Decimator& d, VertexId v, Refusal& refusal)
         error = std::max(error, best);
     };
     track(v.index);
+    const float v_distance_sq = error;
     for (int i = 0; i < fan.face_count; ++i)
         for (uint32_t p = d.face_points_[fan.faces[i]]; p != kNoPoint; p = d.point_next_[p])
             track(p);
     error = std::sqrt(error);
 
-    // The bound: how far the new patch strays from the old fan (at the new triangles' centroids
-    // and edge midpoints, and at v), plus what the fan already carried.
-    float local = distanceToTriangles(d.positions_[v.index], new_patch);
-    for (const auto& t : new_patch)
-    {
-        local = std::max(local, distanceToTriangles((t[0] + t[1] + t[2]) / 3.0f, old_fan));
-        for (int e = 0; e < 3; ++e)
-            local = std::max(local, distanceToTriangles((t[e] + t[(e + 1) % 3]) * 0.5f, old_fan));
-    }
+    // The bound: how far the new patch strays from the old fan (at v and at the new triangles'
+    // centroids), plus what the fan already carried.
+    const float local = std::max(std::sqrt(v_distance_sq), centroid_gap);
     bound = std::max(carried + local, error);
     error = std::max(error, local);
     refusal = Refusal::ErrorLimit;
@@ -817,20 +961,6 @@ bool Decimator::Plan::prepare(const Decimator& d, VertexId v, Refusal& refusal)
     return true;
 }
 
-namespace
-{
-
-uint32_t spreadBits(uint32_t x) // 10 bits -> every third bit of 30
-{
-    x &= 0x3ff;
-    x = (x | (x << 16)) & 0x30000ff;
-    x = (x | (x << 8)) & 0x300f00f;
-    x = (x | (x << 4)) & 0x30c30c3;
-    x = (x | (x << 2)) & 0x9249249;
-    return x;
-}
-
-} // namespace
 
 void Decimator::buildCoverSets(const std::vector<uint32_t>& alive, BaseMesh& base) const
 {
@@ -838,7 +968,7 @@ void Decimator::buildCoverSets(const std::vector<uint32_t>& alive, BaseMesh& bas
     const uint32_t n = leaf_count_;
 
     // Morton order of the kept input triangles' centroids.
-    Bounds box;
+    Bounds centroid_box;
     std::vector<glm::vec3> centroid(n);
     const std::vector<uint8_t>& kept = leaf_kept_;
     for (uint32_t t = 0; t < n; ++t)
@@ -846,17 +976,15 @@ void Decimator::buildCoverSets(const std::vector<uint32_t>& alive, BaseMesh& bas
         {
             const auto& v = input_faces_[t];
             centroid[t] = (positions_[v[0]] + positions_[v[1]] + positions_[v[2]]) / 3.0f;
-            box.extend(centroid[t]);
+            centroid_box.extend(centroid[t]);
         }
-    glm::vec3 extent = glm::max(box.size(), glm::vec3(1e-30f));
+    glm::vec3 extent = glm::max(centroid_box.size(), glm::vec3(1e-30f));
     std::vector<std::pair<uint32_t, uint32_t>> keyed;
     keyed.reserve(n);
     for (uint32_t t = 0; t < n; ++t)
         if (kept[t])
         {
-            glm::vec3 u = (centroid[t] - box.min) / extent * 1023.0f;
-            uint32_t code = spreadBits(uint32_t(u.x)) | (spreadBits(uint32_t(u.y)) << 1) | (spreadBits(uint32_t(u.z)) << 2);
-            keyed.push_back({code, t});
+            keyed.push_back({mortonCode((centroid[t] - centroid_box.min) / extent), t});
         }
     std::sort(keyed.begin(), keyed.end());
     covers.order.resize(keyed.size());
@@ -867,63 +995,108 @@ void Decimator::buildCoverSets(const std::vector<uint32_t>& alive, BaseMesh& bas
         covers.position[keyed[p].second] = p;
     }
 
-    // Each base triangle's cover: the leaves under its node, marked in a bit set over positions,
-    // then read back as ranges. Nodes shared below are visited once per base triangle.
+    // Range lists bottom-up, in creation order (children are always older than their parents):
+    // a merge node's list is the union of its children's, coalesced. Lists follow Morton order,
+    // so they stay short, and the work is proportional to ranges, not to covered triangles. A
+    // child's list is freed once its last parent has used it.
+    using Range = CoverSets::Range;
     const uint32_t merge_nodes = uint32_t(node_begin_.size());
-    std::vector<uint32_t> node_stamp(merge_nodes, UINT32_MAX);
-    std::vector<uint64_t> bits((keyed.size() + 63) / 64, 0);
-    std::vector<uint32_t> stack;
-    covers.range_offsets.push_back(0);
-    for (uint32_t t = 0; t < alive.size(); ++t)
+    auto childrenOf = [&](uint32_t m, const uint32_t*& first, const uint32_t*& last) {
+        first = node_children_.data() + node_begin_[m];
+        last = node_children_.data() + (m + 1 < merge_nodes ? node_begin_[m + 1] : node_children_.size());
+    };
+    std::vector<uint32_t> uses(merge_nodes, 0);
+    for (uint32_t c : node_children_)
+        if (c >= n)
+            ++uses[c - n];
+    for (uint32_t f : alive)
+        if (face_cover_[f] >= n)
+            ++uses[face_cover_[f] - n];
+
+    std::vector<std::vector<Range>> lists(merge_nodes);
+    std::vector<Range> gathered;
+    auto coalesce = [](std::vector<Range>& ranges, std::vector<Range>& out) {
+        std::sort(ranges.begin(), ranges.end(), [](const Range& a, const Range& b) { return a.begin < b.begin; });
+        out.clear();
+        for (const Range& r : ranges)
+        {
+            if (!out.empty() && r.begin <= out.back().end)
+                out.back().end = std::max(out.back().end, r.end);
+            else
+                out.push_back(r);
+        }
+    };
+    for (uint32_t m = 0; m < merge_nodes; ++m)
     {
-        uint32_t lo_word = UINT32_MAX, hi_word = 0;
-        stack.assign(1, face_cover_[alive[t]]);
-        while (!stack.empty())
+        gathered.clear();
+        const uint32_t *first, *last;
+        childrenOf(m, first, last);
+        for (const uint32_t* c = first; c != last; ++c)
         {
-            uint32_t node = stack.back();
-            stack.pop_back();
-            if (node < n)
+            if (*c < n)
             {
-                uint32_t p = covers.position[node];
-                bits[p >> 6] |= uint64_t(1) << (p & 63);
-                lo_word = std::min(lo_word, p >> 6);
-                hi_word = std::max(hi_word, p >> 6);
+                uint32_t p = covers.position[*c];
+                gathered.push_back({p, p + 1});
                 continue;
             }
-            uint32_t m = node - n;
-            if (node_stamp[m] == t)
-                continue;
-            node_stamp[m] = t;
-            uint32_t end = m + 1 < merge_nodes ? node_begin_[m + 1] : uint32_t(node_children_.size());
-            for (uint32_t c = node_begin_[m]; c < end; ++c)
-                stack.push_back(node_children_[c]);
+            const std::vector<Range>& child = lists[*c - n];
+            gathered.insert(gathered.end(), child.begin(), child.end());
         }
-        // Runs of set bits -> ranges; the words are cleared on the way.
-        bool open = false;
-        uint32_t begin = 0;
-        for (uint32_t w = lo_word; w <= hi_word && lo_word != UINT32_MAX; ++w)
+        coalesce(gathered, lists[m]);
+        for (const uint32_t* c = first; c != last; ++c)
+            if (*c >= n && --uses[*c - n] == 0)
+                std::vector<Range>().swap(lists[*c - n]);
+    }
+
+    // The union rule alone does not promise that the input surface nearest to every point of a
+    // base triangle is in its cover (near concave folds it can belong to a neighbour's history).
+    // The points the regular mesh will be built from matter most, so each base triangle's cover
+    // is closed over its barycentric grid of step 1/4 (the vertices of two 1->4 subdivisions):
+    // the input triangle nearest to each grid point joins the cover.
+    Mesh kept_mesh;
+    kept_mesh.positions = positions_;
+    std::vector<uint32_t> kept_leaf;
+    for (uint32_t t = 0; t < n; ++t)
+        if (kept[t])
         {
-            uint64_t word = bits[w];
-            bits[w] = 0;
-            for (uint32_t b = 0; b < 64; ++b)
-            {
-                bool set = (word >> b) & 1;
-                if (set != open)
-                {
-                    if (set)
-                        begin = w * 64 + b;
-                    else
-                        covers.ranges.push_back({begin, w * 64 + b});
-                    open = set;
-                }
-                if (!open && (word >> b) == 0)
-                    break; // no more set bits in this word
-            }
+            kept_mesh.indices.insert(kept_mesh.indices.end(), input_faces_[t].begin(), input_faces_[t].end());
+            kept_leaf.push_back(t);
         }
-        if (open)
-            covers.ranges.push_back({begin, (hi_word + 1) * 64});
+    const TriangleBvh input_bvh(kept_mesh);
+    constexpr int kGrid = 4;
+
+    std::vector<Range> own;
+    covers.range_offsets.push_back(0);
+    for (uint32_t f : alive)
+    {
+        const uint32_t node = face_cover_[f];
+        gathered.clear();
+        if (node < n)
+            gathered.push_back({covers.position[node], covers.position[node] + 1});
+        else
+            gathered = lists[node - n];
+        Bounds box = nodeBounds(node);
+
+        const glm::vec3 a = positions_[faces_[f][0]], b = positions_[faces_[f][1]], c = positions_[faces_[f][2]];
+        for (int i = 0; i <= kGrid; ++i)
+            for (int j = 0; i + j <= kGrid; ++j)
+            {
+                const float u = float(i) / kGrid, w = float(j) / kGrid;
+                const uint32_t leaf = kept_leaf[input_bvh.closestPoint(a * (1.0f - u - w) + b * u + c * w).triangle];
+                const uint32_t p = covers.position[leaf];
+                auto it = std::upper_bound(gathered.begin(), gathered.end(), p,
+                                           [](uint32_t x, const Range& r) { return x < r.end; });
+                if (it != gathered.end() && it->begin <= p)
+                    continue;
+                gathered.insert(it, {p, p + 1});
+                for (uint32_t v : input_faces_[leaf])
+                    box.extend(positions_[v]);
+                ++report_.cover_closure_added;
+            }
+        coalesce(gathered, own);
+        covers.ranges.insert(covers.ranges.end(), own.begin(), own.end());
         covers.range_offsets.push_back(uint32_t(covers.ranges.size()));
-        covers.bounds.push_back(nodeBounds(face_cover_[alive[t]]));
+        covers.bounds.push_back(box);
     }
 }
 
@@ -943,7 +1116,7 @@ BaseMesh Decimator::extract() const
             {
                 remap[v] = uint32_t(base.mesh.positions.size());
                 base.mesh.positions.push_back(positions_[v]);
-                base.source_vertex.push_back(v);
+                base.source_vertex.push_back(internal_to_input_[v]);
             }
             base.mesh.indices.push_back(remap[v]);
         }
@@ -1016,7 +1189,7 @@ std::vector<VertexClass> classifyVertices(const Mesh& mesh, double feature_angle
     Decimator decimator(mesh, options, report);
     std::vector<VertexClass> classes(mesh.positions.size(), VertexClass::Complex);
     for (uint32_t v = 0; v < mesh.positions.size(); ++v)
-        classes[v] = decimator.classify(v);
+        classes[v] = decimator.classifyInput(v);
     return classes;
 }
 

@@ -78,7 +78,10 @@ enum class StopReason : uint8_t
 };
 const char* stopReasonName(StopReason reason);
 
-// Cover sets of the base triangles, stored as sorted index ranges. The input triangles are put
+// Cover sets of the base triangles, stored as sorted index ranges. A cover holds the union of the
+// covers of the triangles its base triangle replaced (the paper's rule), closed over the
+// triangle's barycentric grid of step 1/4: the input triangle nearest to each of those 15 points
+// belongs to the cover too. The input triangles are put
 // in a spatial (Morton) order of their centroids; a cover set is a list of ranges of positions in
 // that order. Covers are spatially compact, so a set of thousands of triangles takes a few dozen
 // ranges, and covers of neighbouring base triangles overlap without being copied index by index.
@@ -131,6 +134,7 @@ struct DecimateReport
     double diagonal = 0.0;         // of the input
     size_t cover_total = 0;        // sum of the cover set sizes
     size_t cover_ranges = 0;       // index ranges that store them
+    size_t cover_closure_added = 0; // input triangles added by the grid closure (see CoverSets)
     StopReason stop = StopReason::NoCandidates;
     double seconds = 0.0;
 };

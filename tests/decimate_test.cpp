@@ -318,31 +318,46 @@ TEST_CASE("decimate: cover sets are complete and hold each base triangle's regio
         CHECK(outside_bounds == 0);
         CHECK(std::count(covered.begin(), covered.end(), 0) == 0);
 
-        // The input surface nearest to points of a base triangle lies in its cover set.
+        // The input surface nearest to a base triangle's points lies in its cover set: exactly at
+        // the vertices and at every point of the 1/4 barycentric grid (where the regular mesh will
+        // be sampled); elsewhere the cover holds surface within the triangle's error bound of the
+        // nearest.
         TriangleBvh input_bvh(input);
-        size_t probes = 0;
+        size_t probes = 0, off_grid = 0, off_grid_exact = 0;
+        auto distanceToCover = [&](size_t t, const glm::vec3& p) {
+            float best = INFINITY;
+            covers.forEach(t, [&](uint32_t f) {
+                glm::vec3 q = closestPointOnTriangle(p, input.positions[input.indices[f * 3]],
+                                                     input.positions[input.indices[f * 3 + 1]],
+                                                     input.positions[input.indices[f * 3 + 2]]);
+                best = std::min(best, glm::dot(q - p, q - p));
+            });
+            return std::sqrt(best);
+        };
+        const float tolerance = 1e-6f * float(report.diagonal);
         for (size_t t = 0; t < base.mesh.triangleCount(); ++t)
         {
             glm::vec3 a = base.mesh.positions[base.mesh.indices[t * 3]], b = base.mesh.positions[base.mesh.indices[t * 3 + 1]],
                       c = base.mesh.positions[base.mesh.indices[t * 3 + 2]];
-            for (glm::vec3 w : {glm::vec3(1, 1, 1) / 3.0f, glm::vec3(0.6f, 0.2f, 0.2f), glm::vec3(0.2f, 0.6f, 0.2f),
-                                glm::vec3(0.2f, 0.2f, 0.6f), glm::vec3(0.98f, 0.01f, 0.01f)})
+            for (int i = 0; i <= 4; ++i)
+                for (int j = 0; i + j <= 4; ++j)
+                {
+                    glm::vec3 p = a * (1.0f - float(i + j) / 4.0f) + b * (float(i) / 4.0f) + c * (float(j) / 4.0f);
+                    CHECK(distanceToCover(t, p) <= std::sqrt(input_bvh.closestPoint(p).distance_sq) + tolerance);
+                    ++probes;
+                }
+            for (glm::vec3 w : {glm::vec3(0.6f, 0.2f, 0.2f), glm::vec3(0.2f, 0.7f, 0.1f), glm::vec3(0.1f, 0.3f, 0.6f)})
             {
                 glm::vec3 p = a * w.x + b * w.y + c * w.z;
-                TriangleBvh::Closest nearest = input_bvh.closestPoint(p);
-                float in_cover = INFINITY;
-                covers.forEach(t, [&](uint32_t f) {
-                    glm::vec3 q = closestPointOnTriangle(p, input.positions[input.indices[f * 3]],
-                                                         input.positions[input.indices[f * 3 + 1]],
-                                                         input.positions[input.indices[f * 3 + 2]]);
-                    in_cover = std::min(in_cover, glm::dot(q - p, q - p));
-                });
-                CHECK(std::sqrt(in_cover) <= std::sqrt(nearest.distance_sq) + 1e-6f * float(report.diagonal));
-                ++probes;
+                float nearest = std::sqrt(input_bvh.closestPoint(p).distance_sq), in_cover = distanceToCover(t, p);
+                CHECK(in_cover <= nearest + base.triangle_error[t] + tolerance);
+                ++off_grid;
+                off_grid_exact += in_cover <= nearest + tolerance;
             }
             CHECK(covers.contains(t, covers.order[covers.ranges[covers.range_offsets[t]].begin]));
         }
-        CHECK(probes == base.mesh.triangleCount() * 5);
+        MESSAGE(off_grid_exact << " of " << off_grid << " off-grid probes find their exact nearest point in the cover");
+        CHECK(probes == base.mesh.triangleCount() * 15);
     }
 }
 
