@@ -660,10 +660,9 @@ private:
     // Splits loop (vertex ids in winding order) by the plane through a split line and `normal`;
     // picks the split with the best aspect ratio (smallest distance of a loop vertex to the
     // plane over the split length), recursing on both halves.
-    bool splitLoop(const std::vector<uint32_t>& loop, const glm::vec3& normal, Triangulation& out,
-                   int forced_a = -1, int forced_b = -1) const
+    bool splitLoop(const uint32_t* loop, int n, const glm::vec3& normal, Triangulation& out, int forced_a = -1,
+                   int forced_b = -1) const
     {
-        const int n = int(loop.size());
         if (n == 3)
         {
             out.triangles.push_back({loop[0], loop[1], loop[2]});
@@ -678,7 +677,7 @@ private:
                     continue; // adjacent around the loop
                 if (forced_a >= 0 && !(i == std::min(forced_a, forced_b) && j == std::max(forced_a, forced_b)))
                     continue;
-                const glm::vec3 pi = positions_[loop[size_t(i)]], pj = positions_[loop[size_t(j)]];
+                const glm::vec3 pi = positions_[loop[i]], pj = positions_[loop[j]];
                 glm::vec3 split_normal = glm::cross(pj - pi, normal);
                 float len = glm::length(split_normal), split_length = glm::length(pj - pi);
                 if (len <= 0.0f || split_length <= 0.0f)
@@ -691,7 +690,7 @@ private:
                 {
                     if (m == i || m == j)
                         continue;
-                    float s = glm::dot(positions_[loop[size_t(m)]] - pi, split_normal);
+                    float s = glm::dot(positions_[loop[m]] - pi, split_normal);
                     bool inside = m > i && m < j;
                     ok = inside ? s > 0.0f : s < 0.0f;
                     min_distance = std::min(min_distance, std::fabs(s));
@@ -704,11 +703,15 @@ private:
             }
         if (best_i < 0)
             return false;
-        std::vector<uint32_t> first(loop.begin() + best_i, loop.begin() + best_j + 1);
-        std::vector<uint32_t> second(loop.begin() + best_j, loop.end());
-        second.insert(second.end(), loop.begin(), loop.begin() + best_i + 1);
-        out.diagonals.push_back({loop[size_t(best_i)], loop[size_t(best_j)]});
-        return splitLoop(first, normal, out) && splitLoop(second, normal, out);
+        // loop[i..j] and loop[j..n) + loop[0..i], both keeping the winding.
+        uint32_t second[kMaxRing];
+        int second_n = 0;
+        for (int m = best_j; m < n; ++m)
+            second[second_n++] = loop[m];
+        for (int m = 0; m <= best_i; ++m)
+            second[second_n++] = loop[m];
+        out.diagonals.push_back({loop[best_i], loop[best_j]});
+        return splitLoop(loop + best_i, best_j - best_i + 1, normal, out) && splitLoop(second, second_n, normal, out);
     }
 
     // ---- removal ----
@@ -844,7 +847,6 @@ bool Decimator::Plan::prepare(const Decimator& d, VertexId v, Refusal& refusal)
 
     // The hole's loop: the ring (closed), or the chain a0..am closed by a new boundary edge, which
     // must not exist already.
-    std::vector<uint32_t> loop(fan.ring, fan.ring + fan.k);
     refusal = Refusal::Topology;
     if (!fan.closed && d.edgeExists(fan.ring[0], fan.ring[fan.k - 1]))
         return false;
@@ -852,7 +854,8 @@ bool Decimator::Plan::prepare(const Decimator& d, VertexId v, Refusal& refusal)
     feature_split = fan.type == VertexClass::InteriorEdge;
     const int fa = fan.line_a, fb = fan.line_b;
     const bool adjacent = feature_split && (std::abs(fa - fb) == 1 || std::abs(fa - fb) == fan.k - 1);
-    const bool split = feature_split && !adjacent ? d.splitLoop(loop, normal, tri, fa, fb) : d.splitLoop(loop, normal, tri);
+    const bool split = feature_split && !adjacent ? d.splitLoop(fan.ring, fan.k, normal, tri, fa, fb)
+                                                     : d.splitLoop(fan.ring, fan.k, normal, tri);
     refusal = Refusal::NoSplit;
     if (!split)
         return false;

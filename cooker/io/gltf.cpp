@@ -528,6 +528,8 @@ Mesh parseGltf(std::string_view data, const std::string& path, ImportReport& rep
         fail(path, err.empty() ? "not a valid glTF 2.0 file" : oneLine(err));
     if (!warn.empty())
         report.warnings.push_back(path + ": " + oneLine(warn));
+    if (model.asset.version.empty() || model.asset.version[0] != '2')
+        fail(path, "glTF version '" + model.asset.version + "' is not supported (only glTF 2.0)");
 
     return GltfReader(model, path, report).read();
 }

@@ -102,6 +102,8 @@ Mesh readMesh(const std::string& path, ImportReport* report_out)
         if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
             fail(path, "vertex position is not a finite number");
 
+    if (mesh.triangleCount() == 0)
+        report.warnings.push_back(path + ": the file holds no triangles");
     report.source_vertices = mesh.positions.size();
     report.source_triangles = mesh.triangleCount();
     report.welded_vertices = weldByPosition(mesh);

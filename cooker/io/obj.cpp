@@ -32,6 +32,9 @@ bool parseCorner(std::string_view token, size_t vertex_count, int64_t& index)
 
 Mesh parseObj(std::string_view data, const std::string& path, ImportReport& report)
 {
+    if (data.size() >= 2 && ((uint8_t(data[0]) == 0xfe && uint8_t(data[1]) == 0xff) ||
+                             (uint8_t(data[0]) == 0xff && uint8_t(data[1]) == 0xfe)))
+        fail(path, "the file is UTF-16 text; OBJ files are read as ASCII or UTF-8");
     Mesh mesh;
     TextCursor cursor(data);
     size_t normals = 0, texcoords = 0, lines = 0, points = 0, small_faces = 0;
