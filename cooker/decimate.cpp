@@ -11,6 +11,8 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <memory>
+#include <thread>
 
 namespace wavelod
 {
@@ -220,9 +222,6 @@ public:
     {
         cleanInput(input);
         markFeatures();
-        for (uint32_t v = 0; v < positions_.size(); ++v)
-            if (!vertex_faces_[v].empty())
-                ++report_.vertex_classes[size_t(classify(v))];
     }
 
     void run()
@@ -242,6 +241,7 @@ public:
                 continue;
             Fan fan;
             buildFan(VertexId{v}, fan);
+            ++report_.vertex_classes[size_t(fan.type)];
             if (removable(fan.type))
                 queue_.set(v, estimate(VertexId{v}, fan));
         }
@@ -970,10 +970,23 @@ void Decimator::buildCoverSets(const std::vector<uint32_t>& alive, BaseMesh& bas
     CoverSets& covers = base.covers;
     const uint32_t n = leaf_count_;
 
+    const std::vector<uint8_t>& kept = leaf_kept_;
+    Mesh kept_mesh;
+    kept_mesh.positions = positions_;
+    std::vector<uint32_t> kept_leaf;
+    for (uint32_t t = 0; t < n; ++t)
+        if (kept[t])
+        {
+            kept_mesh.indices.insert(kept_mesh.indices.end(), input_faces_[t].begin(), input_faces_[t].end());
+            kept_leaf.push_back(t);
+        }
+    // The input's BVH (for the closure below) builds on a second thread meanwhile.
+    std::unique_ptr<TriangleBvh> input_bvh;
+    std::thread bvh_builder([&] { input_bvh = std::make_unique<TriangleBvh>(kept_mesh); });
+
     // Morton order of the kept input triangles' centroids.
     Bounds centroid_box;
     std::vector<glm::vec3> centroid(n);
-    const std::vector<uint8_t>& kept = leaf_kept_;
     for (uint32_t t = 0; t < n; ++t)
         if (kept[t])
         {
@@ -1056,18 +1069,9 @@ void Decimator::buildCoverSets(const std::vector<uint32_t>& alive, BaseMesh& bas
     // The points the regular mesh will be built from matter most, so each base triangle's cover
     // is closed over its barycentric grid of step 1/4 (the vertices of two 1->4 subdivisions):
     // the input triangle nearest to each grid point joins the cover.
-    Mesh kept_mesh;
-    kept_mesh.positions = positions_;
-    std::vector<uint32_t> kept_leaf;
-    for (uint32_t t = 0; t < n; ++t)
-        if (kept[t])
-        {
-            kept_mesh.indices.insert(kept_mesh.indices.end(), input_faces_[t].begin(), input_faces_[t].end());
-            kept_leaf.push_back(t);
-        }
-    const TriangleBvh input_bvh(kept_mesh);
     constexpr int kGrid = 4;
 
+    bvh_builder.join();
     std::vector<Range> own;
     covers.range_offsets.push_back(0);
     for (uint32_t f : alive)
@@ -1085,7 +1089,7 @@ void Decimator::buildCoverSets(const std::vector<uint32_t>& alive, BaseMesh& bas
             for (int j = 0; i + j <= kGrid; ++j)
             {
                 const float u = float(i) / kGrid, w = float(j) / kGrid;
-                const uint32_t leaf = kept_leaf[input_bvh.closestPoint(a * (1.0f - u - w) + b * u + c * w).triangle];
+                const uint32_t leaf = kept_leaf[input_bvh->closestPoint(a * (1.0f - u - w) + b * u + c * w).triangle];
                 const uint32_t p = covers.position[leaf];
                 auto it = std::upper_bound(gathered.begin(), gathered.end(), p,
                                            [](uint32_t x, const Range& r) { return x < r.end; });
