@@ -436,22 +436,19 @@ private:
     {
         uint32_t id = uint32_t(faces_.size());
         faces_.push_back(f);
-        face_error_.push_back(error);
-        face_cover_.push_back(cover);
-        face_alive_.push_back(1);
-        face_points_.push_back(kNoPoint);
-        for (uint32_t v : f)
-            vertex_faces_[v].push_back(id);
+        face_data_.push_back({error, cover, kNoPoint, 1});
+        for (int k = 0; k < 3; ++k)
+            vertex_faces_[f[k]].push_back({id, f[(k + 1) % 3], f[(k + 2) % 3]});
         ++alive_faces_;
     }
 
     void killFace(FaceId f)
     {
-        face_alive_[f.index] = 0;
+        face_data_[f.index].alive = 0;
         for (uint32_t v : faces_[f.index])
         {
             auto& list = vertex_faces_[v];
-            list.erase(std::find(list.begin(), list.end(), f.index));
+            list.erase(std::find_if(list.begin(), list.end(), [&](const Corner& c) { return c.face == f.index; }));
         }
         --alive_faces_;
     }
@@ -482,25 +479,17 @@ private:
     // An edge (a, b) on some face other than those listed.
     bool edgeExists(uint32_t a, uint32_t b) const
     {
-        for (uint32_t f : vertex_faces_[a])
-        {
-            const auto& v = faces_[f];
-            if (v[0] == b || v[1] == b || v[2] == b)
+        for (const Corner& c : vertex_faces_[a])
+            if (c.next == b || c.prev == b)
                 return true;
-        }
         return false;
     }
 
     bool faceExists(uint32_t a, uint32_t b, uint32_t c) const
     {
-        for (uint32_t f : vertex_faces_[a])
-        {
-            const auto& v = faces_[f];
-            bool has_b = v[0] == b || v[1] == b || v[2] == b;
-            bool has_c = v[0] == c || v[1] == c || v[2] == c;
-            if (has_b && has_c)
+        for (const Corner& k : vertex_faces_[a])
+            if ((k.next == b && k.prev == c) || (k.next == c && k.prev == b))
                 return true;
-        }
         return false;
     }
 
@@ -520,10 +509,8 @@ private:
         uint32_t from[kMaxRing], to[kMaxRing];
         for (int i = 0; i < n; ++i)
         {
-            const auto& f = faces_[faces[size_t(i)]];
-            int c = f[0] == v ? 0 : f[1] == v ? 1 : 2;
-            from[i] = f[(c + 1) % 3];
-            to[i] = f[(c + 2) % 3];
+            from[i] = faces[size_t(i)].next;
+            to[i] = faces[size_t(i)].prev;
         }
         // Manifold fans have every link vertex at most once as a start and once as an end.
         for (int i = 0; i < n; ++i)
@@ -551,7 +538,7 @@ private:
         for (int step = 0; step < n; ++step)
         {
             fan.ring[fan.k++] = from[current];
-            fan.faces[fan.face_count++] = faces[size_t(current)];
+            fan.faces[fan.face_count++] = faces[size_t(current)].face;
             int next = -1;
             for (int j = 0; j < n; ++j)
                 if (from[j] == to[current])
@@ -615,17 +602,20 @@ private:
         normal = glm::vec3(0.0f);
         centroid = glm::vec3(0.0f);
         float area = 0.0f;
-        for (int i = 0; i < fan.face_count; ++i)
+        const glm::vec3& p = positions_[v.index];
+        for (int i = 0; i < fan.face_count; ++i) // face i is (v, ring[i], ring[i + 1 mod k])
         {
-            glm::vec3 n = faceNormal(fan.faces[i]);
-            float a = glm::length(n);
-            const auto& f = faces_[fan.faces[i]];
+            const glm::vec3& a = positions_[fan.ring[i]];
+            const glm::vec3& b = positions_[fan.ring[(i + 1) % fan.k]];
+            glm::vec3 n = glm::cross(a - p, b - p);
+            float w = glm::length(n);
             normal += n;
-            centroid += (positions_[f[0]] + positions_[f[1]] + positions_[f[2]]) * (a / 3.0f);
-            area += a;
+            centroid += (p + a + b) * (w / 3.0f);
+            area += w;
         }
-        centroid = area > 0.0f ? centroid / area : positions_[v.index];
+        centroid = area > 0.0f ? centroid / area : p;
     }
+
 
     // The cheap error estimate that first orders the queue: distance to the fan's plane or line.
     float estimate(VertexId v, const Fan& fan) const
@@ -716,15 +706,14 @@ private:
 
     // ---- removal ----
 
-    Bounds nodeBounds(uint32_t node) const
+    Bounds leafBounds(uint32_t leaf) const
     {
-        if (node >= leaf_count_)
-            return node_bounds_[node - leaf_count_];
         Bounds box;
-        for (uint32_t v : input_faces_[node])
+        for (uint32_t v : input_faces_[leaf])
             box.extend(positions_[v]);
         return box;
     }
+
 
     // A removal worked out but not applied: the fan, the hole's triangulation, the measured error
     // and the bound the new triangles will carry.
@@ -752,19 +741,11 @@ private:
         node_begin_.push_back(uint32_t(node_children_.size()));
         for (int i = 0; i < fan.face_count; ++i)
         {
-            uint32_t child = face_cover_[fan.faces[i]];
+            uint32_t child = face_data_[fan.faces[i]].cover;
             if (std::find(node_children_.begin() + node_begin_.back(), node_children_.end(), child) ==
                 node_children_.end())
                 node_children_.push_back(child);
         }
-        Bounds box;
-        for (uint32_t c = node_begin_.back(); c < node_children_.size(); ++c)
-        {
-            Bounds child = nodeBounds(node_children_[c]);
-            box.extend(child.min);
-            box.extend(child.max);
-        }
-        node_bounds_.push_back(box);
         for (int i = 0; i < fan.face_count; ++i)
             killFace(FaceId{fan.faces[i]});
         const uint32_t first_new = uint32_t(faces_.size());
@@ -773,8 +754,8 @@ private:
         for (const auto& [point, triangle] : plan.assignment)
         {
             uint32_t f = first_new + triangle;
-            point_next_[point] = face_points_[f];
-            face_points_[f] = point;
+            point_next_[point] = face_data_[f].points;
+            face_data_[f].points = point;
         }
 
         while (!feature_neighbours_[v].empty())
@@ -799,21 +780,31 @@ private:
     std::vector<uint32_t> internal_to_input_; // vertex renumbering (Morton order)
     std::vector<uint32_t> input_to_internal_;
     std::vector<std::array<uint32_t, 3>> faces_;
-    std::vector<uint8_t> face_alive_;
-    std::vector<float> face_error_;
-    std::vector<uint32_t> face_cover_; // cover node: < leaf_count_ an input triangle, else a merge node
-    std::vector<std::vector<uint32_t>> vertex_faces_;
+    // What a removal reads of each fan face, packed so that one cache line holds it.
+    struct FaceData
+    {
+        float error;     // bound of the face's distance to the input
+        uint32_t cover;  // cover node: < leaf_count_ an input triangle, else a merge node
+        uint32_t points; // first removed vertex listed on the face, or kNoPoint
+        uint32_t alive;
+    };
+    std::vector<FaceData> face_data_;
+    // A face seen from one of its corners: (v, next, prev) in winding order.
+    struct Corner
+    {
+        uint32_t face, next, prev;
+    };
+    std::vector<std::vector<Corner>> vertex_faces_;
     std::vector<std::vector<uint32_t>> feature_neighbours_;
     std::vector<uint8_t> removed_;
     size_t alive_faces_ = 0;
     // Removed original vertices, each listed on the current face nearest to it.
-    std::vector<uint32_t> face_points_; // per face: first listed vertex, or kNoPoint
     std::vector<uint32_t> point_next_;  // per vertex: the next vertex on the same face's list
 
     uint32_t leaf_count_ = 0;
     std::vector<std::array<uint32_t, 3>> input_faces_; // per leaf (input triangle)
     std::vector<uint8_t> leaf_kept_;                   // survived the clean-up
-    std::vector<Bounds> node_bounds_;                  // per merge node: the box of its leaves
+
     std::vector<uint32_t> node_begin_;    // merge node m's children start at node_children_[node_begin_[m]]
     std::vector<uint32_t> node_children_; // ... and end where the next node's start
 
@@ -883,10 +874,7 @@ bool Decimator::Plan::prepare(const Decimator& d, VertexId v, Refusal& refusal)
     // part of the error bound below.
     old_fan.clear();
     for (int i = 0; i < fan.face_count; ++i)
-    {
-        const auto& f = d.faces_[fan.faces[i]];
-        old_fan.push_back({d.positions_[f[0]], d.positions_[f[1]], d.positions_[f[2]]});
-    }
+        old_fan.push_back({d.positions_[v.index], d.positions_[fan.ring[i]], d.positions_[fan.ring[(i + 1) % fan.k]]});
     const float cos_limit = float(std::cos(d.options_.max_normal_angle * M_PI / 180.0));
     float centroid_gap = 0.0f;
     for (const auto& t : tri.triangles)
@@ -925,7 +913,7 @@ bool Decimator::Plan::prepare(const Decimator& d, VertexId v, Refusal& refusal)
     new_patch.clear();
     float carried = 0.0f;
     for (int i = 0; i < fan.face_count; ++i)
-        carried = std::max(carried, d.face_error_[fan.faces[i]]);
+        carried = std::max(carried, d.face_data_[fan.faces[i]].error);
     for (const auto& t : tri.triangles)
         new_patch.push_back({d.positions_[t[0]], d.positions_[t[1]], d.positions_[t[2]]});
 
@@ -949,7 +937,7 @@ bool Decimator::Plan::prepare(const Decimator& d, VertexId v, Refusal& refusal)
     track(v.index);
     const float v_distance_sq = error;
     for (int i = 0; i < fan.face_count; ++i)
-        for (uint32_t p = d.face_points_[fan.faces[i]]; p != kNoPoint; p = d.point_next_[p])
+        for (uint32_t p = d.face_data_[fan.faces[i]].points; p != kNoPoint; p = d.point_next_[p])
             track(p);
     error = std::sqrt(error);
 
@@ -1026,10 +1014,12 @@ void Decimator::buildCoverSets(const std::vector<uint32_t>& alive, BaseMesh& bas
         if (c >= n)
             ++uses[c - n];
     for (uint32_t f : alive)
-        if (face_cover_[f] >= n)
-            ++uses[face_cover_[f] - n];
+        if (face_data_[f].cover >= n)
+            ++uses[face_data_[f].cover - n];
 
     std::vector<std::vector<Range>> lists(merge_nodes);
+    std::vector<Bounds> node_bounds(merge_nodes);
+    auto boundsOf = [&](uint32_t node) { return node < n ? leafBounds(node) : node_bounds[node - n]; };
     std::vector<Range> gathered;
     auto coalesce = [](std::vector<Range>& ranges, std::vector<Range>& out) {
         std::sort(ranges.begin(), ranges.end(), [](const Range& a, const Range& b) { return a.begin < b.begin; });
@@ -1058,6 +1048,12 @@ void Decimator::buildCoverSets(const std::vector<uint32_t>& alive, BaseMesh& bas
             const std::vector<Range>& child = lists[*c - n];
             gathered.insert(gathered.end(), child.begin(), child.end());
         }
+        for (const uint32_t* c = first; c != last; ++c)
+        {
+            Bounds child = boundsOf(*c);
+            node_bounds[m].extend(child.min);
+            node_bounds[m].extend(child.max);
+        }
         coalesce(gathered, lists[m]);
         for (const uint32_t* c = first; c != last; ++c)
             if (*c >= n && --uses[*c - n] == 0)
@@ -1076,13 +1072,13 @@ void Decimator::buildCoverSets(const std::vector<uint32_t>& alive, BaseMesh& bas
     covers.range_offsets.push_back(0);
     for (uint32_t f : alive)
     {
-        const uint32_t node = face_cover_[f];
+        const uint32_t node = face_data_[f].cover;
         gathered.clear();
         if (node < n)
             gathered.push_back({covers.position[node], covers.position[node] + 1});
         else
             gathered = lists[node - n];
-        Bounds box = nodeBounds(node);
+        Bounds box = boundsOf(node);
 
         const glm::vec3 a = positions_[faces_[f][0]], b = positions_[faces_[f][1]], c = positions_[faces_[f][2]];
         for (int i = 0; i <= kGrid; ++i)
@@ -1113,7 +1109,7 @@ BaseMesh Decimator::extract() const
     std::vector<uint32_t> remap(positions_.size(), UINT32_MAX);
     std::vector<uint32_t> alive;
     for (uint32_t f = 0; f < faces_.size(); ++f)
-        if (face_alive_[f])
+        if (face_data_[f].alive)
             alive.push_back(f);
 
     for (uint32_t f : alive)
@@ -1135,7 +1131,7 @@ BaseMesh Decimator::extract() const
 
     buildCoverSets(alive, base);
     for (uint32_t f : alive)
-        base.triangle_error.push_back(face_error_[f]);
+        base.triangle_error.push_back(face_data_[f].error);
     return base;
 }
 
