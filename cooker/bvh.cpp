@@ -3,6 +3,7 @@
 #include <glm/geometric.hpp>
 
 #include <algorithm>
+#include <cmath>
 
 namespace wavelod
 {
@@ -57,6 +58,27 @@ glm::vec3 closestPointOnTriangle(const glm::vec3& p, const glm::vec3& a, const g
     }
     const float denom = 1.0f / sum;
     return a + ab * (vb * denom) + ac * (vc * denom);
+}
+
+bool intersectRayTriangle(const glm::vec3& origin, const glm::vec3& direction, const glm::vec3& a, const glm::vec3& b,
+                          const glm::vec3& c, float& t, float& u, float& v)
+{
+    const glm::vec3 e1 = b - a, e2 = c - a;
+    const glm::vec3 p = glm::cross(direction, e2);
+    const float det = glm::dot(e1, p);
+    if (det == 0.0f || !std::isfinite(det))
+        return false;
+    const float inv = 1.0f / det;
+    const glm::vec3 s = origin - a;
+    u = glm::dot(s, p) * inv;
+    if (u < 0.0f || u > 1.0f)
+        return false;
+    const glm::vec3 q = glm::cross(s, e1);
+    v = glm::dot(direction, q) * inv;
+    if (v < 0.0f || u + v > 1.0f)
+        return false;
+    t = glm::dot(e2, q) * inv;
+    return true;
 }
 
 namespace
@@ -274,6 +296,74 @@ TriangleBvh::Closest TriangleBvh::closestPoint(const glm::vec3& p, float max_dis
         if (near_entry.distance_sq < best.distance_sq)
             stack[top++] = near_entry;
     }
+    return best;
+}
+
+} // namespace wavelod
+
+namespace wavelod
+{
+
+TriangleBvh::RayHit TriangleBvh::raycast(const glm::vec3& origin, const glm::vec3& direction, float t_min,
+                                         float t_max) const
+{
+    RayHit best;
+    best.t = t_max;
+    if (nodes_.empty())
+        return best;
+    // Slab test; a zero direction component gives +-inf, which the min/max handle.
+    const glm::vec3 inv = 1.0f / direction;
+    auto enter = [&](const Node& n) {
+        glm::vec3 t0 = (n.min - origin) * inv, t1 = (n.max - origin) * inv;
+        glm::vec3 lo = glm::min(t0, t1), hi = glm::max(t0, t1);
+        float near_t = std::max(std::max(lo.x, lo.y), std::max(lo.z, t_min));
+        float far_t = std::min(std::min(hi.x, hi.y), std::min(hi.z, best.t));
+        return near_t <= far_t ? near_t : std::numeric_limits<float>::infinity();
+    };
+    struct Entry
+    {
+        uint32_t node;
+        float t;
+    };
+    Entry stack[kStackSize];
+    int top = 0;
+    float t_root = enter(nodes_[0]);
+    if (t_root == std::numeric_limits<float>::infinity())
+        return best;
+    stack[top++] = {0, t_root};
+    while (top > 0)
+    {
+        Entry entry = stack[--top];
+        if (entry.t >= best.t)
+            continue;
+        const Node& node = nodes_[entry.node];
+        if (node.count > 0)
+        {
+            for (uint32_t i = node.first; i < node.first + node.count; ++i)
+            {
+                const Triangle& tri = triangles_[i];
+                float t, u, v;
+                if (intersectRayTriangle(origin, direction, tri.a, tri.b, tri.c, t, u, v) && t > t_min && t < best.t)
+                {
+                    best.t = t;
+                    best.u = u;
+                    best.v = v;
+                    best.triangle = ids_[i];
+                }
+            }
+            continue;
+        }
+        float tl = enter(nodes_[node.first]), tr = enter(nodes_[node.first + 1]);
+        Entry near_entry{node.first, tl}, far_entry{node.first + 1, tr};
+        if (tr < tl)
+            std::swap(near_entry, far_entry);
+        if (far_entry.t < best.t)
+            stack[top++] = far_entry;
+        if (near_entry.t < best.t)
+            stack[top++] = near_entry;
+    }
+    if (best.triangle == UINT32_MAX)
+        best.t = std::numeric_limits<float>::infinity();
     return best;
 }
 

@@ -15,6 +15,11 @@
 namespace wavelod
 {
 
+// Ray (origin + t * direction) against triangle (a, b, c), either side: true with t and the
+// barycentrics u, v of b and c when it hits (Moller and Trumbore 1997).
+bool intersectRayTriangle(const glm::vec3& origin, const glm::vec3& direction, const glm::vec3& a, const glm::vec3& b,
+                          const glm::vec3& c, float& t, float& u, float& v);
+
 // The point of triangle (a, b, c) closest to p (Ericson, Real-Time Collision Detection, 5.1.5).
 glm::vec3 closestPointOnTriangle(const glm::vec3& p, const glm::vec3& a, const glm::vec3& b, const glm::vec3& c);
 
@@ -33,6 +38,18 @@ public:
 
     // Exact closest point of the mesh to p among points closer than sqrt(max_distance_sq).
     Closest closestPoint(const glm::vec3& p, float max_distance_sq = std::numeric_limits<float>::infinity()) const;
+
+    struct RayHit
+    {
+        float t = std::numeric_limits<float>::infinity(); // origin + t * direction
+        float u = 0.0f, v = 0.0f;                         // barycentrics of corners 1 and 2
+        uint32_t triangle = UINT32_MAX;                   // UINT32_MAX when the ray hits nothing
+    };
+
+    // Nearest intersection of the ray origin + t * direction, t in (t_min, t_max), with either
+    // side of any triangle (Moller-Trumbore). `direction` need not be normalised.
+    RayHit raycast(const glm::vec3& origin, const glm::vec3& direction, float t_min = 0.0f,
+                   float t_max = std::numeric_limits<float>::infinity()) const;
 
     bool empty() const { return triangles_.empty(); }
     size_t nodeCount() const { return nodes_.size(); }

@@ -100,6 +100,17 @@ check "base of a broken file" 1 "$wavelod" base "$assimp/invalid/empty.ply" -o "
 checks=$((checks + 1))
 if [ -e "$tmp/broken.obj" ]; then echo "FAIL: base left an output for a broken input"; failures=$((failures + 1)); fi
 
+# Virtual scanner: the paper's three views by default, a ring, refusals
+check "scan bunny" 0 "$wavelod" scan "$bunny" -o "$tmp/scans" --resolution 64x48 --json
+contains "scan json" "$tmp/out" '"file":"bunny_left90.ply"'
+checks=$((checks + 1))
+if [ "$(grep -c '^bmesh' "$tmp/scans/bunny.conf")" -ne 3 ]; then echo "FAIL: scan .conf does not list 3 scans"; failures=$((failures + 1)); fi
+check "scan ring" 0 "$wavelod" scan "$fandisk" -o "$tmp/ring" --ring 8 --resolution 32x32 --noise 0.001 --dropout 0.1
+contains "scan ring text" "$tmp/out" "8 range images"
+check "scan bad view" 2 "$wavelod" scan "$bunny" -o "$tmp/x" --views sideways
+check "scan bad resolution" 2 "$wavelod" scan "$bunny" -o "$tmp/x" --resolution 0x10
+check "scan broken mesh" 1 "$wavelod" scan "$assimp/invalid/empty.ply" -o "$tmp/broken-scan"
+
 # Bad input: exit 1, one line naming the file, no output file
 for bad in invalid/empty.ply invalid/OutOfMemory.off glTF2/IndexOutOfRange/IndexOutOfRange.gltf \
            glTF2/BoxWithInfinites-glTF-Binary/BoxWithInfinites.glb; do

@@ -8,6 +8,7 @@
 #include "decimate.h"
 #include "error.h"
 #include "mesh_report.h"
+#include "range_image.h"
 #include "io/file.h"
 #include "io/mesh_io.h"
 
@@ -186,4 +187,67 @@ TEST_CASE("corpus: every loadable model decimates without a crash and keeps its 
     }
     MESSAGE(decimated << " models decimated, " << refused << " without usable triangles");
     CHECK(decimated >= 50); // 52 with assimp-testmodels 5.2: the others hold only points, lines or nothing
+}
+
+TEST_CASE("corpus: damaged range grids and .conf files are refused, never crash")
+{
+    Mesh sphere = readMesh(test::bunnyPath());
+    ScanOptions options;
+    options.width = 24;
+    options.height = 16;
+    ScanSet scans = scanMesh(sphere, paperViews(), options);
+    const std::string dir = std::filesystem::temp_directory_path() / ("wavelod-range-corpus-" + std::to_string(getpid()));
+    std::filesystem::create_directories(dir);
+    const std::string conf = writeScanSet(dir, "bunny", scans);
+    std::mt19937_64 rng(99);
+    size_t refused = 0, attempts = 0;
+    for (bool binary : {true, false})
+    {
+        const std::string bytes = encodeRangeGrid(scans.images[0], binary);
+        for (size_t length = 0; length < bytes.size(); length += 1 + length / 8)
+        {
+            ++attempts;
+            try
+            {
+                parseRangeGrid(std::string_view(bytes).substr(0, length), "cut.ply");
+            }
+            catch (const Error&)
+            {
+                ++refused;
+            }
+        }
+        for (int k = 0; k < 200; ++k)
+        {
+            std::string corrupt = bytes;
+            for (int c = 0; c < 4; ++c)
+                corrupt[rng() % corrupt.size()] = char(rng());
+            ++attempts;
+            try
+            {
+                parseRangeGrid(corrupt, "corrupt.ply");
+            }
+            catch (const Error&)
+            {
+                ++refused;
+            }
+        }
+    }
+    const std::string text = readFile(conf);
+    for (size_t length = 0; length < text.size(); ++length)
+    {
+        writeFileAtomic(dir + "/cut.conf", std::string_view(text).substr(0, length));
+        ++attempts;
+        try
+        {
+            readScanConf(dir + "/cut.conf");
+        }
+        catch (const Error& e)
+        {
+            ++refused;
+            CHECK(std::string(e.what()).find("cut.conf") != std::string::npos);
+        }
+    }
+    std::filesystem::remove_all(dir);
+    MESSAGE(attempts << " damaged range files, " << refused << " refused");
+    CHECK(refused > attempts / 2);
 }

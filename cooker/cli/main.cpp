@@ -49,6 +49,19 @@ const Command kCommands[] = {
      "plane or have a quality below --min-quality (default 0.05).\n"
      "--json reports counts, refusals by reason, the error bound, cover-set size and the stop reason.\n",
      runBase},
+    {"scan", "make range images of a mesh with a virtual range scanner",
+     "usage: wavelod scan MESH -o DIR [--views LIST | --ring N] [--resolution WxH] [--noise SIGMA]\n"
+     "                    [--dropout P] [--seed S] [--distance R] [--json]\n"
+     "\n"
+     "Ray casts MESH from each view into Stanford range-grid PLYs, DIR/NAME_VIEW.ply, listed with\n"
+     "their poses in DIR/NAME.conf (bmesh FILE tx ty tz qi qj qk qr: world = R(q) local + t).\n"
+     "Views: the paper's front,left90,right45 by default; a comma list of front, back, top,\n"
+     "bottom, leftDEG, rightDEG, upDEG, downDEG; or --ring N views around +y, alternately 25\n"
+     "degrees above and below the horizontal. The scanner stands R bounding-sphere radii from the\n"
+     "centre (default 2.5) with the sphere filling the image (default 512x512). --noise adds\n"
+     "Gaussian noise of deviation SIGMA (mesh units) along each ray; --dropout drops samples with\n"
+     "probability P. Deterministic for a seed.\n",
+     runScan},
 };
 const size_t kCommandCount = sizeof(kCommands) / sizeof(kCommands[0]);
 

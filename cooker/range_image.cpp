@@ -1,0 +1,386 @@
+#include "range_image.h"
+
+#include "bvh.h"
+#include "error.h"
+#include "io/file.h"
+#include "io/ply.h"
+#include "io/text.h"
+
+#include <glm/geometric.hpp>
+#include <glm/gtc/constants.hpp>
+#include <glm/mat3x3.hpp>
+
+#include <cmath>
+#include <cstring>
+#include <thread>
+
+namespace wavelod
+{
+
+size_t RangeImage::validCount() const
+{
+    size_t n = 0;
+    for (uint8_t v : valid)
+        n += v != 0;
+    return n;
+}
+
+// ---- range-grid PLY ----
+
+RangeImage parseRangeGrid(std::string_view data, const std::string& path)
+{
+    PlyFile ply = parsePly(data, path);
+    RangeImage image;
+    bool have_cols = false, have_rows = false;
+    for (const std::string& info : ply.obj_info)
+    {
+        std::string_view line = info;
+        std::string_view key = takeToken(line);
+        uint64_t value = 0;
+        if (key == "num_cols" || key == "num_rows")
+        {
+            if (!parseNumber(takeToken(line), value) || value == 0 || value > (1u << 16))
+                fail(path, "bad obj_info " + std::string(key));
+            (key == "num_cols" ? image.cols : image.rows) = uint32_t(value);
+            (key == "num_cols" ? have_cols : have_rows) = true;
+        }
+    }
+    if (!have_cols || !have_rows)
+        fail(path, "not a range grid (no obj_info num_cols / num_rows)");
+
+    const PlyElement* vertex = ply.element("vertex");
+    const PlyElement* grid = ply.element("range_grid");
+    if (!vertex || !grid)
+        fail(path, "not a range grid (needs vertex and range_grid elements)");
+    const PlyProperty* x = vertex->property("x");
+    const PlyProperty* y = vertex->property("y");
+    const PlyProperty* z = vertex->property("z");
+    if (!x || !y || !z || x->is_list || y->is_list || z->is_list)
+        fail(path, "range grid vertices lack scalar x, y and z");
+    const PlyProperty* confidence = vertex->property("confidence");
+    const PlyProperty* cells = grid->property("vertex_indices");
+    if (!cells || !cells->is_list)
+        fail(path, "range_grid lacks its vertex_indices list");
+    const size_t count = size_t(image.rows) * image.cols;
+    if (grid->count != count)
+        fail(path, "range_grid has " + std::to_string(grid->count) + " cells, not rows x cols = " +
+                       std::to_string(image.rows) + " x " + std::to_string(image.cols));
+
+    image.points.assign(count, glm::vec3(0.0f));
+    image.valid.assign(count, 0);
+    if (confidence && !confidence->is_list)
+        image.confidence.assign(count, 0.0f);
+    for (size_t cell = 0; cell < count; ++cell)
+    {
+        size_t begin = cells->offsets[cell], end = cells->offsets[cell + 1];
+        if (end == begin)
+            continue;
+        if (end - begin > 1)
+            fail(path, "range_grid cell " + std::to_string(cell) + " lists " + std::to_string(end - begin) +
+                           " points (at most one)");
+        double index = cells->values[begin];
+        if (index < 0 || index >= double(vertex->count) || index != std::floor(index))
+            fail(path, "range_grid cell " + std::to_string(cell) + " refers to vertex " +
+                           std::to_string(int64_t(index)) + " of " + std::to_string(vertex->count));
+        size_t v = size_t(index);
+        glm::vec3 p(float(x->values[v]), float(y->values[v]), float(z->values[v]));
+        if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
+            fail(path, "range grid vertex " + std::to_string(v) + " is not a finite point");
+        image.points[cell] = p;
+        image.valid[cell] = 1;
+        if (!image.confidence.empty())
+            image.confidence[cell] = float(confidence->values[v]);
+    }
+    return image;
+}
+
+RangeImage readRangeGrid(const std::string& path) { return parseRangeGrid(readFile(path), path); }
+
+std::string encodeRangeGrid(const RangeImage& image, bool binary)
+{
+    const size_t count = size_t(image.rows) * image.cols;
+    const bool has_confidence = !image.confidence.empty();
+    size_t valid = image.validCount();
+    std::string out = std::string("ply\nformat ") + (binary ? "binary_little_endian" : "ascii") +
+                      " 1.0\ncomment written by wavelod\nobj_info num_cols " + std::to_string(image.cols) +
+                      "\nobj_info num_rows " + std::to_string(image.rows) + "\nelement vertex " +
+                      std::to_string(valid) + "\nproperty float x\nproperty float y\nproperty float z\n" +
+                      (has_confidence ? "property float confidence\n" : "") + "element range_grid " +
+                      std::to_string(count) + "\nproperty list uchar int vertex_indices\nend_header\n";
+    char buffer[160];
+    for (size_t i = 0; i < count; ++i)
+    {
+        if (!image.valid[i])
+            continue;
+        const glm::vec3& p = image.points[i];
+        if (binary)
+        {
+            float values[4] = {p.x, p.y, p.z, has_confidence ? image.confidence[i] : 0.0f};
+            out.append(reinterpret_cast<const char*>(values), has_confidence ? 16 : 12);
+        }
+        else
+        {
+            int n = has_confidence ? std::snprintf(buffer, sizeof(buffer), "%.9g %.9g %.9g %.9g\n", p.x, p.y, p.z,
+                                                   image.confidence[i])
+                                   : std::snprintf(buffer, sizeof(buffer), "%.9g %.9g %.9g\n", p.x, p.y, p.z);
+            out.append(buffer, size_t(n));
+        }
+    }
+    int32_t next = 0;
+    for (size_t i = 0; i < count; ++i)
+    {
+        if (binary)
+        {
+            out += char(image.valid[i] ? 1 : 0);
+            if (image.valid[i])
+            {
+                out.append(reinterpret_cast<const char*>(&next), 4);
+                ++next;
+            }
+        }
+        else if (image.valid[i])
+            out += "1 " + std::to_string(next++) + "\n";
+        else
+            out += "0\n";
+    }
+    return out;
+}
+
+// ---- .conf ----
+
+namespace
+{
+
+Pose parsePose(std::string_view& line, const std::string& where)
+{
+    float v[7];
+    for (float& x : v)
+        if (!parseNumber(takeToken(line), x) || !std::isfinite(x))
+            fail(where, "a pose needs seven numbers: tx ty tz qi qj qk qr");
+    glm::quat q(v[6], v[3], v[4], v[5]);
+    float len = glm::length(q);
+    if (!(len > 1e-6f))
+        fail(where, "the pose's quaternion is zero");
+    Pose pose;
+    pose.translation = glm::vec3(v[0], v[1], v[2]);
+    pose.rotation = q / len;
+    return pose;
+}
+
+std::string formatPose(const Pose& p)
+{
+    char buffer[256];
+    std::snprintf(buffer, sizeof(buffer), "%.9g %.9g %.9g %.9g %.9g %.9g %.9g", p.translation.x, p.translation.y,
+                  p.translation.z, p.rotation.x, p.rotation.y, p.rotation.z, p.rotation.w);
+    return buffer;
+}
+
+std::string directoryOf(const std::string& path)
+{
+    size_t slash = path.find_last_of('/');
+    return slash == std::string::npos ? std::string(".") : path.substr(0, slash);
+}
+
+} // namespace
+
+ScanSet readScanConf(const std::string& path)
+{
+    std::string text = readFile(path);
+    TextCursor cursor(text);
+    ScanSet scans;
+    const std::string dir = directoryOf(path);
+    while (!cursor.atEnd())
+    {
+        const std::string where = path + ":" + std::to_string(cursor.line());
+        std::string_view line = cursor.nextLine();
+        std::string_view keyword = takeToken(line);
+        if (keyword.empty() || keyword.front() == '#')
+            continue;
+        if (keyword == "camera")
+        {
+            scans.camera = parsePose(line, where);
+            scans.has_camera = true;
+        }
+        else if (keyword == "bmesh")
+        {
+            std::string file(takeToken(line));
+            if (file.empty())
+                fail(where, "bmesh needs a file name");
+            Pose pose = parsePose(line, where);
+            RangeImage image = readRangeGrid(file.front() == '/' ? file : dir + "/" + file);
+            image.pose = pose;
+            scans.files.push_back(file);
+            scans.images.push_back(std::move(image));
+        }
+        else
+            fail(where, "unknown .conf line '" + std::string(keyword.substr(0, 32)) + "' (expected camera or bmesh)");
+    }
+    if (scans.images.empty())
+        fail(path, "the .conf lists no range images (bmesh lines)");
+    return scans;
+}
+
+std::string writeScanSet(const std::string& dir, const std::string& name, const ScanSet& scans)
+{
+    std::string conf;
+    if (scans.has_camera)
+        conf += "camera " + formatPose(scans.camera) + "\n";
+    for (size_t i = 0; i < scans.images.size(); ++i)
+    {
+        writeFileAtomic(dir + "/" + scans.files[i], encodeRangeGrid(scans.images[i], true));
+        conf += "bmesh " + scans.files[i] + " " + formatPose(scans.images[i].pose) + "\n";
+    }
+    const std::string path = dir + "/" + name + ".conf";
+    writeFileAtomic(path, conf);
+    return path;
+}
+
+// ---- the virtual scanner ----
+
+std::vector<ScanView> paperViews() { return {{"front", 0, 0}, {"left90", -90, 0}, {"right45", 45, 0}}; }
+
+std::vector<ScanView> ringViews(int count)
+{
+    std::vector<ScanView> views;
+    for (int i = 0; i < count; ++i)
+        views.push_back({"ring" + std::to_string(i), 360.0f * float(i) / float(count), i % 2 ? -25.0f : 25.0f});
+    return views;
+}
+
+std::vector<ScanView> parseViews(const std::string& list)
+{
+    std::vector<ScanView> views;
+    size_t start = 0;
+    while (start <= list.size())
+    {
+        size_t comma = list.find(',', start);
+        std::string name = list.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+        start = comma == std::string::npos ? list.size() + 1 : comma + 1;
+        if (name.empty())
+            continue;
+        auto angle = [&](const char* prefix, float& out) {
+            size_t n = std::strlen(prefix);
+            return name.compare(0, n, prefix) == 0 && parseNumber(std::string_view(name).substr(n), out);
+        };
+        float a = 0;
+        if (name == "front")
+            views.push_back({name, 0, 0});
+        else if (name == "back")
+            views.push_back({name, 180, 0});
+        else if (name == "top")
+            views.push_back({name, 0, 90});
+        else if (name == "bottom")
+            views.push_back({name, 0, -90});
+        else if (angle("left", a))
+            views.push_back({name, -a, 0});
+        else if (angle("right", a))
+            views.push_back({name, a, 0});
+        else if (angle("up", a))
+            views.push_back({name, 0, a});
+        else if (angle("down", a))
+            views.push_back({name, 0, -a});
+        else
+            throw Error("unknown view '" + name + "' (front, back, top, bottom, leftDEG, rightDEG, upDEG, downDEG)");
+    }
+    if (views.empty())
+        throw Error("no views given");
+    return views;
+}
+
+namespace
+{
+
+uint64_t splitmix64(uint64_t x)
+{
+    x += 0x9e3779b97f4a7c15ull;
+    x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
+    x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
+    return x ^ (x >> 31);
+}
+
+double unit(uint64_t bits) { return (double(bits >> 11) + 0.5) * (1.0 / 9007199254740992.0); }
+
+// The scanner's rotation: local -z looks at the object, local +y is as close to world +y as the
+// view allows (world -z for views from straight above or below).
+glm::quat viewRotation(const glm::vec3& back) // back: unit vector from the object to the scanner
+{
+    glm::vec3 up = std::fabs(back.y) > 0.999f ? glm::vec3(0, 0, back.y > 0 ? -1.0f : 1.0f) : glm::vec3(0, 1, 0);
+    glm::vec3 x = glm::normalize(glm::cross(up, back));
+    glm::vec3 y = glm::cross(back, x);
+    return glm::quat_cast(glm::mat3(x, y, back));
+}
+
+} // namespace
+
+ScanSet scanMesh(const Mesh& mesh, const std::vector<ScanView>& views, const ScanOptions& options)
+{
+    if (mesh.triangleCount() == 0)
+        throw Error("the mesh has no triangles to scan");
+    if (options.width == 0 || options.height == 0)
+        throw Error("the scan resolution must be at least 1 x 1");
+    const Bounds bounds = computeBounds(mesh);
+    const glm::vec3 centre = (bounds.min + bounds.max) * 0.5f;
+    const float radius = std::max(float(bounds.diagonal()) * 0.5f, 1e-30f);
+    const float distance = std::max(options.distance, 1.01f) * radius;
+    const float tan_half = std::tan(std::asin(radius / distance)); // the bounding sphere fills the smaller side
+    const float aspect = float(options.width) / float(options.height);
+    const float tan_x = aspect >= 1.0f ? tan_half * aspect : tan_half;
+    const float tan_y = aspect >= 1.0f ? tan_half : tan_half / aspect;
+    TriangleBvh bvh(mesh);
+
+    ScanSet scans;
+    for (size_t view_index = 0; view_index < views.size(); ++view_index)
+    {
+        const ScanView& view = views[view_index];
+        const float az = glm::radians(view.azimuth), el = glm::radians(view.elevation);
+        const glm::vec3 back(std::sin(az) * std::cos(el), std::sin(el), std::cos(az) * std::cos(el));
+        RangeImage image;
+        image.cols = options.width;
+        image.rows = options.height;
+        image.pose.rotation = viewRotation(back);
+        image.pose.translation = centre + back * distance;
+        const size_t count = size_t(image.rows) * image.cols;
+        image.points.assign(count, glm::vec3(0.0f));
+        image.valid.assign(count, 0);
+
+        auto scanRows = [&](uint32_t first_row, uint32_t step) {
+            for (uint32_t r = first_row; r < image.rows; r += step)
+                for (uint32_t c = 0; c < image.cols; ++c)
+                {
+                    const size_t i = image.index(r, c);
+                    const glm::vec3 local =
+                        glm::normalize(glm::vec3((2.0f * (float(c) + 0.5f) / float(image.cols) - 1.0f) * tan_x,
+                                                 (1.0f - 2.0f * (float(r) + 0.5f) / float(image.rows)) * tan_y, -1.0f));
+                    const glm::vec3 direction = image.pose.rotation * local;
+                    TriangleBvh::RayHit hit = bvh.raycast(image.pose.translation, direction);
+                    if (hit.triangle == UINT32_MAX)
+                        continue;
+                    uint64_t h = splitmix64(options.seed ^ (uint64_t(view_index) << 40) ^ uint64_t(i));
+                    if (options.dropout > 0.0f && unit(h) < double(options.dropout))
+                        continue;
+                    float t = hit.t;
+                    if (options.noise > 0.0f)
+                    {
+                        // Box-Muller from two more hashed uniforms.
+                        double u1 = unit(splitmix64(h)), u2 = unit(splitmix64(h + 1));
+                        t += options.noise * float(std::sqrt(-2.0 * std::log(u1)) * std::cos(glm::two_pi<double>() * u2));
+                    }
+                    image.points[i] = local * t;
+                    image.valid[i] = 1;
+                }
+        };
+        const unsigned threads = std::max(1u, std::min(8u, std::thread::hardware_concurrency()));
+        std::vector<std::thread> pool;
+        for (unsigned t = 1; t < threads; ++t)
+            pool.emplace_back(scanRows, t, threads);
+        scanRows(0, threads);
+        for (std::thread& t : pool)
+            t.join();
+
+        scans.files.push_back(view.name + ".ply");
+        scans.images.push_back(std::move(image));
+    }
+    return scans;
+}
+
+} // namespace wavelod
