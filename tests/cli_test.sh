@@ -107,6 +107,11 @@ checks=$((checks + 1))
 if [ "$(grep -c '^bmesh' "$tmp/scans/bunny.conf")" -ne 3 ]; then echo "FAIL: scan .conf does not list 3 scans"; failures=$((failures + 1)); fi
 check "scan ring" 0 "$wavelod" scan "$fandisk" -o "$tmp/ring" --ring 8 --resolution 32x32 --noise 0.001 --dropout 0.1
 contains "scan ring text" "$tmp/out" "8 range images"
+check "mesh-from-scans" 0 "$wavelod" mesh-from-scans "$tmp/ring/fandisk.conf" -o "$tmp/fandisk-scan.ply" --json
+contains "mesh-from-scans json" "$tmp/out" '"scans":8'
+check "mesh-from-scans compare" 0 "$wavelod" compare "$fandisk" "$tmp/fandisk-scan.ply" --samples 20000 --json
+check "mesh-from-scans missing conf" 1 "$wavelod" mesh-from-scans "$tmp/none.conf" -o "$tmp/none.ply"
+check "mesh-from-scans no output" 2 "$wavelod" mesh-from-scans "$tmp/ring/fandisk.conf"
 check "scan bad view" 2 "$wavelod" scan "$bunny" -o "$tmp/x" --views sideways
 check "scan bad resolution" 2 "$wavelod" scan "$bunny" -o "$tmp/x" --resolution 0x10
 check "scan broken mesh" 1 "$wavelod" scan "$assimp/invalid/empty.ply" -o "$tmp/broken-scan"

@@ -22,6 +22,7 @@ int runConvert(const std::vector<std::string>& args);
 int runCompare(const std::vector<std::string>& args);
 int runBase(const std::vector<std::string>& args);
 int runScan(const std::vector<std::string>& args);
+int runMeshFromScans(const std::vector<std::string>& args);
 
 extern const Command kCommands[];
 extern const size_t kCommandCount;

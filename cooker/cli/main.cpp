@@ -56,12 +56,22 @@ const Command kCommands[] = {
      "Ray casts MESH from each view into Stanford range-grid PLYs, DIR/NAME_VIEW.ply, listed with\n"
      "their poses in DIR/NAME.conf (bmesh FILE tx ty tz qi qj qk qr: world = R(q) local + t).\n"
      "Views: the paper's front,left90,right45 by default; a comma list of front, back, top,\n"
-     "bottom, leftDEG, rightDEG, upDEG, downDEG; or --ring N views around +y, alternately 25\n"
-     "degrees above and below the horizontal. The scanner stands R bounding-sphere radii from the\n"
+     "bottom, leftDEG, rightDEG, upDEG, downDEG; --ring N views around +y, alternately 25\n"
+     "degrees above and below the horizontal; or both (--ring 8 --views top,bottom). The scanner stands R bounding-sphere radii from the\n"
      "centre (default 2.5) with the sphere filling the image (default 512x512). --noise adds\n"
      "Gaussian noise of deviation SIGMA (mesh units) along each ray; --dropout drops samples with\n"
      "probability P. Deterministic for a seed.\n",
      runScan},
+    {"mesh-from-scans", "reconstruct the initial mesh from range images (marching cubes)",
+     "usage: wavelod mesh-from-scans SCANS.conf -o OUT [--voxel SIZE] [--band VOXELS] [--min-weight W] [--json]\n"
+     "\n"
+     "The paper's section 2.1: a tangent plane per lattice point (the mean normal of its four\n"
+     "lattice triangles), a weighted signed distance at the corners of a sparse band of voxels\n"
+     "(VRIP-style weights: view angle, distance to the image border, confidence), and marching\n"
+     "cubes over its zero set. SIZE is in the scans' units (default: twice the median point\n"
+     "spacing); the band reaches VOXELS voxels along each normal (default 2); space no scan saw\n"
+     "stays empty.\n",
+     runMeshFromScans},
 };
 const size_t kCommandCount = sizeof(kCommands) / sizeof(kCommands[0]);
 

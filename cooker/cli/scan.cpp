@@ -20,8 +20,6 @@ int runScan(const std::vector<std::string>& argv)
     const std::string dir = args.option("o", args.option("output"));
     if (dir.empty())
         throw UsageError("missing -o DIR");
-    if (args.has("views") && args.has("ring"))
-        throw UsageError("give --views or --ring, not both");
 
     ScanOptions options;
     std::string resolution = args.option("resolution", "512x512");
@@ -40,8 +38,13 @@ int runScan(const std::vector<std::string>& argv)
     std::vector<ScanView> views;
     try
     {
-        views = args.has("ring") ? ringViews(int(args.sizeOption("ring", 8, 1, 360)))
-                                 : args.has("views") ? parseViews(args.option("views")) : paperViews();
+        if (args.has("ring"))
+            views = ringViews(int(args.sizeOption("ring", 8, 1, 360)));
+        if (args.has("views"))
+            for (const ScanView& v : parseViews(args.option("views")))
+                views.push_back(v);
+        if (views.empty())
+            views = paperViews();
     }
     catch (const Error& e)
     {
