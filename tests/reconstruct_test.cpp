@@ -90,7 +90,9 @@ TEST_CASE("reconstruct: 8 views of the bunny and fandisk at 512x512 are within a
                      << " voxel, " << m.triangleCount() << " triangles in " << report.seconds << " s");
         CHECK(a.rms < 0.5 * voxel);
         CHECK(a.hausdorff < 3.0 * voxel);
-        CHECK(analyzeMesh(m).non_manifold_edges == 0);
+        MeshReport topology = analyzeMesh(m);
+        CHECK(topology.non_manifold_edges == 0);
+        CHECK(topology.degenerate_triangles == 0);
 
         // With noise of 0.2 voxel along the rays the RMS stays under one voxel.
         ScanOptions noisy;
@@ -117,6 +119,8 @@ TEST_CASE("reconstruct: full coverage gives a closed manifold of the input's gen
         MeshReport before = analyzeMesh(*input), after = analyzeMesh(m);
         CHECK(after.isClosed());
         CHECK(after.isManifold());
+        CHECK(after.isConsistentlyOriented());
+        CHECK(after.degenerate_triangles == 0);
         CHECK(after.components == 1);
         REQUIRE(after.genus);
         CHECK(*after.genus == *before.genus);
