@@ -249,40 +249,6 @@ float angularPitch(const RangeImage& image)
     return ratios[ratios.size() / 2];
 }
 
-// A crossing next to a cube corner lands almost on the crossings of the corner's other edges, and
-// the triangles between them have next to no area. Each edge shorter than `epsilon` is collapsed
-// (its two vertices merged, the triangles on it dropped); what is left has no degenerate
-// triangles and the same topology.
-void removeSlivers(Mesh& mesh, float epsilon)
-{
-    std::vector<uint32_t> parent(mesh.positions.size());
-    for (uint32_t i = 0; i < parent.size(); ++i)
-        parent[i] = i;
-    auto find = [&](uint32_t x) {
-        while (parent[x] != x)
-            x = parent[x] = parent[parent[x]];
-        return x;
-    };
-    const float epsilon_sq = epsilon * epsilon;
-    for (size_t t = 0; t < mesh.triangleCount(); ++t)
-        for (int k = 0; k < 3; ++k)
-        {
-            uint32_t a = find(mesh.indices[t * 3 + k]), b = find(mesh.indices[t * 3 + (k + 1) % 3]);
-            if (a != b && glm::dot(mesh.positions[a] - mesh.positions[b], mesh.positions[a] - mesh.positions[b]) < epsilon_sq)
-                parent[std::max(a, b)] = std::min(a, b);
-        }
-    std::vector<uint32_t> indices;
-    indices.reserve(mesh.indices.size());
-    for (size_t t = 0; t < mesh.triangleCount(); ++t)
-    {
-        uint32_t a = find(mesh.indices[t * 3]), b = find(mesh.indices[t * 3 + 1]), c = find(mesh.indices[t * 3 + 2]);
-        if (a != b && b != c && c != a)
-            indices.insert(indices.end(), {a, b, c});
-    }
-    mesh.indices.swap(indices);
-    weldByPosition(mesh); // drops the merged-away vertices
-}
-
 } // namespace
 
 std::vector<glm::vec3> latticeNormals(const RangeImage& image, float max_edge)
@@ -494,7 +460,10 @@ Mesh reconstructFromScans(const ScanSet& scans, const ReconstructOptions& option
                 Accumulator& slot = vertex_ids.at(edge_key);
                 if (slot.weight == 0.0f)
                 {
-                    const float t = d[a] / (d[a] - d[b]);
+                    // A crossing is kept a hundredth of the edge away from its corners: crossings
+                    // next to one corner would otherwise nearly coincide and leave triangles of
+                    // no area.
+                    const float t = std::clamp(d[a] / (d[a] - d[b]), 0.01f, 0.99f);
                     const glm::vec3 pa = origin + glm::vec3(float(x + (a & 1)), float(y + (a >> 1 & 1)), float(z + (a >> 2 & 1))) * voxel;
                     const glm::vec3 pb = origin + glm::vec3(float(x + (b & 1)), float(y + (b >> 1 & 1)), float(z + (b >> 2 & 1))) * voxel;
                     uint32_t index = uint32_t(mesh.positions.size());
@@ -513,7 +482,6 @@ Mesh reconstructFromScans(const ScanSet& scans, const ReconstructOptions& option
             n = 0;
         }
     });
-    removeSlivers(mesh, 1e-3f * voxel);
     report.triangles = mesh.triangleCount();
     report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (report_out)
