@@ -45,7 +45,7 @@ struct DecimateOptions
     double max_normal_angle = 60.0;
     // Smallest allowed new-triangle quality, 4 sqrt(3) area / (sum of squared edge lengths):
     // 1 for an equilateral triangle, 0 for a degenerate one.
-    double min_triangle_quality = 0.05;
+    double min_triangle_quality = 0.01;
 };
 
 enum class VertexClass : uint8_t

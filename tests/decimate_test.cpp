@@ -8,6 +8,8 @@
 #include "error.h"
 #include "io/mesh_io.h"
 #include "mesh_report.h"
+#include "range_image.h"
+#include "reconstruct.h"
 
 #include <doctest/doctest.h>
 #include <meshoptimizer.h>
@@ -388,4 +390,35 @@ TEST_CASE("decimate: survives non-manifold, degenerate and duplicated input")
     flat.positions = {{0, 0, 0}, {1, 0, 0}};
     flat.indices = {0, 0, 1, 1, 1, 0};
     CHECK_THROWS_AS(decimate(flat, options), Error);
+}
+
+TEST_CASE("decimate: takes a marching-cubes initial mesh of the bunny to 1%")
+{
+    // The paper's pipeline: range images, marching cubes, then the base mesh. Marching cubes
+    // leaves many thin triangles, which the default quality limit must not stall on.
+    const Mesh bunny = readMesh(test::bunnyPath());
+    ScanOptions scan;
+    scan.width = scan.height = 256;
+    std::vector<ScanView> views = ringViews(8);
+    for (const char* extra : {"top", "bottom", "up60", "down60"})
+        views.push_back(parseViews(extra)[0]);
+    ReconstructOptions ro;
+    ro.voxel = float(computeBounds(bunny).diagonal()) / 160.0f;
+    const Mesh initial = reconstructFromScans(scanMesh(bunny, views, scan), ro);
+    REQUIRE(initial.triangleCount() > 30000);
+
+    DecimateOptions options;
+    options.target_ratio = 0.01;
+    DecimateReport report;
+    BaseMesh base = decimate(initial, options, &report);
+    CHECK(report.stop == StopReason::TargetTriangles);
+    requireSameTopology(initial, base);
+    DistanceReport r = compareMeshes(initial, base.mesh, {200000});
+    CHECK(r.hausdorff <= report.error_bound);
+    Mesh simplified;
+    meshoptTriangles(initial, base.mesh.triangleCount(), simplified);
+    DistanceReport theirs = compareMeshes(initial, simplified, {200000});
+    MESSAGE("marching-cubes bunny at " << base.mesh.triangleCount() << " triangles: Hausdorff/diagonal wavelod "
+                                       << r.relative(r.hausdorff) << ", meshopt_simplify " << theirs.relative(theirs.hausdorff));
+    CHECK(r.hausdorff <= 1.25 * theirs.hausdorff);
 }
