@@ -5,6 +5,7 @@
 //
 //   build/bin/decimate_bench [--benchmark_filter=...]
 #include "bench_meshes.h"
+#include "bench_report.h"
 
 #include "decimate.h"
 #include "distance.h"
@@ -61,19 +62,6 @@ void decimateWithCoverSets(benchmark::State& state)
     state.counters["cover_total"] = double(report.cover_total);
 }
 
-class RatioReporter : public benchmark::ConsoleReporter
-{
-public:
-    RatioReporter() : benchmark::ConsoleReporter(OO_Tabular) {}
-    void ReportRuns(const std::vector<Run>& runs) override
-    {
-        for (const Run& run : runs)
-            if (run.run_type == Run::RT_Aggregate && run.aggregate_name == "median")
-                seconds[run.run_name.function_name] = run.GetAdjustedRealTime() * 1e-3;
-        ConsoleReporter::ReportRuns(runs);
-    }
-    std::map<std::string, double> seconds;
-};
 
 void qualityTable(const std::string& path, std::initializer_list<size_t> targets)
 {
@@ -110,7 +98,7 @@ int main(int argc, char** argv)
 {
     benchmark::Initialize(&argc, argv);
     std::printf("input: %zu triangles, target %zu\n", millionTriangles().triangleCount(), kTarget);
-    RatioReporter reporter;
+    bench::MedianReporter reporter;
     benchmark::RunSpecifiedBenchmarks(&reporter);
     auto base = reporter.seconds.find("baselineMeshoptSimplify");
     auto ours = reporter.seconds.find("decimateWithCoverSets");

@@ -4,6 +4,7 @@
 //
 //   build/bin/distance_bench [--benchmark_filter=...]
 #include "bench_meshes.h"
+#include "bench_report.h"
 
 #include "bvh.h"
 #include "distance.h"
@@ -96,21 +97,6 @@ void compareTwoMillionTriangleMeshes(benchmark::State& state)
     }
 }
 
-class RatioReporter : public benchmark::ConsoleReporter
-{
-public:
-    RatioReporter() : benchmark::ConsoleReporter(OO_Tabular) {}
-
-    void ReportRuns(const std::vector<Run>& runs) override
-    {
-        for (const Run& run : runs)
-            if (run.run_type == Run::RT_Aggregate && run.aggregate_name == "median")
-                seconds[run.run_name.function_name + (run.run_name.args.empty() ? "" : "/" + run.run_name.args)] = run.GetAdjustedRealTime() * 1e-9 *
-                                                      (run.time_unit == benchmark::kMillisecond ? 1e6 : 1.0);
-        ConsoleReporter::ReportRuns(runs);
-    }
-    std::map<std::string, double> seconds;
-};
 
 } // namespace
 
@@ -131,7 +117,7 @@ int main(int argc, char** argv)
     const Fixture& f = fixture();
     std::printf("bunny %zu triangles; fine meshes %zu and %zu triangles\n", f.bunny.triangleCount(),
                 f.fine.triangleCount(), f.fine2.triangleCount());
-    RatioReporter reporter;
+    bench::MedianReporter reporter;
     benchmark::RunSpecifiedBenchmarks(&reporter);
 
     auto it = reporter.seconds.find("baselineMeshoptSimplify");

@@ -1,6 +1,7 @@
 #include "distance.h"
 
 #include "error.h"
+#include "random.h"
 
 #include <glm/geometric.hpp>
 
@@ -16,16 +17,6 @@ namespace wavelod
 
 namespace
 {
-
-uint64_t splitmix64(uint64_t x)
-{
-    x += 0x9e3779b97f4a7c15ull;
-    x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
-    x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
-    return x ^ (x >> 31);
-}
-
-double unitDouble(uint64_t bits) { return double(bits >> 11) * (1.0 / 9007199254740992.0); }
 
 constexpr size_t kChunk = 8192; // samples per work item; the reduction runs over chunks in order
 

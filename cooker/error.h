@@ -21,4 +21,17 @@ public:
     throw Error(context.empty() ? message : context + ": " + message);
 }
 
+// Runs f; an Error it throws comes back prefixed with the context ("bunny.obj: ...").
+template <typename F> auto withContext(const std::string& context, F&& f) -> decltype(f())
+{
+    try
+    {
+        return f();
+    }
+    catch (const Error& e)
+    {
+        fail(context, e.what());
+    }
+}
+
 } // namespace wavelod

@@ -2,6 +2,7 @@
 
 #include "bvh.h"
 #include "error.h"
+#include "random.h"
 #include "io/file.h"
 #include "io/ply.h"
 #include "io/text.h"
@@ -290,15 +291,8 @@ std::vector<ScanView> parseViews(const std::string& list)
 namespace
 {
 
-uint64_t splitmix64(uint64_t x)
-{
-    x += 0x9e3779b97f4a7c15ull;
-    x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
-    x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
-    return x ^ (x >> 31);
-}
-
-double unit(uint64_t bits) { return (double(bits >> 11) + 0.5) * (1.0 / 9007199254740992.0); }
+// In (0, 1): the logarithm of the Box-Muller transform needs it above zero.
+double unit(uint64_t bits) { return unitDouble(bits) + 0.5 / 9007199254740992.0; }
 
 // The scanner's rotation: local -z looks at the object, local +y is as close to world +y as the
 // view allows (world -z for views from straight above or below).

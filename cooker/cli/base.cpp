@@ -16,11 +16,7 @@ int runBase(const std::vector<std::string>& argv)
                                "min-quality"});
     args.expectPositional(1, "one input mesh");
     const std::string& in = args.positional()[0];
-    std::string out = args.option("o", args.option("output"));
-    if (out.empty())
-        throw UsageError("missing -o OUT");
-    if (formatFromExtension(out) == MeshFormat::Unknown)
-        throw UsageError("cannot tell the output format of '" + out + "' (use .gltf, .glb, .obj, .ply or .off)");
+    const std::string out = meshOutputPath(args);
 
     DecimateOptions options;
     options.target_triangles = args.sizeOption("triangles", 0, 1, UINT32_MAX);
@@ -35,15 +31,7 @@ int runBase(const std::vector<std::string>& argv)
     ImportReport import;
     Mesh mesh = readMesh(in, &import);
     DecimateReport report;
-    BaseMesh base;
-    try
-    {
-        base = decimate(mesh, options, &report);
-    }
-    catch (const Error& e)
-    {
-        throw Error(in + ": " + e.what());
-    }
+    BaseMesh base = withContext(in, [&] { return decimate(mesh, options, &report); });
     writeMesh(out, base.mesh);
 
     if (args.flag("json"))

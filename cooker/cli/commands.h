@@ -30,4 +30,8 @@ extern const size_t kCommandCount;
 // Prints an import's warnings to stderr, one line each.
 void printWarnings(const std::vector<std::string>& warnings);
 
+class Args;
+// The mesh output path of -o/--output; a UsageError when it is missing or has no known extension.
+std::string meshOutputPath(const Args& args);
+
 } // namespace wavelod::cli

@@ -42,15 +42,8 @@ int runCompare(const std::vector<std::string>& argv)
     Mesh candidate = readMesh(candidate_path, &candidate_import);
 
     auto start = std::chrono::steady_clock::now();
-    DistanceReport r;
-    try
-    {
-        r = compareMeshes(reference, candidate, options);
-    }
-    catch (const Error& e)
-    {
-        throw Error(reference_path + " vs " + candidate_path + ": " + e.what());
-    }
+    DistanceReport r = withContext(reference_path + " vs " + candidate_path,
+                                   [&] { return compareMeshes(reference, candidate, options); });
     double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
     if (args.flag("json"))

@@ -1,5 +1,6 @@
 // wavelod: the cooker's command-line tool. `wavelod help` lists the commands.
 #include "../error.h"
+#include "../io/mesh_io.h"
 #include "args.h"
 #include "commands.h"
 
@@ -79,6 +80,16 @@ void printWarnings(const std::vector<std::string>& warnings)
 {
     for (const std::string& w : warnings)
         std::fprintf(stderr, "warning: %s\n", w.c_str());
+}
+
+std::string meshOutputPath(const Args& args)
+{
+    const std::string out = args.option("o", args.option("output"));
+    if (out.empty())
+        throw UsageError("missing -o OUT");
+    if (formatFromExtension(out) == MeshFormat::Unknown)
+        throw UsageError("cannot tell the output format of '" + out + "' (use .gltf, .glb, .obj, .ply or .off)");
+    return out;
 }
 
 namespace

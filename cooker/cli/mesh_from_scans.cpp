@@ -16,11 +16,7 @@ int runMeshFromScans(const std::vector<std::string>& argv)
     Args args(argv, {"json"}, {"o", "output", "voxel", "band", "min-weight"});
     args.expectPositional(1, "one .conf file");
     const std::string& conf = args.positional()[0];
-    const std::string out = args.option("o", args.option("output"));
-    if (out.empty())
-        throw UsageError("missing -o OUT");
-    if (formatFromExtension(out) == MeshFormat::Unknown)
-        throw UsageError("cannot tell the output format of '" + out + "' (use .gltf, .glb, .obj, .ply or .off)");
+    const std::string out = meshOutputPath(args);
     ReconstructOptions options;
     options.voxel = float(args.doubleOption("voxel", 0.0, 0.0, 1e30));
     options.band = float(args.doubleOption("band", options.band, 0.5, 64.0));
@@ -28,15 +24,7 @@ int runMeshFromScans(const std::vector<std::string>& argv)
 
     ScanSet scans = readScanConf(conf);
     ReconstructReport report;
-    Mesh mesh;
-    try
-    {
-        mesh = reconstructFromScans(scans, options, &report);
-    }
-    catch (const Error& e)
-    {
-        throw Error(conf + ": " + e.what());
-    }
+    Mesh mesh = withContext(conf, [&] { return reconstructFromScans(scans, options, &report); });
     writeMesh(out, mesh);
     if (args.flag("json"))
     {

@@ -53,15 +53,7 @@ int runScan(const std::vector<std::string>& argv)
 
     ImportReport import;
     Mesh mesh = readMesh(in, &import);
-    ScanSet scans;
-    try
-    {
-        scans = scanMesh(mesh, views, options);
-    }
-    catch (const Error& e)
-    {
-        throw Error(in + ": " + e.what());
-    }
+    ScanSet scans = withContext(in, [&] { return scanMesh(mesh, views, options); });
     std::string stem = fileName(in);
     stem = stem.substr(0, stem.find_last_of('.'));
     for (std::string& f : scans.files)

@@ -236,6 +236,20 @@ size_t minimumRowBytes(const PlyElement& element, bool binary)
     return bytes;
 }
 
+// Room for an element's values (its count was checked against the file's size).
+void prepareStorage(PlyElement& element)
+{
+    for (PlyProperty& p : element.properties)
+    {
+        p.values.reserve(element.count * (p.is_list ? 3 : 1));
+        if (p.is_list)
+        {
+            p.offsets.reserve(element.count + 1);
+            p.offsets.push_back(0);
+        }
+    }
+}
+
 } // namespace
 
 PlyFile parsePly(std::string_view data, const std::string& path)
@@ -267,12 +281,7 @@ PlyFile parsePly(std::string_view data, const std::string& path)
         BinaryReader reader(body, file.format == PlyFormat::BinaryBigEndian);
         for (PlyElement& element : file.elements)
         {
-            for (PlyProperty& p : element.properties)
-            {
-                p.values.reserve(element.count * (p.is_list ? 3 : 1));
-                if (p.is_list)
-                    p.offsets.reserve(element.count + 1), p.offsets.push_back(0);
-            }
+                prepareStorage(element);
             for (size_t r = 0; r < element.count; ++r)
                 for (PlyProperty& p : element.properties)
                 {
@@ -309,12 +318,7 @@ PlyFile parsePly(std::string_view data, const std::string& path)
     };
     for (PlyElement& element : file.elements)
     {
-        for (PlyProperty& p : element.properties)
-        {
-            p.values.reserve(element.count * (p.is_list ? 3 : 1));
-            if (p.is_list)
-                p.offsets.reserve(element.count + 1), p.offsets.push_back(0);
-        }
+        prepareStorage(element);
         for (size_t r = 0; r < element.count; ++r)
             for (PlyProperty& p : element.properties)
             {
