@@ -9,6 +9,7 @@ set(WAVELOD_COOKER_SOURCES
     decimate.cpp
     range_image.cpp
     reconstruct.cpp
+    regular_mesh.cpp
     io/file.cpp
     io/mesh_io.cpp
     io/obj.cpp

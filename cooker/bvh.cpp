@@ -244,7 +244,8 @@ TriangleBvh::TriangleBvh(const Mesh& mesh)
     }
 }
 
-TriangleBvh::Closest TriangleBvh::closestPoint(const glm::vec3& p, float max_distance_sq) const
+TriangleBvh::Closest TriangleBvh::closestPoint(const glm::vec3& p, float max_distance_sq, TriangleFilter filter,
+                                               const void* context) const
 {
     Closest best;
     best.distance_sq = max_distance_sq;
@@ -270,6 +271,8 @@ TriangleBvh::Closest TriangleBvh::closestPoint(const glm::vec3& p, float max_dis
         {
             for (uint32_t i = node.first; i < node.first + node.count; ++i)
             {
+                if (filter && !filter(ids_[i], context))
+                    continue;
                 const Triangle& t = triangles_[i];
                 glm::vec3 q = closestPointOnTriangle(p, t.a, t.b, t.c);
                 glm::vec3 d = q - p;
@@ -305,7 +308,7 @@ namespace wavelod
 {
 
 TriangleBvh::RayHit TriangleBvh::raycast(const glm::vec3& origin, const glm::vec3& direction, float t_min,
-                                         float t_max) const
+                                         float t_max, TriangleFilter filter, const void* context) const
 {
     RayHit best;
     best.t = t_max;
@@ -341,6 +344,8 @@ TriangleBvh::RayHit TriangleBvh::raycast(const glm::vec3& origin, const glm::vec
         {
             for (uint32_t i = node.first; i < node.first + node.count; ++i)
             {
+                if (filter && !filter(ids_[i], context))
+                    continue;
                 const Triangle& tri = triangles_[i];
                 float t, u, v;
                 if (intersectRayTriangle(origin, direction, tri.a, tri.b, tri.c, t, u, v) && t > t_min && t < best.t)

@@ -23,6 +23,10 @@ bool intersectRayTriangle(const glm::vec3& origin, const glm::vec3& direction, c
 // The point of triangle (a, b, c) closest to p (Ericson, Real-Time Collision Detection, 5.1.5).
 glm::vec3 closestPointOnTriangle(const glm::vec3& p, const glm::vec3& a, const glm::vec3& b, const glm::vec3& c);
 
+// Restricts a query to some triangles: called with the mesh's triangle index and the context given
+// to the query; false skips the triangle.
+using TriangleFilter = bool (*)(uint32_t triangle, const void* context);
+
 class TriangleBvh
 {
 public:
@@ -37,7 +41,8 @@ public:
     };
 
     // Exact closest point of the mesh to p among points closer than sqrt(max_distance_sq).
-    Closest closestPoint(const glm::vec3& p, float max_distance_sq = std::numeric_limits<float>::infinity()) const;
+    Closest closestPoint(const glm::vec3& p, float max_distance_sq = std::numeric_limits<float>::infinity(),
+                         TriangleFilter filter = nullptr, const void* context = nullptr) const;
 
     struct RayHit
     {
@@ -49,7 +54,8 @@ public:
     // Nearest intersection of the ray origin + t * direction, t in (t_min, t_max), with either
     // side of any triangle (Moller-Trumbore). `direction` need not be normalised.
     RayHit raycast(const glm::vec3& origin, const glm::vec3& direction, float t_min = 0.0f,
-                   float t_max = std::numeric_limits<float>::infinity()) const;
+                   float t_max = std::numeric_limits<float>::infinity(), TriangleFilter filter = nullptr,
+                   const void* context = nullptr) const;
 
     bool empty() const { return triangles_.empty(); }
     size_t nodeCount() const { return nodes_.size(); }

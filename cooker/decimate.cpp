@@ -417,6 +417,8 @@ private:
                 if (l1 > 0.0f && l2 > 0.0f && glm::dot(n1, n2) < cos_limit * l1 * l2)
                 {
                     addFeature(edges[i].lo, edges[i].hi);
+                    input_features_.insert(input_features_.end(),
+                                           {internal_to_input_[edges[i].lo], internal_to_input_[edges[i].hi]});
                     ++report_.feature_edges;
                 }
             }
@@ -778,6 +780,7 @@ private:
 
     std::vector<glm::vec3> positions_;        // internal vertex order
     std::vector<uint32_t> internal_to_input_; // vertex renumbering (Morton order)
+    std::vector<uint32_t> input_features_;    // the input's feature edges, pairs of input vertices
     std::vector<uint32_t> input_to_internal_;
     std::vector<std::array<uint32_t, 3>> faces_;
     // What a removal reads of each fan face, packed so that one cache line holds it.
@@ -1128,6 +1131,7 @@ BaseMesh Decimator::extract() const
             for (uint32_t w : feature_neighbours_[v])
                 if (v < w && remap[w] != UINT32_MAX)
                     base.feature_edges.insert(base.feature_edges.end(), {remap[v], remap[w]});
+    base.input_feature_edges = input_features_;
 
     buildCoverSets(alive, base);
     for (uint32_t f : alive)

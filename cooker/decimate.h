@@ -118,6 +118,7 @@ struct BaseMesh
     std::vector<uint32_t> source_vertex;  // base vertex -> input vertex (positions are exact copies)
     std::vector<float> triangle_error;    // per base triangle: bound of its distance to the input
     std::vector<uint32_t> feature_edges;  // pairs of base vertices: the crease edges
+    std::vector<uint32_t> input_feature_edges; // pairs of input vertices: the input's crease edges
     CoverSets covers;
 };
 

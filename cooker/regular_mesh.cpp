@@ -1,0 +1,261 @@
+#include "regular_mesh.h"
+
+#include "bvh.h"
+#include "error.h"
+
+#include <glm/geometric.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <thread>
+#include <unordered_map>
+
+namespace wavelod
+{
+
+size_t RegularMesh::vertexCount(size_t level) const
+{
+    size_t count = positions.size();
+    for (size_t j = levels.size(); j > level; --j)
+        count -= levels[j - 1].edges.size();
+    return count;
+}
+
+Mesh RegularMesh::mesh(size_t level) const
+{
+    Mesh m;
+    const size_t count = vertexCount(level);
+    m.positions.assign(positions.begin(), positions.begin() + long(count));
+    m.indices = level == 0 ? base_indices : levels[level - 1].indices;
+    return m;
+}
+
+namespace
+{
+
+// What a cover-filtered query needs to decide on a triangle of the initial mesh.
+struct CoverFilter
+{
+    const CoverSets* covers;
+    const std::vector<glm::vec3>* normals; // unit normals of the initial triangles
+    uint32_t owner_a, owner_b;             // base triangles whose covers are searched
+    glm::vec3 facing;                      // accepted triangles face this way (zero: any)
+
+    static bool accept(uint32_t triangle, const void* context)
+    {
+        const CoverFilter& f = *static_cast<const CoverFilter*>(context);
+        if (f.facing != glm::vec3(0.0f) && glm::dot((*f.normals)[triangle], f.facing) <= 0.0f)
+            return false;
+        return f.covers->contains(f.owner_a, triangle) || (f.owner_b != f.owner_a && f.covers->contains(f.owner_b, triangle));
+    }
+};
+
+uint64_t edgeKey(uint32_t a, uint32_t b) { return (uint64_t(std::min(a, b)) << 32) | std::max(a, b); }
+
+} // namespace
+
+RegularMesh buildRegularMesh(const Mesh& initial, const BaseMesh& base, const RegularMeshOptions& options,
+                             RegularMeshReport* report_out)
+{
+    const auto start = std::chrono::steady_clock::now();
+    if (base.mesh.triangleCount() == 0)
+        throw Error("the base mesh has no triangles");
+    if (base.covers.triangleCount() != base.mesh.triangleCount())
+        throw Error("the base mesh's cover sets do not match its triangles");
+
+    RegularMesh regular;
+    regular.positions = base.mesh.positions;
+    regular.base_indices = base.mesh.indices;
+
+    int levels = options.levels;
+    if (levels <= 0)
+    {
+        levels = 0;
+        for (size_t t = base.mesh.triangleCount(); t < initial.triangleCount(); t *= 4)
+            ++levels;
+    }
+    while (levels > 0 && (base.mesh.triangleCount() << (2 * levels)) > options.max_triangles)
+        --levels;
+
+    std::vector<glm::vec3> initial_normals(initial.triangleCount());
+    for (size_t t = 0; t < initial.triangleCount(); ++t)
+    {
+        const glm::vec3 a = initial.positions[initial.indices[t * 3]], b = initial.positions[initial.indices[t * 3 + 1]],
+                        c = initial.positions[initial.indices[t * 3 + 2]];
+        glm::vec3 n = glm::cross(b - a, c - a);
+        float len = glm::length(n);
+        initial_normals[t] = len > 0.0f ? n / len : glm::vec3(0.0f);
+    }
+    const TriangleBvh bvh(initial);
+    // The input's creases as degenerate triangles (a, b, b): a closest-point query on them is a
+    // query on the crease segments.
+    Mesh crease_segments;
+    crease_segments.positions = initial.positions;
+    for (size_t i = 0; i + 1 < base.input_feature_edges.size(); i += 2)
+        crease_segments.indices.insert(crease_segments.indices.end(), {base.input_feature_edges[i],
+                                                                       base.input_feature_edges[i + 1],
+                                                                       base.input_feature_edges[i + 1]});
+    const TriangleBvh crease_bvh(crease_segments);
+    std::unordered_map<uint64_t, uint8_t> creases; // edges of the current level that lie on a crease
+    for (size_t i = 0; i + 1 < base.feature_edges.size(); i += 2)
+        creases.emplace(edgeKey(base.feature_edges[i], base.feature_edges[i + 1]), 1);
+    const float scale = float(computeBounds(initial).diagonal());
+
+    RegularMeshReport report;
+    std::vector<uint32_t> indices = base.mesh.indices;
+    std::vector<uint32_t> owner(base.mesh.triangleCount());
+    for (uint32_t t = 0; t < owner.size(); ++t)
+        owner[t] = t;
+
+    for (int level = 0; level < levels; ++level)
+    {
+        RegularLevel next;
+        const size_t faces = indices.size() / 3;
+
+        // One new vertex per edge; each edge remembers the (up to two) faces it borders.
+        std::unordered_map<uint64_t, uint32_t> edge_vertex;
+        edge_vertex.reserve(faces * 2);
+        struct EdgeInfo
+        {
+            glm::vec3 normal_sum{0.0f};
+            uint32_t owner_a = UINT32_MAX, owner_b = UINT32_MAX;
+        };
+        std::vector<EdgeInfo> info;
+        const uint32_t first_new = uint32_t(regular.positions.size());
+        auto vertexOn = [&](uint32_t a, uint32_t b) {
+            auto [it, inserted] = edge_vertex.emplace(edgeKey(a, b), uint32_t(first_new + next.edges.size()));
+            if (inserted)
+            {
+                next.edges.push_back({std::min(a, b), std::max(a, b)});
+                info.emplace_back();
+            }
+            return it->second;
+        };
+        std::vector<uint32_t> mids(faces * 3);
+        for (size_t f = 0; f < faces; ++f)
+        {
+            const uint32_t* v = &indices[f * 3];
+            const glm::vec3 n = glm::cross(regular.positions[v[1]] - regular.positions[v[0]],
+                                           regular.positions[v[2]] - regular.positions[v[0]]);
+            const float len = glm::length(n);
+            for (int k = 0; k < 3; ++k)
+            {
+                uint32_t m = vertexOn(v[k], v[(k + 1) % 3]);
+                mids[f * 3 + size_t(k)] = m;
+                EdgeInfo& e = info[m - first_new];
+                if (len > 0.0f)
+                    e.normal_sum += n / len;
+                (e.owner_a == UINT32_MAX ? e.owner_a : e.owner_b) = owner[f];
+            }
+        }
+
+        // Predict and displace every new vertex (independent of each other: both cores).
+        const size_t count = next.edges.size();
+        std::vector<uint8_t> on_crease(count, 0);
+        std::unordered_map<uint64_t, uint8_t> next_creases;
+        for (size_t i = 0; i < count; ++i)
+            if (creases.count(edgeKey(next.edges[i][0], next.edges[i][1])))
+            {
+                on_crease[i] = 1;
+                const uint32_t mid = first_new + uint32_t(i);
+                next_creases.emplace(edgeKey(next.edges[i][0], mid), 1);
+                next_creases.emplace(edgeKey(mid, next.edges[i][1]), 1);
+            }
+        next.normals.resize(count);
+        next.coefficients.resize(count);
+        std::vector<glm::vec3> moved(count);
+        auto work = [&](size_t part, size_t parts) {
+            for (size_t i = part; i < count; i += parts)
+            {
+                const glm::vec3 pa = regular.positions[next.edges[i][0]], pb = regular.positions[next.edges[i][1]];
+                const glm::vec3 prediction = (pa + pb) * 0.5f; // the averaging step: the edge's midpoint
+                const EdgeInfo& e = info[i];
+                const float sum_length = glm::length(e.normal_sum);
+                const glm::vec3 n = sum_length > 0.0f ? e.normal_sum / sum_length : glm::vec3(0.0f);
+                next.normals[i] = n;
+                CoverFilter filter{&base.covers, &initial_normals, e.owner_a,
+                                   e.owner_b == UINT32_MAX ? e.owner_a : e.owner_b, n};
+                // Plausible hits lie within the edge's length, and within twice the base triangles'
+                // error bound (the input is that close to the base surface).
+                const float bound = std::max(base.triangle_error[filter.owner_a], base.triangle_error[filter.owner_b]);
+                const float limit = std::min(options.max_hit_distance * glm::length(pb - pa), 2.0f * bound + 1e-6f * scale);
+                Coefficient c;
+                bool found = false;
+                if (on_crease[i])
+                {
+                    // A vertex on a crease edge stays on the input's crease: the closest point of
+                    // the crease segments, as a vector coefficient.
+                    TriangleBvh::Closest snap = crease_bvh.closestPoint(prediction, limit * limit);
+                    if (snap.triangle != UINT32_MAX)
+                    {
+                        c.kind = CoefficientKind::Vector;
+                        c.vector = snap.point - prediction;
+                        moved[i] = snap.point;
+                        next.coefficients[i] = c;
+                        continue;
+                    }
+                }
+                if (n != glm::vec3(0.0f))
+                {
+                    TriangleBvh::RayHit ahead = bvh.raycast(prediction, n, 0.0f, limit, CoverFilter::accept, &filter);
+                    TriangleBvh::RayHit behind = bvh.raycast(prediction, -n, 0.0f, std::min(limit, ahead.t),
+                                                             CoverFilter::accept, &filter);
+                    if (behind.triangle != UINT32_MAX && behind.t < ahead.t)
+                        c.scalar = -behind.t, found = true;
+                    else if (ahead.triangle != UINT32_MAX)
+                        c.scalar = ahead.t, found = true;
+                }
+                if (found)
+                    moved[i] = prediction + n * c.scalar;
+                else
+                {
+                    filter.facing = glm::vec3(0.0f);
+                    TriangleBvh::Closest closest =
+                        bvh.closestPoint(prediction, INFINITY, CoverFilter::accept, &filter);
+                    c.kind = CoefficientKind::Vector;
+                    c.vector = closest.triangle == UINT32_MAX ? glm::vec3(0.0f) : closest.point - prediction;
+                    moved[i] = prediction + c.vector;
+                }
+                next.coefficients[i] = c;
+            }
+        };
+        const size_t threads = std::max<size_t>(1, std::min<size_t>(std::thread::hardware_concurrency(), count / 1024 + 1));
+        std::vector<std::thread> pool;
+        for (size_t t = 1; t < threads; ++t)
+            pool.emplace_back(work, t, threads);
+        work(0, threads);
+        for (std::thread& t : pool)
+            t.join();
+        for (const Coefficient& c : next.coefficients)
+            next.scalar_count += c.kind == CoefficientKind::Normal;
+        regular.positions.insert(regular.positions.end(), moved.begin(), moved.end());
+
+        // 1 -> 4: the corner triangles keep their corners' winding, the middle one joins the mids.
+        next.indices.reserve(faces * 12);
+        next.face_owner.reserve(faces * 4);
+        for (size_t f = 0; f < faces; ++f)
+        {
+            const uint32_t a = indices[f * 3], b = indices[f * 3 + 1], c = indices[f * 3 + 2];
+            const uint32_t ab = mids[f * 3], bc = mids[f * 3 + 1], ca = mids[f * 3 + 2];
+            next.indices.insert(next.indices.end(), {a, ab, ca, ab, b, bc, ca, bc, c, ab, bc, ca});
+            next.face_owner.insert(next.face_owner.end(), 4, owner[f]);
+        }
+        indices = next.indices;
+        owner = next.face_owner;
+        creases.swap(next_creases);
+        report.scalar_coefficients += next.scalar_count;
+        report.vector_coefficients += count - next.scalar_count;
+        regular.levels.push_back(std::move(next));
+    }
+
+    report.levels = regular.levels.size();
+    report.vertices = regular.positions.size();
+    report.triangles = indices.size() / 3;
+    report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (report_out)
+        *report_out = report;
+    return regular;
+}
+
+} // namespace wavelod

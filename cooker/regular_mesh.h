@@ -1,0 +1,85 @@
+// The regular mesh and its wavelet coefficients (the paper's section 3.2): the base mesh split
+// 1->4 level by level; each new vertex is predicted from its edge (the averaging step) and then
+// moved along the line through the prediction parallel to the mean normal of the edge's two
+// triangles, to the nearest intersection with a triangle of the base triangle's cover set that
+// faces the same way (Fig. 4). The displacement is the coefficient: a scalar along that normal
+// where the line finds the surface, a full vector to the closest covered point where it does not.
+//
+// The search goes through the cover set only: one BVH over the initial mesh, every query filtered
+// by cover membership, so a level costs O(n log n).
+//
+// This is the analysis in floating point. The asset issue adds quantization in a closed loop with
+// the runtime's reconstruction (DESIGN.md), which the prediction here will then come from.
+#pragma once
+
+#include "decimate.h"
+#include "mesh.h"
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+namespace wavelod
+{
+
+struct RegularMeshOptions
+{
+    int levels = 0; // 0: the first level whose triangle count reaches the initial mesh's
+    size_t max_triangles = size_t(1) << 24; // a cap on the finest level (memory)
+    // A hit farther from the prediction than this many times the edge's length is implausible;
+    // the vertex then takes a vector coefficient to the closest covered point.
+    float max_hit_distance = 1.0f;
+};
+
+enum class CoefficientKind : uint8_t
+{
+    Normal, // displacement = scalar * normal
+    Vector, // displacement = vector (no plausible hit along the normal)
+};
+
+struct Coefficient
+{
+    CoefficientKind kind = CoefficientKind::Normal;
+    float scalar = 0.0f;
+    glm::vec3 vector{0.0f};
+};
+
+struct RegularLevel
+{
+    std::vector<std::array<uint32_t, 2>> edges; // new vertex i sits on the previous level's edge (a, b)
+    std::vector<glm::vec3> normals;             // unit mean normal of each new vertex's edge
+    std::vector<Coefficient> coefficients;
+    std::vector<uint32_t> indices;     // the level's triangles, into RegularMesh::positions
+    std::vector<uint32_t> face_owner;  // base triangle each triangle lies in
+    size_t scalar_count = 0;
+};
+
+struct RegularMesh
+{
+    std::vector<glm::vec3> positions; // base vertices, then each level's new vertices in order
+    std::vector<uint32_t> base_indices;
+    std::vector<RegularLevel> levels;
+
+    size_t vertexCount(size_t level) const; // vertices up to and including `level` (0 = base)
+    Mesh mesh(size_t level) const;          // the regular mesh of `level` (0 = base)
+};
+
+struct RegularMeshReport
+{
+    size_t levels = 0;
+    size_t vertices = 0, triangles = 0; // of the finest level
+    size_t scalar_coefficients = 0, vector_coefficients = 0;
+    double seconds = 0.0;
+
+    double scalarFraction() const
+    {
+        size_t n = scalar_coefficients + vector_coefficients;
+        return n ? double(scalar_coefficients) / double(n) : 1.0;
+    }
+};
+
+// Builds the regular mesh of `base` (decimated from `initial`) and its coefficients.
+RegularMesh buildRegularMesh(const Mesh& initial, const BaseMesh& base, const RegularMeshOptions& options,
+                             RegularMeshReport* report = nullptr);
+
+} // namespace wavelod

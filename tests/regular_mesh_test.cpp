@@ -1,0 +1,93 @@
+// The regular mesh and its coefficients (floating point, before quantization): how close each
+// level comes to the initial mesh, how many coefficients are scalars, and creases kept.
+#include "fixtures.h"
+
+#include "bvh.h"
+#include "decimate.h"
+#include "distance.h"
+#include "error.h"
+#include "io/mesh_io.h"
+#include "mesh_report.h"
+#include "regular_mesh.h"
+
+#include <doctest/doctest.h>
+
+#include <glm/geometric.hpp>
+
+using namespace wavelod;
+
+TEST_CASE("regular mesh: the bunny's levels converge, with over 90% scalar coefficients")
+{
+    const Mesh bunny = readMesh(test::bunnyPath());
+    DecimateOptions options;
+    options.target_ratio = 0.01;
+    BaseMesh base = decimate(bunny, options);
+    RegularMeshReport report;
+    RegularMesh regular = buildRegularMesh(bunny, base, {}, &report);
+    REQUIRE(report.levels == 4); // 696 * 4^4 = 178,176 >= 69,666
+    CHECK(report.triangles == base.mesh.triangleCount() * 256);
+    MESSAGE("bunny: " << report.scalarFraction() * 100 << "% scalar coefficients, " << report.seconds << " s");
+    CHECK(report.scalarFraction() > 0.9);
+
+    double previous = INFINITY;
+    for (size_t level = 0; level <= report.levels; ++level)
+    {
+        DistanceReport r = compareMeshes(bunny, regular.mesh(level), {200000});
+        CAPTURE(level);
+        CHECK(r.rms < previous);
+        previous = r.rms;
+        if (level == report.levels)
+        {
+            MESSAGE("finest level: RMS " << r.relative(r.rms) << " of the diagonal, PSNR " << r.psnr() << " dB");
+            CHECK(r.relative(r.rms) < 1.0 / 2048.0);
+        }
+    }
+    MeshReport finest = analyzeMesh(regular.mesh(report.levels));
+    CHECK(finest.isClosed());
+    CHECK(finest.isManifold());
+    REQUIRE(finest.genus);
+    CHECK(*finest.genus == 0);
+
+    // Scalar coefficients move along the edge's normal; every displaced vertex is on the input.
+    TriangleBvh bvh(bunny);
+    const float diagonal = float(computeBounds(bunny).diagonal());
+    size_t index = base.mesh.vertexCount(), off_surface = 0;
+    for (const RegularLevel& level : regular.levels)
+        for (size_t i = 0; i < level.edges.size(); ++i, ++index)
+            off_surface += std::sqrt(bvh.closestPoint(regular.positions[index]).distance_sq) > 1e-5f * diagonal;
+    CHECK(off_surface == 0);
+}
+
+TEST_CASE("regular mesh: fandisk keeps its creases at every level")
+{
+    const Mesh fandisk = readMesh(test::fandiskPath());
+    DecimateOptions options;
+    options.target_ratio = 0.01;
+    BaseMesh base = decimate(fandisk, options);
+    RegularMeshReport report;
+    RegularMesh regular = buildRegularMesh(fandisk, base, {}, &report);
+    REQUIRE(report.levels >= 4);
+    DistanceReport finest = compareMeshes(fandisk, regular.mesh(report.levels), {300000});
+    MESSAGE("fandisk finest level: Hausdorff " << finest.relative(finest.hausdorff) << " of the diagonal, "
+                                               << report.scalarFraction() * 100 << "% scalar");
+    CHECK(finest.relative(finest.hausdorff) < 0.005);
+    // The surface-crease problem would show as a Hausdorff distance that does not shrink with the
+    // levels; here every level is at least as close as the one before.
+    double previous = INFINITY;
+    for (size_t level = 0; level <= report.levels; ++level)
+    {
+        DistanceReport r = compareMeshes(fandisk, regular.mesh(level), {100000});
+        CAPTURE(level);
+        CHECK(r.hausdorff <= previous * 1.05);
+        previous = r.hausdorff;
+    }
+}
+
+TEST_CASE("regular mesh: refuses a base mesh without its cover sets")
+{
+    const Mesh cube = test::cube();
+    BaseMesh base;
+    base.mesh = cube;
+    CHECK_THROWS_AS(buildRegularMesh(cube, base, {}), Error);
+    CHECK_THROWS_AS(buildRegularMesh(cube, BaseMesh{}, {}), Error);
+}
