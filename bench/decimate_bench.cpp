@@ -10,6 +10,7 @@
 #include "decimate.h"
 #include "distance.h"
 #include "io/mesh_io.h"
+#include "regular_mesh.h"
 
 #include <benchmark/benchmark.h>
 #include <meshoptimizer.h>
@@ -105,6 +106,21 @@ int main(int argc, char** argv)
     if (base != reporter.seconds.end() && ours != reporter.seconds.end())
         std::printf("\n1.1M -> %zu triangles: meshopt_simplify %.3f s, decimate with cover sets %.3f s, ratio %.2f\n",
                     kTarget, base->second, ours->second, ours->second / base->second);
+    {
+        // The cooker's stages so far on the same 1.1M triangles: the base mesh at 1% and the
+        // regular mesh on it (until the finest level reaches the input's triangle count).
+        DecimateOptions options;
+        options.target_ratio = 0.01;
+        DecimateReport decimate_report;
+        BaseMesh base_mesh = decimate(millionTriangles(), options, &decimate_report);
+        RegularMeshReport regular_report;
+        buildRegularMesh(millionTriangles(), base_mesh, {}, &regular_report);
+        std::printf("\ncooker stages on %zu triangles: base mesh at 1%% (%zu triangles) %.3f s, regular mesh "
+                    "(%zu levels, %zu triangles, %.1f%% scalar coefficients) %.3f s\n",
+                    millionTriangles().triangleCount(), base_mesh.mesh.triangleCount(), decimate_report.seconds,
+                    regular_report.levels, regular_report.triangles, 100.0 * regular_report.scalarFraction(),
+                    regular_report.seconds);
+    }
     qualityTable(WAVELOD_FANDISK_PATH, {130, 300, 1000, 3000});
     qualityTable(WAVELOD_BUNNY_PATH, {700, 2000, 7000});
     benchmark::Shutdown();

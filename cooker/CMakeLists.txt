@@ -26,7 +26,7 @@ endfunction()
 
 wavelod_cooker_library(wavelod_cooker)
 
-add_executable(wavelod cli/main.cpp cli/args.cpp cli/info.cpp cli/convert.cpp cli/compare.cpp cli/base.cpp cli/scan.cpp cli/mesh_from_scans.cpp)
+add_executable(wavelod cli/main.cpp cli/args.cpp cli/info.cpp cli/convert.cpp cli/compare.cpp cli/base.cpp cli/scan.cpp cli/mesh_from_scans.cpp cli/remesh.cpp)
 target_compile_definitions(wavelod PRIVATE WAVELOD_VERSION="${PROJECT_VERSION}")
 target_link_libraries(wavelod PRIVATE wavelod_cooker wavelod_warnings)
 

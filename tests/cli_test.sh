@@ -100,6 +100,14 @@ check "base of a broken file" 1 "$wavelod" base "$assimp/invalid/empty.ply" -o "
 checks=$((checks + 1))
 if [ -e "$tmp/broken.obj" ]; then echo "FAIL: base left an output for a broken input"; failures=$((failures + 1)); fi
 
+# Regular mesh
+check "remesh fandisk" 0 "$wavelod" remesh "$fandisk" -o "$tmp/fandisk-regular.ply" --measure --json
+contains "remesh json levels" "$tmp/out" '"levels":4'
+contains "remesh json per level" "$tmp/out" '"per_level":[{"level":0'
+check "remesh text" 0 "$wavelod" remesh "$bunny" -o "$tmp/bunny-regular.obj" --levels 2
+contains "remesh text table" "$tmp/out" "2 levels"
+check "remesh without output" 2 "$wavelod" remesh "$bunny"
+
 # Virtual scanner: the paper's three views by default, a ring, refusals
 check "scan bunny" 0 "$wavelod" scan "$bunny" -o "$tmp/scans" --resolution 64x48 --json
 contains "scan json" "$tmp/out" '"file":"bunny_left90.ply"'

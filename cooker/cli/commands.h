@@ -23,6 +23,7 @@ int runCompare(const std::vector<std::string>& args);
 int runBase(const std::vector<std::string>& args);
 int runScan(const std::vector<std::string>& args);
 int runMeshFromScans(const std::vector<std::string>& args);
+int runRemesh(const std::vector<std::string>& args);
 
 extern const Command kCommands[];
 extern const size_t kCommandCount;
