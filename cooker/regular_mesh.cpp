@@ -120,6 +120,8 @@ RegularMesh buildRegularMesh(const Mesh& initial, const BaseMesh& base, const Re
         {
             glm::vec3 normal_sum{0.0f};
             uint32_t owner_a = UINT32_MAX, owner_b = UINT32_MAX;
+            uint32_t face_a = UINT32_MAX, face_b = UINT32_MAX; // the (up to two) faces on the edge
+            int faces = 0;
         };
         std::vector<EdgeInfo> info;
         const uint32_t first_new = uint32_t(regular.positions.size());
@@ -147,10 +149,12 @@ RegularMesh buildRegularMesh(const Mesh& initial, const BaseMesh& base, const Re
                 if (len > 0.0f)
                     e.normal_sum += n / len;
                 (e.owner_a == UINT32_MAX ? e.owner_a : e.owner_b) = owner[f];
+                (e.face_a == UINT32_MAX ? e.face_a : e.face_b) = uint32_t(f);
+                ++e.faces;
             }
         }
 
-        // Predict and displace every new vertex (independent of each other: both cores).
+        // Edges on a crease: their new vertices stay on it, and so do the halves.
         const size_t count = next.edges.size();
         std::vector<uint8_t> on_crease(count, 0);
         std::unordered_map<uint64_t, uint8_t> next_creases;
@@ -162,6 +166,39 @@ RegularMesh buildRegularMesh(const Mesh& initial, const BaseMesh& base, const Re
                 next_creases.emplace(edgeKey(next.edges[i][0], mid), 1);
                 next_creases.emplace(edgeKey(mid, next.edges[i][1]), 1);
             }
+
+        // The vertex of face f opposite its edge (a, b), and the face across f's edge (x, y).
+        auto opposite = [&](uint32_t f, uint32_t a, uint32_t b) {
+            const uint32_t* v = &indices[size_t(f) * 3];
+            return v[0] != a && v[0] != b ? v[0] : v[1] != a && v[1] != b ? v[1] : v[2];
+        };
+        auto across = [&](uint32_t f, uint32_t x, uint32_t y, uint32_t& vertex) {
+            const EdgeInfo& e = info[edge_vertex.at(edgeKey(x, y)) - first_new];
+            if (e.faces != 2)
+                return false;
+            vertex = opposite(e.face_a == f ? e.face_b : e.face_a, x, y);
+            return true;
+        };
+        auto predict = [&](uint32_t i, const glm::vec3& pa, const glm::vec3& pb) {
+            const glm::vec3 midpoint = (pa + pb) * 0.5f;
+            const EdgeInfo& e = info[i];
+            if (options.prediction == Prediction::Midpoint || e.faces != 2 || on_crease[i])
+                return midpoint;
+            const uint32_t a = next.edges[i][0], b = next.edges[i][1];
+            const uint32_t c = opposite(e.face_a, a, b), d = opposite(e.face_b, a, b);
+            // The stencil must not reach across a crease: it would pull the vertex off the flat side.
+            for (uint64_t key : {edgeKey(a, c), edgeKey(b, c), edgeKey(a, d), edgeKey(b, d)})
+                if (creases.count(key))
+                    return midpoint;
+            uint32_t w[4];
+            if (!across(e.face_a, a, c, w[0]) || !across(e.face_a, b, c, w[1]) || !across(e.face_b, a, d, w[2]) ||
+                !across(e.face_b, b, d, w[3]))
+                return midpoint;
+            const auto& p = regular.positions;
+            return midpoint + (p[c] + p[d]) * 0.125f - (p[w[0]] + p[w[1]] + p[w[2]] + p[w[3]]) * 0.0625f;
+        };
+
+        // Predict and displace every new vertex (independent of each other: both cores).
         next.normals.resize(count);
         next.coefficients.resize(count);
         std::vector<glm::vec3> moved(count);
@@ -169,7 +206,7 @@ RegularMesh buildRegularMesh(const Mesh& initial, const BaseMesh& base, const Re
             for (size_t i = part; i < count; i += parts)
             {
                 const glm::vec3 pa = regular.positions[next.edges[i][0]], pb = regular.positions[next.edges[i][1]];
-                const glm::vec3 prediction = (pa + pb) * 0.5f; // the averaging step: the edge's midpoint
+                const glm::vec3 prediction = predict(uint32_t(i), pa, pb);
                 const EdgeInfo& e = info[i];
                 const float sum_length = glm::length(e.normal_sum);
                 const glm::vec3 n = sum_length > 0.0f ? e.normal_sum / sum_length : glm::vec3(0.0f);
@@ -227,8 +264,13 @@ RegularMesh buildRegularMesh(const Mesh& initial, const BaseMesh& base, const Re
         work(0, threads);
         for (std::thread& t : pool)
             t.join();
-        for (const Coefficient& c : next.coefficients)
+        for (size_t i = 0; i < count; ++i)
+        {
+            const Coefficient& c = next.coefficients[i];
             next.scalar_count += c.kind == CoefficientKind::Normal;
+            report.coefficient_energy += c.kind == CoefficientKind::Normal ? double(c.scalar) * c.scalar
+                                                                           : double(glm::dot(c.vector, c.vector));
+        }
         regular.positions.insert(regular.positions.end(), moved.begin(), moved.end());
 
         // 1 -> 4: the corner triangles keep their corners' winding, the middle one joins the mids.

@@ -91,3 +91,26 @@ TEST_CASE("regular mesh: refuses a base mesh without its cover sets")
     CHECK_THROWS_AS(buildRegularMesh(cube, base, {}), Error);
     CHECK_THROWS_AS(buildRegularMesh(cube, BaseMesh{}, {}), Error);
 }
+
+TEST_CASE("regular mesh: the butterfly stencil lowers the coefficient energy")
+{
+    for (const std::string& path : {test::bunnyPath(), test::fandiskPath()})
+    {
+        CAPTURE(path);
+        const Mesh input = readMesh(path);
+        DecimateOptions options;
+        options.target_ratio = 0.01;
+        BaseMesh base = decimate(input, options);
+        RegularMeshOptions midpoint, butterfly;
+        midpoint.prediction = Prediction::Midpoint;
+        butterfly.prediction = Prediction::Butterfly;
+        RegularMeshReport m, b;
+        RegularMesh rm = buildRegularMesh(input, base, midpoint, &m);
+        RegularMesh rb = buildRegularMesh(input, base, butterfly, &b);
+        MESSAGE(path << ": coefficient energy, butterfly / midpoint = " << b.coefficient_energy / m.coefficient_energy);
+        CHECK(b.coefficient_energy < 0.95 * m.coefficient_energy);
+        DistanceReport dm = compareMeshes(input, rm.mesh(m.levels), {200000});
+        DistanceReport db = compareMeshes(input, rb.mesh(b.levels), {200000});
+        CHECK(db.rms <= dm.rms);
+    }
+}

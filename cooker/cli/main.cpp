@@ -75,12 +75,13 @@ const Command kCommands[] = {
      runMeshFromScans},
     {"remesh", "build the regular mesh and its wavelet coefficients (no asset yet)",
      "usage: wavelod remesh IN -o OUT [--levels L] [--base-triangles N | --base-ratio R]\n"
-     "                      [--feature-angle DEG] [--measure] [--json]\n"
+     "                      [--feature-angle DEG] [--prediction butterfly|midpoint] [--measure] [--json]\n"
      "\n"
      "Decimates IN to its base mesh (1% by default), splits it 1->4 L times (default: until the\n"
      "triangle count reaches the input's) moving each new vertex along its edge's mean normal onto\n"
      "the input through the cover sets, and writes the finest regular mesh. Prints per level the\n"
-     "triangles and the share of scalar coefficients; --measure adds the distance to the input.\n",
+     "triangles and the share of scalar coefficients; --measure adds the distance to the input.\n"
+     "New vertices are predicted by the butterfly stencil (default) or the edge midpoint.\n",
      runRemesh},
 };
 const size_t kCommandCount = sizeof(kCommands) / sizeof(kCommands[0]);

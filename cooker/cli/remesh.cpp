@@ -14,7 +14,7 @@ namespace wavelod::cli
 
 int runRemesh(const std::vector<std::string>& argv)
 {
-    Args args(argv, {"json", "measure"}, {"o", "output", "levels", "base-triangles", "base-ratio", "feature-angle"});
+    Args args(argv, {"json", "measure"}, {"o", "output", "levels", "base-triangles", "base-ratio", "feature-angle", "prediction"});
     args.expectPositional(1, "one input mesh");
     const std::string& in = args.positional()[0];
     const std::string out = meshOutputPath(args);
@@ -25,6 +25,11 @@ int runRemesh(const std::vector<std::string>& argv)
     decimate_options.feature_angle = args.doubleOption("feature-angle", decimate_options.feature_angle, 0.0, 180.0);
     RegularMeshOptions options;
     options.levels = int(args.sizeOption("levels", 0, 0, 12));
+    const std::string prediction = args.option("prediction", "butterfly");
+    if (prediction == "midpoint")
+        options.prediction = Prediction::Midpoint;
+    else if (prediction != "butterfly")
+        throw UsageError("--prediction must be midpoint or butterfly, not '" + prediction + "'");
 
     ImportReport import;
     const Mesh mesh = readMesh(in, &import);
@@ -39,6 +44,7 @@ int runRemesh(const std::vector<std::string>& argv)
     j.beginObject().field("input", in).field("output", out).field("input_triangles", mesh.triangleCount());
     j.field("base_triangles", base.mesh.triangleCount()).field("base_seconds", decimate_report.seconds);
     j.field("levels", report.levels).field("scalar_fraction", report.scalarFraction()).field("seconds", report.seconds);
+    j.field("prediction", prediction).field("coefficient_energy", report.coefficient_energy);
     j.key("per_level").beginArray();
     if (!args.flag("json"))
     {
