@@ -68,14 +68,22 @@ RegularMesh buildRegularMesh(const Mesh& initial, const BaseMesh& base, const Re
     regular.positions = base.mesh.positions;
     regular.base_indices = base.mesh.indices;
 
-    int levels = options.levels;
+    // Each level multiplies the triangles by 4; the finest level stays under max_triangles.
+    constexpr int kMaxLevels = 16;
+    int levels = std::min(options.levels, kMaxLevels);
     if (levels <= 0)
     {
         levels = 0;
-        for (size_t t = base.mesh.triangleCount(); t < initial.triangleCount(); t *= 4)
+        for (size_t t = base.mesh.triangleCount(); t < initial.triangleCount() && levels < kMaxLevels; t *= 4)
             ++levels;
     }
-    while (levels > 0 && (base.mesh.triangleCount() << (2 * levels)) > options.max_triangles)
+    auto trianglesAt = [&](int level) {
+        double t = double(base.mesh.triangleCount());
+        for (int j = 0; j < level; ++j)
+            t *= 4.0;
+        return t;
+    };
+    while (levels > 0 && trianglesAt(levels) > double(options.max_triangles))
         --levels;
 
     std::vector<glm::vec3> initial_normals(initial.triangleCount());
