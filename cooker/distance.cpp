@@ -1,6 +1,7 @@
 #include "distance.h"
 
 #include "error.h"
+#include "parallel.h"
 #include "random.h"
 
 #include <glm/geometric.hpp>
@@ -26,23 +27,6 @@ struct ChunkResult
     glm::vec3 max_at{0.0f};
 };
 
-template <typename Work> void parallelFor(size_t items, unsigned threads, const Work& work)
-{
-    if (threads == 0)
-        threads = std::max(1u, std::thread::hardware_concurrency());
-    threads = unsigned(std::min<size_t>(threads, items));
-    std::atomic<size_t> next{0};
-    auto run = [&]() {
-        for (size_t i = next++; i < items; i = next++)
-            work(i);
-    };
-    std::vector<std::thread> pool;
-    for (unsigned t = 1; t < threads; ++t)
-        pool.emplace_back(run);
-    run();
-    for (std::thread& t : pool)
-        t.join();
-}
 
 } // namespace
 

@@ -2,6 +2,7 @@
 
 #include "bvh.h"
 #include "error.h"
+#include "parallel.h"
 #include "random.h"
 #include "io/file.h"
 #include "io/ply.h"
@@ -13,7 +14,6 @@
 
 #include <cmath>
 #include <cstring>
-#include <thread>
 
 namespace wavelod
 {
@@ -337,7 +337,7 @@ ScanSet scanMesh(const Mesh& mesh, const std::vector<ScanView>& views, const Sca
         image.points.assign(count, glm::vec3(0.0f));
         image.valid.assign(count, 0);
 
-        auto scanRows = [&](uint32_t first_row, uint32_t step) {
+        auto scanRows = [&](uint32_t first_row, uint32_t step) { // rows first_row, first_row + step, ...
             for (uint32_t r = first_row; r < image.rows; r += step)
                 for (uint32_t c = 0; c < image.cols; ++c)
                 {
@@ -363,13 +363,7 @@ ScanSet scanMesh(const Mesh& mesh, const std::vector<ScanView>& views, const Sca
                     image.valid[i] = 1;
                 }
         };
-        const unsigned threads = std::max(1u, std::min(8u, std::thread::hardware_concurrency()));
-        std::vector<std::thread> pool;
-        for (unsigned t = 1; t < threads; ++t)
-            pool.emplace_back(scanRows, t, threads);
-        scanRows(0, threads);
-        for (std::thread& t : pool)
-            t.join();
+        runParts(threadCount(0, image.rows), scanRows);
 
         scans.files.push_back(view.name + ".ply");
         scans.images.push_back(std::move(image));

@@ -1,6 +1,7 @@
 #include "reconstruct.h"
 
 #include "error.h"
+#include "parallel.h"
 
 #include <glm/geometric.hpp>
 
@@ -9,7 +10,6 @@
 #include <chrono>
 #include <cstring>
 #include <cmath>
-#include <thread>
 
 namespace wavelod
 {
@@ -363,8 +363,7 @@ Mesh reconstructFromScans(const ScanSet& scans, const ReconstructOptions& option
     // Each point's tangent plane writes its signed distance to the corners near its normal line,
     // within the band, weighted by the point's weight and a falloff across the line. Threads
     // split the points and merge their tables.
-    unsigned threads = options.threads ? options.threads : std::max(1u, std::thread::hardware_concurrency());
-    threads = std::min<unsigned>(threads, unsigned(std::max<size_t>(1, samples.size() / 4096)));
+    const unsigned threads = threadCount(options.threads, samples.size(), 4096);
     std::vector<CornerTable> tables(threads);
     auto splat = [&](unsigned part) {
         CornerTable& table = tables[part];
@@ -401,14 +400,7 @@ Mesh reconstructFromScans(const ScanSet& scans, const ReconstructOptions& option
             }
         }
     };
-    {
-        std::vector<std::thread> pool;
-        for (unsigned t = 1; t < threads; ++t)
-            pool.emplace_back(splat, t);
-        splat(0);
-        for (std::thread& t : pool)
-            t.join();
-    }
+    runParts(threads, [&](unsigned part, unsigned) { splat(part); });
     CornerTable& table = tables[0];
     for (unsigned t = 1; t < threads; ++t)
         tables[t].forEach([&](uint64_t key, const Accumulator& a) {

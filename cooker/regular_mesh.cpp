@@ -2,13 +2,13 @@
 
 #include "bvh.h"
 #include "error.h"
+#include "parallel.h"
 
 #include <glm/geometric.hpp>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <thread>
 #include <unordered_map>
 
 namespace wavelod
@@ -265,13 +265,7 @@ RegularMesh buildRegularMesh(const Mesh& initial, const BaseMesh& base, const Re
                 next.coefficients[i] = c;
             }
         };
-        const size_t threads = std::max<size_t>(1, std::min<size_t>(std::thread::hardware_concurrency(), count / 1024 + 1));
-        std::vector<std::thread> pool;
-        for (size_t t = 1; t < threads; ++t)
-            pool.emplace_back(work, t, threads);
-        work(0, threads);
-        for (std::thread& t : pool)
-            t.join();
+        runParts(threadCount(0, count, 1024), work);
         for (size_t i = 0; i < count; ++i)
         {
             const Coefficient& c = next.coefficients[i];

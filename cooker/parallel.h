@@ -1,0 +1,42 @@
+// The cooker's threading: work split across the hardware threads (two on the project's
+// machines), each part run by its own std::thread and the caller's thread taking part 0.
+#pragma once
+
+#include <algorithm>
+#include <atomic>
+#include <cstddef>
+#include <thread>
+#include <vector>
+
+namespace wavelod
+{
+
+// `requested` threads (0: all hardware threads), but no more than one per `grain` items.
+inline unsigned threadCount(unsigned requested, size_t items, size_t grain = 1)
+{
+    unsigned threads = requested ? requested : std::max(1u, std::thread::hardware_concurrency());
+    return unsigned(std::max<size_t>(1, std::min<size_t>(threads, (items + grain - 1) / std::max<size_t>(grain, 1))));
+}
+
+// Calls part(p, threads) for p in [0, threads), each on its own thread; returns when all are done.
+template <typename Part> void runParts(unsigned threads, const Part& part)
+{
+    std::vector<std::thread> pool;
+    for (unsigned p = 1; p < threads; ++p)
+        pool.emplace_back(part, p, threads);
+    part(0u, threads);
+    for (std::thread& t : pool)
+        t.join();
+}
+
+// Calls work(i) for i in [0, items), handing the items out one by one to `threads` threads.
+template <typename Work> void parallelFor(size_t items, unsigned threads, const Work& work)
+{
+    std::atomic<size_t> next{0};
+    runParts(threadCount(threads, items), [&](unsigned, unsigned) {
+        for (size_t i = next++; i < items; i = next++)
+            work(i);
+    });
+}
+
+} // namespace wavelod
