@@ -232,6 +232,7 @@ public:
             target = std::max(target, size_t(std::ceil(options_.target_ratio * double(alive_faces_))));
         const double max_error = options_.max_error > 0.0 ? options_.max_error * diagonal : INFINITY;
         max_error_ = max_error;
+        const size_t start_faces = alive_faces_;
 
         queue_.reset(positions_.size());
         measured_.assign(positions_.size(), 0);
@@ -282,6 +283,8 @@ public:
             level_ = plan.error;
             queue_.erase(v);
             apply(plan);
+            if (options_.progress && (report_.removed_vertices & 4095) == 0)
+                options_.progress(std::min(1.0, double(start_faces - alive_faces_) / double(std::max<size_t>(1, start_faces - target))));
         }
         if (queue_.empty() && alive_faces_ <= target)
             report_.stop = StopReason::TargetTriangles;

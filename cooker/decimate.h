@@ -25,6 +25,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -46,6 +47,9 @@ struct DecimateOptions
     // Smallest allowed new-triangle quality, 4 sqrt(3) area / (sum of squared edge lengths):
     // 1 for an equilateral triangle, 0 for a degenerate one.
     double min_triangle_quality = 0.01;
+
+    // Called now and then with the fraction of the work done (0 to 1), for a progress display.
+    std::function<void(double)> progress;
 };
 
 enum class VertexClass : uint8_t

@@ -31,7 +31,12 @@ int runBase(const std::vector<std::string>& argv)
     ImportReport import;
     Mesh mesh = readMesh(in, &import);
     DecimateReport report;
-    BaseMesh base = withContext(in, [&] { return decimate(mesh, options, &report); });
+    BaseMesh base;
+    {
+        Progress progress("base mesh");
+        options.progress = [&](double f) { progress(f); };
+        base = withContext(in, [&] { return decimate(mesh, options, &report); });
+    }
     writeMesh(out, base.mesh);
 
     if (args.flag("json"))

@@ -31,6 +31,20 @@ extern const size_t kCommandCount;
 // Prints an import's warnings to stderr, one line each.
 void printWarnings(const std::vector<std::string>& warnings);
 
+// A one-line progress display on stderr ("base: 42%"), shown only when stderr is a terminal.
+class Progress
+{
+public:
+    explicit Progress(const char* stage);
+    ~Progress(); // clears the line
+    void operator()(double fraction);
+
+private:
+    const char* stage_;
+    int shown_ = -1;
+    bool terminal_;
+};
+
 class Args;
 // The mesh output path of -o/--output; a UsageError when it is missing or has no known extension.
 std::string meshOutputPath(const Args& args);

@@ -5,6 +5,7 @@
 #include "commands.h"
 
 #include <cstdio>
+#include <unistd.h>
 #include <cstring>
 #include <new>
 
@@ -90,6 +91,24 @@ void printWarnings(const std::vector<std::string>& warnings)
 {
     for (const std::string& w : warnings)
         std::fprintf(stderr, "warning: %s\n", w.c_str());
+}
+
+Progress::Progress(const char* stage) : stage_(stage), terminal_(isatty(2) != 0) {}
+
+Progress::~Progress()
+{
+    if (terminal_ && shown_ >= 0)
+        std::fprintf(stderr, "\r%*s\r", 40, "");
+}
+
+void Progress::operator()(double fraction)
+{
+    int percent = int(fraction * 100.0);
+    if (!terminal_ || percent == shown_)
+        return;
+    shown_ = percent;
+    std::fprintf(stderr, "\r%s: %3d%%", stage_, percent);
+    std::fflush(stderr);
 }
 
 std::string meshOutputPath(const Args& args)

@@ -34,7 +34,12 @@ int runRemesh(const std::vector<std::string>& argv)
     ImportReport import;
     const Mesh mesh = readMesh(in, &import);
     DecimateReport decimate_report;
-    const BaseMesh base = withContext(in, [&] { return decimate(mesh, decimate_options, &decimate_report); });
+    BaseMesh base;
+    {
+        Progress progress("base mesh");
+        decimate_options.progress = [&](double f) { progress(f); };
+        base = withContext(in, [&] { return decimate(mesh, decimate_options, &decimate_report); });
+    }
     RegularMeshReport report;
     const RegularMesh regular = withContext(in, [&] { return buildRegularMesh(mesh, base, options, &report); });
     writeMesh(out, regular.mesh(report.levels));
