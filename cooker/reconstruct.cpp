@@ -25,13 +25,41 @@ namespace
 // from outside the cube, and each crossing into an inside corner is joined to the next crossing
 // out of it. Inside corners of an ambiguous face are therefore cut off one by one; the cube on
 // the other side of the face walks it the other way and makes the same pairs, so neighbours
-// agree. Loops run counter-clockwise seen from outside the surface.
+// agree. Loops run counter-clockwise seen from outside the surface. (A fuzz test found fans whose
+// diagonals lay on a shared face; see addLoop.)
 
 struct CaseTable
 {
     std::array<uint8_t, 12> edge_from{}, edge_to{};
-    // loops[c]: edge indices, each loop ended by 0xff
+    // loops[c]: edge indices, each loop ended by kEnd; a loop that starts with kCentred is
+    // triangulated around a vertex at its centre, the others as a fan from their first crossing.
+    static constexpr uint8_t kEnd = 0xff, kCentred = 0xfe;
     std::array<std::vector<uint8_t>, 256> loops;
+    std::array<uint8_t, 12> edge_faces{}; // bit axis*2+side: the two cube faces an edge lies on
+
+    // A fan's diagonals must not lie on a cube face: the cube across that face could make the same
+    // diagonal, and the edge would have four triangles. The fan starts at a crossing whose
+    // diagonals all leave its faces, or goes around a centre vertex when no crossing can.
+    void addLoop(std::vector<uint8_t>& out, const std::vector<uint8_t>& loop) const
+    {
+        const size_t n = loop.size();
+        for (size_t apex = 0; apex < n; ++apex)
+        {
+            bool ok = true;
+            for (size_t k = 2; k + 1 < n && ok; ++k)
+                ok = (edge_faces[loop[apex]] & edge_faces[loop[(apex + k) % n]]) == 0;
+            if (ok)
+            {
+                for (size_t k = 0; k < n; ++k)
+                    out.push_back(loop[(apex + k) % n]);
+                out.push_back(kEnd);
+                return;
+            }
+        }
+        out.push_back(kCentred);
+        out.insert(out.end(), loop.begin(), loop.end());
+        out.push_back(kEnd);
+    }
 
     int edgeBetween(int a, int b) const
     {
@@ -53,6 +81,13 @@ struct CaseTable
                     edge_to[size_t(axis * 4 + k)] = uint8_t(c | (1 << axis));
                     ++k;
                 }
+        }
+        for (int e = 0; e < 12; ++e)
+        {
+            const int axis = e / 4, corner = edge_from[size_t(e)];
+            for (int other = 0; other < 3; ++other)
+                if (other != axis)
+                    edge_faces[size_t(e)] |= uint8_t(1 << (other * 2 + (corner >> other & 1)));
         }
         // Faces as corner cycles, counter-clockwise seen from outside.
         const int faces[6][4] = {
@@ -92,12 +127,13 @@ struct CaseTable
             {
                 if (next[start] < 0 || used[start])
                     continue;
+                std::vector<uint8_t> loop;
                 for (int e = start; !used[e]; e = next[e])
                 {
                     used[e] = true;
-                    loops[size_t(mask)].push_back(uint8_t(e));
+                    loop.push_back(uint8_t(e));
                 }
-                loops[size_t(mask)].push_back(0xff);
+                addLoop(loops[size_t(mask)], loop);
             }
         }
     }
@@ -443,9 +479,15 @@ Mesh reconstructFromScans(const ScanSet& scans, const ReconstructOptions& option
         const std::vector<uint8_t>& loops = cases.loops[size_t(mask)];
         uint32_t loop[12];
         int n = 0;
+        bool centred = false;
         for (uint8_t e : loops)
         {
-            if (e != 0xff)
+            if (e == CaseTable::kCentred)
+            {
+                centred = true;
+                continue;
+            }
+            if (e != CaseTable::kEnd)
             {
                 const int a = cases.edge_from[e], b = cases.edge_to[e];
                 const uint64_t edge_key = keys[a] | (uint64_t(e / 4) << 62);
@@ -468,10 +510,22 @@ Mesh reconstructFromScans(const ScanSet& scans, const ReconstructOptions& option
                 loop[n++] = index;
                 continue;
             }
-            for (int i = 1; i + 1 < n; ++i)
-                if (loop[0] != loop[i] && loop[i] != loop[i + 1] && loop[0] != loop[i + 1])
-                    mesh.indices.insert(mesh.indices.end(), {loop[0], loop[i], loop[i + 1]});
+            if (centred)
+            {
+                glm::vec3 centre(0.0f);
+                for (int i = 0; i < n; ++i)
+                    centre += mesh.positions[loop[i]];
+                const uint32_t c = uint32_t(mesh.positions.size());
+                mesh.positions.push_back(centre / float(n));
+                for (int i = 0; i < n; ++i)
+                    mesh.indices.insert(mesh.indices.end(), {c, loop[i], loop[(i + 1) % n]});
+            }
+            else
+                for (int i = 1; i + 1 < n; ++i)
+                    if (loop[0] != loop[i] && loop[i] != loop[i + 1] && loop[0] != loop[i + 1])
+                        mesh.indices.insert(mesh.indices.end(), {loop[0], loop[i], loop[i + 1]});
             n = 0;
+            centred = false;
         }
     });
     report.triangles = mesh.triangleCount();

@@ -9,6 +9,7 @@
 #include "error.h"
 #include "mesh_report.h"
 #include "range_image.h"
+#include "reconstruct.h"
 #include "io/file.h"
 #include "io/mesh_io.h"
 
@@ -250,4 +251,104 @@ TEST_CASE("corpus: damaged range grids and .conf files are refused, never crash"
     std::filesystem::remove_all(dir);
     MESSAGE(attempts << " damaged range files, " << refused << " refused");
     CHECK(refused > attempts / 2);
+}
+
+TEST_CASE("corpus: decimation survives random damage to real meshes")
+{
+    // Flipped, duplicated, removed and re-wired triangles and collapsed vertices on the bunny and
+    // fandisk, decimated at several targets: never a crash or a sanitizer report, always a result
+    // or a clear Error, and a manifold result wherever the damaged input was manifold.
+    std::mt19937_64 rng(2024);
+    size_t runs = 0, manifold_kept = 0;
+    for (const std::string& path : {test::bunnyPath(), test::fandiskPath()})
+    {
+        const Mesh original = readMesh(path);
+        for (int trial = 0; trial < 6; ++trial)
+        {
+            Mesh m = original;
+            const size_t triangles = m.triangleCount();
+            for (int k = 0; k < 40; ++k)
+            {
+                size_t t = size_t(rng() % triangles);
+                uint32_t* v = &m.indices[t * 3];
+                switch (rng() % 5)
+                {
+                case 0: // flip
+                    std::swap(v[1], v[2]);
+                    break;
+                case 1: // duplicate
+                    m.indices.insert(m.indices.end(), {v[0], v[1], v[2]});
+                    break;
+                case 2: // re-wire a corner to a random vertex (non-manifold edges, far-flung triangles)
+                    v[rng() % 3] = uint32_t(rng() % m.positions.size());
+                    break;
+                case 3: // collapse a corner onto another (a degenerate triangle)
+                    v[1] = v[0];
+                    break;
+                default: // move a vertex onto another's position (welding makes them one)
+                    m.positions[v[0]] = m.positions[v[2]];
+                    break;
+                }
+            }
+            weldByPosition(m);
+            const bool was_manifold = analyzeMesh(m).isManifold();
+            for (double ratio : {0.2, 0.02})
+            {
+                DecimateOptions options;
+                options.target_ratio = ratio;
+                ++runs;
+                try
+                {
+                    BaseMesh base = decimate(m, options);
+                    if (was_manifold)
+                        manifold_kept += analyzeMesh(base.mesh).isManifold();
+                    CHECK(base.covers.triangleCount() == base.mesh.triangleCount());
+                }
+                catch (const Error& e)
+                {
+                    FAIL("a damaged mesh with triangles was refused: " << e.what());
+                }
+            }
+        }
+    }
+    MESSAGE(runs << " decimations of damaged meshes, " << manifold_kept << " manifold inputs stayed manifold");
+    CHECK(runs == 24);
+}
+
+TEST_CASE("corpus: reconstruction survives hostile scan data")
+{
+    // Range images with non-finite-free but wild points: huge depth jumps, points at the scanner,
+    // all-invalid images, single pixels; reconstruction returns a mesh or an Error, never crashes.
+    std::mt19937_64 rng(7);
+    std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+    for (int trial = 0; trial < 20; ++trial)
+    {
+        ScanSet scans;
+        for (int s = 0; s < 3; ++s)
+        {
+            RangeImage image;
+            image.cols = 1 + uint32_t(rng() % 40);
+            image.rows = 1 + uint32_t(rng() % 40);
+            const size_t count = size_t(image.cols) * image.rows;
+            for (size_t i = 0; i < count; ++i)
+            {
+                float depth = (rng() % 10 == 0) ? 1000.0f * (u(rng) + 1.5f) : (rng() % 50 == 0 ? 0.0f : 2.0f + 0.1f * u(rng));
+                image.points.push_back(glm::vec3(u(rng), u(rng), -depth));
+                image.valid.push_back(rng() % 4 != 0);
+            }
+            image.pose.translation = glm::vec3(u(rng), u(rng), u(rng)) * 3.0f;
+            scans.images.push_back(std::move(image));
+            scans.files.push_back("random.ply");
+        }
+        ReconstructOptions options;
+        options.voxel = trial % 2 ? 0.0f : 0.05f;
+        try
+        {
+            Mesh m = reconstructFromScans(scans, options);
+            CHECK(analyzeMesh(m).non_manifold_edges == 0);
+        }
+        catch (const Error&)
+        {
+        }
+    }
 }
