@@ -20,7 +20,8 @@ inline Mesh subdivide(const Mesh& m, float bump)
     Mesh out;
     out.positions = m.positions;
     std::unordered_map<uint64_t, uint32_t> midpoints;
-    auto midpoint = [&](uint32_t a, uint32_t b, const glm::vec3& normal) {
+    auto midpoint = [&](uint32_t a, uint32_t b, const glm::vec3& normal)
+    {
         uint64_t key = (uint64_t(std::min(a, b)) << 32) | std::max(a, b);
         auto it = midpoints.find(key);
         if (it != midpoints.end())

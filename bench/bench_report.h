@@ -19,7 +19,8 @@ public:
     {
         for (const Run& run : runs)
             if (run.run_type == Run::RT_Aggregate && run.aggregate_name == "median")
-                seconds[run.run_name.function_name + (run.run_name.args.empty() ? "" : "/" + run.run_name.args)] =
+                seconds[run.run_name.function_name +
+                        (run.run_name.args.empty() ? "" : "/" + run.run_name.args)] =
                     run.GetAdjustedRealTime() * secondsPerUnit(run.time_unit);
         ConsoleReporter::ReportRuns(runs);
     }

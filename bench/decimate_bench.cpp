@@ -34,8 +34,9 @@ const Mesh& millionTriangles()
 size_t simplifyWithMeshopt(const Mesh& m, size_t target, std::vector<unsigned int>& out)
 {
     out.resize(m.indices.size());
-    return meshopt_simplify(out.data(), m.indices.data(), m.indices.size(), &m.positions[0].x, m.positions.size(),
-                            sizeof(glm::vec3), target * 3, 1.0f) / 3;
+    return meshopt_simplify(out.data(), m.indices.data(), m.indices.size(), &m.positions[0].x,
+                            m.positions.size(), sizeof(glm::vec3), target * 3, 1.0f) /
+           3;
 }
 
 void baselineMeshoptSimplify(benchmark::State& state)
@@ -63,12 +64,11 @@ void decimateWithCoverSets(benchmark::State& state)
     state.counters["cover_total"] = double(report.cover_total);
 }
 
-
 void qualityTable(const std::string& path, std::initializer_list<size_t> targets)
 {
     Mesh m = readMesh(path);
-    std::printf("\n%s (%zu triangles): two-sided Hausdorff / diagonal at equal triangle counts\n", path.c_str(),
-                m.triangleCount());
+    std::printf("\n%s (%zu triangles): two-sided Hausdorff / diagonal at equal triangle counts\n",
+                path.c_str(), m.triangleCount());
     std::printf("%10s %12s %12s %8s %14s\n", "triangles", "meshopt", "wavelod", "ratio", "wavelod bound");
     for (size_t target : targets)
     {
@@ -92,8 +92,16 @@ void qualityTable(const std::string& path, std::initializer_list<size_t> targets
 
 } // namespace
 
-BENCHMARK(baselineMeshoptSimplify)->Unit(benchmark::kMillisecond)->Iterations(1)->Repetitions(3)->ReportAggregatesOnly();
-BENCHMARK(decimateWithCoverSets)->Unit(benchmark::kMillisecond)->Iterations(1)->Repetitions(3)->ReportAggregatesOnly();
+BENCHMARK(baselineMeshoptSimplify)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1)
+    ->Repetitions(3)
+    ->ReportAggregatesOnly();
+BENCHMARK(decimateWithCoverSets)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1)
+    ->Repetitions(3)
+    ->ReportAggregatesOnly();
 
 int main(int argc, char** argv)
 {
@@ -104,8 +112,9 @@ int main(int argc, char** argv)
     auto base = reporter.seconds.find("baselineMeshoptSimplify");
     auto ours = reporter.seconds.find("decimateWithCoverSets");
     if (base != reporter.seconds.end() && ours != reporter.seconds.end())
-        std::printf("\n1.1M -> %zu triangles: meshopt_simplify %.3f s, decimate with cover sets %.3f s, ratio %.2f\n",
-                    kTarget, base->second, ours->second, ours->second / base->second);
+        std::printf(
+            "\n1.1M -> %zu triangles: meshopt_simplify %.3f s, decimate with cover sets %.3f s, ratio %.2f\n",
+            kTarget, base->second, ours->second, ours->second / base->second);
     {
         // The cooker's stages so far on the same 1.1M triangles: the base mesh at 1% and the
         // regular mesh on it (until the finest level reaches the input's triangle count).
@@ -117,9 +126,9 @@ int main(int argc, char** argv)
         buildRegularMesh(millionTriangles(), base_mesh, {}, &regular_report);
         std::printf("\ncooker stages on %zu triangles: base mesh at 1%% (%zu triangles) %.3f s, regular mesh "
                     "(%zu levels, %zu triangles, %.1f%% scalar coefficients) %.3f s\n",
-                    millionTriangles().triangleCount(), base_mesh.mesh.triangleCount(), decimate_report.seconds,
-                    regular_report.levels, regular_report.triangles, 100.0 * regular_report.scalarFraction(),
-                    regular_report.seconds);
+                    millionTriangles().triangleCount(), base_mesh.mesh.triangleCount(),
+                    decimate_report.seconds, regular_report.levels, regular_report.triangles,
+                    100.0 * regular_report.scalarFraction(), regular_report.seconds);
     }
     qualityTable(WAVELOD_FANDISK_PATH, {130, 300, 1000, 3000});
     qualityTable(WAVELOD_BUNNY_PATH, {700, 2000, 7000});

@@ -97,10 +97,13 @@ void compareTwoMillionTriangleMeshes(benchmark::State& state)
     }
 }
 
-
 } // namespace
 
-BENCHMARK(baselineMeshoptSimplify)->Unit(benchmark::kMillisecond)->Iterations(1)->Repetitions(3)->ReportAggregatesOnly();
+BENCHMARK(baselineMeshoptSimplify)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1)
+    ->Repetitions(3)
+    ->ReportAggregatesOnly();
 BENCHMARK(bvhBuild)->Unit(benchmark::kMillisecond)->Iterations(1)->Repetitions(3)->ReportAggregatesOnly();
 BENCHMARK(samplesAgainstMillionTriangles)
     ->Arg(1)
@@ -109,7 +112,11 @@ BENCHMARK(samplesAgainstMillionTriangles)
     ->Iterations(1)
     ->Repetitions(3)
     ->ReportAggregatesOnly();
-BENCHMARK(compareTwoMillionTriangleMeshes)->Unit(benchmark::kMillisecond)->Iterations(1)->Repetitions(3)->ReportAggregatesOnly();
+BENCHMARK(compareTwoMillionTriangleMeshes)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1)
+    ->Repetitions(3)
+    ->ReportAggregatesOnly();
 
 int main(int argc, char** argv)
 {

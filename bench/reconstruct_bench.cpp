@@ -38,8 +38,8 @@ template <typename F> double medianSeconds(F&& f, int runs = 3)
 
 int main()
 {
-    std::printf("%-10s %8s %10s %12s %10s %10s %12s %12s\n", "mesh", "points", "triangles", "reconstruct", "scan",
-                "meshopt", "x meshopt", "rms/voxel");
+    std::printf("%-10s %8s %10s %12s %10s %10s %12s %12s\n", "mesh", "points", "triangles", "reconstruct",
+                "scan", "meshopt", "x meshopt", "rms/voxel");
     for (const std::string& path : {std::string(WAVELOD_BUNNY_PATH), std::string(WAVELOD_FANDISK_PATH)})
     {
         Mesh original = readMesh(path);
@@ -52,10 +52,12 @@ int main()
         Mesh mesh;
         double reconstruct_s = medianSeconds([&] { mesh = reconstructFromScans(scans, options, &report); });
         std::vector<unsigned int> out(mesh.indices.size());
-        double meshopt_s = medianSeconds([&] {
-            meshopt_simplify(out.data(), mesh.indices.data(), mesh.indices.size(), &mesh.positions[0].x,
-                             mesh.positions.size(), sizeof(glm::vec3), mesh.indices.size() / 2, 1e-2f);
-        });
+        double meshopt_s = medianSeconds(
+            [&]
+            {
+                meshopt_simplify(out.data(), mesh.indices.data(), mesh.indices.size(), &mesh.positions[0].x,
+                                 mesh.positions.size(), sizeof(glm::vec3), mesh.indices.size() / 2, 1e-2f);
+            });
         DistanceOptions d;
         d.samples = 300000;
         DistanceReport r = compareMeshes(original, mesh, d);

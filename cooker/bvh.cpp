@@ -8,7 +8,8 @@
 namespace wavelod
 {
 
-glm::vec3 closestPointOnTriangle(const glm::vec3& p, const glm::vec3& a, const glm::vec3& b, const glm::vec3& c)
+glm::vec3 closestPointOnTriangle(const glm::vec3& p, const glm::vec3& a, const glm::vec3& b,
+                                 const glm::vec3& c)
 {
     // Voronoi regions of the vertices, then of the edges, then the face.
     const glm::vec3 ab = b - a, ac = c - a, ap = p - a;
@@ -60,8 +61,8 @@ glm::vec3 closestPointOnTriangle(const glm::vec3& p, const glm::vec3& a, const g
     return a + ab * (vb * denom) + ac * (vc * denom);
 }
 
-bool intersectRayTriangle(const glm::vec3& origin, const glm::vec3& direction, const glm::vec3& a, const glm::vec3& b,
-                          const glm::vec3& c, float& t, float& u, float& v)
+bool intersectRayTriangle(const glm::vec3& origin, const glm::vec3& direction, const glm::vec3& a,
+                          const glm::vec3& b, const glm::vec3& c, float& t, float& u, float& v)
 {
     const glm::vec3 e1 = b - a, e2 = c - a;
     const glm::vec3 p = glm::cross(direction, e2);
@@ -176,7 +177,8 @@ TriangleBvh::TriangleBvh(const Mesh& mesh)
             Box bin_boxes[kBins];
             uint32_t bin_counts[kBins] = {};
             const float scale = kBins / extent[axis];
-            auto binOf = [&](uint32_t t) {
+            auto binOf = [&](uint32_t t)
+            {
                 int b = int((centroids[t][axis] - centre_bounds.min[axis]) * scale);
                 return std::min(b, kBins - 1);
             };
@@ -244,8 +246,8 @@ TriangleBvh::TriangleBvh(const Mesh& mesh)
     }
 }
 
-TriangleBvh::Closest TriangleBvh::closestPoint(const glm::vec3& p, float max_distance_sq, TriangleFilter filter,
-                                               const void* context) const
+TriangleBvh::Closest TriangleBvh::closestPoint(const glm::vec3& p, float max_distance_sq,
+                                               TriangleFilter filter, const void* context) const
 {
     Closest best;
     best.distance_sq = max_distance_sq;
@@ -316,7 +318,8 @@ TriangleBvh::RayHit TriangleBvh::raycast(const glm::vec3& origin, const glm::vec
         return best;
     // Slab test; a zero direction component gives +-inf, which the min/max handle.
     const glm::vec3 inv = 1.0f / direction;
-    auto enter = [&](const Node& n) {
+    auto enter = [&](const Node& n)
+    {
         glm::vec3 t0 = (n.min - origin) * inv, t1 = (n.max - origin) * inv;
         glm::vec3 lo = glm::min(t0, t1), hi = glm::max(t0, t1);
         float near_t = std::max(std::max(lo.x, lo.y), std::max(lo.z, t_min));
@@ -348,7 +351,8 @@ TriangleBvh::RayHit TriangleBvh::raycast(const glm::vec3& origin, const glm::vec
                     continue;
                 const Triangle& tri = triangles_[i];
                 float t, u, v;
-                if (intersectRayTriangle(origin, direction, tri.a, tri.b, tri.c, t, u, v) && t > t_min && t < best.t)
+                if (intersectRayTriangle(origin, direction, tri.a, tri.b, tri.c, t, u, v) && t > t_min &&
+                    t < best.t)
                 {
                     best.t = t;
                     best.u = u;

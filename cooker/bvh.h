@@ -17,11 +17,12 @@ namespace wavelod
 
 // Ray (origin + t * direction) against triangle (a, b, c), either side: true with t and the
 // barycentrics u, v of b and c when it hits (Moller and Trumbore 1997).
-bool intersectRayTriangle(const glm::vec3& origin, const glm::vec3& direction, const glm::vec3& a, const glm::vec3& b,
-                          const glm::vec3& c, float& t, float& u, float& v);
+bool intersectRayTriangle(const glm::vec3& origin, const glm::vec3& direction, const glm::vec3& a,
+                          const glm::vec3& b, const glm::vec3& c, float& t, float& u, float& v);
 
 // The point of triangle (a, b, c) closest to p (Ericson, Real-Time Collision Detection, 5.1.5).
-glm::vec3 closestPointOnTriangle(const glm::vec3& p, const glm::vec3& a, const glm::vec3& b, const glm::vec3& c);
+glm::vec3 closestPointOnTriangle(const glm::vec3& p, const glm::vec3& a, const glm::vec3& b,
+                                 const glm::vec3& c);
 
 // Restricts a query to some triangles: called with the mesh's triangle index and the context given
 // to the query; false skips the triangle.

@@ -177,7 +177,10 @@ private:
     static constexpr uint32_t kAbsent = UINT32_MAX;
 
     static bool less(float ka, uint32_t a, float kb, uint32_t b) { return ka != kb ? ka < kb : a < b; }
-    bool lessAt(uint32_t i, uint32_t j) const { return less(key_[heap_[i]], heap_[i], key_[heap_[j]], heap_[j]); }
+    bool lessAt(uint32_t i, uint32_t j) const
+    {
+        return less(key_[heap_[i]], heap_[i], key_[heap_[j]], heap_[j]);
+    }
 
     void swapAt(uint32_t i, uint32_t j)
     {
@@ -284,7 +287,8 @@ public:
             queue_.erase(v);
             apply(plan);
             if (options_.progress && (report_.removed_vertices & 4095) == 0)
-                options_.progress(std::min(1.0, double(start_faces - alive_faces_) / double(std::max<size_t>(1, start_faces - target))));
+                options_.progress(std::min(1.0, double(start_faces - alive_faces_) /
+                                                    double(std::max<size_t>(1, start_faces - target))));
         }
         if (queue_.empty() && alive_faces_ <= target)
             report_.stop = StopReason::TargetTriangles;
@@ -295,7 +299,10 @@ public:
     BaseMesh extract() const;
     void buildCoverSets(const std::vector<uint32_t>& alive, BaseMesh& base) const;
 
-    VertexClass classifyInput(uint32_t input_vertex) const { return classify(input_to_internal_[input_vertex]); }
+    VertexClass classifyInput(uint32_t input_vertex) const
+    {
+        return classify(input_to_internal_[input_vertex]);
+    }
 
     VertexClass classify(uint32_t v) const
     {
@@ -305,7 +312,6 @@ public:
     }
 
 private:
-
     // ---- set-up ----
 
     void cleanInput(const Mesh& input)
@@ -319,7 +325,8 @@ private:
         sorted.reserve(input.triangleCount());
         for (uint32_t t = 0; t < input.triangleCount(); ++t)
         {
-            std::array<uint32_t, 3> v = {input.indices[t * 3], input.indices[t * 3 + 1], input.indices[t * 3 + 2]};
+            std::array<uint32_t, 3> v = {input.indices[t * 3], input.indices[t * 3 + 1],
+                                         input.indices[t * 3 + 2]};
             if (v[0] == v[1] || v[1] == v[2] || v[2] == v[0])
             {
                 ++report_.dropped_degenerate;
@@ -374,7 +381,8 @@ private:
         input_faces_.resize(leaf_count_);
         leaf_kept_.assign(leaf_count_, 0);
         for (uint32_t t = 0; t < leaf_count_; ++t)
-            input_faces_[t] = {input_to_internal_[input.indices[t * 3]], input_to_internal_[input.indices[t * 3 + 1]],
+            input_faces_[t] = {input_to_internal_[input.indices[t * 3]],
+                               input_to_internal_[input.indices[t * 3 + 1]],
                                input_to_internal_[input.indices[t * 3 + 2]]};
         for (uint32_t t : kept)
         {
@@ -405,9 +413,10 @@ private:
                 uint32_t a = faces_[f][k], b = faces_[f][(k + 1) % 3];
                 edges.push_back({std::min(a, b), std::max(a, b), f});
             }
-        std::sort(edges.begin(), edges.end(), [](const HalfEdge& x, const HalfEdge& y) {
-            return x.lo != y.lo ? x.lo < y.lo : x.hi != y.hi ? x.hi < y.hi : x.face < y.face;
-        });
+        std::sort(edges.begin(), edges.end(),
+                  [](const HalfEdge& x, const HalfEdge& y) {
+                      return x.lo != y.lo ? x.lo < y.lo : x.hi != y.hi ? x.hi < y.hi : x.face < y.face;
+                  });
         for (size_t i = 0; i < edges.size();)
         {
             size_t j = i;
@@ -420,8 +429,8 @@ private:
                 if (l1 > 0.0f && l2 > 0.0f && glm::dot(n1, n2) < cos_limit * l1 * l2)
                 {
                     addFeature(edges[i].lo, edges[i].hi);
-                    input_features_.insert(input_features_.end(),
-                                           {internal_to_input_[edges[i].lo], internal_to_input_[edges[i].hi]});
+                    input_features_.insert(input_features_.end(), {internal_to_input_[edges[i].lo],
+                                                                   internal_to_input_[edges[i].hi]});
                     ++report_.feature_edges;
                 }
             }
@@ -453,7 +462,8 @@ private:
         for (uint32_t v : faces_[f.index])
         {
             auto& list = vertex_faces_[v];
-            list.erase(std::find_if(list.begin(), list.end(), [&](const Corner& c) { return c.face == f.index; }));
+            list.erase(
+                std::find_if(list.begin(), list.end(), [&](const Corner& c) { return c.face == f.index; }));
         }
         --alive_faces_;
     }
@@ -466,7 +476,8 @@ private:
 
     void removeFeature(uint32_t a, uint32_t b)
     {
-        auto drop = [](std::vector<uint32_t>& list, uint32_t x) {
+        auto drop = [](std::vector<uint32_t>& list, uint32_t x)
+        {
             auto it = std::find(list.begin(), list.end(), x);
             if (it != list.end())
                 list.erase(it);
@@ -621,7 +632,6 @@ private:
         centroid = area > 0.0f ? centroid / area : p;
     }
 
-
     // The cheap error estimate that first orders the queue: distance to the fan's plane or line.
     float estimate(VertexId v, const Fan& fan) const
     {
@@ -655,8 +665,8 @@ private:
     // Splits loop (vertex ids in winding order) by the plane through a split line and `normal`;
     // picks the split with the best aspect ratio (smallest distance of a loop vertex to the
     // plane over the split length), recursing on both halves.
-    bool splitLoop(const uint32_t* loop, int n, const glm::vec3& normal, Triangulation& out, int forced_a = -1,
-                   int forced_b = -1) const
+    bool splitLoop(const uint32_t* loop, int n, const glm::vec3& normal, Triangulation& out,
+                   int forced_a = -1, int forced_b = -1) const
     {
         if (n == 3)
         {
@@ -670,7 +680,8 @@ private:
             {
                 if (i == 0 && j == n - 1)
                     continue; // adjacent around the loop
-                if (forced_a >= 0 && !(i == std::min(forced_a, forced_b) && j == std::max(forced_a, forced_b)))
+                if (forced_a >= 0 &&
+                    !(i == std::min(forced_a, forced_b) && j == std::max(forced_a, forced_b)))
                     continue;
                 const glm::vec3 pi = positions_[loop[i]], pj = positions_[loop[j]];
                 glm::vec3 split_normal = glm::cross(pj - pi, normal);
@@ -706,7 +717,8 @@ private:
         for (int m = 0; m <= best_i; ++m)
             second[second_n++] = loop[m];
         out.diagonals.push_back({loop[best_i], loop[best_j]});
-        return splitLoop(loop + best_i, best_j - best_i + 1, normal, out) && splitLoop(second, second_n, normal, out);
+        return splitLoop(loop + best_i, best_j - best_i + 1, normal, out) &&
+               splitLoop(second, second_n, normal, out);
     }
 
     // ---- removal ----
@@ -719,7 +731,6 @@ private:
         return box;
     }
 
-
     // A removal worked out but not applied: the fan, the hole's triangulation, the measured error
     // and the bound the new triangles will carry.
     struct Plan
@@ -730,7 +741,7 @@ private:
         bool feature_split = false;
         float error = 0.0f; // largest distance of the original vertices over the fan to the new patch
         float bound = 0.0f; // conservative bound of the new triangles' distance to the input
-        std::vector<std::pair<uint32_t, uint32_t>> assignment; // original vertex -> new triangle
+        std::vector<std::pair<uint32_t, uint32_t>> assignment;    // original vertex -> new triangle
         std::vector<std::array<glm::vec3, 3>> old_fan, new_patch; // scratch
 
         bool prepare(const Decimator& d, VertexId v, Refusal& refusal);
@@ -805,7 +816,7 @@ private:
     std::vector<uint8_t> removed_;
     size_t alive_faces_ = 0;
     // Removed original vertices, each listed on the current face nearest to it.
-    std::vector<uint32_t> point_next_;  // per vertex: the next vertex on the same face's list
+    std::vector<uint32_t> point_next_; // per vertex: the next vertex on the same face's list
 
     uint32_t leaf_count_ = 0;
     std::vector<std::array<uint32_t, 3>> input_faces_; // per leaf (input triangle)
@@ -817,7 +828,6 @@ private:
     VertexHeap queue_;
     std::vector<uint8_t> measured_; // the vertex's key is the measured error of its current fan
     float level_ = 0.0f;            // error of the latest removal
-
 };
 
 bool Decimator::Plan::prepare(const Decimator& d, VertexId v, Refusal& refusal)
@@ -852,7 +862,7 @@ bool Decimator::Plan::prepare(const Decimator& d, VertexId v, Refusal& refusal)
     const int fa = fan.line_a, fb = fan.line_b;
     const bool adjacent = feature_split && (std::abs(fa - fb) == 1 || std::abs(fa - fb) == fan.k - 1);
     const bool split = feature_split && !adjacent ? d.splitLoop(fan.ring, fan.k, normal, tri, fa, fb)
-                                                     : d.splitLoop(fan.ring, fan.k, normal, tri);
+                                                  : d.splitLoop(fan.ring, fan.k, normal, tri);
     refusal = Refusal::NoSplit;
     if (!split)
         return false;
@@ -880,7 +890,8 @@ bool Decimator::Plan::prepare(const Decimator& d, VertexId v, Refusal& refusal)
     // part of the error bound below.
     old_fan.clear();
     for (int i = 0; i < fan.face_count; ++i)
-        old_fan.push_back({d.positions_[v.index], d.positions_[fan.ring[i]], d.positions_[fan.ring[(i + 1) % fan.k]]});
+        old_fan.push_back(
+            {d.positions_[v.index], d.positions_[fan.ring[i]], d.positions_[fan.ring[(i + 1) % fan.k]]});
     const float cos_limit = float(std::cos(d.options_.max_normal_angle * M_PI / 180.0));
     float centroid_gap = 0.0f;
     for (const auto& t : tri.triangles)
@@ -926,7 +937,8 @@ bool Decimator::Plan::prepare(const Decimator& d, VertexId v, Refusal& refusal)
     // Measured error: every original vertex removed so far over the fan, and v itself, against
     // the new patch; each goes to the new triangle nearest to it.
     error = 0.0f;
-    auto track = [&](uint32_t point) {
+    auto track = [&](uint32_t point)
+    {
         const glm::vec3& p = d.positions_[point];
         float best = INFINITY;
         uint32_t best_t = 0;
@@ -957,7 +969,6 @@ bool Decimator::Plan::prepare(const Decimator& d, VertexId v, Refusal& refusal)
         return false;
     return true;
 }
-
 
 void Decimator::buildCoverSets(const std::vector<uint32_t>& alive, BaseMesh& base) const
 {
@@ -1011,7 +1022,8 @@ void Decimator::buildCoverSets(const std::vector<uint32_t>& alive, BaseMesh& bas
     // child's list is freed once its last parent has used it.
     using Range = CoverSets::Range;
     const uint32_t merge_nodes = uint32_t(node_begin_.size());
-    auto childrenOf = [&](uint32_t m, const uint32_t*& first, const uint32_t*& last) {
+    auto childrenOf = [&](uint32_t m, const uint32_t*& first, const uint32_t*& last)
+    {
         first = node_children_.data() + node_begin_[m];
         last = node_children_.data() + (m + 1 < merge_nodes ? node_begin_[m + 1] : node_children_.size());
     };
@@ -1025,10 +1037,15 @@ void Decimator::buildCoverSets(const std::vector<uint32_t>& alive, BaseMesh& bas
 
     std::vector<std::vector<Range>> lists(merge_nodes);
     std::vector<Bounds> node_bounds(merge_nodes);
-    auto boundsOf = [&](uint32_t node) { return node < n ? leafBounds(node) : node_bounds[node - n]; };
+    auto boundsOf = [&](uint32_t node)
+    {
+        return node < n ? leafBounds(node) : node_bounds[node - n];
+    };
     std::vector<Range> gathered;
-    auto coalesce = [](std::vector<Range>& ranges, std::vector<Range>& out) {
-        std::sort(ranges.begin(), ranges.end(), [](const Range& a, const Range& b) { return a.begin < b.begin; });
+    auto coalesce = [](std::vector<Range>& ranges, std::vector<Range>& out)
+    {
+        std::sort(ranges.begin(), ranges.end(),
+                  [](const Range& a, const Range& b) { return a.begin < b.begin; });
         out.clear();
         for (const Range& r : ranges)
         {
@@ -1086,12 +1103,14 @@ void Decimator::buildCoverSets(const std::vector<uint32_t>& alive, BaseMesh& bas
             gathered = lists[node - n];
         Bounds box = boundsOf(node);
 
-        const glm::vec3 a = positions_[faces_[f][0]], b = positions_[faces_[f][1]], c = positions_[faces_[f][2]];
+        const glm::vec3 a = positions_[faces_[f][0]], b = positions_[faces_[f][1]],
+                        c = positions_[faces_[f][2]];
         for (int i = 0; i <= kGrid; ++i)
             for (int j = 0; i + j <= kGrid; ++j)
             {
                 const float u = float(i) / kGrid, w = float(j) / kGrid;
-                const uint32_t leaf = kept_leaf[input_bvh->closestPoint(a * (1.0f - u - w) + b * u + c * w).triangle];
+                const uint32_t leaf =
+                    kept_leaf[input_bvh->closestPoint(a * (1.0f - u - w) + b * u + c * w).triangle];
                 const uint32_t p = covers.position[leaf];
                 auto it = std::upper_bound(gathered.begin(), gathered.end(), p,
                                            [](uint32_t x, const Range& r) { return x < r.end; });

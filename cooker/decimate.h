@@ -4,9 +4,12 @@
 // for, merged by union whenever triangles are replaced.
 //
 //   classify v:  simple | boundary | interior edge | corner | complex
-//   error(v)  =  distance to the fan's average plane (simple), or to the line through its two
-//                boundary / feature neighbours (boundary, interior edge), plus the largest error
-//                bound of the triangles around v (the bound accumulates removal after removal)
+//   seed(v)   =  distance to the fan's average plane (simple), or to the line through its two
+//                boundary / feature neighbours (boundary, interior edge): the queue's first key
+//   error(v)  =  the measured error of removing v: the largest distance from the new patch of
+//                the input vertices removed so far over v's fan (and v), and from the new
+//                triangles to the old fan; vertices leave the queue in this order
+//   bound     =  per triangle, accumulated over removals: a conservative distance to the input
 //   remove v  =  delete its fan, fill the hole by recursive loop splitting (along the feature
 //                line first for an interior-edge vertex, so creases survive as base edges)
 //
@@ -118,10 +121,10 @@ struct CoverSets
 
 struct BaseMesh
 {
-    Mesh mesh;                            // compact: only the base vertices, renumbered
-    std::vector<uint32_t> source_vertex;  // base vertex -> input vertex (positions are exact copies)
-    std::vector<float> triangle_error;    // per base triangle: bound of its distance to the input
-    std::vector<uint32_t> feature_edges;  // pairs of base vertices: the crease edges
+    Mesh mesh;                                 // compact: only the base vertices, renumbered
+    std::vector<uint32_t> source_vertex;       // base vertex -> input vertex (positions are exact copies)
+    std::vector<float> triangle_error;         // per base triangle: bound of its distance to the input
+    std::vector<uint32_t> feature_edges;       // pairs of base vertices: the crease edges
     std::vector<uint32_t> input_feature_edges; // pairs of input vertices: the input's crease edges
     CoverSets covers;
 };
@@ -133,12 +136,12 @@ struct DecimateReport
     size_t base_vertices = 0, base_triangles = 0;
     size_t removed_vertices = 0;
     size_t refused[kRefusalCount] = {};
-    size_t vertex_classes[5] = {}; // of the cleaned input, indexed by VertexClass
-    size_t feature_edges = 0;      // in the input
-    double error_bound = 0.0;      // largest base triangle error bound (absolute)
-    double diagonal = 0.0;         // of the input
-    size_t cover_total = 0;        // sum of the cover set sizes
-    size_t cover_ranges = 0;       // index ranges that store them
+    size_t vertex_classes[5] = {};  // of the cleaned input, indexed by VertexClass
+    size_t feature_edges = 0;       // in the input
+    double error_bound = 0.0;       // largest base triangle error bound (absolute)
+    double diagonal = 0.0;          // of the input
+    size_t cover_total = 0;         // sum of the cover set sizes
+    size_t cover_ranges = 0;        // index ranges that store them
     size_t cover_closure_added = 0; // input triangles added by the grid closure (see CoverSets)
     StopReason stop = StopReason::NoCandidates;
     double seconds = 0.0;

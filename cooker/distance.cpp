@@ -27,7 +27,6 @@ struct ChunkResult
     glm::vec3 max_at{0.0f};
 };
 
-
 } // namespace
 
 double DistanceReport::psnr() const
@@ -59,31 +58,34 @@ SideDistance measureDistance(const Mesh& from, const TriangleBvh& to, const Dist
 
     const size_t chunks = (samples + kChunk - 1) / kChunk;
     std::vector<ChunkResult> chunk_results(chunks);
-    parallelFor(chunks, options.threads, [&](size_t chunk) {
-        ChunkResult r;
-        size_t begin = chunk * kChunk, end = std::min(samples, begin + kChunk);
-        double position = (double(begin) + offset) / double(samples) * total;
-        size_t t = size_t(std::upper_bound(cumulative.begin(), cumulative.end(), position) - cumulative.begin());
-        t = std::min(std::max<size_t>(t, 1), triangles) - 1;
-        for (size_t k = begin; k < end; ++k)
-        {
-            position = (double(k) + offset) / double(samples) * total;
-            while (t + 1 < triangles && cumulative[t + 1] <= position)
-                ++t;
-            uint64_t h = splitmix64(options.seed ^ (uint64_t(k) * 0xd1b54a32d192ed03ull));
-            double r1 = std::sqrt(unitDouble(h)), r2 = unitDouble(splitmix64(h));
-            glm::dvec3 a = from.positions[from.indices[t * 3]];
-            glm::dvec3 b = from.positions[from.indices[t * 3 + 1]];
-            glm::dvec3 c = from.positions[from.indices[t * 3 + 2]];
-            glm::vec3 p = glm::vec3(a * (1.0 - r1) + b * (r1 * (1.0 - r2)) + c * (r1 * r2));
-            double d = std::sqrt(double(to.closestPoint(p).distance_sq));
-            r.sum += d;
-            r.sum_sq += d * d;
-            if (d > r.max)
-                r.max = d, r.max_at = p;
-        }
-        chunk_results[chunk] = r;
-    });
+    parallelFor(chunks, options.threads,
+                [&](size_t chunk)
+                {
+                    ChunkResult r;
+                    size_t begin = chunk * kChunk, end = std::min(samples, begin + kChunk);
+                    double position = (double(begin) + offset) / double(samples) * total;
+                    size_t t = size_t(std::upper_bound(cumulative.begin(), cumulative.end(), position) -
+                                      cumulative.begin());
+                    t = std::min(std::max<size_t>(t, 1), triangles) - 1;
+                    for (size_t k = begin; k < end; ++k)
+                    {
+                        position = (double(k) + offset) / double(samples) * total;
+                        while (t + 1 < triangles && cumulative[t + 1] <= position)
+                            ++t;
+                        uint64_t h = splitmix64(options.seed ^ (uint64_t(k) * 0xd1b54a32d192ed03ull));
+                        double r1 = std::sqrt(unitDouble(h)), r2 = unitDouble(splitmix64(h));
+                        glm::dvec3 a = from.positions[from.indices[t * 3]];
+                        glm::dvec3 b = from.positions[from.indices[t * 3 + 1]];
+                        glm::dvec3 c = from.positions[from.indices[t * 3 + 2]];
+                        glm::vec3 p = glm::vec3(a * (1.0 - r1) + b * (r1 * (1.0 - r2)) + c * (r1 * r2));
+                        double d = std::sqrt(double(to.closestPoint(p).distance_sq));
+                        r.sum += d;
+                        r.sum_sq += d * d;
+                        if (d > r.max)
+                            r.max = d, r.max_at = p;
+                    }
+                    chunk_results[chunk] = r;
+                });
 
     double sum = 0.0, sum_sq = 0.0;
     for (const ChunkResult& r : chunk_results)
@@ -107,19 +109,21 @@ SideDistance measureDistance(const Mesh& from, const TriangleBvh& to, const Dist
             used[i] = true;
         const size_t vertex_chunks = (from.positions.size() + kChunk - 1) / kChunk;
         std::vector<ChunkResult> vertex_results(vertex_chunks);
-        parallelFor(vertex_chunks, options.threads, [&](size_t chunk) {
-            ChunkResult r;
-            size_t begin = chunk * kChunk, end = std::min(from.positions.size(), begin + kChunk);
-            for (size_t v = begin; v < end; ++v)
-            {
-                if (!used[v])
-                    continue;
-                double d = std::sqrt(double(to.closestPoint(from.positions[v]).distance_sq));
-                if (d > r.max)
-                    r.max = d, r.max_at = from.positions[v];
-            }
-            vertex_results[chunk] = r;
-        });
+        parallelFor(vertex_chunks, options.threads,
+                    [&](size_t chunk)
+                    {
+                        ChunkResult r;
+                        size_t begin = chunk * kChunk, end = std::min(from.positions.size(), begin + kChunk);
+                        for (size_t v = begin; v < end; ++v)
+                        {
+                            if (!used[v])
+                                continue;
+                            double d = std::sqrt(double(to.closestPoint(from.positions[v]).distance_sq));
+                            if (d > r.max)
+                                r.max = d, r.max_at = from.positions[v];
+                        }
+                        vertex_results[chunk] = r;
+                    });
         for (const ChunkResult& r : vertex_results)
             if (r.max > result.max)
                 result.max = r.max, result.max_at = r.max_at;

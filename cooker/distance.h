@@ -13,8 +13,8 @@ namespace wavelod
 
 struct DistanceOptions
 {
-    size_t samples = 1000000; // area samples on each surface
-    uint64_t seed = 1;        // same seed, same meshes -> same figures, whatever the thread count
+    size_t samples = 1000000;    // area samples on each surface
+    uint64_t seed = 1;           // same seed, same meshes -> same figures, whatever the thread count
     bool sample_vertices = true; // also measure every vertex (counts towards the maximum only)
     unsigned threads = 0;        // 0: all hardware threads
 };
@@ -25,15 +25,15 @@ struct SideDistance
     double max = 0.0;
     double mean = 0.0;
     double rms = 0.0;
-    size_t samples = 0;      // area samples (the mean and RMS are over these)
-    glm::vec3 max_at{0.0f};  // where on the sampled surface the maximum was found
+    size_t samples = 0;     // area samples (the mean and RMS are over these)
+    glm::vec3 max_at{0.0f}; // where on the sampled surface the maximum was found
 };
 
 struct DistanceReport
 {
-    SideDistance forward;  // samples on the reference, distance to the candidate
-    SideDistance backward; // samples on the candidate, distance to the reference
-    double diagonal = 0.0; // of the reference's bounding box
+    SideDistance forward;   // samples on the reference, distance to the candidate
+    SideDistance backward;  // samples on the candidate, distance to the reference
+    double diagonal = 0.0;  // of the reference's bounding box
     double hausdorff = 0.0; // max of both sides
     double mean = 0.0;      // over the samples of both sides
     double rms = 0.0;       // over the samples of both sides
@@ -46,6 +46,7 @@ struct DistanceReport
 SideDistance measureDistance(const Mesh& from, const TriangleBvh& to, const DistanceOptions& options);
 
 // Both directions. Throws Error when either mesh has no triangles.
-DistanceReport compareMeshes(const Mesh& reference, const Mesh& candidate, const DistanceOptions& options = {});
+DistanceReport compareMeshes(const Mesh& reference, const Mesh& candidate,
+                             const DistanceOptions& options = {});
 
 } // namespace wavelod

@@ -40,9 +40,9 @@ private:
 
 struct HalfEdgeKey
 {
-    uint32_t lo, hi;   // endpoints, lo < hi
-    uint32_t corner;   // triangle * 3 + k: the half-edge from corner k to corner k+1
-    bool forward;      // lo -> hi in the triangle's winding
+    uint32_t lo, hi; // endpoints, lo < hi
+    uint32_t corner; // triangle * 3 + k: the half-edge from corner k to corner k+1
+    bool forward;    // lo -> hi in the triangle's winding
 };
 
 } // namespace
@@ -84,16 +84,18 @@ MeshReport analyzeMesh(const Mesh& mesh)
     }
     r.unreferenced_vertices = size_t(std::count(referenced.begin(), referenced.end(), false));
 
-    std::sort(halfedges.begin(), halfedges.end(), [](const HalfEdgeKey& a, const HalfEdgeKey& b) {
-        return a.lo != b.lo ? a.lo < b.lo : a.hi != b.hi ? a.hi < b.hi : a.corner < b.corner;
-    });
+    std::sort(halfedges.begin(), halfedges.end(),
+              [](const HalfEdgeKey& a, const HalfEdgeKey& b) {
+                  return a.lo != b.lo ? a.lo < b.lo : a.hi != b.hi ? a.hi < b.hi : a.corner < b.corner;
+              });
 
     // Corners around a vertex are joined across every two-triangle edge; each vertex then has one
     // set of corners per fan, and a manifold vertex has exactly one.
     DisjointSets corner_sets(r.triangles * 3);
     DisjointSets boundary_sets(r.vertices);
     std::vector<bool> on_boundary(r.vertices, false);
-    auto cornerOf = [&](uint32_t halfedge_corner, uint32_t vertex) {
+    auto cornerOf = [&](uint32_t halfedge_corner, uint32_t vertex)
+    {
         uint32_t t = halfedge_corner / 3;
         for (uint32_t k = 0; k < 3; ++k)
             if (mesh.indices[t * 3 + k] == vertex)
@@ -104,7 +106,8 @@ MeshReport analyzeMesh(const Mesh& mesh)
     for (size_t i = 0; i < halfedges.size();)
     {
         size_t j = i;
-        while (j < halfedges.size() && halfedges[j].lo == halfedges[i].lo && halfedges[j].hi == halfedges[i].hi)
+        while (j < halfedges.size() && halfedges[j].lo == halfedges[i].lo &&
+               halfedges[j].hi == halfedges[i].hi)
             ++j;
         const size_t count = j - i;
         ++r.edges;

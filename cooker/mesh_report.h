@@ -15,16 +15,17 @@ struct MeshReport
     size_t vertices = 0;              // all stored vertices
     size_t unreferenced_vertices = 0; // vertices no triangle uses
     size_t triangles = 0;
-    size_t degenerate_triangles = 0; // repeated corner index, or zero area (below 1e-12 of the diagonal squared)
-    size_t edges = 0;                // distinct undirected edges of the non-repeated-index triangles
-    size_t boundary_edges = 0;       // edges with one triangle
-    size_t non_manifold_edges = 0;   // edges with three or more triangles
+    size_t degenerate_triangles =
+        0;                     // repeated corner index, or zero area (below 1e-12 of the diagonal squared)
+    size_t edges = 0;          // distinct undirected edges of the non-repeated-index triangles
+    size_t boundary_edges = 0; // edges with one triangle
+    size_t non_manifold_edges = 0;    // edges with three or more triangles
     size_t non_manifold_vertices = 0; // vertices whose triangles form more than one fan
-    size_t misoriented_edges = 0;    // two-triangle edges both triangles traverse the same way
-    size_t components = 0;           // connected components of triangles (sharing a vertex)
-    size_t boundary_loops = 0;       // connected components of boundary edges
+    size_t misoriented_edges = 0;     // two-triangle edges both triangles traverse the same way
+    size_t components = 0;            // connected components of triangles (sharing a vertex)
+    size_t boundary_loops = 0;        // connected components of boundary edges
     int64_t euler_characteristic = 0; // V - E + F over referenced vertices
-    std::optional<int64_t> genus;    // sum over components of g in V-E+F = 2-2g-b; only for manifold meshes
+    std::optional<int64_t> genus;     // sum over components of g in V-E+F = 2-2g-b; only for manifold meshes
     Bounds bounds;
     double area = 0.0;
 

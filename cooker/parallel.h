@@ -15,7 +15,8 @@ namespace wavelod
 inline unsigned threadCount(unsigned requested, size_t items, size_t grain = 1)
 {
     unsigned threads = requested ? requested : std::max(1u, std::thread::hardware_concurrency());
-    return unsigned(std::max<size_t>(1, std::min<size_t>(threads, (items + grain - 1) / std::max<size_t>(grain, 1))));
+    return unsigned(
+        std::max<size_t>(1, std::min<size_t>(threads, (items + grain - 1) / std::max<size_t>(grain, 1))));
 }
 
 // Calls part(p, threads) for p in [0, threads), each on its own thread; returns when all are done.
@@ -33,10 +34,12 @@ template <typename Part> void runParts(unsigned threads, const Part& part)
 template <typename Work> void parallelFor(size_t items, unsigned threads, const Work& work)
 {
     std::atomic<size_t> next{0};
-    runParts(threadCount(threads, items), [&](unsigned, unsigned) {
-        for (size_t i = next++; i < items; i = next++)
-            work(i);
-    });
+    runParts(threadCount(threads, items),
+             [&](unsigned, unsigned)
+             {
+                 for (size_t i = next++; i < items; i = next++)
+                     work(i);
+             });
 }
 
 } // namespace wavelod

@@ -17,6 +17,9 @@ inline uint64_t splitmix64(uint64_t x)
 }
 
 // The top 53 bits as a double in [0, 1).
-inline double unitDouble(uint64_t bits) { return double(bits >> 11) * (1.0 / 9007199254740992.0); }
+inline double unitDouble(uint64_t bits)
+{
+    return double(bits >> 11) * (1.0 / 9007199254740992.0);
+}
 
 } // namespace wavelod

@@ -2,11 +2,11 @@
 
 #include "bvh.h"
 #include "error.h"
-#include "parallel.h"
-#include "random.h"
 #include "io/file.h"
 #include "io/ply.h"
 #include "io/text.h"
+#include "parallel.h"
+#include "random.h"
 
 #include <glm/geometric.hpp>
 #include <glm/gtc/constants.hpp>
@@ -95,7 +95,10 @@ RangeImage parseRangeGrid(std::string_view data, const std::string& path)
     return image;
 }
 
-RangeImage readRangeGrid(const std::string& path) { return parseRangeGrid(readFile(path), path); }
+RangeImage readRangeGrid(const std::string& path)
+{
+    return parseRangeGrid(readFile(path), path);
+}
 
 std::string encodeRangeGrid(const RangeImage& image, bool binary)
 {
@@ -121,8 +124,8 @@ std::string encodeRangeGrid(const RangeImage& image, bool binary)
         }
         else
         {
-            int n = has_confidence ? std::snprintf(buffer, sizeof(buffer), "%.9g %.9g %.9g %.9g\n", p.x, p.y, p.z,
-                                                   image.confidence[i])
+            int n = has_confidence ? std::snprintf(buffer, sizeof(buffer), "%.9g %.9g %.9g %.9g\n", p.x, p.y,
+                                                   p.z, image.confidence[i])
                                    : std::snprintf(buffer, sizeof(buffer), "%.9g %.9g %.9g\n", p.x, p.y, p.z);
             out.append(buffer, size_t(n));
         }
@@ -171,8 +174,8 @@ Pose parsePose(std::string_view& line, const std::string& where)
 std::string formatPose(const Pose& p)
 {
     char buffer[256];
-    std::snprintf(buffer, sizeof(buffer), "%.9g %.9g %.9g %.9g %.9g %.9g %.9g", p.translation.x, p.translation.y,
-                  p.translation.z, p.rotation.x, p.rotation.y, p.rotation.z, p.rotation.w);
+    std::snprintf(buffer, sizeof(buffer), "%.9g %.9g %.9g %.9g %.9g %.9g %.9g", p.translation.x,
+                  p.translation.y, p.translation.z, p.rotation.x, p.rotation.y, p.rotation.z, p.rotation.w);
     return buffer;
 }
 
@@ -214,7 +217,8 @@ ScanSet readScanConf(const std::string& path)
             scans.images.push_back(std::move(image));
         }
         else
-            fail(where, "unknown .conf line '" + std::string(keyword.substr(0, 32)) + "' (expected camera or bmesh)");
+            fail(where, "unknown .conf line '" + std::string(keyword.substr(0, 32)) +
+                            "' (expected camera or bmesh)");
     }
     if (scans.images.empty())
         fail(path, "the .conf lists no range images (bmesh lines)");
@@ -238,13 +242,17 @@ std::string writeScanSet(const std::string& dir, const std::string& name, const 
 
 // ---- the virtual scanner ----
 
-std::vector<ScanView> paperViews() { return {{"front", 0, 0}, {"left90", -90, 0}, {"right45", 45, 0}}; }
+std::vector<ScanView> paperViews()
+{
+    return {{"front", 0, 0}, {"left90", -90, 0}, {"right45", 45, 0}};
+}
 
 std::vector<ScanView> ringViews(int count)
 {
     std::vector<ScanView> views;
     for (int i = 0; i < count; ++i)
-        views.push_back({"ring" + std::to_string(i), 360.0f * float(i) / float(count), i % 2 ? -25.0f : 25.0f});
+        views.push_back(
+            {"ring" + std::to_string(i), 360.0f * float(i) / float(count), i % 2 ? -25.0f : 25.0f});
     return views;
 }
 
@@ -259,7 +267,8 @@ std::vector<ScanView> parseViews(const std::string& list)
         start = comma == std::string::npos ? list.size() + 1 : comma + 1;
         if (name.empty())
             continue;
-        auto angle = [&](const char* prefix, float& out) {
+        auto angle = [&](const char* prefix, float& out)
+        {
             size_t n = std::strlen(prefix);
             return name.compare(0, n, prefix) == 0 && parseNumber(std::string_view(name).substr(n), out);
         };
@@ -281,7 +290,8 @@ std::vector<ScanView> parseViews(const std::string& list)
         else if (angle("down", a))
             views.push_back({name, 0, -a});
         else
-            throw Error("unknown view '" + name + "' (front, back, top, bottom, leftDEG, rightDEG, upDEG, downDEG)");
+            throw Error("unknown view '" + name +
+                        "' (front, back, top, bottom, leftDEG, rightDEG, upDEG, downDEG)");
     }
     if (views.empty())
         throw Error("no views given");
@@ -292,13 +302,17 @@ namespace
 {
 
 // In (0, 1): the logarithm of the Box-Muller transform needs it above zero.
-double unit(uint64_t bits) { return unitDouble(bits) + 0.5 / 9007199254740992.0; }
+double unit(uint64_t bits)
+{
+    return unitDouble(bits) + 0.5 / 9007199254740992.0;
+}
 
 // The scanner's rotation: local -z looks at the object, local +y is as close to world +y as the
 // view allows (world -z for views from straight above or below).
 glm::quat viewRotation(const glm::vec3& back) // back: unit vector from the object to the scanner
 {
-    glm::vec3 up = std::fabs(back.y) > 0.999f ? glm::vec3(0, 0, back.y > 0 ? -1.0f : 1.0f) : glm::vec3(0, 1, 0);
+    glm::vec3 up =
+        std::fabs(back.y) > 0.999f ? glm::vec3(0, 0, back.y > 0 ? -1.0f : 1.0f) : glm::vec3(0, 1, 0);
     glm::vec3 x = glm::normalize(glm::cross(up, back));
     glm::vec3 y = glm::cross(back, x);
     return glm::quat_cast(glm::mat3(x, y, back));
@@ -316,7 +330,8 @@ ScanSet scanMesh(const Mesh& mesh, const std::vector<ScanView>& views, const Sca
     const glm::vec3 centre = (bounds.min + bounds.max) * 0.5f;
     const float radius = std::max(float(bounds.diagonal()) * 0.5f, 1e-30f);
     const float distance = std::max(options.distance, 1.01f) * radius;
-    const float tan_half = std::tan(std::asin(radius / distance)); // the bounding sphere fills the smaller side
+    const float tan_half =
+        std::tan(std::asin(radius / distance)); // the bounding sphere fills the smaller side
     const float aspect = float(options.width) / float(options.height);
     const float tan_x = aspect >= 1.0f ? tan_half * aspect : tan_half;
     const float tan_y = aspect >= 1.0f ? tan_half : tan_half / aspect;
@@ -342,9 +357,9 @@ ScanSet scanMesh(const Mesh& mesh, const std::vector<ScanView>& views, const Sca
                 for (uint32_t c = 0; c < image.cols; ++c)
                 {
                     const size_t i = image.index(r, c);
-                    const glm::vec3 local =
-                        glm::normalize(glm::vec3((2.0f * (float(c) + 0.5f) / float(image.cols) - 1.0f) * tan_x,
-                                                 (1.0f - 2.0f * (float(r) + 0.5f) / float(image.rows)) * tan_y, -1.0f));
+                    const glm::vec3 local = glm::normalize(
+                        glm::vec3((2.0f * (float(c) + 0.5f) / float(image.cols) - 1.0f) * tan_x,
+                                  (1.0f - 2.0f * (float(r) + 0.5f) / float(image.rows)) * tan_y, -1.0f));
                     const glm::vec3 direction = image.pose.rotation * local;
                     TriangleBvh::RayHit hit = bvh.raycast(image.pose.translation, direction);
                     if (hit.triangle == UINT32_MAX)
@@ -357,7 +372,8 @@ ScanSet scanMesh(const Mesh& mesh, const std::vector<ScanView>& views, const Sca
                     {
                         // Box-Muller from two more hashed uniforms.
                         double u1 = unit(splitmix64(h)), u2 = unit(splitmix64(h + 1));
-                        t += options.noise * float(std::sqrt(-2.0 * std::log(u1)) * std::cos(glm::two_pi<double>() * u2));
+                        t += options.noise *
+                             float(std::sqrt(-2.0 * std::log(u1)) * std::cos(glm::two_pi<double>() * u2));
                     }
                     image.points[i] = local * t;
                     image.valid[i] = 1;

@@ -37,9 +37,9 @@ struct Pose
 struct RangeImage
 {
     uint32_t cols = 0, rows = 0;
-    std::vector<glm::vec3> points;  // rows * cols, row-major, in the scanner's frame
-    std::vector<uint8_t> valid;     // rows * cols
-    std::vector<float> confidence;  // empty, or rows * cols
+    std::vector<glm::vec3> points; // rows * cols, row-major, in the scanner's frame
+    std::vector<uint8_t> valid;    // rows * cols
+    std::vector<float> confidence; // empty, or rows * cols
     Pose pose;
 
     size_t index(uint32_t row, uint32_t col) const { return size_t(row) * cols + col; }
@@ -72,8 +72,8 @@ std::string writeScanSet(const std::string& dir, const std::string& name, const 
 
 struct ScanView
 {
-    std::string name;  // "front", "left90", ...
-    float azimuth = 0; // degrees about +y, 0 looking at the object's front (from +z)
+    std::string name;    // "front", "left90", ...
+    float azimuth = 0;   // degrees about +y, 0 looking at the object's front (from +z)
     float elevation = 0; // degrees above the horizontal
 };
 

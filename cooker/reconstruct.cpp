@@ -8,8 +8,8 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
-#include <cstring>
 #include <cmath>
+#include <cstring>
 
 namespace wavelod
 {
@@ -64,7 +64,8 @@ struct CaseTable
     int edgeBetween(int a, int b) const
     {
         for (int e = 0; e < 12; ++e)
-            if ((edge_from[size_t(e)] == a && edge_to[size_t(e)] == b) || (edge_from[size_t(e)] == b && edge_to[size_t(e)] == a))
+            if ((edge_from[size_t(e)] == a && edge_to[size_t(e)] == b) ||
+                (edge_from[size_t(e)] == b && edge_to[size_t(e)] == a))
                 return e;
         return -1;
     }
@@ -308,7 +309,8 @@ std::vector<glm::vec3> latticeNormals(const RangeImage& image, float max_edge)
             for (int k = 0; k < 4; ++k)
             {
                 int64_t rr = int64_t(r) + dr[k], cc = int64_t(c) + dc[k];
-                ok[k] = rr >= 0 && cc >= 0 && rr < H && cc < W && image.valid[image.index(uint32_t(rr), uint32_t(cc))];
+                ok[k] = rr >= 0 && cc >= 0 && rr < H && cc < W &&
+                        image.valid[image.index(uint32_t(rr), uint32_t(cc))];
                 if (ok[k])
                 {
                     q[k] = image.points[image.index(uint32_t(rr), uint32_t(cc))];
@@ -337,7 +339,8 @@ std::vector<glm::vec3> latticeNormals(const RangeImage& image, float max_edge)
     return normals;
 }
 
-Mesh reconstructFromScans(const ScanSet& scans, const ReconstructOptions& options, ReconstructReport* report_out)
+Mesh reconstructFromScans(const ScanSet& scans, const ReconstructOptions& options,
+                          ReconstructReport* report_out)
 {
     const auto start = std::chrono::steady_clock::now();
     ReconstructReport report;
@@ -393,7 +396,8 @@ Mesh reconstructFromScans(const ScanSet& scans, const ReconstructOptions& option
     const float band = options.band * voxel, reach = options.footprint * voxel;
     const glm::vec3 origin = bounds.min - glm::vec3(band + 2.0f * voxel);
     const glm::vec3 extent = (bounds.max - origin) / voxel + glm::vec3(band / voxel + 4.0f);
-    if (extent.x >= float(1 << kAxisBits) || extent.y >= float(1 << kAxisBits) || extent.z >= float(1 << kAxisBits))
+    if (extent.x >= float(1 << kAxisBits) || extent.y >= float(1 << kAxisBits) ||
+        extent.z >= float(1 << kAxisBits))
         throw Error("the voxel is too small for the scans' extent (over 2^20 voxels along an axis)");
 
     // Each point's tangent plane writes its signed distance to the corners near its normal line,
@@ -401,7 +405,8 @@ Mesh reconstructFromScans(const ScanSet& scans, const ReconstructOptions& option
     // split the points and merge their tables.
     const unsigned threads = threadCount(options.threads, samples.size(), 4096);
     std::vector<CornerTable> tables(threads);
-    auto splat = [&](unsigned part) {
+    auto splat = [&](unsigned part)
+    {
         CornerTable& table = tables[part];
         uint64_t seen[256];
         for (size_t i = part; i < samples.size(); i += threads)
@@ -411,7 +416,8 @@ Mesh reconstructFromScans(const ScanSet& scans, const ReconstructOptions& option
             for (float t = -band; t <= band + 1e-6f * voxel; t += 0.5f * voxel)
             {
                 const glm::vec3 x = (s.p + s.n * t - origin) / voxel;
-                const int64_t bx = int64_t(std::floor(x.x)), by = int64_t(std::floor(x.y)), bz = int64_t(std::floor(x.z));
+                const int64_t bx = int64_t(std::floor(x.x)), by = int64_t(std::floor(x.y)),
+                              bz = int64_t(std::floor(x.z));
                 for (int c = 0; c < 8; ++c)
                 {
                     const int64_t cx = bx + (c & 1), cy = by + (c >> 1 & 1), cz = bz + (c >> 2 & 1);
@@ -439,11 +445,13 @@ Mesh reconstructFromScans(const ScanSet& scans, const ReconstructOptions& option
     runParts(threads, [&](unsigned part, unsigned) { splat(part); });
     CornerTable& table = tables[0];
     for (unsigned t = 1; t < threads; ++t)
-        tables[t].forEach([&](uint64_t key, const Accumulator& a) {
-            Accumulator& into = table.at(key);
-            into.weighted_distance += a.weighted_distance;
-            into.weight += a.weight;
-        });
+        tables[t].forEach(
+            [&](uint64_t key, const Accumulator& a)
+            {
+                Accumulator& into = table.at(key);
+                into.weighted_distance += a.weighted_distance;
+                into.weight += a.weight;
+            });
     report.corners = table.size();
 
     // Marching cubes over every cube whose eight corners were seen. Crossing vertices are shared
@@ -453,7 +461,8 @@ Mesh reconstructFromScans(const ScanSet& scans, const ReconstructOptions& option
     Mesh mesh;
     CornerTable vertex_ids; // weighted_distance holds the vertex index, as bits
     const float min_weight = options.min_weight;
-    auto value = [&](uint64_t key, float& d) {
+    auto value = [&](uint64_t key, float& d)
+    {
         const Accumulator* a = table.find(key);
         if (!a || a->weight < min_weight)
             return false;
@@ -462,72 +471,78 @@ Mesh reconstructFromScans(const ScanSet& scans, const ReconstructOptions& option
             d = 1e-6f * voxel;
         return true;
     };
-    table.forEach([&](uint64_t key, const Accumulator&) {
-        const int64_t x = int64_t(key & axis_mask), y = int64_t(key >> kAxisBits & axis_mask),
-                      z = int64_t(key >> (2 * kAxisBits) & axis_mask);
-        float d[8];
-        uint64_t keys[8];
-        int mask = 0;
-        for (int c = 0; c < 8; ++c)
+    table.forEach(
+        [&](uint64_t key, const Accumulator&)
         {
-            keys[c] = cornerKey(x + (c & 1), y + (c >> 1 & 1), z + (c >> 2 & 1));
-            if (!value(keys[c], d[c]))
-                return;
-            mask |= int(d[c] < 0.0f) << c;
-        }
-        ++report.cubes;
-        const std::vector<uint8_t>& loops = cases.loops[size_t(mask)];
-        uint32_t loop[12];
-        int n = 0;
-        bool centred = false;
-        for (uint8_t e : loops)
-        {
-            if (e == CaseTable::kCentred)
+            const int64_t x = int64_t(key & axis_mask), y = int64_t(key >> kAxisBits & axis_mask),
+                          z = int64_t(key >> (2 * kAxisBits) & axis_mask);
+            float d[8];
+            uint64_t keys[8];
+            int mask = 0;
+            for (int c = 0; c < 8; ++c)
             {
-                centred = true;
-                continue;
+                keys[c] = cornerKey(x + (c & 1), y + (c >> 1 & 1), z + (c >> 2 & 1));
+                if (!value(keys[c], d[c]))
+                    return;
+                mask |= int(d[c] < 0.0f) << c;
             }
-            if (e != CaseTable::kEnd)
+            ++report.cubes;
+            const std::vector<uint8_t>& loops = cases.loops[size_t(mask)];
+            uint32_t loop[12];
+            int n = 0;
+            bool centred = false;
+            for (uint8_t e : loops)
             {
-                const int a = cases.edge_from[e], b = cases.edge_to[e];
-                const uint64_t edge_key = keys[a] | (uint64_t(e / 4) << 62);
-                Accumulator& slot = vertex_ids.at(edge_key);
-                if (slot.weight == 0.0f)
+                if (e == CaseTable::kCentred)
                 {
-                    // A crossing is kept a hundredth of the edge away from its corners: crossings
-                    // next to one corner would otherwise nearly coincide and leave triangles of
-                    // no area.
-                    const float t = std::clamp(d[a] / (d[a] - d[b]), 0.01f, 0.99f);
-                    const glm::vec3 pa = origin + glm::vec3(float(x + (a & 1)), float(y + (a >> 1 & 1)), float(z + (a >> 2 & 1))) * voxel;
-                    const glm::vec3 pb = origin + glm::vec3(float(x + (b & 1)), float(y + (b >> 1 & 1)), float(z + (b >> 2 & 1))) * voxel;
-                    uint32_t index = uint32_t(mesh.positions.size());
-                    mesh.positions.push_back(pa + (pb - pa) * t);
-                    std::memcpy(&slot.weighted_distance, &index, 4);
-                    slot.weight = 1.0f;
+                    centred = true;
+                    continue;
                 }
-                uint32_t index;
-                std::memcpy(&index, &slot.weighted_distance, 4);
-                loop[n++] = index;
-                continue;
+                if (e != CaseTable::kEnd)
+                {
+                    const int a = cases.edge_from[e], b = cases.edge_to[e];
+                    const uint64_t edge_key = keys[a] | (uint64_t(e / 4) << 62);
+                    Accumulator& slot = vertex_ids.at(edge_key);
+                    if (slot.weight == 0.0f)
+                    {
+                        // A crossing is kept a hundredth of the edge away from its corners: crossings
+                        // next to one corner would otherwise nearly coincide and leave triangles of
+                        // no area.
+                        const float t = std::clamp(d[a] / (d[a] - d[b]), 0.01f, 0.99f);
+                        const glm::vec3 pa = origin + glm::vec3(float(x + (a & 1)), float(y + (a >> 1 & 1)),
+                                                                float(z + (a >> 2 & 1))) *
+                                                          voxel;
+                        const glm::vec3 pb = origin + glm::vec3(float(x + (b & 1)), float(y + (b >> 1 & 1)),
+                                                                float(z + (b >> 2 & 1))) *
+                                                          voxel;
+                        uint32_t index = uint32_t(mesh.positions.size());
+                        mesh.positions.push_back(pa + (pb - pa) * t);
+                        std::memcpy(&slot.weighted_distance, &index, 4);
+                        slot.weight = 1.0f;
+                    }
+                    uint32_t index;
+                    std::memcpy(&index, &slot.weighted_distance, 4);
+                    loop[n++] = index;
+                    continue;
+                }
+                if (centred)
+                {
+                    glm::vec3 centre(0.0f);
+                    for (int i = 0; i < n; ++i)
+                        centre += mesh.positions[loop[i]];
+                    const uint32_t c = uint32_t(mesh.positions.size());
+                    mesh.positions.push_back(centre / float(n));
+                    for (int i = 0; i < n; ++i)
+                        mesh.indices.insert(mesh.indices.end(), {c, loop[i], loop[(i + 1) % n]});
+                }
+                else
+                    for (int i = 1; i + 1 < n; ++i)
+                        if (loop[0] != loop[i] && loop[i] != loop[i + 1] && loop[0] != loop[i + 1])
+                            mesh.indices.insert(mesh.indices.end(), {loop[0], loop[i], loop[i + 1]});
+                n = 0;
+                centred = false;
             }
-            if (centred)
-            {
-                glm::vec3 centre(0.0f);
-                for (int i = 0; i < n; ++i)
-                    centre += mesh.positions[loop[i]];
-                const uint32_t c = uint32_t(mesh.positions.size());
-                mesh.positions.push_back(centre / float(n));
-                for (int i = 0; i < n; ++i)
-                    mesh.indices.insert(mesh.indices.end(), {c, loop[i], loop[(i + 1) % n]});
-            }
-            else
-                for (int i = 1; i + 1 < n; ++i)
-                    if (loop[0] != loop[i] && loop[i] != loop[i + 1] && loop[0] != loop[i + 1])
-                        mesh.indices.insert(mesh.indices.end(), {loop[0], loop[i], loop[i + 1]});
-            n = 0;
-            centred = false;
-        }
-    });
+        });
     report.triangles = mesh.triangleCount();
     report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (report_out)

@@ -47,11 +47,15 @@ struct CoverFilter
         const CoverFilter& f = *static_cast<const CoverFilter*>(context);
         if (f.facing != glm::vec3(0.0f) && glm::dot((*f.normals)[triangle], f.facing) <= 0.0f)
             return false;
-        return f.covers->contains(f.owner_a, triangle) || (f.owner_b != f.owner_a && f.covers->contains(f.owner_b, triangle));
+        return f.covers->contains(f.owner_a, triangle) ||
+               (f.owner_b != f.owner_a && f.covers->contains(f.owner_b, triangle));
     }
 };
 
-uint64_t edgeKey(uint32_t a, uint32_t b) { return (uint64_t(std::min(a, b)) << 32) | std::max(a, b); }
+uint64_t edgeKey(uint32_t a, uint32_t b)
+{
+    return (uint64_t(std::min(a, b)) << 32) | std::max(a, b);
+}
 
 } // namespace
 
@@ -77,7 +81,8 @@ RegularMesh buildRegularMesh(const Mesh& initial, const BaseMesh& base, const Re
         for (size_t t = base.mesh.triangleCount(); t < initial.triangleCount() && levels < kMaxLevels; t *= 4)
             ++levels;
     }
-    auto trianglesAt = [&](int level) {
+    auto trianglesAt = [&](int level)
+    {
         double t = double(base.mesh.triangleCount());
         for (int j = 0; j < level; ++j)
             t *= 4.0;
@@ -89,7 +94,8 @@ RegularMesh buildRegularMesh(const Mesh& initial, const BaseMesh& base, const Re
     std::vector<glm::vec3> initial_normals(initial.triangleCount());
     for (size_t t = 0; t < initial.triangleCount(); ++t)
     {
-        const glm::vec3 a = initial.positions[initial.indices[t * 3]], b = initial.positions[initial.indices[t * 3 + 1]],
+        const glm::vec3 a = initial.positions[initial.indices[t * 3]],
+                        b = initial.positions[initial.indices[t * 3 + 1]],
                         c = initial.positions[initial.indices[t * 3 + 2]];
         glm::vec3 n = glm::cross(b - a, c - a);
         float len = glm::length(n);
@@ -101,9 +107,9 @@ RegularMesh buildRegularMesh(const Mesh& initial, const BaseMesh& base, const Re
     Mesh crease_segments;
     crease_segments.positions = initial.positions;
     for (size_t i = 0; i + 1 < base.input_feature_edges.size(); i += 2)
-        crease_segments.indices.insert(crease_segments.indices.end(), {base.input_feature_edges[i],
-                                                                       base.input_feature_edges[i + 1],
-                                                                       base.input_feature_edges[i + 1]});
+        crease_segments.indices.insert(
+            crease_segments.indices.end(),
+            {base.input_feature_edges[i], base.input_feature_edges[i + 1], base.input_feature_edges[i + 1]});
     const TriangleBvh crease_bvh(crease_segments);
     std::unordered_map<uint64_t, uint8_t> creases; // edges of the current level that lie on a crease
     for (size_t i = 0; i + 1 < base.feature_edges.size(); i += 2)
@@ -133,7 +139,8 @@ RegularMesh buildRegularMesh(const Mesh& initial, const BaseMesh& base, const Re
         };
         std::vector<EdgeInfo> info;
         const uint32_t first_new = uint32_t(regular.positions.size());
-        auto vertexOn = [&](uint32_t a, uint32_t b) {
+        auto vertexOn = [&](uint32_t a, uint32_t b)
+        {
             auto [it, inserted] = edge_vertex.emplace(edgeKey(a, b), uint32_t(first_new + next.edges.size()));
             if (inserted)
             {
@@ -176,18 +183,21 @@ RegularMesh buildRegularMesh(const Mesh& initial, const BaseMesh& base, const Re
             }
 
         // The vertex of face f opposite its edge (a, b), and the face across f's edge (x, y).
-        auto opposite = [&](uint32_t f, uint32_t a, uint32_t b) {
+        auto opposite = [&](uint32_t f, uint32_t a, uint32_t b)
+        {
             const uint32_t* v = &indices[size_t(f) * 3];
             return v[0] != a && v[0] != b ? v[0] : v[1] != a && v[1] != b ? v[1] : v[2];
         };
-        auto across = [&](uint32_t f, uint32_t x, uint32_t y, uint32_t& vertex) {
+        auto across = [&](uint32_t f, uint32_t x, uint32_t y, uint32_t& vertex)
+        {
             const EdgeInfo& e = info[edge_vertex.at(edgeKey(x, y)) - first_new];
             if (e.faces != 2)
                 return false;
             vertex = opposite(e.face_a == f ? e.face_b : e.face_a, x, y);
             return true;
         };
-        auto predict = [&](uint32_t i, const glm::vec3& pa, const glm::vec3& pb) {
+        auto predict = [&](uint32_t i, const glm::vec3& pa, const glm::vec3& pb)
+        {
             const glm::vec3 midpoint = (pa + pb) * 0.5f;
             const EdgeInfo& e = info[i];
             if (options.prediction == Prediction::Midpoint || e.faces != 2 || on_crease[i])
@@ -199,8 +209,8 @@ RegularMesh buildRegularMesh(const Mesh& initial, const BaseMesh& base, const Re
                 if (creases.count(key))
                     return midpoint;
             uint32_t w[4];
-            if (!across(e.face_a, a, c, w[0]) || !across(e.face_a, b, c, w[1]) || !across(e.face_b, a, d, w[2]) ||
-                !across(e.face_b, b, d, w[3]))
+            if (!across(e.face_a, a, c, w[0]) || !across(e.face_a, b, c, w[1]) ||
+                !across(e.face_b, a, d, w[2]) || !across(e.face_b, b, d, w[3]))
                 return midpoint;
             const auto& p = regular.positions;
             return midpoint + (p[c] + p[d]) * 0.125f - (p[w[0]] + p[w[1]] + p[w[2]] + p[w[3]]) * 0.0625f;
@@ -210,10 +220,12 @@ RegularMesh buildRegularMesh(const Mesh& initial, const BaseMesh& base, const Re
         next.normals.resize(count);
         next.coefficients.resize(count);
         std::vector<glm::vec3> moved(count);
-        auto work = [&](size_t part, size_t parts) {
+        auto work = [&](size_t part, size_t parts)
+        {
             for (size_t i = part; i < count; i += parts)
             {
-                const glm::vec3 pa = regular.positions[next.edges[i][0]], pb = regular.positions[next.edges[i][1]];
+                const glm::vec3 pa = regular.positions[next.edges[i][0]],
+                                pb = regular.positions[next.edges[i][1]];
                 const glm::vec3 prediction = predict(uint32_t(i), pa, pb);
                 const EdgeInfo& e = info[i];
                 const float sum_length = glm::length(e.normal_sum);
@@ -223,8 +235,10 @@ RegularMesh buildRegularMesh(const Mesh& initial, const BaseMesh& base, const Re
                                    e.owner_b == UINT32_MAX ? e.owner_a : e.owner_b, n};
                 // Plausible hits lie within the edge's length, and within twice the base triangles'
                 // error bound (the input is that close to the base surface).
-                const float bound = std::max(base.triangle_error[filter.owner_a], base.triangle_error[filter.owner_b]);
-                const float limit = std::min(options.max_hit_distance * glm::length(pb - pa), 2.0f * bound + 1e-6f * scale);
+                const float bound =
+                    std::max(base.triangle_error[filter.owner_a], base.triangle_error[filter.owner_b]);
+                const float limit =
+                    std::min(options.max_hit_distance * glm::length(pb - pa), 2.0f * bound + 1e-6f * scale);
                 Coefficient c;
                 bool found = false;
                 if (on_crease[i])
@@ -243,7 +257,8 @@ RegularMesh buildRegularMesh(const Mesh& initial, const BaseMesh& base, const Re
                 }
                 if (n != glm::vec3(0.0f))
                 {
-                    TriangleBvh::RayHit ahead = bvh.raycast(prediction, n, 0.0f, limit, CoverFilter::accept, &filter);
+                    TriangleBvh::RayHit ahead =
+                        bvh.raycast(prediction, n, 0.0f, limit, CoverFilter::accept, &filter);
                     TriangleBvh::RayHit behind = bvh.raycast(prediction, -n, 0.0f, std::min(limit, ahead.t),
                                                              CoverFilter::accept, &filter);
                     if (behind.triangle != UINT32_MAX && behind.t < ahead.t)
@@ -270,8 +285,9 @@ RegularMesh buildRegularMesh(const Mesh& initial, const BaseMesh& base, const Re
         {
             const Coefficient& c = next.coefficients[i];
             next.scalar_count += c.kind == CoefficientKind::Normal;
-            report.coefficient_energy += c.kind == CoefficientKind::Normal ? double(c.scalar) * c.scalar
-                                                                           : double(glm::dot(c.vector, c.vector));
+            report.coefficient_energy += c.kind == CoefficientKind::Normal
+                                             ? double(c.scalar) * c.scalar
+                                             : double(glm::dot(c.vector, c.vector));
         }
         regular.positions.insert(regular.positions.end(), moved.begin(), moved.end());
 

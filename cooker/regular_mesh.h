@@ -61,8 +61,8 @@ struct RegularLevel
     std::vector<std::array<uint32_t, 2>> edges; // new vertex i sits on the previous level's edge (a, b)
     std::vector<glm::vec3> normals;             // unit mean normal of each new vertex's edge
     std::vector<Coefficient> coefficients;
-    std::vector<uint32_t> indices;     // the level's triangles, into RegularMesh::positions
-    std::vector<uint32_t> face_owner;  // base triangle each triangle lies in
+    std::vector<uint32_t> indices;    // the level's triangles, into RegularMesh::positions
+    std::vector<uint32_t> face_owner; // base triangle each triangle lies in
     size_t scalar_count = 0;
 };
 

@@ -20,8 +20,9 @@ float bruteForce(const Mesh& m, const glm::vec3& p)
     float best = INFINITY;
     for (size_t t = 0; t < m.triangleCount(); ++t)
     {
-        glm::vec3 q = closestPointOnTriangle(p, m.positions[m.indices[t * 3]], m.positions[m.indices[t * 3 + 1]],
-                                             m.positions[m.indices[t * 3 + 2]]);
+        glm::vec3 q =
+            closestPointOnTriangle(p, m.positions[m.indices[t * 3]], m.positions[m.indices[t * 3 + 1]],
+                                   m.positions[m.indices[t * 3 + 2]]);
         best = std::min(best, glm::dot(q - p, q - p));
     }
     return best;

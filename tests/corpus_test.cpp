@@ -7,11 +7,11 @@
 
 #include "decimate.h"
 #include "error.h"
+#include "io/file.h"
+#include "io/mesh_io.h"
 #include "mesh_report.h"
 #include "range_image.h"
 #include "reconstruct.h"
-#include "io/file.h"
-#include "io/mesh_io.h"
 
 #include <doctest/doctest.h>
 
@@ -60,7 +60,10 @@ std::vector<std::string> corpusFiles()
     return files;
 }
 
-bool isOurFormat(const std::string& path) { return formatFromExtension(path) != MeshFormat::Unknown; }
+bool isOurFormat(const std::string& path)
+{
+    return formatFromExtension(path) != MeshFormat::Unknown;
+}
 
 } // namespace
 
@@ -101,12 +104,14 @@ TEST_CASE("corpus: truncated and corrupted copies of the loadable models never c
 {
     std::vector<std::string> sources;
     for (const std::string& path : corpusFiles())
-        if (isOurFormat(path) && std::filesystem::file_size(path) < (1u << 20) && tryRead(path) == Outcome::Loaded)
+        if (isOurFormat(path) && std::filesystem::file_size(path) < (1u << 20) &&
+            tryRead(path) == Outcome::Loaded)
             sources.push_back(path);
     REQUIRE(sources.size() >= 40);
 
     // The copies sit next to their source so that relative glTF buffer URIs still resolve.
-    const std::string scratch = std::filesystem::temp_directory_path() / ("wavelod-corpus-" + std::to_string(getpid()));
+    const std::string scratch =
+        std::filesystem::temp_directory_path() / ("wavelod-corpus-" + std::to_string(getpid()));
     std::mt19937_64 rng(12345);
     size_t attempts = 0, refused = 0;
     for (const std::string& source : sources)
@@ -114,7 +119,8 @@ TEST_CASE("corpus: truncated and corrupted copies of the loadable models never c
         const std::string bytes = readFile(source);
         const std::string dir = scratch + "/" + std::to_string(attempts);
         std::filesystem::create_directories(dir);
-        for (const auto& sibling : std::filesystem::directory_iterator(std::filesystem::path(source).parent_path()))
+        for (const auto& sibling :
+             std::filesystem::directory_iterator(std::filesystem::path(source).parent_path()))
             if (sibling.is_regular_file() && fileExtension(sibling.path().string()) == ".bin")
                 std::filesystem::copy_file(sibling.path(), dir + "/" + sibling.path().filename().string(),
                                            std::filesystem::copy_options::overwrite_existing);
@@ -197,7 +203,8 @@ TEST_CASE("corpus: damaged range grids and .conf files are refused, never crash"
     options.width = 24;
     options.height = 16;
     ScanSet scans = scanMesh(sphere, paperViews(), options);
-    const std::string dir = std::filesystem::temp_directory_path() / ("wavelod-range-corpus-" + std::to_string(getpid()));
+    const std::string dir =
+        std::filesystem::temp_directory_path() / ("wavelod-range-corpus-" + std::to_string(getpid()));
     std::filesystem::create_directories(dir);
     const std::string conf = writeScanSet(dir, "bunny", scans);
     std::mt19937_64 rng(99);
@@ -311,7 +318,8 @@ TEST_CASE("corpus: decimation survives random damage to real meshes")
             }
         }
     }
-    MESSAGE(runs << " decimations of damaged meshes, " << manifold_kept << " manifold inputs stayed manifold");
+    MESSAGE(runs << " decimations of damaged meshes, " << manifold_kept
+                 << " manifold inputs stayed manifold");
     CHECK(runs == 24);
 }
 
@@ -332,7 +340,8 @@ TEST_CASE("corpus: reconstruction survives hostile scan data")
             const size_t count = size_t(image.cols) * image.rows;
             for (size_t i = 0; i < count; ++i)
             {
-                float depth = (rng() % 10 == 0) ? 1000.0f * (u(rng) + 1.5f) : (rng() % 50 == 0 ? 0.0f : 2.0f + 0.1f * u(rng));
+                float depth = (rng() % 10 == 0) ? 1000.0f * (u(rng) + 1.5f)
+                                                : (rng() % 50 == 0 ? 0.0f : 2.0f + 0.1f * u(rng));
                 image.points.push_back(glm::vec3(u(rng), u(rng), -depth));
                 image.valid.push_back(rng() % 4 != 0);
             }

@@ -34,10 +34,13 @@ Mesh holedTorus()
     for (size_t f = 0; f < t.triangleCount(); ++f)
     {
         glm::vec3 c = (t.positions[t.indices[f * 3]] + t.positions[t.indices[f * 3 + 1]] +
-                       t.positions[t.indices[f * 3 + 2]]) / 3.0f;
-        bool in_hole = glm::length(c - glm::vec3(1.3f, 0, 0)) < 0.15f || glm::length(c - glm::vec3(-1.0f, 0, 0.3f)) < 0.12f;
+                       t.positions[t.indices[f * 3 + 2]]) /
+                      3.0f;
+        bool in_hole = glm::length(c - glm::vec3(1.3f, 0, 0)) < 0.15f ||
+                       glm::length(c - glm::vec3(-1.0f, 0, 0.3f)) < 0.12f;
         if (!in_hole)
-            out.indices.insert(out.indices.end(), t.indices.begin() + long(f * 3), t.indices.begin() + long(f * 3 + 3));
+            out.indices.insert(out.indices.end(), t.indices.begin() + long(f * 3),
+                               t.indices.begin() + long(f * 3 + 3));
     }
     weldByPosition(out);
     return out;
@@ -71,14 +74,16 @@ std::vector<std::pair<uint32_t, uint32_t>> featureEdges(const Mesh& m, double an
             uint32_t a = m.indices[f * 3 + k], b = m.indices[f * 3 + (k + 1) % 3];
             faces[{std::min(a, b), std::max(a, b)}].push_back(f);
         }
-    auto normal = [&](uint32_t f) {
+    auto normal = [&](uint32_t f)
+    {
         glm::vec3 a = m.positions[m.indices[f * 3]], b = m.positions[m.indices[f * 3 + 1]],
                   c = m.positions[m.indices[f * 3 + 2]];
         return glm::normalize(glm::cross(b - a, c - a));
     };
     std::vector<std::pair<uint32_t, uint32_t>> edges;
     for (const auto& [edge, list] : faces)
-        if (list.size() == 2 && glm::dot(normal(list[0]), normal(list[1])) < float(std::cos(angle * M_PI / 180.0)))
+        if (list.size() == 2 &&
+            glm::dot(normal(list[0]), normal(list[1])) < float(std::cos(angle * M_PI / 180.0)))
             edges.push_back(edge);
     return edges;
 }
@@ -175,7 +180,8 @@ TEST_CASE("decimate: keeps the creases of fandisk and stays within its error bou
         ++degree[a], ++degree[b];
     std::vector<std::pair<glm::vec3, glm::vec3>> base_segments;
     for (size_t i = 0; i < base.feature_edges.size(); i += 2)
-        base_segments.push_back({base.mesh.positions[base.feature_edges[i]], base.mesh.positions[base.feature_edges[i + 1]]});
+        base_segments.push_back(
+            {base.mesh.positions[base.feature_edges[i]], base.mesh.positions[base.feature_edges[i + 1]]});
     REQUIRE(base_segments.size() > 20);
     const float bound = float(report.error_bound);
 
@@ -235,9 +241,9 @@ TEST_CASE("decimate: keeps the creases of fandisk and stays within its error bou
     size_t meshopt_count = meshoptTriangles(input, base.mesh.triangleCount(), simplified);
     REQUIRE(meshopt_count == base.mesh.triangleCount());
     DistanceReport theirs = compareMeshes(input, simplified, d);
-    MESSAGE("fandisk at " << meshopt_count << " triangles: Hausdorff/diagonal wavelod " << ours.relative(ours.hausdorff)
-                          << " (bound " << ours.relative(report.error_bound) << "), meshopt_simplify "
-                          << theirs.relative(theirs.hausdorff));
+    MESSAGE("fandisk at " << meshopt_count << " triangles: Hausdorff/diagonal wavelod "
+                          << ours.relative(ours.hausdorff) << " (bound " << ours.relative(report.error_bound)
+                          << "), meshopt_simplify " << theirs.relative(theirs.hausdorff));
     CHECK(ours.hausdorff <= 1.25 * theirs.hausdorff);
 }
 
@@ -260,10 +266,12 @@ TEST_CASE("decimate: the error bound holds on the bunny at several sizes")
         TriangleBvh input_bvh(input);
         for (size_t t = 0; t < base.mesh.triangleCount(); t += 7)
         {
-            glm::vec3 a = base.mesh.positions[base.mesh.indices[t * 3]], b = base.mesh.positions[base.mesh.indices[t * 3 + 1]],
+            glm::vec3 a = base.mesh.positions[base.mesh.indices[t * 3]],
+                      b = base.mesh.positions[base.mesh.indices[t * 3 + 1]],
                       c = base.mesh.positions[base.mesh.indices[t * 3 + 2]];
             float far = std::sqrt(input_bvh.closestPoint((a + b + c) / 3.0f).distance_sq);
-            CHECK(far <= base.triangle_error[t] + 1e-6f * float(report.diagonal)); // float rounding of the centroid
+            CHECK(far <=
+                  base.triangle_error[t] + 1e-6f * float(report.diagonal)); // float rounding of the centroid
         }
     }
 }
@@ -305,16 +313,19 @@ TEST_CASE("decimate: cover sets are complete and hold each base triangle's regio
         size_t total = 0, outside_bounds = 0;
         for (size_t t = 0; t < covers.triangleCount(); ++t)
         {
-            covers.forEach(t, [&](uint32_t f) {
-                covered[f] = 1;
-                ++total;
-                for (int k = 0; k < 3; ++k)
-                {
-                    glm::vec3 p = input.positions[input.indices[f * 3 + k]];
-                    outside_bounds += !(glm::all(glm::greaterThanEqual(p, covers.bounds[t].min)) &&
-                                        glm::all(glm::lessThanEqual(p, covers.bounds[t].max)));
-                }
-            });
+            covers.forEach(t,
+                           [&](uint32_t f)
+                           {
+                               covered[f] = 1;
+                               ++total;
+                               for (int k = 0; k < 3; ++k)
+                               {
+                                   glm::vec3 p = input.positions[input.indices[f * 3 + k]];
+                                   outside_bounds +=
+                                       !(glm::all(glm::greaterThanEqual(p, covers.bounds[t].min)) &&
+                                         glm::all(glm::lessThanEqual(p, covers.bounds[t].max)));
+                               }
+                           });
         }
         CHECK(total == report.cover_total);
         CHECK(outside_bounds == 0);
@@ -326,39 +337,49 @@ TEST_CASE("decimate: cover sets are complete and hold each base triangle's regio
         // nearest.
         TriangleBvh input_bvh(input);
         size_t probes = 0, off_grid = 0, off_grid_exact = 0;
-        auto distanceToCover = [&](size_t t, const glm::vec3& p) {
+        auto distanceToCover = [&](size_t t, const glm::vec3& p)
+        {
             float best = INFINITY;
-            covers.forEach(t, [&](uint32_t f) {
-                glm::vec3 q = closestPointOnTriangle(p, input.positions[input.indices[f * 3]],
-                                                     input.positions[input.indices[f * 3 + 1]],
-                                                     input.positions[input.indices[f * 3 + 2]]);
-                best = std::min(best, glm::dot(q - p, q - p));
-            });
+            covers.forEach(t,
+                           [&](uint32_t f)
+                           {
+                               glm::vec3 q =
+                                   closestPointOnTriangle(p, input.positions[input.indices[f * 3]],
+                                                          input.positions[input.indices[f * 3 + 1]],
+                                                          input.positions[input.indices[f * 3 + 2]]);
+                               best = std::min(best, glm::dot(q - p, q - p));
+                           });
             return std::sqrt(best);
         };
         const float tolerance = 1e-6f * float(report.diagonal);
         for (size_t t = 0; t < base.mesh.triangleCount(); ++t)
         {
-            glm::vec3 a = base.mesh.positions[base.mesh.indices[t * 3]], b = base.mesh.positions[base.mesh.indices[t * 3 + 1]],
+            glm::vec3 a = base.mesh.positions[base.mesh.indices[t * 3]],
+                      b = base.mesh.positions[base.mesh.indices[t * 3 + 1]],
                       c = base.mesh.positions[base.mesh.indices[t * 3 + 2]];
             for (int i = 0; i <= 4; ++i)
                 for (int j = 0; i + j <= 4; ++j)
                 {
-                    glm::vec3 p = a * (1.0f - float(i + j) / 4.0f) + b * (float(i) / 4.0f) + c * (float(j) / 4.0f);
-                    CHECK(distanceToCover(t, p) <= std::sqrt(input_bvh.closestPoint(p).distance_sq) + tolerance);
+                    glm::vec3 p =
+                        a * (1.0f - float(i + j) / 4.0f) + b * (float(i) / 4.0f) + c * (float(j) / 4.0f);
+                    CHECK(distanceToCover(t, p) <=
+                          std::sqrt(input_bvh.closestPoint(p).distance_sq) + tolerance);
                     ++probes;
                 }
-            for (glm::vec3 w : {glm::vec3(0.6f, 0.2f, 0.2f), glm::vec3(0.2f, 0.7f, 0.1f), glm::vec3(0.1f, 0.3f, 0.6f)})
+            for (glm::vec3 w :
+                 {glm::vec3(0.6f, 0.2f, 0.2f), glm::vec3(0.2f, 0.7f, 0.1f), glm::vec3(0.1f, 0.3f, 0.6f)})
             {
                 glm::vec3 p = a * w.x + b * w.y + c * w.z;
-                float nearest = std::sqrt(input_bvh.closestPoint(p).distance_sq), in_cover = distanceToCover(t, p);
+                float nearest = std::sqrt(input_bvh.closestPoint(p).distance_sq),
+                      in_cover = distanceToCover(t, p);
                 CHECK(in_cover <= nearest + base.triangle_error[t] + tolerance);
                 ++off_grid;
                 off_grid_exact += in_cover <= nearest + tolerance;
             }
             CHECK(covers.contains(t, covers.order[covers.ranges[covers.range_offsets[t]].begin]));
         }
-        MESSAGE(off_grid_exact << " of " << off_grid << " off-grid probes find their exact nearest point in the cover");
+        MESSAGE(off_grid_exact << " of " << off_grid
+                               << " off-grid probes find their exact nearest point in the cover");
         CHECK(probes == base.mesh.triangleCount() * 15);
     }
 }
@@ -367,11 +388,12 @@ TEST_CASE("decimate: survives non-manifold, degenerate and duplicated input")
 {
     // A bunch of trouble in one mesh: a bow tie, a fin, a duplicated and a degenerate triangle,
     // an isolated vertex, and two ordinary components (a sphere and a torus).
-    Mesh m = test::merged(test::merged(test::icosphere(3), test::torus(32, 16)), test::merged(test::bowTie(), test::fin()));
+    Mesh m = test::merged(test::merged(test::icosphere(3), test::torus(32, 16)),
+                          test::merged(test::bowTie(), test::fin()));
     m.indices.insert(m.indices.end(), {0, 1, 2}); // duplicate of... a new face if not present
     m.indices.insert(m.indices.end(), m.indices.begin(), m.indices.begin() + 3); // exact duplicate of face 0
-    m.indices.insert(m.indices.end(), {5, 5, 6});                                 // repeated corner
-    m.positions.push_back({9, 9, 9});                                             // isolated
+    m.indices.insert(m.indices.end(), {5, 5, 6});                                // repeated corner
+    m.positions.push_back({9, 9, 9});                                            // isolated
     DecimateOptions options;
     options.target_ratio = 0.05;
     DecimateReport report;
@@ -418,7 +440,8 @@ TEST_CASE("decimate: takes a marching-cubes initial mesh of the bunny to 1%")
     Mesh simplified;
     meshoptTriangles(initial, base.mesh.triangleCount(), simplified);
     DistanceReport theirs = compareMeshes(initial, simplified, {200000});
-    MESSAGE("marching-cubes bunny at " << base.mesh.triangleCount() << " triangles: Hausdorff/diagonal wavelod "
-                                       << r.relative(r.hausdorff) << ", meshopt_simplify " << theirs.relative(theirs.hausdorff));
+    MESSAGE("marching-cubes bunny at " << base.mesh.triangleCount()
+                                       << " triangles: Hausdorff/diagonal wavelod " << r.relative(r.hausdorff)
+                                       << ", meshopt_simplify " << theirs.relative(theirs.hausdorff));
     CHECK(r.hausdorff <= 1.25 * theirs.hausdorff);
 }

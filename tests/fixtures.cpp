@@ -30,14 +30,16 @@ Mesh icosphere(int levels, float radius)
 {
     const float t = (1.0f + std::sqrt(5.0f)) / 2.0f;
     Mesh m;
-    m.positions = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
-                   {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
-    m.indices = {0, 11, 5, 0, 5,  1, 0, 1, 7, 0, 7,  10, 0, 10, 11, 1, 5, 9, 5, 11, 4,  11, 10, 2,  10, 7, 6, 7, 1, 8,
-                 3, 9,  4, 3, 4,  2, 3, 2, 6, 3, 6,  8,  3, 8,  9,  4, 9, 5, 2, 4,  11, 6,  2,  10, 8,  6, 7, 9, 8, 1};
+    m.positions = {{-1, t, 0},  {1, t, 0},  {-1, -t, 0}, {1, -t, 0}, {0, -1, t},  {0, 1, t},
+                   {0, -1, -t}, {0, 1, -t}, {t, 0, -1},  {t, 0, 1},  {-t, 0, -1}, {-t, 0, 1}};
+    m.indices = {0, 11, 5,  0, 5,  1, 0, 1, 7, 0, 7,  10, 0, 10, 11, 1, 5, 9, 5, 11,
+                 4, 11, 10, 2, 10, 7, 6, 7, 1, 8, 3,  9,  4, 3,  4,  2, 3, 2, 6, 3,
+                 6, 8,  3,  8, 9,  4, 9, 5, 2, 4, 11, 6,  2, 10, 8,  6, 7, 9, 8, 1};
     for (int level = 0; level < levels; ++level)
     {
         std::map<std::pair<uint32_t, uint32_t>, uint32_t> midpoints;
-        auto midpoint = [&](uint32_t a, uint32_t b) {
+        auto midpoint = [&](uint32_t a, uint32_t b)
+        {
             auto key = std::minmax(a, b);
             auto it = midpoints.find(key);
             if (it != midpoints.end())
@@ -90,7 +92,8 @@ Mesh openCylinder(int around, int along, float radius, float height)
         for (int i = 0; i < around; ++i)
         {
             float a = two_pi * float(i) / float(around);
-            m.positions.emplace_back(radius * std::cos(a), radius * std::sin(a), height * float(k) / float(along));
+            m.positions.emplace_back(radius * std::cos(a), radius * std::sin(a),
+                                     height * float(k) / float(along));
         }
     for (int k = 0; k < along; ++k)
         for (int i = 0; i < around; ++i)
@@ -137,8 +140,17 @@ Mesh merged(const Mesh& a, const Mesh& b)
     return m;
 }
 
-std::string bunnyPath() { return WAVELOD_BUNNY_PATH; }
-std::string fandiskPath() { return WAVELOD_FANDISK_PATH; }
-std::string assimpModelsDir() { return WAVELOD_ASSIMP_MODELS_DIR; }
+std::string bunnyPath()
+{
+    return WAVELOD_BUNNY_PATH;
+}
+std::string fandiskPath()
+{
+    return WAVELOD_FANDISK_PATH;
+}
+std::string assimpModelsDir()
+{
+    return WAVELOD_ASSIMP_MODELS_DIR;
+}
 
 } // namespace wavelod::test

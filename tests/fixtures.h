@@ -34,8 +34,8 @@ Mesh fin();
 Mesh merged(const Mesh& a, const Mesh& b);
 
 // Real data from Debian packages (see scripts/setup); the tests fail if they are missing.
-std::string bunnyPath();   // glmark2-data: the Stanford bunny, OBJ
-std::string fandiskPath(); // libcgal-demo data.tar.gz, extracted at configure time: fandisk.off
+std::string bunnyPath();       // glmark2-data: the Stanford bunny, OBJ
+std::string fandiskPath();     // libcgal-demo data.tar.gz, extracted at configure time: fandisk.off
 std::string assimpModelsDir(); // assimp-testmodels
 
 } // namespace wavelod::test

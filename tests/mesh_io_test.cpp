@@ -23,8 +23,10 @@ namespace
 
 std::string tempDir()
 {
-    static std::string dir = [] {
-        std::filesystem::path p = std::filesystem::temp_directory_path() / ("wavelod-io-test-" + std::to_string(getpid()));
+    static std::string dir = []
+    {
+        std::filesystem::path p =
+            std::filesystem::temp_directory_path() / ("wavelod-io-test-" + std::to_string(getpid()));
         std::filesystem::create_directories(p);
         return p.string();
     }();
@@ -69,10 +71,12 @@ void requireRefused(const std::string& name, const std::string& contents, const 
 std::string binaryPly(bool big_endian)
 {
     // A quad (as one 4-gon) with double x, float y, short z and a uint-counted int list.
-    std::string s = std::string("ply\nformat ") + (big_endian ? "binary_big_endian" : "binary_little_endian") +
+    std::string s = std::string("ply\nformat ") +
+                    (big_endian ? "binary_big_endian" : "binary_little_endian") +
                     " 1.0\nelement vertex 4\nproperty double x\nproperty float y\nproperty short z\n"
                     "element face 1\nproperty list uint int vertex_indices\nend_header\n";
-    auto put = [&](const void* p, size_t n) {
+    auto put = [&](const void* p, size_t n)
+    {
         const char* c = static_cast<const char*>(p);
         for (size_t i = 0; i < n; ++i)
             s += big_endian ? c[n - 1 - i] : c[i];
@@ -140,7 +144,8 @@ TEST_CASE("off: refuses impossible counts before allocating")
     requireRefused("range.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n", "refers to vertex 3 of 3");
     requireRefused("binary.off", "OFF BINARY\n", "binary OFF is not supported");
     requireRefused("truncated.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n", "more than the file can hold");
-    requireRefused("noface.off", "OFF\n3 1 0\n0.0 0.0 0.0\n1.0 0.0 0.0\n0.0 1.0 0.0\n", "face 0 needs a vertex count");
+    requireRefused("noface.off", "OFF\n3 1 0\n0.0 0.0 0.0\n1.0 0.0 0.0\n0.0 1.0 0.0\n",
+                   "face 0 needs a vertex count");
     requireRefused("shortvertex.off", "OFF\n3 1 0\n0.0 0.0 0.0\n1.0 0.0\n0.0 1.0 0.0 \n3 0 1 2\n",
                    "vertex 1 needs three numeric coordinates");
 }
@@ -148,12 +153,13 @@ TEST_CASE("off: refuses impossible counts before allocating")
 TEST_CASE("ply: ascii with mixed property types and extra elements")
 {
     ImportReport report;
-    Mesh m = parse("ascii.ply",
-                   "ply\nformat ascii 1.0\ncomment test\nelement vertex 3\nproperty float x\nproperty double y\n"
-                   "property int z\nproperty uchar red\nelement face 1\nproperty list uchar uint vertex_index\n"
-                   "element edge 1\nproperty int v1\nproperty int v2\nend_header\n"
-                   "0 0 0 1\n1 0 0 2\n0 1.5 7 3\n3 0 1 2\n0 1\n",
-                   &report);
+    Mesh m =
+        parse("ascii.ply",
+              "ply\nformat ascii 1.0\ncomment test\nelement vertex 3\nproperty float x\nproperty double y\n"
+              "property int z\nproperty uchar red\nelement face 1\nproperty list uchar uint vertex_index\n"
+              "element edge 1\nproperty int v1\nproperty int v2\nend_header\n"
+              "0 0 0 1\n1 0 0 2\n0 1.5 7 3\n3 0 1 2\n0 1\n",
+              &report);
     REQUIRE(m.positions.size() == 3);
     CHECK(m.positions[2] == glm::vec3(0, 1.5f, 7));
     CHECK(m.triangleCount() == 1);
@@ -188,17 +194,20 @@ TEST_CASE("ply: refuses malformed headers and data")
     requireRefused("noformat.ply", "ply\nelement vertex 0\nend_header\n", "no format line");
     requireRefused("badtype.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty half x\nend_header\n",
                    "unknown property type");
-    requireRefused("huge.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 4000000000\nproperty float x\n"
-                               "property float y\nproperty float z\nend_header\n",
+    requireRefused("huge.ply",
+                   "ply\nformat binary_little_endian 1.0\nelement vertex 4000000000\nproperty float x\n"
+                   "property float y\nproperty float z\nend_header\n",
                    "file is truncated");
-    requireRefused("index.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
-                                "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
-                                "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 5\n",
+    requireRefused("index.ply",
+                   "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                   "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+                   "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 5\n",
                    "refers to vertex 5 of 3");
     requireRefused("noxyz.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nend_header\n1\n",
                    "lacks scalar x, y and z");
-    requireRefused("range.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty uchar x\nproperty uchar y\n"
-                                "property uchar z\nend_header\n1 2 300\n",
+    requireRefused("range.ply",
+                   "ply\nformat ascii 1.0\nelement vertex 1\nproperty uchar x\nproperty uchar y\n"
+                   "property uchar z\nend_header\n1 2 300\n",
                    "bad value '300'");
 }
 
@@ -217,7 +226,10 @@ TEST_CASE("gltf: reads strips, fans, sparse accessors and node transforms")
     // the fan's node mirrored (which must flip the winding back), and the sparse mesh's node is a
     // child of the mirrored one.
     std::string buffer;
-    auto putFloat = [&](float f) { buffer.append(reinterpret_cast<const char*>(&f), 4); };
+    auto putFloat = [&](float f)
+    {
+        buffer.append(reinterpret_cast<const char*>(&f), 4);
+    };
     for (const glm::vec3& p : quad.positions)
         putFloat(p.x), putFloat(p.y), putFloat(p.z);
     buffer += std::string("\x00\x01\x02\x03", 4);
@@ -240,8 +252,9 @@ TEST_CASE("gltf: reads strips, fans, sparse accessors and node transforms")
     }
     std::string json = R"({"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0,1]}],
       "nodes":[{"mesh":0,"translation":[10,0,0]},{"mesh":1,"scale":[-1,1,1],"children":[2]},{"mesh":2,"translation":[0,0,5]}],
-      "buffers":[{"byteLength":)" + std::to_string(buffer.size()) +
-                       R"(,"uri":"data:application/octet-stream;base64,)" + b64 + R"("}],
+      "buffers":[{"byteLength":)" +
+                       std::to_string(buffer.size()) + R"(,"uri":"data:application/octet-stream;base64,)" +
+                       b64 + R"("}],
       "bufferViews":[{"buffer":0,"byteOffset":0,"byteLength":48},{"buffer":0,"byteOffset":48,"byteLength":4},
                      {"buffer":0,"byteOffset":52,"byteLength":4},{"buffer":0,"byteOffset":56,"byteLength":4},
                      {"buffer":0,"byteOffset":60,"byteLength":12}],
@@ -277,24 +290,22 @@ TEST_CASE("gltf: reads strips, fans, sparse accessors and node transforms")
 
 TEST_CASE("gltf: refuses out-of-range references with the file named")
 {
-    const std::string head = R"({"asset":{"version":"2.0"},"buffers":[{"byteLength":12,"uri":"data:application/octet-stream;base64,AAAAAAAAAAAAAAAA"}],)";
-    requireRefused("view.gltf",
-                   head + R"("bufferViews":[{"buffer":0,"byteLength":12}],
+    const std::string head =
+        R"({"asset":{"version":"2.0"},"buffers":[{"byteLength":12,"uri":"data:application/octet-stream;base64,AAAAAAAAAAAAAAAA"}],)";
+    requireRefused("view.gltf", head + R"("bufferViews":[{"buffer":0,"byteLength":12}],
                    "accessors":[{"bufferView":0,"componentType":5126,"count":2,"type":"VEC3"}],
                    "meshes":[{"primitives":[{"attributes":{"POSITION":0}}]}]})",
                    "runs past the end of its buffer view");
-    requireRefused("stride.gltf",
-                   head + R"("bufferViews":[{"buffer":0,"byteLength":12,"byteStride":4}],
+    requireRefused("stride.gltf", head + R"("bufferViews":[{"buffer":0,"byteLength":12,"byteStride":4}],
                    "accessors":[{"bufferView":0,"componentType":5126,"count":1,"type":"VEC3"}],
                    "meshes":[{"primitives":[{"attributes":{"POSITION":0}}]}]})",
                    "");
-    requireRefused("type.gltf",
-                   head + R"("bufferViews":[{"buffer":0,"byteLength":12}],
+    requireRefused("type.gltf", head + R"("bufferViews":[{"buffer":0,"byteLength":12}],
                    "accessors":[{"bufferView":0,"componentType":5126,"count":1,"type":"VEC2"}],
                    "meshes":[{"primitives":[{"attributes":{"POSITION":0}}]}]})",
                    "has the wrong type");
-    requireRefused("devzero.gltf", R"({"asset":{"version":"2.0"},"buffers":[{"byteLength":12,"uri":"/dev/zero"}]})",
-                   "");
+    requireRefused("devzero.gltf",
+                   R"({"asset":{"version":"2.0"},"buffers":[{"byteLength":12,"uri":"/dev/zero"}]})", "");
     requireRefused("empty.gltf", "", "");
 }
 

@@ -19,7 +19,7 @@ TEST_CASE("mesh report: a sphere is closed, manifold, genus 0")
     CHECK(r.euler_characteristic == 2);
     REQUIRE(r.genus);
     CHECK(*r.genus == 0);
-    CHECK(r.area == doctest::Approx(4.0 * 3.14159265 ).epsilon(0.02));
+    CHECK(r.area == doctest::Approx(4.0 * 3.14159265).epsilon(0.02));
 }
 
 TEST_CASE("mesh report: a torus has genus 1")
@@ -58,9 +58,9 @@ TEST_CASE("mesh report: non-manifold vertices and edges are found")
 TEST_CASE("mesh report: degenerate triangles, unused vertices and flipped faces")
 {
     Mesh m = test::cube();
-    m.positions.push_back({9, 9, 9});           // unused
+    m.positions.push_back({9, 9, 9});             // unused
     m.indices.insert(m.indices.end(), {0, 0, 1}); // repeated corner
-    std::swap(m.indices[1], m.indices[2]);         // flip one triangle
+    std::swap(m.indices[1], m.indices[2]);        // flip one triangle
     MeshReport r = analyzeMesh(m);
     CHECK(r.degenerate_triangles == 1);
     CHECK(r.unreferenced_vertices == 1);

@@ -25,7 +25,8 @@ namespace
 
 std::string scratch()
 {
-    static std::string dir = [] {
+    static std::string dir = []
+    {
         auto p = std::filesystem::temp_directory_path() / ("wavelod-range-test-" + std::to_string(getpid()));
         std::filesystem::create_directories(p);
         return p.string();
@@ -62,13 +63,15 @@ TEST_CASE("range image: ray casts agree with brute force")
     int hits = 0;
     for (int i = 0; i < 300; ++i)
     {
-        glm::vec3 origin(u(rng) * 3, u(rng) * 3, u(rng) * 3), target(u(rng) * 0.5f, u(rng) * 0.5f, u(rng) * 0.5f);
+        glm::vec3 origin(u(rng) * 3, u(rng) * 3, u(rng) * 3),
+            target(u(rng) * 0.5f, u(rng) * 0.5f, u(rng) * 0.5f);
         glm::vec3 dir = target - origin;
         float best = INFINITY;
         for (size_t t = 0; t < bunny.triangleCount(); ++t)
         {
             float tt, a, b;
-            if (intersectRayTriangle(origin, dir, bunny.positions[bunny.indices[t * 3]], bunny.positions[bunny.indices[t * 3 + 1]],
+            if (intersectRayTriangle(origin, dir, bunny.positions[bunny.indices[t * 3]],
+                                     bunny.positions[bunny.indices[t * 3 + 1]],
                                      bunny.positions[bunny.indices[t * 3 + 2]], tt, a, b) &&
                 tt > 0.0f && tt < best)
                 best = tt;
@@ -99,16 +102,21 @@ TEST_CASE("range image: range-grid PLY round-trips exactly, ASCII and binary")
 
 TEST_CASE("range image: malformed range grids are refused")
 {
-    const std::string head = "ply\nformat ascii 1.0\nobj_info num_cols 2\nobj_info num_rows 1\nelement vertex 1\n"
-                             "property float x\nproperty float y\nproperty float z\n";
-    requireRefused(head + "element range_grid 3\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0\n0\n0\n",
-                   "not rows x cols");
-    requireRefused(head + "element range_grid 2\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 5\n0\n",
-                   "refers to vertex 5 of 1");
-    requireRefused(head + "element range_grid 2\nproperty list uchar int vertex_indices\nend_header\nnan 0 0\n1 0\n0\n",
-                   "not a finite point");
-    requireRefused(head + "element range_grid 2\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n2 0 0\n0\n",
-                   "at most one");
+    const std::string head =
+        "ply\nformat ascii 1.0\nobj_info num_cols 2\nobj_info num_rows 1\nelement vertex 1\n"
+        "property float x\nproperty float y\nproperty float z\n";
+    requireRefused(
+        head + "element range_grid 3\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0\n0\n0\n",
+        "not rows x cols");
+    requireRefused(
+        head + "element range_grid 2\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 5\n0\n",
+        "refers to vertex 5 of 1");
+    requireRefused(
+        head + "element range_grid 2\nproperty list uchar int vertex_indices\nend_header\nnan 0 0\n1 0\n0\n",
+        "not a finite point");
+    requireRefused(
+        head + "element range_grid 2\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n2 0 0\n0\n",
+        "at most one");
     requireRefused("ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\nend_header\n", "no obj_info");
     requireRefused(head + "end_header\n0 0 0\n", "needs vertex and range_grid");
 }
@@ -119,7 +127,8 @@ TEST_CASE("range image: the pose convention is world = R(q) local + t")
     const std::string dir = scratch();
     RangeImage image = smallImage(false);
     writeFileAtomic(dir + "/one.ply", encodeRangeGrid(image));
-    writeFileAtomic(dir + "/pose.conf", "# a comment\ncamera 0 0 0 0 0 0 1\nbmesh one.ply 1 2 3 0 0 0.70710678 0.70710678\n");
+    writeFileAtomic(dir + "/pose.conf",
+                    "# a comment\ncamera 0 0 0 0 0 0 1\nbmesh one.ply 1 2 3 0 0 0.70710678 0.70710678\n");
     ScanSet scans = readScanConf(dir + "/pose.conf");
     REQUIRE(scans.images.size() == 1);
     CHECK(scans.has_camera);

@@ -68,7 +68,8 @@ TEST_CASE("reconstruct: the generated case table makes a closed, outward-facing 
     double volume = 0.0;
     for (size_t t = 0; t < m.triangleCount(); ++t)
         volume += glm::dot(glm::dvec3(m.positions[m.indices[t * 3]]),
-                           glm::cross(glm::dvec3(m.positions[m.indices[t * 3 + 1]]), glm::dvec3(m.positions[m.indices[t * 3 + 2]]))) /
+                           glm::cross(glm::dvec3(m.positions[m.indices[t * 3 + 1]]),
+                                      glm::dvec3(m.positions[m.indices[t * 3 + 2]]))) /
                   6.0;
     CHECK(volume == doctest::Approx(4.0 / 3.0 * M_PI).epsilon(0.03));
 }
@@ -86,8 +87,9 @@ TEST_CASE("reconstruct: 8 views of the bunny and fandisk at 512x512 are within a
         ReconstructReport report;
         Mesh m = reconstructFromScans(scans, options, &report);
         Accuracy a = measure(original, m);
-        MESSAGE(path << ": voxel " << voxel << ", RMS " << a.rms / voxel << " voxel, Hausdorff " << a.hausdorff / voxel
-                     << " voxel, " << m.triangleCount() << " triangles in " << report.seconds << " s");
+        MESSAGE(path << ": voxel " << voxel << ", RMS " << a.rms / voxel << " voxel, Hausdorff "
+                     << a.hausdorff / voxel << " voxel, " << m.triangleCount() << " triangles in "
+                     << report.seconds << " s");
         CHECK(a.rms < 0.5 * voxel);
         CHECK(a.hausdorff < 3.0 * voxel);
         MeshReport topology = analyzeMesh(m);
@@ -99,7 +101,8 @@ TEST_CASE("reconstruct: 8 views of the bunny and fandisk at 512x512 are within a
         noisy.noise = 0.2f * voxel;
         Mesh n = reconstructFromScans(scanMesh(original, ringViews(8), noisy), options);
         Accuracy b = measure(original, n);
-        MESSAGE("  with noise 0.2 voxel: RMS " << b.rms / voxel << " voxel, Hausdorff " << b.hausdorff / voxel << " voxel");
+        MESSAGE("  with noise 0.2 voxel: RMS " << b.rms / voxel << " voxel, Hausdorff " << b.hausdorff / voxel
+                                               << " voxel");
         CHECK(b.rms < 1.0 * voxel);
     }
 }
@@ -155,7 +158,9 @@ TEST_CASE("reconstruct: the paper's three views leave the unseen back open")
     size_t far = 0;
     for (size_t t = 0; t < m.triangleCount(); ++t)
     {
-        glm::vec3 c = (m.positions[m.indices[t * 3]] + m.positions[m.indices[t * 3 + 1]] + m.positions[m.indices[t * 3 + 2]]) / 3.0f;
+        glm::vec3 c = (m.positions[m.indices[t * 3]] + m.positions[m.indices[t * 3 + 1]] +
+                       m.positions[m.indices[t * 3 + 2]]) /
+                      3.0f;
         far += std::sqrt(points.closestPoint(c).distance_sq) > (ro.band + 2.0f) * voxel;
     }
     CHECK(far == 0);

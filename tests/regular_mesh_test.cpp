@@ -26,7 +26,8 @@ TEST_CASE("regular mesh: the bunny's levels converge, with over 90% scalar coeff
     RegularMesh regular = buildRegularMesh(bunny, base, {}, &report);
     REQUIRE(report.levels == 4); // 696 * 4^4 = 178,176 >= 69,666
     CHECK(report.triangles == base.mesh.triangleCount() * 256);
-    MESSAGE("bunny: " << report.scalarFraction() * 100 << "% scalar coefficients, " << report.seconds << " s");
+    MESSAGE("bunny: " << report.scalarFraction() * 100 << "% scalar coefficients, " << report.seconds
+                      << " s");
     CHECK(report.scalarFraction() > 0.9);
 
     double previous = INFINITY;
@@ -38,7 +39,8 @@ TEST_CASE("regular mesh: the bunny's levels converge, with over 90% scalar coeff
         previous = r.rms;
         if (level == report.levels)
         {
-            MESSAGE("finest level: RMS " << r.relative(r.rms) << " of the diagonal, PSNR " << r.psnr() << " dB");
+            MESSAGE("finest level: RMS " << r.relative(r.rms) << " of the diagonal, PSNR " << r.psnr()
+                                         << " dB");
             CHECK(r.relative(r.rms) < 1.0 / 2048.0);
         }
     }
@@ -54,7 +56,8 @@ TEST_CASE("regular mesh: the bunny's levels converge, with over 90% scalar coeff
     size_t index = base.mesh.vertexCount(), off_surface = 0;
     for (const RegularLevel& level : regular.levels)
         for (size_t i = 0; i < level.edges.size(); ++i, ++index)
-            off_surface += std::sqrt(bvh.closestPoint(regular.positions[index]).distance_sq) > 1e-5f * diagonal;
+            off_surface +=
+                std::sqrt(bvh.closestPoint(regular.positions[index]).distance_sq) > 1e-5f * diagonal;
     CHECK(off_surface == 0);
 }
 
@@ -107,7 +110,8 @@ TEST_CASE("regular mesh: the butterfly stencil lowers the coefficient energy")
         RegularMeshReport m, b;
         RegularMesh rm = buildRegularMesh(input, base, midpoint, &m);
         RegularMesh rb = buildRegularMesh(input, base, butterfly, &b);
-        MESSAGE(path << ": coefficient energy, butterfly / midpoint = " << b.coefficient_energy / m.coefficient_energy);
+        MESSAGE(path << ": coefficient energy, butterfly / midpoint = "
+                     << b.coefficient_energy / m.coefficient_energy);
         CHECK(b.coefficient_energy < 0.95 * m.coefficient_energy);
         DistanceReport dm = compareMeshes(input, rm.mesh(m.levels), {200000});
         DistanceReport db = compareMeshes(input, rb.mesh(b.levels), {200000});

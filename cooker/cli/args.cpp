@@ -14,7 +14,8 @@ Args::Args(const std::vector<std::string>& argv, const std::set<std::string>& fl
     {
         const std::string& arg = argv[i];
         // Single-letter options: -o OUT.
-        if (!only_positional && arg.size() == 2 && arg[0] == '-' && arg[1] != '-' && options.count(arg.substr(1)))
+        if (!only_positional && arg.size() == 2 && arg[0] == '-' && arg[1] != '-' &&
+            options.count(arg.substr(1)))
         {
             if (i + 1 >= argv.size())
                 throw UsageError(arg + " needs a value");
@@ -90,7 +91,8 @@ double Args::doubleOption(const std::string& name, double fallback, double min, 
     const std::string& s = it->second;
     double value = 0;
     auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), value);
-    if (ec != std::errc() || ptr != s.data() + s.size() || !std::isfinite(value) || value < min || value > max)
+    if (ec != std::errc() || ptr != s.data() + s.size() || !std::isfinite(value) || value < min ||
+        value > max)
         throw UsageError("--" + name + " must be a number from " + std::to_string(min) + " to " +
                          std::to_string(max) + ", not '" + s + "'");
     return value;

@@ -12,8 +12,9 @@ namespace wavelod::cli
 
 int runBase(const std::vector<std::string>& argv)
 {
-    Args args(argv, {"json"}, {"o", "output", "triangles", "ratio", "max-error", "feature-angle", "normal-angle",
-                               "min-quality"});
+    Args args(
+        argv, {"json"},
+        {"o", "output", "triangles", "ratio", "max-error", "feature-angle", "normal-angle", "min-quality"});
     args.expectPositional(1, "one input mesh");
     const std::string& in = args.positional()[0];
     const std::string out = meshOutputPath(args);
@@ -34,7 +35,10 @@ int runBase(const std::vector<std::string>& argv)
     BaseMesh base;
     {
         Progress progress("base mesh");
-        options.progress = [&](double f) { progress(f); };
+        options.progress = [&](double f)
+        {
+            progress(f);
+        };
         base = withContext(in, [&] { return decimate(mesh, options, &report); });
     }
     writeMesh(out, base.mesh);
@@ -44,7 +48,8 @@ int runBase(const std::vector<std::string>& argv)
         JsonWriter j;
         j.beginObject().field("input", in).field("output", out);
         j.field("input_vertices", report.input_vertices).field("input_triangles", report.input_triangles);
-        j.field("dropped_degenerate", report.dropped_degenerate).field("dropped_duplicate", report.dropped_duplicate);
+        j.field("dropped_degenerate", report.dropped_degenerate)
+            .field("dropped_duplicate", report.dropped_duplicate);
         j.field("base_vertices", report.base_vertices).field("base_triangles", report.base_triangles);
         j.field("removed_vertices", report.removed_vertices);
         j.key("refused").beginObject();
@@ -56,10 +61,13 @@ int runBase(const std::vector<std::string>& argv)
         for (size_t c = 0; c < 5; ++c)
             j.field(kClassNames[c], report.vertex_classes[c]);
         j.endObject();
-        j.field("feature_edges", report.feature_edges).field("base_feature_edges", base.feature_edges.size() / 2);
+        j.field("feature_edges", report.feature_edges)
+            .field("base_feature_edges", base.feature_edges.size() / 2);
         j.field("error_bound", report.error_bound);
         j.field("error_bound_relative", report.diagonal > 0 ? report.error_bound / report.diagonal : 0.0);
-        j.field("cover_total", report.cover_total).field("cover_ranges", report.cover_ranges).field("stop", stopReasonName(report.stop));
+        j.field("cover_total", report.cover_total)
+            .field("cover_ranges", report.cover_ranges)
+            .field("stop", stopReasonName(report.stop));
         j.field("seconds", report.seconds);
         j.endObject();
         std::printf("%s\n", j.str().c_str());
@@ -74,14 +82,15 @@ int runBase(const std::vector<std::string>& argv)
     std::printf("  features      %zu input crease edges, %zu base crease edges\n", report.feature_edges,
                 base.feature_edges.size() / 2);
     std::printf("  cover sets    %zu entries (%.2f per input triangle) in %zu ranges\n", report.cover_total,
-                double(report.cover_total) / double(std::max<size_t>(1, report.input_triangles)), report.cover_ranges);
+                double(report.cover_total) / double(std::max<size_t>(1, report.input_triangles)),
+                report.cover_ranges);
     std::printf("  refused       ");
     for (size_t r = 0; r < kRefusalCount; ++r)
         std::printf("%s%s %zu", r ? ", " : "", refusalName(Refusal(r)), report.refused[r]);
     std::printf("\n");
     if (report.dropped_degenerate || report.dropped_duplicate)
-        std::printf("  cleaned       %zu degenerate and %zu duplicate triangles dropped\n", report.dropped_degenerate,
-                    report.dropped_duplicate);
+        std::printf("  cleaned       %zu degenerate and %zu duplicate triangles dropped\n",
+                    report.dropped_degenerate, report.dropped_duplicate);
     return 0;
 }
 

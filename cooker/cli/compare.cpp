@@ -19,7 +19,12 @@ void sideJson(JsonWriter& j, const char* name, const SideDistance& s, const Dist
     j.key(name).beginObject();
     j.field("samples", s.samples).field("max", s.max).field("mean", s.mean).field("rms", s.rms);
     j.field("max_relative", r.relative(s.max)).field("rms_relative", r.relative(s.rms));
-    j.key("max_at").beginArray().value(double(s.max_at.x)).value(double(s.max_at.y)).value(double(s.max_at.z)).endArray();
+    j.key("max_at")
+        .beginArray()
+        .value(double(s.max_at.x))
+        .value(double(s.max_at.y))
+        .value(double(s.max_at.z))
+        .endArray();
     j.endObject();
 }
 
@@ -63,8 +68,8 @@ int runCompare(const std::vector<std::string>& argv)
     }
     printWarnings(reference_import.warnings);
     printWarnings(candidate_import.warnings);
-    std::printf("reference  %s (%zu triangles, diagonal %g)\n", reference_path.c_str(), reference.triangleCount(),
-                r.diagonal);
+    std::printf("reference  %s (%zu triangles, diagonal %g)\n", reference_path.c_str(),
+                reference.triangleCount(), r.diagonal);
     std::printf("candidate  %s (%zu triangles)\n", candidate_path.c_str(), candidate.triangleCount());
     std::printf("             %-13s %-13s %-13s\n", "hausdorff", "mean", "rms");
     std::printf("  ref->cand  %-13.6g %-13.6g %-13.6g\n", r.forward.max, r.forward.mean, r.forward.rms);

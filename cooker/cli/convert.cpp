@@ -15,7 +15,8 @@ int runConvert(const std::vector<std::string>& argv)
     const std::string& in = args.positional()[0];
     const std::string& out = args.positional()[1];
     if (formatFromExtension(out) == MeshFormat::Unknown)
-        throw UsageError("cannot tell the output format of '" + out + "' (use .gltf, .glb, .obj, .ply or .off)");
+        throw UsageError("cannot tell the output format of '" + out +
+                         "' (use .gltf, .glb, .obj, .ply or .off)");
 
     ImportReport import;
     Mesh mesh = readMesh(in, &import);
@@ -24,7 +25,10 @@ int runConvert(const std::vector<std::string>& argv)
     if (args.flag("json"))
     {
         JsonWriter j;
-        j.beginObject().field("input", in).field("output", out).field("format", formatName(formatFromExtension(out)));
+        j.beginObject()
+            .field("input", in)
+            .field("output", out)
+            .field("format", formatName(formatFromExtension(out)));
         j.field("vertices", mesh.vertexCount()).field("triangles", mesh.triangleCount());
         j.key("warnings").beginArray();
         for (const std::string& w : import.warnings)

@@ -20,15 +20,27 @@ void writeJson(const std::string& path, const ImportReport& import, const MeshRe
     j.field("vertices", r.vertices).field("triangles", r.triangles);
     j.field("source_vertices", import.source_vertices).field("welded_vertices", import.welded_vertices);
     j.key("bounds").beginObject();
-    j.key("min").beginArray().value(double(r.bounds.min.x)).value(double(r.bounds.min.y)).value(double(r.bounds.min.z)).endArray();
-    j.key("max").beginArray().value(double(r.bounds.max.x)).value(double(r.bounds.max.y)).value(double(r.bounds.max.z)).endArray();
+    j.key("min")
+        .beginArray()
+        .value(double(r.bounds.min.x))
+        .value(double(r.bounds.min.y))
+        .value(double(r.bounds.min.z))
+        .endArray();
+    j.key("max")
+        .beginArray()
+        .value(double(r.bounds.max.x))
+        .value(double(r.bounds.max.y))
+        .value(double(r.bounds.max.z))
+        .endArray();
     j.field("diagonal", r.bounds.diagonal()).endObject();
     j.field("area", r.area);
     j.field("components", r.components).field("boundary_loops", r.boundary_loops);
     j.field("edges", r.edges).field("boundary_edges", r.boundary_edges);
-    j.field("non_manifold_edges", r.non_manifold_edges).field("non_manifold_vertices", r.non_manifold_vertices);
+    j.field("non_manifold_edges", r.non_manifold_edges)
+        .field("non_manifold_vertices", r.non_manifold_vertices);
     j.field("misoriented_edges", r.misoriented_edges);
-    j.field("degenerate_triangles", r.degenerate_triangles).field("unreferenced_vertices", r.unreferenced_vertices);
+    j.field("degenerate_triangles", r.degenerate_triangles)
+        .field("unreferenced_vertices", r.unreferenced_vertices);
     j.field("euler_characteristic", r.euler_characteristic);
     if (r.genus)
         j.field("genus", *r.genus);
@@ -53,20 +65,23 @@ void writeText(const std::string& path, const ImportReport& import, const MeshRe
     std::printf("  vertices        %zu (%zu in the file, %zu merged or unused after welding by position)\n",
                 r.vertices, import.source_vertices, import.welded_vertices);
     std::printf("  triangles       %zu (%zu degenerate)\n", r.triangles, r.degenerate_triangles);
-    std::printf("  bounds          (%g, %g, %g) .. (%g, %g, %g), diagonal %g\n", r.bounds.min.x, r.bounds.min.y,
-                r.bounds.min.z, r.bounds.max.x, r.bounds.max.y, r.bounds.max.z, r.bounds.diagonal());
+    std::printf("  bounds          (%g, %g, %g) .. (%g, %g, %g), diagonal %g\n", r.bounds.min.x,
+                r.bounds.min.y, r.bounds.min.z, r.bounds.max.x, r.bounds.max.y, r.bounds.max.z,
+                r.bounds.diagonal());
     std::printf("  area            %g\n", r.area);
     std::printf("  components      %zu\n", r.components);
     std::printf("  boundary        %zu loop(s), %zu edge(s)%s\n", r.boundary_loops, r.boundary_edges,
                 r.isClosed() ? " (closed)" : "");
     std::printf("  manifold        %s (%zu non-manifold edges, %zu non-manifold vertices)\n",
                 r.isManifold() ? "yes" : "no", r.non_manifold_edges, r.non_manifold_vertices);
-    std::printf("  orientation     %s (%zu misoriented edges)\n", r.isConsistentlyOriented() ? "consistent" : "inconsistent",
-                r.misoriented_edges);
+    std::printf("  orientation     %s (%zu misoriented edges)\n",
+                r.isConsistentlyOriented() ? "consistent" : "inconsistent", r.misoriented_edges);
     if (r.genus)
-        std::printf("  euler / genus   %lld / %lld\n", (long long)r.euler_characteristic, (long long)*r.genus);
+        std::printf("  euler / genus   %lld / %lld\n", (long long)r.euler_characteristic,
+                    (long long)*r.genus);
     else
-        std::printf("  euler / genus   %lld / undefined (not a manifold)\n", (long long)r.euler_characteristic);
+        std::printf("  euler / genus   %lld / undefined (not a manifold)\n",
+                    (long long)r.euler_characteristic);
     if (!import.dropped_attributes.empty())
     {
         std::string list;

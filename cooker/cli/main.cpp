@@ -5,9 +5,9 @@
 #include "commands.h"
 
 #include <cstdio>
-#include <unistd.h>
 #include <cstring>
 #include <new>
+#include <unistd.h>
 
 namespace wavelod::cli
 {
@@ -59,13 +59,15 @@ const Command kCommands[] = {
      "their poses in DIR/NAME.conf (bmesh FILE tx ty tz qi qj qk qr: world = R(q) local + t).\n"
      "Views: the paper's front,left90,right45 by default; a comma list of front, back, top,\n"
      "bottom, leftDEG, rightDEG, upDEG, downDEG; --ring N views around +y, alternately 25\n"
-     "degrees above and below the horizontal; or both (--ring 8 --views top,bottom). The scanner stands R bounding-sphere radii from the\n"
+     "degrees above and below the horizontal; or both (--ring 8 --views top,bottom). The scanner stands R "
+     "bounding-sphere radii from the\n"
      "centre (default 2.5) with the sphere filling the image (default 512x512). --noise adds\n"
      "Gaussian noise of deviation SIGMA (mesh units) along each ray; --dropout drops samples with\n"
      "probability P. Deterministic for a seed.\n",
      runScan},
     {"mesh-from-scans", "reconstruct the initial mesh from range images (marching cubes)",
-     "usage: wavelod mesh-from-scans SCANS.conf -o OUT [--voxel SIZE] [--band VOXELS] [--min-weight W] [--json]\n"
+     "usage: wavelod mesh-from-scans SCANS.conf -o OUT [--voxel SIZE] [--band VOXELS] [--min-weight W] "
+     "[--json]\n"
      "\n"
      "The paper's section 2.1: a tangent plane per lattice point (the mean normal of its four\n"
      "lattice triangles), a weighted signed distance at the corners of a sparse band of voxels\n"
@@ -117,7 +119,8 @@ std::string meshOutputPath(const Args& args)
     if (out.empty())
         throw UsageError("missing -o OUT");
     if (formatFromExtension(out) == MeshFormat::Unknown)
-        throw UsageError("cannot tell the output format of '" + out + "' (use .gltf, .glb, .obj, .ply or .off)");
+        throw UsageError("cannot tell the output format of '" + out +
+                         "' (use .gltf, .glb, .obj, .ply or .off)");
     return out;
 }
 
@@ -126,8 +129,9 @@ namespace
 
 void printUsage(FILE* out)
 {
-    std::fprintf(out, "usage: wavelod COMMAND [ARGS]\n\nwavelod cooks meshes into wavelet level-of-detail assets.\n\n"
-                      "commands:\n");
+    std::fprintf(
+        out, "usage: wavelod COMMAND [ARGS]\n\nwavelod cooks meshes into wavelet level-of-detail assets.\n\n"
+             "commands:\n");
     for (size_t i = 0; i < kCommandCount; ++i)
         std::fprintf(out, "  %-9s %s\n", kCommands[i].name, kCommands[i].summary);
     std::fprintf(out, "\n'wavelod help COMMAND' or 'wavelod COMMAND --help' describes one command.\n");
@@ -214,4 +218,7 @@ int main(int argc, char** argv)
 
 } // namespace wavelod::cli
 
-int main(int argc, char** argv) { return wavelod::cli::main(argc, argv); }
+int main(int argc, char** argv)
+{
+    return wavelod::cli::main(argc, argv);
+}

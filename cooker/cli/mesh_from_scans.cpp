@@ -30,15 +30,17 @@ int runMeshFromScans(const std::vector<std::string>& argv)
     {
         JsonWriter j;
         j.beginObject().field("conf", conf).field("output", out).field("scans", scans.images.size());
-        j.field("voxel", double(report.voxel)).field("points", report.points).field("skipped_points", report.skipped_points);
+        j.field("voxel", double(report.voxel))
+            .field("points", report.points)
+            .field("skipped_points", report.skipped_points);
         j.field("corners", report.corners).field("cubes", report.cubes).field("vertices", mesh.vertexCount());
         j.field("triangles", report.triangles).field("seconds", report.seconds).endObject();
         std::printf("%s\n", j.str().c_str());
         return 0;
     }
-    std::printf("%s: %zu triangles, %zu vertices from %zu scans (%zu points) at voxel %g in %.2f s\n", out.c_str(),
-                report.triangles, mesh.vertexCount(), scans.images.size(), report.points, double(report.voxel),
-                report.seconds);
+    std::printf("%s: %zu triangles, %zu vertices from %zu scans (%zu points) at voxel %g in %.2f s\n",
+                out.c_str(), report.triangles, mesh.vertexCount(), scans.images.size(), report.points,
+                double(report.voxel), report.seconds);
     return 0;
 }
 

@@ -14,7 +14,8 @@ namespace wavelod::cli
 
 int runScan(const std::vector<std::string>& argv)
 {
-    Args args(argv, {"json"}, {"o", "output", "views", "ring", "resolution", "noise", "dropout", "seed", "distance"});
+    Args args(argv, {"json"},
+              {"o", "output", "views", "ring", "resolution", "noise", "dropout", "seed", "distance"});
     args.expectPositional(1, "one mesh to scan");
     const std::string& in = args.positional()[0];
     const std::string dir = args.option("o", args.option("output"));
@@ -25,8 +26,8 @@ int runScan(const std::vector<std::string>& argv)
     std::string resolution = args.option("resolution", "512x512");
     unsigned w = 0, h = 0;
     char x = 0, extra = 0;
-    if (std::sscanf(resolution.c_str(), "%u%c%u%c", &w, &x, &h, &extra) != 3 || x != 'x' || w == 0 || h == 0 ||
-        w > 8192 || h > 8192)
+    if (std::sscanf(resolution.c_str(), "%u%c%u%c", &w, &x, &h, &extra) != 3 || x != 'x' || w == 0 ||
+        h == 0 || w > 8192 || h > 8192)
         throw UsageError("--resolution must be WxH with sides from 1 to 8192, not '" + resolution + "'");
     options.width = w;
     options.height = h;
@@ -67,11 +68,19 @@ int runScan(const std::vector<std::string>& argv)
     if (args.flag("json"))
     {
         JsonWriter j;
-        j.beginObject().field("input", in).field("conf", conf).field("width", options.width).field("height", options.height);
+        j.beginObject()
+            .field("input", in)
+            .field("conf", conf)
+            .field("width", options.width)
+            .field("height", options.height);
         j.field("noise", double(options.noise)).field("dropout", double(options.dropout));
         j.key("scans").beginArray();
         for (size_t i = 0; i < scans.images.size(); ++i)
-            j.beginObject().field("file", scans.files[i]).field("view", views[i].name).field("valid", scans.images[i].validCount()).endObject();
+            j.beginObject()
+                .field("file", scans.files[i])
+                .field("view", views[i].name)
+                .field("valid", scans.images[i].validCount())
+                .endObject();
         j.endArray().endObject();
         std::printf("%s\n", j.str().c_str());
         return 0;

@@ -36,7 +36,10 @@ bool fsFileExists(const std::string& path, void*)
     return stat(path.c_str(), &st) == 0 && S_ISREG(st.st_mode);
 }
 
-std::string fsExpandFilePath(const std::string& path, void*) { return path; }
+std::string fsExpandFilePath(const std::string& path, void*)
+{
+    return path;
+}
 
 bool fsReadWholeFile(std::vector<unsigned char>* out, std::string* err, const std::string& path, void*)
 {
@@ -61,7 +64,8 @@ bool fsWriteWholeFile(std::string* err, const std::string&, const std::vector<un
     return false;
 }
 
-bool skipImage(tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*, int, void*)
+bool skipImage(tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*, int,
+               void*)
 {
     return true;
 }
@@ -178,9 +182,10 @@ private:
 
     void checkRequiredExtensions()
     {
-        static const char* kUnderstood[] = {"KHR_mesh_quantization", "KHR_materials_unlit",
-                                            "KHR_texture_transform", "KHR_materials_pbrSpecularGlossiness",
-                                            "KHR_materials_emissive_strength", "KHR_lights_punctual"};
+        static const char* kUnderstood[] = {
+            "KHR_mesh_quantization",           "KHR_materials_unlit",
+            "KHR_texture_transform",           "KHR_materials_pbrSpecularGlossiness",
+            "KHR_materials_emissive_strength", "KHR_lights_punctual"};
         for (const std::string& ext : model_.extensionsRequired)
         {
             bool known = false;
@@ -196,8 +201,8 @@ private:
         if (!node.matrix.empty())
         {
             if (node.matrix.size() != 16)
-                error("node " + std::to_string(index) + " has a matrix of " + std::to_string(node.matrix.size()) +
-                      " numbers");
+                error("node " + std::to_string(index) + " has a matrix of " +
+                      std::to_string(node.matrix.size()) + " numbers");
             glm::dmat4 m;
             for (int c = 0; c < 4; ++c)
                 for (int r = 0; r < 4; ++r)
@@ -205,7 +210,8 @@ private:
             return m;
         }
         if ((!node.translation.empty() && node.translation.size() != 3) ||
-            (!node.rotation.empty() && node.rotation.size() != 4) || (!node.scale.empty() && node.scale.size() != 3))
+            (!node.rotation.empty() && node.rotation.size() != 4) ||
+            (!node.scale.empty() && node.scale.size() != 3))
             error("node " + std::to_string(index) + " has a malformed translation, rotation or scale");
         glm::dmat4 m(1.0);
         if (!node.translation.empty())
@@ -237,11 +243,13 @@ private:
             Item item = stack.back();
             stack.pop_back();
             if (item.node < 0 || size_t(item.node) >= model_.nodes.size())
-                error("reference to node " + std::to_string(item.node) + " of " + std::to_string(model_.nodes.size()));
+                error("reference to node " + std::to_string(item.node) + " of " +
+                      std::to_string(model_.nodes.size()));
             if (visited_[size_t(item.node)])
             {
-                warn("node " + std::to_string(item.node) + " is reachable more than once (a node may have one parent); "
-                                                           "read once");
+                warn("node " + std::to_string(item.node) +
+                     " is reachable more than once (a node may have one parent); "
+                     "read once");
                 continue;
             }
             visited_[size_t(item.node)] = true;
@@ -319,14 +327,15 @@ private:
             if (stride < element_size)
                 error(name + " has a byte stride smaller than its elements");
             if (!fits(accessor.byteOffset, accessor.count, stride, element_size, length))
-                error(name + " (" + std::to_string(accessor.count) + " elements) runs past the end of its buffer view");
+                error(name + " (" + std::to_string(accessor.count) +
+                      " elements) runs past the end of its buffer view");
             values.resize(accessor.count * size_t(components));
             for (size_t i = 0; i < accessor.count; ++i)
             {
                 const unsigned char* p = data + accessor.byteOffset + i * stride;
                 for (int c = 0; c < components; ++c)
-                    values[i * size_t(components) + size_t(c)] =
-                        readComponent(p + size_t(c) * component_size, accessor.componentType, accessor.normalized);
+                    values[i * size_t(components) + size_t(c)] = readComponent(
+                        p + size_t(c) * component_size, accessor.componentType, accessor.normalized);
             }
         }
 
@@ -356,8 +365,8 @@ private:
                     error(name + " has a sparse index out of range");
                 const unsigned char* p = value_data + size_t(sparse.values.byteOffset) + i * element_size;
                 for (int c = 0; c < components; ++c)
-                    values[size_t(target) * size_t(components) + size_t(c)] =
-                        readComponent(p + size_t(c) * component_size, accessor.componentType, accessor.normalized);
+                    values[size_t(target) * size_t(components) + size_t(c)] = readComponent(
+                        p + size_t(c) * component_size, accessor.componentType, accessor.normalized);
             }
         }
         return values;
@@ -387,7 +396,8 @@ private:
     void appendMesh(int mesh_index, const glm::dmat4& transform, Mesh& out)
     {
         if (mesh_index < 0 || size_t(mesh_index) >= model_.meshes.size())
-            error("reference to mesh " + std::to_string(mesh_index) + " of " + std::to_string(model_.meshes.size()));
+            error("reference to mesh " + std::to_string(mesh_index) + " of " +
+                  std::to_string(model_.meshes.size()));
         const tinygltf::Mesh& mesh = model_.meshes[size_t(mesh_index)];
         const bool flip = glm::determinant(glm::dmat3(transform)) < 0.0;
 
@@ -399,7 +409,8 @@ private:
             if (mode != TINYGLTF_MODE_TRIANGLES && mode != TINYGLTF_MODE_TRIANGLE_STRIP &&
                 mode != TINYGLTF_MODE_TRIANGLE_FAN)
             {
-                warn("skipped " + name + (mode <= TINYGLTF_MODE_LINE_STRIP ? " (points or lines)" : " (unknown mode)"));
+                warn("skipped " + name +
+                     (mode <= TINYGLTF_MODE_LINE_STRIP ? " (points or lines)" : " (unknown mode)"));
                 continue;
             }
             if (primitive.extensions.count("KHR_draco_mesh_compression"))
@@ -426,7 +437,8 @@ private:
             {
                 std::vector<double> indices = readAccessor(primitive.indices, 1, "indices");
                 const int type = model_.accessors[size_t(primitive.indices)].componentType;
-                if (type != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE && type != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
+                if (type != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE &&
+                    type != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
                     type != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
                     error(name + " has indices of a non-integer type");
                 corners.reserve(indices.size());
@@ -448,10 +460,12 @@ private:
             const uint32_t base = uint32_t(out.positions.size());
             for (size_t i = 0; i < vertex_count; ++i)
             {
-                glm::dvec4 p4 = transform * glm::dvec4(positions[3 * i], positions[3 * i + 1], positions[3 * i + 2], 1.0);
+                glm::dvec4 p4 =
+                    transform * glm::dvec4(positions[3 * i], positions[3 * i + 1], positions[3 * i + 2], 1.0);
                 out.positions.emplace_back(float(p4.x), float(p4.y), float(p4.z));
             }
-            auto emit = [&](uint32_t a, uint32_t b, uint32_t c) {
+            auto emit = [&](uint32_t a, uint32_t b, uint32_t c)
+            {
                 out.indices.push_back(base + a);
                 out.indices.push_back(base + (flip ? c : b));
                 out.indices.push_back(base + (flip ? b : c));
@@ -460,7 +474,8 @@ private:
             if (mode == TINYGLTF_MODE_TRIANGLES)
             {
                 if (n % 3 != 0)
-                    warn(name + " has " + std::to_string(n) + " indices, not a multiple of 3; the rest is ignored");
+                    warn(name + " has " + std::to_string(n) +
+                         " indices, not a multiple of 3; the rest is ignored");
                 for (size_t i = 0; i + 2 < n; i += 3)
                     emit(corners[i], corners[i + 1], corners[i + 2]);
             }
@@ -520,7 +535,8 @@ Mesh parseGltf(std::string_view data, const std::string& path, ImportReport& rep
     bool ok;
     const std::string base = directoryOf(path);
     if (data.size() >= 4 && std::memcmp(data.data(), "glTF", 4) == 0)
-        ok = loader.LoadBinaryFromMemory(&model, &err, &warn, reinterpret_cast<const unsigned char*>(data.data()),
+        ok = loader.LoadBinaryFromMemory(&model, &err, &warn,
+                                         reinterpret_cast<const unsigned char*>(data.data()),
                                          unsigned(data.size()), base);
     else
         ok = loader.LoadASCIIFromString(&model, &err, &warn, data.data(), unsigned(data.size()), base);

@@ -71,9 +71,11 @@ Mesh readMesh(const std::string& path, ImportReport* report_out)
     std::string data = readFile(path);
     if (format == MeshFormat::Unknown)
         format = formatFromContents(std::string_view(data).substr(0, 64));
-    if (format == MeshFormat::Glb && formatFromContents(std::string_view(data).substr(0, 64)) == MeshFormat::Gltf)
+    if (format == MeshFormat::Glb &&
+        formatFromContents(std::string_view(data).substr(0, 64)) == MeshFormat::Gltf)
         format = MeshFormat::Gltf; // a JSON glTF saved as .glb
-    if (format == MeshFormat::Gltf && formatFromContents(std::string_view(data).substr(0, 4)) == MeshFormat::Glb)
+    if (format == MeshFormat::Gltf &&
+        formatFromContents(std::string_view(data).substr(0, 4)) == MeshFormat::Glb)
         format = MeshFormat::Glb; // a binary glTF saved as .gltf
 
     ImportReport report;

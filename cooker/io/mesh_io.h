@@ -33,10 +33,10 @@ MeshFormat formatFromContents(std::string_view head);
 struct ImportReport
 {
     MeshFormat format = MeshFormat::Unknown;
-    size_t source_vertices = 0;  // vertices as stored in the file (before welding)
-    size_t source_triangles = 0; // triangles after polygon/strip/fan triangulation
-    size_t welded_vertices = 0;  // vertices removed by welding (incl. unreferenced ones)
-    size_t primitives = 0;       // glTF primitives read
+    size_t source_vertices = 0;                  // vertices as stored in the file (before welding)
+    size_t source_triangles = 0;                 // triangles after polygon/strip/fan triangulation
+    size_t welded_vertices = 0;                  // vertices removed by welding (incl. unreferenced ones)
+    size_t primitives = 0;                       // glTF primitives read
     std::vector<std::string> dropped_attributes; // e.g. "normals", "texture coordinates"
     std::vector<std::string> warnings;           // one line each, already prefixed with the file
 };

@@ -40,7 +40,10 @@ Mesh parseObj(std::string_view data, const std::string& path, ImportReport& repo
     size_t normals = 0, texcoords = 0, lines = 0, points = 0, small_faces = 0;
     std::vector<int64_t> corners;
 
-    auto where = [&](size_t line) { return path + ":" + std::to_string(line); };
+    auto where = [&](size_t line)
+    {
+        return path + ":" + std::to_string(line);
+    };
 
     while (!cursor.atEnd())
     {
@@ -69,8 +72,8 @@ Mesh parseObj(std::string_view data, const std::string& path, ImportReport& repo
                 if (!parseCorner(token, mesh.positions.size(), index))
                     fail(where(line_number), "bad face index '" + std::string(token) + "'");
                 if (index < 0)
-                    fail(where(line_number), "relative face index '" + std::string(token) +
-                                                 "' points before the first vertex");
+                    fail(where(line_number),
+                         "relative face index '" + std::string(token) + "' points before the first vertex");
                 corners.push_back(index);
             }
             if (corners.size() < 3)
@@ -98,8 +101,9 @@ Mesh parseObj(std::string_view data, const std::string& path, ImportReport& repo
     // Positive indices may name vertices defined further down, so the range check comes last.
     for (size_t i = 0; i < mesh.indices.size(); ++i)
         if (mesh.indices[i] >= mesh.positions.size())
-            fail(path, "face " + std::to_string(i / 3) + " refers to vertex " + std::to_string(mesh.indices[i] + 1ull) +
-                           " but the file has " + std::to_string(mesh.positions.size()));
+            fail(path, "face " + std::to_string(i / 3) + " refers to vertex " +
+                           std::to_string(mesh.indices[i] + 1ull) + " but the file has " +
+                           std::to_string(mesh.positions.size()));
 
     if (normals)
         report.dropped_attributes.push_back("normals");
@@ -129,8 +133,8 @@ std::string encodeObj(const Mesh& mesh)
     }
     for (size_t i = 0; i + 2 < mesh.indices.size(); i += 3)
     {
-        int n = std::snprintf(buffer, sizeof(buffer), "f %u %u %u\n", mesh.indices[i] + 1, mesh.indices[i + 1] + 1,
-                              mesh.indices[i + 2] + 1);
+        int n = std::snprintf(buffer, sizeof(buffer), "f %u %u %u\n", mesh.indices[i] + 1,
+                              mesh.indices[i + 1] + 1, mesh.indices[i + 2] + 1);
         out.append(buffer, size_t(n));
     }
     return out;

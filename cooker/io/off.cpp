@@ -38,7 +38,10 @@ std::string_view nextContentLine(TextCursor& cursor)
 Mesh parseOff(std::string_view data, const std::string& path, ImportReport& report)
 {
     TextCursor cursor(data);
-    auto where = [&]() { return path + ":" + std::to_string(cursor.line() - 1); };
+    auto where = [&]()
+    {
+        return path + ":" + std::to_string(cursor.line() - 1);
+    };
 
     std::string_view line = nextContentLine(cursor);
     std::string_view header = takeToken(line);
@@ -104,8 +107,8 @@ Mesh parseOff(std::string_view data, const std::string& path, ImportReport& repo
             if (!parseNumber(takeToken(line), index))
                 fail(where(), "face " + std::to_string(f) + " has a missing or bad vertex index");
             if (index >= vertex_count)
-                fail(where(), "face " + std::to_string(f) + " refers to vertex " + std::to_string(index) + " of " +
-                                  std::to_string(vertex_count));
+                fail(where(), "face " + std::to_string(f) + " refers to vertex " + std::to_string(index) +
+                                  " of " + std::to_string(vertex_count));
             polygon.push_back(uint32_t(index));
         }
         if (n < 3)
@@ -128,8 +131,8 @@ Mesh parseOff(std::string_view data, const std::string& path, ImportReport& repo
 
 std::string encodeOff(const Mesh& mesh)
 {
-    std::string out = "OFF\n" + std::to_string(mesh.positions.size()) + " " + std::to_string(mesh.triangleCount()) +
-                      " 0\n";
+    std::string out =
+        "OFF\n" + std::to_string(mesh.positions.size()) + " " + std::to_string(mesh.triangleCount()) + " 0\n";
     out.reserve(out.size() + mesh.positions.size() * 34 + mesh.indices.size() * 8);
     char buffer[128];
     for (const glm::vec3& p : mesh.positions)

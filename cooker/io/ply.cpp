@@ -60,11 +60,11 @@ bool parseType(std::string_view name, PlyType& type)
         const char* name;
         PlyType type;
     } kTypes[] = {
-        {"char", PlyType::Int8},     {"int8", PlyType::Int8},       {"uchar", PlyType::UInt8},
-        {"uint8", PlyType::UInt8},   {"short", PlyType::Int16},     {"int16", PlyType::Int16},
-        {"ushort", PlyType::UInt16}, {"uint16", PlyType::UInt16},   {"int", PlyType::Int32},
-        {"int32", PlyType::Int32},   {"uint", PlyType::UInt32},     {"uint32", PlyType::UInt32},
-        {"float", PlyType::Float32}, {"float32", PlyType::Float32}, {"double", PlyType::Float64},
+        {"char", PlyType::Int8},       {"int8", PlyType::Int8},       {"uchar", PlyType::UInt8},
+        {"uint8", PlyType::UInt8},     {"short", PlyType::Int16},     {"int16", PlyType::Int16},
+        {"ushort", PlyType::UInt16},   {"uint16", PlyType::UInt16},   {"int", PlyType::Int32},
+        {"int32", PlyType::Int32},     {"uint", PlyType::UInt32},     {"uint32", PlyType::UInt32},
+        {"float", PlyType::Float32},   {"float32", PlyType::Float32}, {"double", PlyType::Float64},
         {"float64", PlyType::Float64},
     };
     for (const auto& t : kTypes)
@@ -128,7 +128,10 @@ private:
     bool big_endian_;
 };
 
-bool isIntegral(PlyType type) { return type != PlyType::Float32 && type != PlyType::Float64; }
+bool isIntegral(PlyType type)
+{
+    return type != PlyType::Float32 && type != PlyType::Float64;
+}
 
 // Whole-token ASCII value of the given type; integers must be integers in range.
 bool parseAsciiValue(std::string_view token, PlyType type, double& value)
@@ -163,7 +166,10 @@ void parseHeader(TextCursor& cursor, const std::string& path, PlyFile& file)
             fail(path, "PLY header has no end_header line");
         size_t line_number = cursor.line();
         std::string_view line = cursor.nextLine();
-        auto where = [&]() { return path + ":" + std::to_string(line_number); };
+        auto where = [&]()
+        {
+            return path + ":" + std::to_string(line_number);
+        };
         std::string_view keyword = takeToken(line);
 
         if (keyword == "end_header")
@@ -269,10 +275,13 @@ PlyFile parsePly(std::string_view data, const std::string& path)
     for (const PlyElement& element : file.elements)
     {
         size_t row = minimumRowBytes(element, binary);
-        if ((row && element.count > (body.size() + 1) / row) || needed + uint64_t(element.count) * row > body.size() + 1)
-            fail(path, "file is truncated: element '" + element.name + "' announces " + std::to_string(element.count) +
-                           " rows of at least " + std::to_string(row) + " bytes, but " +
-                           std::to_string(body.size() - std::min<uint64_t>(needed, body.size())) + " bytes remain");
+        if ((row && element.count > (body.size() + 1) / row) ||
+            needed + uint64_t(element.count) * row > body.size() + 1)
+            fail(path, "file is truncated: element '" + element.name + "' announces " +
+                           std::to_string(element.count) + " rows of at least " + std::to_string(row) +
+                           " bytes, but " +
+                           std::to_string(body.size() - std::min<uint64_t>(needed, body.size())) +
+                           " bytes remain");
         needed += uint64_t(element.count) * row;
     }
 
@@ -281,7 +290,7 @@ PlyFile parsePly(std::string_view data, const std::string& path)
         BinaryReader reader(body, file.format == PlyFormat::BinaryBigEndian);
         for (PlyElement& element : file.elements)
         {
-                prepareStorage(element);
+            prepareStorage(element);
             for (size_t r = 0; r < element.count; ++r)
                 for (PlyProperty& p : element.properties)
                 {
@@ -308,7 +317,9 @@ PlyFile parsePly(std::string_view data, const std::string& path)
     }
 
     std::string_view rest = body;
-    auto next = [&](const PlyElement& element, const PlyProperty& property, size_t row, double& value, PlyType type) {
+    auto next =
+        [&](const PlyElement& element, const PlyProperty& property, size_t row, double& value, PlyType type)
+    {
         std::string_view token = takeToken(rest);
         if (token.empty())
             fail(path, "file ends inside element '" + element.name + "' (row " + std::to_string(row) + ")");
@@ -394,7 +405,8 @@ Mesh parsePlyMesh(std::string_view data, const std::string& path, ImportReport& 
             for (size_t k = begin; k < end; ++k)
                 if (list->values[k] < 0 || list->values[k] >= double(vertex->count))
                     fail(path, "face " + std::to_string(f) + " refers to vertex " +
-                                   std::to_string(int64_t(list->values[k])) + " of " + std::to_string(vertex->count));
+                                   std::to_string(int64_t(list->values[k])) + " of " +
+                                   std::to_string(vertex->count));
             if (end - begin < 3)
             {
                 ++small_faces;
@@ -423,7 +435,8 @@ std::string encodePly(const Mesh& mesh)
     std::string out = "ply\nformat binary_little_endian 1.0\ncomment written by wavelod\nelement vertex " +
                       std::to_string(mesh.positions.size()) +
                       "\nproperty float x\nproperty float y\nproperty float z\nelement face " +
-                      std::to_string(mesh.triangleCount()) + "\nproperty list uchar int vertex_indices\nend_header\n";
+                      std::to_string(mesh.triangleCount()) +
+                      "\nproperty list uchar int vertex_indices\nend_header\n";
     size_t header = out.size();
     out.resize(header + mesh.positions.size() * 12 + mesh.triangleCount() * 13);
     char* p = &out[header];

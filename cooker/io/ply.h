@@ -33,8 +33,8 @@ struct PlyProperty
     bool is_list = false;
     PlyType count_type = PlyType::UInt8; // lists only
 
-    std::vector<double> values;   // scalar: one per element row; list: all items, row after row
-    std::vector<size_t> offsets;  // lists only: row r's items are values[offsets[r] .. offsets[r+1])
+    std::vector<double> values;  // scalar: one per element row; list: all items, row after row
+    std::vector<size_t> offsets; // lists only: row r's items are values[offsets[r] .. offsets[r+1])
 };
 
 struct PlyElement

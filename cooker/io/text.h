@@ -45,7 +45,10 @@ private:
     size_t line_ = 1;
 };
 
-inline bool isSpace(char c) { return c == ' ' || c == '\t' || c == '\v' || c == '\f' || c == '\r' || c == '\n'; }
+inline bool isSpace(char c)
+{
+    return c == ' ' || c == '\t' || c == '\v' || c == '\f' || c == '\r' || c == '\n';
+}
 
 // Removes the first whitespace-separated token of `line` and returns it ("" when none is left).
 inline std::string_view takeToken(std::string_view& line)
