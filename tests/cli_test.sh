@@ -115,6 +115,8 @@ checks=$((checks + 1))
 if [ "$(grep -c '^bmesh' "$tmp/scans/bunny.conf")" -ne 3 ]; then echo "FAIL: scan .conf does not list 3 scans"; failures=$((failures + 1)); fi
 check "scan ring" 0 "$wavelod" scan "$fandisk" -o "$tmp/ring" --ring 8 --resolution 32x32 --noise 0.001 --dropout 0.1
 contains "scan ring text" "$tmp/out" "8 range images"
+check "info scans" 0 "$wavelod" info "$tmp/ring/fandisk.conf" --json
+contains "info scans json" "$tmp/out" '"file":"fandisk_ring7.ply","cols":32,"rows":32'
 check "mesh-from-scans" 0 "$wavelod" mesh-from-scans "$tmp/ring/fandisk.conf" -o "$tmp/fandisk-scan.ply" --json
 contains "mesh-from-scans json" "$tmp/out" '"scans":8'
 check "mesh-from-scans compare" 0 "$wavelod" compare "$fandisk" "$tmp/fandisk-scan.ply" --samples 20000 --json

@@ -1,6 +1,8 @@
+#include "../io/file.h"
 #include "../io/mesh_io.h"
 #include "../json.h"
 #include "../mesh_report.h"
+#include "../range_image.h"
 #include "args.h"
 #include "commands.h"
 
@@ -93,11 +95,45 @@ void writeText(const std::string& path, const ImportReport& import, const MeshRe
 
 } // namespace
 
+// A .conf lists range images: their sizes, valid samples and poses.
+int scanSetInfo(const std::string& path, bool json)
+{
+    const ScanSet scans = readScanConf(path);
+    JsonWriter j;
+    j.beginObject().field("file", path).field("format", "range images").key("scans").beginArray();
+    if (!json)
+        std::printf("%s: %zu range images\n", path.c_str(), scans.images.size());
+    for (size_t i = 0; i < scans.images.size(); ++i)
+    {
+        const RangeImage& image = scans.images[i];
+        const glm::vec3 t = image.pose.translation;
+        j.beginObject().field("file", scans.files[i]).field("cols", image.cols).field("rows", image.rows);
+        j.field("valid", image.validCount()).field("confidence", !image.confidence.empty());
+        j.key("scanner")
+            .beginArray()
+            .value(double(t.x))
+            .value(double(t.y))
+            .value(double(t.z))
+            .endArray()
+            .endObject();
+        if (!json)
+            std::printf("  %-24s %5u x %-5u %8zu valid samples%s, scanner at (%g, %g, %g)\n",
+                        scans.files[i].c_str(), image.cols, image.rows, image.validCount(),
+                        image.confidence.empty() ? "" : " with confidence", t.x, t.y, t.z);
+    }
+    j.endArray().endObject();
+    if (json)
+        std::printf("%s\n", j.str().c_str());
+    return 0;
+}
+
 int runInfo(const std::vector<std::string>& argv)
 {
     Args args(argv, {"json"}, {});
-    args.expectPositional(1, "one mesh file");
+    args.expectPositional(1, "one mesh or .conf file");
     const std::string& path = args.positional()[0];
+    if (fileExtension(path) == ".conf")
+        return scanSetInfo(path, args.flag("json"));
 
     ImportReport import;
     Mesh mesh = readMesh(path, &import);

@@ -18,7 +18,8 @@ const Command kCommands[] = {
      "\n"
      "Reads a mesh (.gltf, .glb, .obj, .ply, .off), welds it by position and reports vertices,\n"
      "triangles, bounds, connected components, boundary loops, non-manifold edges and vertices,\n"
-     "Euler characteristic and genus, and degenerate triangles.\n"
+     "Euler characteristic and genus, and degenerate triangles. For a .conf of range images it\n"
+     "lists each scan's size, valid samples and scanner position.\n"
      "\n"
      "  --json   one JSON object on stdout instead of the text report\n",
      runInfo},
