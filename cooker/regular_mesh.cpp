@@ -319,3 +319,113 @@ RegularMesh buildRegularMesh(const Mesh& initial, const BaseMesh& base, const Re
 }
 
 } // namespace wavelod
+
+namespace wavelod
+{
+
+std::vector<std::vector<glm::vec3>> liftedLevels(const RegularMesh& regular)
+{
+    const size_t levels = regular.levels.size();
+    std::vector<std::vector<glm::vec3>> out(levels + 1);
+    out[levels] = regular.positions;
+
+    for (size_t j = levels; j-- > 0;)
+    {
+        const RegularLevel& fine = regular.levels[j]; // level j+1: its triangles and new vertices
+        const std::vector<glm::vec3>& x = out[j + 1];
+        const uint32_t coarse_count = uint32_t(regular.vertexCount(j));
+        const size_t news = fine.edges.size();
+
+        // Details with the midpoint prediction (the polyhedral subdivision the hats refine by).
+        std::vector<glm::vec3> detail(news);
+        for (size_t m = 0; m < news; ++m)
+            detail[m] = x[coarse_count + m] - (x[fine.edges[m][0]] + x[fine.edges[m][1]]) * 0.5f;
+
+        // phi^j_k in level-(j+1) hats: 1 at k, 1/2 at each new vertex on an edge of k. On one fine
+        // triangle of area A, <sum c_p phi_p, sum e_q phi_q> = A/12 (S_c S_e + sum_p c_p e_p).
+        auto weight = [&](uint32_t k, uint32_t p) -> float
+        {
+            if (p == k)
+                return 1.0f;
+            if (p < coarse_count)
+                return 0.0f;
+            const auto& e = fine.edges[p - coarse_count];
+            return e[0] == k || e[1] == k ? 0.5f : 0.0f;
+        };
+        std::unordered_map<uint64_t, double> gram;                // <phi^j_k, phi^j_i>, keyed (k, i), k <= i
+        std::vector<std::array<double, 2>> rhs(news, {0.0, 0.0}); // <phi^j_parent, phi^{j+1}_m>
+        auto key = [](uint32_t a, uint32_t b)
+        {
+            return (uint64_t(std::min(a, b)) << 32) | std::max(a, b);
+        };
+        for (size_t f = 0; f < fine.indices.size() / 3; ++f)
+        {
+            const uint32_t* v = &fine.indices[f * 3];
+            const double area =
+                0.5 * glm::length(glm::cross(glm::dvec3(x[v[1]] - x[v[0]]), glm::dvec3(x[v[2]] - x[v[0]])));
+            // The coarse vertices whose hats reach this triangle.
+            uint32_t reach[9];
+            int count = 0;
+            auto add = [&](uint32_t k)
+            {
+                for (int i = 0; i < count; ++i)
+                    if (reach[i] == k)
+                        return;
+                reach[count++] = k;
+            };
+            for (int c = 0; c < 3; ++c)
+            {
+                if (v[c] < coarse_count)
+                    add(v[c]);
+                else
+                {
+                    add(fine.edges[v[c] - coarse_count][0]);
+                    add(fine.edges[v[c] - coarse_count][1]);
+                }
+            }
+            auto sum = [&](uint32_t k)
+            {
+                return weight(k, v[0]) + weight(k, v[1]) + weight(k, v[2]);
+            };
+            for (int a = 0; a < count; ++a)
+                for (int b = a; b < count; ++b)
+                {
+                    double dot = 0.0;
+                    for (int c = 0; c < 3; ++c)
+                        dot += double(weight(reach[a], v[c])) * weight(reach[b], v[c]);
+                    gram[key(reach[a], reach[b])] +=
+                        area / 12.0 * (double(sum(reach[a])) * sum(reach[b]) + dot);
+                }
+            for (int c = 0; c < 3; ++c)
+            {
+                if (v[c] < coarse_count)
+                    continue;
+                const size_t m = v[c] - coarse_count;
+                for (int side = 0; side < 2; ++side)
+                {
+                    const uint32_t k = fine.edges[m][size_t(side)];
+                    rhs[m][size_t(side)] += area / 12.0 * (double(sum(k)) + weight(k, v[c]));
+                }
+            }
+        }
+
+        // alpha from the 2 x 2 system of each new vertex's parents, then the update.
+        std::vector<glm::vec3> coarse(x.begin(), x.begin() + coarse_count);
+        for (size_t m = 0; m < news; ++m)
+        {
+            const uint32_t a = fine.edges[m][0], b = fine.edges[m][1];
+            const double gaa = gram[key(a, a)], gbb = gram[key(b, b)], gab = gram[key(a, b)];
+            const double det = gaa * gbb - gab * gab;
+            if (!(std::fabs(det) > 1e-30))
+                continue;
+            const double alpha_a = (rhs[m][0] * gbb - rhs[m][1] * gab) / det;
+            const double alpha_b = (rhs[m][1] * gaa - rhs[m][0] * gab) / det;
+            coarse[a] += detail[m] * float(alpha_a);
+            coarse[b] += detail[m] * float(alpha_b);
+        }
+        out[j] = std::move(coarse);
+    }
+    return out;
+}
+
+} // namespace wavelod

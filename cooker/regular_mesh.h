@@ -96,3 +96,20 @@ RegularMesh buildRegularMesh(const Mesh& initial, const BaseMesh& base, const Re
                              RegularMeshReport* report = nullptr);
 
 } // namespace wavelod
+
+namespace wavelod
+{
+
+// The lifted variant of the analysis (section 3.1's filters with alpha from the inner products;
+// Lounsbery, DeRose, Warren 1997): instead of keeping the coarse vertices on the surface, each
+// coarse vertex absorbs the details it would otherwise lose, v' = v + sum_m alpha(v, m) d_m, with
+// alpha making each wavelet orthogonal to its two parents' scaling functions. The scaling
+// functions are the piecewise-linear hats of polyhedral subdivision and the inner products the
+// exact integrals of hats over the level's triangles; details use the midpoint prediction.
+//
+// Returns, for every level 0..L, the positions of that level's vertices after lifting from the
+// finest level down (level L is the regular mesh itself). Truncating at level j and drawing
+// regular.mesh(j)'s triangles on these positions is the lifted scheme's level-j approximation.
+std::vector<std::vector<glm::vec3>> liftedLevels(const RegularMesh& regular);
+
+} // namespace wavelod

@@ -118,3 +118,35 @@ TEST_CASE("regular mesh: the butterfly stencil lowers the coefficient energy")
         CHECK(db.rms <= dm.rms);
     }
 }
+
+TEST_CASE("regular mesh: the lifted variant lowers the L2 error of every truncated reconstruction")
+{
+    // Section 3.1's filters measured against the interpolating default: the lifted coarse levels
+    // sit off the surface but closer to it on average; the finest level is the same.
+    for (const std::string& path : {test::bunnyPath(), test::fandiskPath()})
+    {
+        CAPTURE(path);
+        const Mesh input = readMesh(path);
+        DecimateOptions options;
+        options.target_ratio = 0.01;
+        BaseMesh base = decimate(input, options);
+        RegularMeshOptions ro;
+        ro.prediction = Prediction::Midpoint; // the polyhedral subdivision the lifting assumes
+        RegularMeshReport report;
+        RegularMesh regular = buildRegularMesh(input, base, ro, &report);
+        const auto lifted = liftedLevels(regular);
+        REQUIRE(lifted.size() == report.levels + 1);
+        for (size_t level = 0; level < report.levels; ++level)
+        {
+            Mesh interpolating = regular.mesh(level), lifted_mesh = interpolating;
+            lifted_mesh.positions = lifted[level];
+            DistanceReport i = compareMeshes(input, interpolating, {200000});
+            DistanceReport l = compareMeshes(input, lifted_mesh, {200000});
+            MESSAGE("level " << level << ": RMS/diagonal interpolating " << i.relative(i.rms) << ", lifted "
+                             << l.relative(l.rms));
+            CAPTURE(level);
+            CHECK(l.rms < 0.9 * i.rms);
+        }
+        CHECK(lifted[report.levels] == regular.positions);
+    }
+}

@@ -51,7 +51,11 @@ int runRemesh(const std::vector<std::string>& argv)
         withContext(in, [&] { return buildRegularMesh(mesh, base, options, &report); });
     writeMesh(out, regular.mesh(report.levels));
 
-    // Per level: triangles, scalar coefficients and, with --measure, the distance to the input.
+    // Per level: triangles, scalar coefficients and, with --measure, the distance to the input of
+    // the level as drawn (interpolating: coarse vertices on the surface) and of the lifted
+    // variant's truncation at that level.
+    const std::vector<std::vector<glm::vec3>> lifted =
+        args.flag("measure") ? liftedLevels(regular) : std::vector<std::vector<glm::vec3>>();
     JsonWriter j;
     j.beginObject().field("input", in).field("output", out).field("input_triangles", mesh.triangleCount());
     j.field("base_triangles", base.mesh.triangleCount()).field("base_seconds", decimate_report.seconds);
@@ -66,8 +70,8 @@ int runRemesh(const std::vector<std::string>& argv)
         std::printf("%s: %zu input triangles -> base %zu (%.2f s) -> %zu levels, %zu triangles (%.2f s)\n",
                     out.c_str(), mesh.triangleCount(), base.mesh.triangleCount(), decimate_report.seconds,
                     report.levels, report.triangles, report.seconds);
-        std::printf("  %-6s %10s %10s %14s %12s\n", "level", "triangles", "scalar %", "rms/diagonal",
-                    "psnr dB");
+        std::printf("  %-6s %10s %10s %14s %12s %14s\n", "level", "triangles", "scalar %", "rms/diagonal",
+                    "psnr dB", args.flag("measure") ? "lifted rms" : "");
     }
     for (size_t level = 0; level <= report.levels; ++level)
     {
@@ -76,9 +80,14 @@ int runRemesh(const std::vector<std::string>& argv)
                                   ? 100.0
                                   : 100.0 * double(regular.levels[level - 1].scalar_count) /
                                         double(std::max<size_t>(1, regular.levels[level - 1].edges.size()));
-        DistanceReport d;
+        DistanceReport d, l;
         if (args.flag("measure"))
+        {
             d = compareMeshes(mesh, m, DistanceOptions{200000});
+            Mesh lifted_mesh = m;
+            lifted_mesh.positions = lifted[level];
+            l = compareMeshes(mesh, lifted_mesh, DistanceOptions{200000});
+        }
         j.beginObject()
             .field("level", level)
             .field("triangles", m.triangleCount())
@@ -86,13 +95,14 @@ int runRemesh(const std::vector<std::string>& argv)
         if (args.flag("measure"))
             j.field("rms_relative", d.relative(d.rms))
                 .field("hausdorff_relative", d.relative(d.hausdorff))
-                .field("psnr", d.psnr());
+                .field("psnr", d.psnr())
+                .field("lifted_rms_relative", l.relative(l.rms));
         j.endObject();
         if (!args.flag("json"))
         {
             if (args.flag("measure"))
-                std::printf("  %-6zu %10zu %10.1f %14.3g %12.1f\n", level, m.triangleCount(), scalar,
-                            d.relative(d.rms), d.psnr());
+                std::printf("  %-6zu %10zu %10.1f %14.3g %12.1f %14.3g\n", level, m.triangleCount(), scalar,
+                            d.relative(d.rms), d.psnr(), l.relative(l.rms));
             else
                 std::printf("  %-6zu %10zu %10.1f\n", level, m.triangleCount(), scalar);
         }
