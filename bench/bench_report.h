@@ -4,6 +4,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include <cstdio>
 #include <map>
 #include <string>
 
@@ -27,6 +28,19 @@ public:
 
     std::map<std::string, double> seconds; // "name" or "name/args" -> median seconds
 
+    // Prints every benchmark's median and its ratio to `baseline`'s; false when the baseline did
+    // not run (filtered out).
+    bool printRatios(const std::string& baseline) const
+    {
+        auto it = seconds.find(baseline);
+        if (it == seconds.end())
+            return false;
+        std::printf("\n%-42s %10s %12s\n", "benchmark (median)", "seconds", "x baseline");
+        for (const auto& [name, s] : seconds)
+            std::printf("%-42s %10.3f %12.2f\n", name.c_str(), s, s / it->second);
+        return true;
+    }
+
 private:
     static double secondsPerUnit(benchmark::TimeUnit unit)
     {
@@ -44,5 +58,11 @@ private:
         return 1.0;
     }
 };
+
+// The benchmarks here time whole operations on large meshes: one iteration each, median of 3.
+inline benchmark::internal::Benchmark* medianOfThree(benchmark::internal::Benchmark* b)
+{
+    return b->Unit(benchmark::kMillisecond)->Iterations(1)->Repetitions(3)->ReportAggregatesOnly();
+}
 
 } // namespace wavelod::bench

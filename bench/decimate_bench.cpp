@@ -92,16 +92,8 @@ void qualityTable(const std::string& path, std::initializer_list<size_t> targets
 
 } // namespace
 
-BENCHMARK(baselineMeshoptSimplify)
-    ->Unit(benchmark::kMillisecond)
-    ->Iterations(1)
-    ->Repetitions(3)
-    ->ReportAggregatesOnly();
-BENCHMARK(decimateWithCoverSets)
-    ->Unit(benchmark::kMillisecond)
-    ->Iterations(1)
-    ->Repetitions(3)
-    ->ReportAggregatesOnly();
+BENCHMARK(baselineMeshoptSimplify)->Apply([](auto* b) { bench::medianOfThree(b); });
+BENCHMARK(decimateWithCoverSets)->Apply([](auto* b) { bench::medianOfThree(b); });
 
 int main(int argc, char** argv)
 {
@@ -109,12 +101,7 @@ int main(int argc, char** argv)
     std::printf("input: %zu triangles, target %zu\n", millionTriangles().triangleCount(), kTarget);
     bench::MedianReporter reporter;
     benchmark::RunSpecifiedBenchmarks(&reporter);
-    auto base = reporter.seconds.find("baselineMeshoptSimplify");
-    auto ours = reporter.seconds.find("decimateWithCoverSets");
-    if (base != reporter.seconds.end() && ours != reporter.seconds.end())
-        std::printf(
-            "\n1.1M -> %zu triangles: meshopt_simplify %.3f s, decimate with cover sets %.3f s, ratio %.2f\n",
-            kTarget, base->second, ours->second, ours->second / base->second);
+    reporter.printRatios("baselineMeshoptSimplify");
     {
         // The cooker's stages so far on the same 1.1M triangles: the base mesh at 1% and the
         // regular mesh on it (until the finest level reaches the input's triangle count).

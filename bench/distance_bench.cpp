@@ -99,24 +99,10 @@ void compareTwoMillionTriangleMeshes(benchmark::State& state)
 
 } // namespace
 
-BENCHMARK(baselineMeshoptSimplify)
-    ->Unit(benchmark::kMillisecond)
-    ->Iterations(1)
-    ->Repetitions(3)
-    ->ReportAggregatesOnly();
-BENCHMARK(bvhBuild)->Unit(benchmark::kMillisecond)->Iterations(1)->Repetitions(3)->ReportAggregatesOnly();
-BENCHMARK(samplesAgainstMillionTriangles)
-    ->Arg(1)
-    ->Arg(2)
-    ->Unit(benchmark::kMillisecond)
-    ->Iterations(1)
-    ->Repetitions(3)
-    ->ReportAggregatesOnly();
-BENCHMARK(compareTwoMillionTriangleMeshes)
-    ->Unit(benchmark::kMillisecond)
-    ->Iterations(1)
-    ->Repetitions(3)
-    ->ReportAggregatesOnly();
+BENCHMARK(baselineMeshoptSimplify)->Apply([](auto* b) { bench::medianOfThree(b); });
+BENCHMARK(bvhBuild)->Apply([](auto* b) { bench::medianOfThree(b); });
+BENCHMARK(samplesAgainstMillionTriangles)->Arg(1)->Arg(2)->Apply([](auto* b) { bench::medianOfThree(b); });
+BENCHMARK(compareTwoMillionTriangleMeshes)->Apply([](auto* b) { bench::medianOfThree(b); });
 
 int main(int argc, char** argv)
 {
@@ -127,13 +113,7 @@ int main(int argc, char** argv)
     bench::MedianReporter reporter;
     benchmark::RunSpecifiedBenchmarks(&reporter);
 
-    auto it = reporter.seconds.find("baselineMeshoptSimplify");
-    if (it == reporter.seconds.end())
-        return 0;
-    const double baseline = it->second;
-    std::printf("\n%-42s %10s %12s\n", "benchmark (median)", "seconds", "x baseline");
-    for (const auto& [name, s] : reporter.seconds)
-        std::printf("%-42s %10.3f %12.2f\n", name.c_str(), s, s / baseline);
+    reporter.printRatios("baselineMeshoptSimplify");
     benchmark::Shutdown();
     return 0;
 }

@@ -309,6 +309,8 @@ TriangleBvh::Closest TriangleBvh::closestPoint(const glm::vec3& p, float max_dis
 namespace wavelod
 {
 
+// raycast and closestPoint walk the tree the same way, written out twice on purpose: one
+// traversal template shared through lambdas measured 15-20% slower on distance_bench's queries.
 TriangleBvh::RayHit TriangleBvh::raycast(const glm::vec3& origin, const glm::vec3& direction, float t_min,
                                          float t_max, TriangleFilter filter, const void* context) const
 {

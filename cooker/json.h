@@ -71,6 +71,12 @@ public:
 
     template <typename T> JsonWriter& field(std::string_view name, const T& v) { return key(name).value(v); }
 
+    // [x, y, z] of anything with float members x, y, z (glm::vec3).
+    template <typename V> JsonWriter& triple(const V& v)
+    {
+        return beginArray().value(double(v.x)).value(double(v.y)).value(double(v.z)).endArray();
+    }
+
     const std::string& str() const { return out_; }
 
 private:

@@ -16,12 +16,23 @@
 
 using namespace wavelod;
 
+namespace
+{
+
+// The base mesh every case here starts from: the input decimated to 1% of its triangles.
+BaseMesh baseAtOnePercent(const Mesh& input)
+{
+    DecimateOptions options;
+    options.target_ratio = 0.01;
+    return decimate(input, options);
+}
+
+} // namespace
+
 TEST_CASE("regular mesh: the bunny's levels converge, with over 90% scalar coefficients")
 {
     const Mesh bunny = readMesh(test::bunnyPath());
-    DecimateOptions options;
-    options.target_ratio = 0.01;
-    BaseMesh base = decimate(bunny, options);
+    BaseMesh base = baseAtOnePercent(bunny);
     RegularMeshReport report;
     RegularMesh regular = buildRegularMesh(bunny, base, {}, &report);
     REQUIRE(report.levels == 4); // 696 * 4^4 = 178,176 >= 69,666
@@ -64,9 +75,7 @@ TEST_CASE("regular mesh: the bunny's levels converge, with over 90% scalar coeff
 TEST_CASE("regular mesh: fandisk keeps its creases at every level")
 {
     const Mesh fandisk = readMesh(test::fandiskPath());
-    DecimateOptions options;
-    options.target_ratio = 0.01;
-    BaseMesh base = decimate(fandisk, options);
+    BaseMesh base = baseAtOnePercent(fandisk);
     RegularMeshReport report;
     RegularMesh regular = buildRegularMesh(fandisk, base, {}, &report);
     REQUIRE(report.levels >= 4);
@@ -101,9 +110,7 @@ TEST_CASE("regular mesh: the butterfly stencil lowers the coefficient energy")
     {
         CAPTURE(path);
         const Mesh input = readMesh(path);
-        DecimateOptions options;
-        options.target_ratio = 0.01;
-        BaseMesh base = decimate(input, options);
+        BaseMesh base = baseAtOnePercent(input);
         RegularMeshOptions midpoint, butterfly;
         midpoint.prediction = Prediction::Midpoint;
         butterfly.prediction = Prediction::Butterfly;
@@ -127,9 +134,7 @@ TEST_CASE("regular mesh: the lifted variant lowers the L2 error of every truncat
     {
         CAPTURE(path);
         const Mesh input = readMesh(path);
-        DecimateOptions options;
-        options.target_ratio = 0.01;
-        BaseMesh base = decimate(input, options);
+        BaseMesh base = baseAtOnePercent(input);
         RegularMeshOptions ro;
         ro.prediction = Prediction::Midpoint; // the polyhedral subdivision the lifting assumes
         RegularMeshReport report;

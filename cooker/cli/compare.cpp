@@ -19,12 +19,7 @@ void sideJson(JsonWriter& j, const char* name, const SideDistance& s, const Dist
     j.key(name).beginObject();
     j.field("samples", s.samples).field("max", s.max).field("mean", s.mean).field("rms", s.rms);
     j.field("max_relative", r.relative(s.max)).field("rms_relative", r.relative(s.rms));
-    j.key("max_at")
-        .beginArray()
-        .value(double(s.max_at.x))
-        .value(double(s.max_at.y))
-        .value(double(s.max_at.z))
-        .endArray();
+    j.key("max_at").triple(s.max_at);
     j.endObject();
 }
 

@@ -22,18 +22,8 @@ void writeJson(const std::string& path, const ImportReport& import, const MeshRe
     j.field("vertices", r.vertices).field("triangles", r.triangles);
     j.field("source_vertices", import.source_vertices).field("welded_vertices", import.welded_vertices);
     j.key("bounds").beginObject();
-    j.key("min")
-        .beginArray()
-        .value(double(r.bounds.min.x))
-        .value(double(r.bounds.min.y))
-        .value(double(r.bounds.min.z))
-        .endArray();
-    j.key("max")
-        .beginArray()
-        .value(double(r.bounds.max.x))
-        .value(double(r.bounds.max.y))
-        .value(double(r.bounds.max.z))
-        .endArray();
+    j.key("min").triple(r.bounds.min);
+    j.key("max").triple(r.bounds.max);
     j.field("diagonal", r.bounds.diagonal()).endObject();
     j.field("area", r.area);
     j.field("components", r.components).field("boundary_loops", r.boundary_loops);
@@ -109,13 +99,7 @@ int scanSetInfo(const std::string& path, bool json)
         const glm::vec3 t = image.pose.translation;
         j.beginObject().field("file", scans.files[i]).field("cols", image.cols).field("rows", image.rows);
         j.field("valid", image.validCount()).field("confidence", !image.confidence.empty());
-        j.key("scanner")
-            .beginArray()
-            .value(double(t.x))
-            .value(double(t.y))
-            .value(double(t.z))
-            .endArray()
-            .endObject();
+        j.key("scanner").triple(t).endObject();
         if (!json)
             std::printf("  %-24s %5u x %-5u %8zu valid samples%s, scanner at (%g, %g, %g)\n",
                         scans.files[i].c_str(), image.cols, image.rows, image.validCount(),
