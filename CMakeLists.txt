@@ -28,7 +28,7 @@ find_package(glm REQUIRED)
 find_package(meshoptimizer REQUIRED)
 find_package(TinyGLTF REQUIRED)
 
-# runtime/ joins the build with the asset decoder (issue 4); until then it holds only its README.
+add_subdirectory(runtime)
 add_subdirectory(cooker)
 
 if(WAVELOD_BUILD_TESTS)

@@ -4,12 +4,16 @@
 #include "error.h"
 #include "parallel.h"
 
+#include "codec.h"
+#include "wavelod/format.h"
+
 #include <glm/geometric.hpp>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <unordered_map>
+#include <unordered_set>
 
 namespace wavelod
 {
@@ -57,6 +61,12 @@ uint64_t edgeKey(uint32_t a, uint32_t b)
     return (uint64_t(std::min(a, b)) << 32) | std::max(a, b);
 }
 
+int32_t quantizeCoefficient(float value, float step)
+{
+    const double q = std::nearbyint(double(value) / double(step));
+    return int32_t(std::clamp(q, -double(detail::kMaxCoefficient), double(detail::kMaxCoefficient)));
+}
+
 } // namespace
 
 RegularMesh buildRegularMesh(const Mesh& initial, const BaseMesh& base, const RegularMeshOptions& options,
@@ -71,14 +81,16 @@ RegularMesh buildRegularMesh(const Mesh& initial, const BaseMesh& base, const Re
     RegularMesh regular;
     regular.positions = base.mesh.positions;
     regular.base_indices = base.mesh.indices;
+    const bool butterfly = options.prediction == Prediction::Butterfly;
+    const float step = options.coefficient_step;
 
     // Each level multiplies the triangles by 4; the finest level stays under max_triangles.
-    constexpr int kMaxLevels = 16;
-    int levels = std::min(options.levels, kMaxLevels);
+    int levels = std::min(options.levels, int(format::kMaxLevels));
     if (levels <= 0)
     {
         levels = 0;
-        for (size_t t = base.mesh.triangleCount(); t < initial.triangleCount() && levels < kMaxLevels; t *= 4)
+        for (size_t t = base.mesh.triangleCount(); t < initial.triangleCount() && levels < int(format::kMaxLevels);
+             t *= 4)
             ++levels;
     }
     auto trianglesAt = [&](int level)
@@ -111,137 +123,60 @@ RegularMesh buildRegularMesh(const Mesh& initial, const BaseMesh& base, const Re
             crease_segments.indices.end(),
             {base.input_feature_edges[i], base.input_feature_edges[i + 1], base.input_feature_edges[i + 1]});
     const TriangleBvh crease_bvh(crease_segments);
-    std::unordered_map<uint64_t, uint8_t> creases; // edges of the current level that lie on a crease
-    for (size_t i = 0; i + 1 < base.feature_edges.size(); i += 2)
-        creases.emplace(edgeKey(base.feature_edges[i], base.feature_edges[i + 1]), 1);
     const float scale = float(computeBounds(initial).diagonal());
 
-    RegularMeshReport report;
-    std::vector<uint32_t> indices = base.mesh.indices;
-    std::vector<uint32_t> owner(base.mesh.triangleCount());
-    for (uint32_t t = 0; t < owner.size(); ++t)
-        owner[t] = t;
+    // The connectivity is the runtime's (subdivision.h): the same edge order, the same crease flags.
+    regular.topology.resize(size_t(levels) + 1);
+    detail::Level& base_level = regular.topology[0];
+    base_level.faces.assign(base.mesh.indices.begin(), base.mesh.indices.end());
+    if (!detail::buildBaseLevel(base_level, uint32_t(base.mesh.positions.size())))
+        throw Error("the base mesh has a degenerate triangle");
+    {
+        std::unordered_set<uint64_t> creases;
+        for (size_t i = 0; i + 1 < base.feature_edges.size(); i += 2)
+            creases.insert(edgeKey(base.feature_edges[i], base.feature_edges[i + 1]));
+        for (detail::Edge& e : base_level.edges)
+            e.crease = creases.count(edgeKey(e.a, e.b)) ? 1 : 0;
+    }
 
+    RegularMeshReport report;
     for (int level = 0; level < levels; ++level)
     {
+        const detail::Level& coarse = regular.topology[size_t(level)];
         RegularLevel next;
-        const size_t faces = indices.size() / 3;
-
-        // One new vertex per edge; each edge remembers the (up to two) faces it borders.
-        std::unordered_map<uint64_t, uint32_t> edge_vertex;
-        edge_vertex.reserve(faces * 2);
-        struct EdgeInfo
-        {
-            glm::vec3 normal_sum{0.0f};
-            uint32_t owner_a = UINT32_MAX, owner_b = UINT32_MAX;
-            uint32_t face_a = UINT32_MAX, face_b = UINT32_MAX; // the (up to two) faces on the edge
-            int faces = 0;
-        };
-        std::vector<EdgeInfo> info;
-        const uint32_t first_new = uint32_t(regular.positions.size());
-        auto vertexOn = [&](uint32_t a, uint32_t b)
-        {
-            auto [it, inserted] = edge_vertex.emplace(edgeKey(a, b), uint32_t(first_new + next.edges.size()));
-            if (inserted)
-            {
-                next.edges.push_back({std::min(a, b), std::max(a, b)});
-                info.emplace_back();
-            }
-            return it->second;
-        };
-        std::vector<uint32_t> mids(faces * 3);
-        for (size_t f = 0; f < faces; ++f)
-        {
-            const uint32_t* v = &indices[f * 3];
-            const glm::vec3 n = glm::cross(regular.positions[v[1]] - regular.positions[v[0]],
-                                           regular.positions[v[2]] - regular.positions[v[0]]);
-            const float len = glm::length(n);
-            for (int k = 0; k < 3; ++k)
-            {
-                uint32_t m = vertexOn(v[k], v[(k + 1) % 3]);
-                mids[f * 3 + size_t(k)] = m;
-                EdgeInfo& e = info[m - first_new];
-                if (len > 0.0f)
-                    e.normal_sum += n / len;
-                (e.owner_a == UINT32_MAX ? e.owner_a : e.owner_b) = owner[f];
-                (e.face_a == UINT32_MAX ? e.face_a : e.face_b) = uint32_t(f);
-                ++e.faces;
-            }
-        }
-
-        // Edges on a crease: their new vertices stay on it, and so do the halves.
-        const size_t count = next.edges.size();
-        std::vector<uint8_t> on_crease(count, 0);
-        std::unordered_map<uint64_t, uint8_t> next_creases;
-        for (size_t i = 0; i < count; ++i)
-            if (creases.count(edgeKey(next.edges[i][0], next.edges[i][1])))
-            {
-                on_crease[i] = 1;
-                const uint32_t mid = first_new + uint32_t(i);
-                next_creases.emplace(edgeKey(next.edges[i][0], mid), 1);
-                next_creases.emplace(edgeKey(mid, next.edges[i][1]), 1);
-            }
-
-        // The vertex of face f opposite its edge (a, b), and the face across f's edge (x, y).
-        auto opposite = [&](uint32_t f, uint32_t a, uint32_t b)
-        {
-            const uint32_t* v = &indices[size_t(f) * 3];
-            return v[0] != a && v[0] != b ? v[0] : v[1] != a && v[1] != b ? v[1] : v[2];
-        };
-        auto across = [&](uint32_t f, uint32_t x, uint32_t y, uint32_t& vertex)
-        {
-            const EdgeInfo& e = info[edge_vertex.at(edgeKey(x, y)) - first_new];
-            if (e.faces != 2)
-                return false;
-            vertex = opposite(e.face_a == f ? e.face_b : e.face_a, x, y);
-            return true;
-        };
-        auto predict = [&](uint32_t i, const glm::vec3& pa, const glm::vec3& pb)
-        {
-            const glm::vec3 midpoint = (pa + pb) * 0.5f;
-            const EdgeInfo& e = info[i];
-            if (options.prediction == Prediction::Midpoint || e.faces != 2 || on_crease[i])
-                return midpoint;
-            const uint32_t a = next.edges[i][0], b = next.edges[i][1];
-            const uint32_t c = opposite(e.face_a, a, b), d = opposite(e.face_b, a, b);
-            // The stencil must not reach across a crease: it would pull the vertex off the flat side.
-            for (uint64_t key : {edgeKey(a, c), edgeKey(b, c), edgeKey(a, d), edgeKey(b, d)})
-                if (creases.count(key))
-                    return midpoint;
-            uint32_t w[4];
-            if (!across(e.face_a, a, c, w[0]) || !across(e.face_a, b, c, w[1]) ||
-                !across(e.face_b, a, d, w[2]) || !across(e.face_b, b, d, w[3]))
-                return midpoint;
-            const auto& p = regular.positions;
-            return midpoint + (p[c] + p[d]) * 0.125f - (p[w[0]] + p[w[1]] + p[w[2]] + p[w[3]]) * 0.0625f;
-        };
-
-        // Predict and displace every new vertex (independent of each other: both cores).
+        const size_t count = coarse.edges.size();
+        next.edges.resize(count);
         next.normals.resize(count);
         next.coefficients.resize(count);
         std::vector<glm::vec3> moved(count);
+        const detail::Vec3* p = reinterpret_cast<const detail::Vec3*>(regular.positions.data());
+        const int owner_shift = 2 * level; // face f of this level lies in base triangle f >> owner_shift
+
+        // Predict and displace every new vertex (independent of each other: both cores).
         auto work = [&](size_t part, size_t parts)
         {
             for (size_t i = part; i < count; i += parts)
             {
-                const glm::vec3 pa = regular.positions[next.edges[i][0]],
-                                pb = regular.positions[next.edges[i][1]];
-                const glm::vec3 prediction = predict(uint32_t(i), pa, pb);
-                const EdgeInfo& e = info[i];
-                const float sum_length = glm::length(e.normal_sum);
-                const glm::vec3 n = sum_length > 0.0f ? e.normal_sum / sum_length : glm::vec3(0.0f);
+                const detail::Edge& edge = coarse.edges[i];
+                next.edges[i] = {std::min(edge.a, edge.b), std::max(edge.a, edge.b)};
+                const glm::vec3 pa = regular.positions[edge.a], pb = regular.positions[edge.b];
+                const detail::Vec3 pr = detail::predictVertex(coarse, p, uint32_t(i), butterfly);
+                const detail::Vec3 nr = detail::edgeNormal(coarse, p, uint32_t(i));
+                const glm::vec3 prediction(pr.x, pr.y, pr.z), n(nr.x, nr.y, nr.z);
                 next.normals[i] = n;
-                CoverFilter filter{&base.covers, &initial_normals, e.owner_a,
-                                   e.owner_b == UINT32_MAX ? e.owner_a : e.owner_b, n};
+                const uint32_t owner_a = edge.face[0] >> owner_shift;
+                const uint32_t owner_b = edge.face[1] == detail::kNone ? owner_a : edge.face[1] >> owner_shift;
+                CoverFilter filter{&base.covers, &initial_normals, owner_a, owner_b, n};
                 // Plausible hits lie within the edge's length, and within twice the base triangles'
-                // error bound (the input is that close to the base surface).
-                const float bound =
-                    std::max(base.triangle_error[filter.owner_a], base.triangle_error[filter.owner_b]);
-                const float limit =
-                    std::min(options.max_hit_distance * glm::length(pb - pa), 2.0f * bound + 1e-6f * scale);
+                // error bound (the input is that close to the base surface) plus what quantization
+                // moved the vertices (up to half a step per axis, on the base and on every level).
+                const float bound = std::max(base.triangle_error[owner_a], base.triangle_error[owner_b]);
+                const float limit = std::min(options.max_hit_distance * glm::length(pb - pa),
+                                             2.0f * bound + 2.0f * step + 1e-6f * scale);
                 Coefficient c;
+                glm::vec3 target;
                 bool found = false;
-                if (on_crease[i])
+                if (edge.crease)
                 {
                     // A vertex on a crease edge stays on the input's crease: the closest point of
                     // the crease segments, as a vector coefficient.
@@ -249,13 +184,11 @@ RegularMesh buildRegularMesh(const Mesh& initial, const BaseMesh& base, const Re
                     if (snap.triangle != UINT32_MAX)
                     {
                         c.kind = CoefficientKind::Vector;
-                        c.vector = snap.point - prediction;
-                        moved[i] = snap.point;
-                        next.coefficients[i] = c;
-                        continue;
+                        target = snap.point;
+                        found = true;
                     }
                 }
-                if (n != glm::vec3(0.0f))
+                if (!found && n != glm::vec3(0.0f))
                 {
                     TriangleBvh::RayHit ahead =
                         bvh.raycast(prediction, n, 0.0f, limit, CoverFilter::accept, &filter);
@@ -265,18 +198,42 @@ RegularMesh buildRegularMesh(const Mesh& initial, const BaseMesh& base, const Re
                         c.scalar = -behind.t, found = true;
                     else if (ahead.triangle != UINT32_MAX)
                         c.scalar = ahead.t, found = true;
+                    target = prediction + n * c.scalar;
                 }
-                if (found)
-                    moved[i] = prediction + n * c.scalar;
-                else
+                if (!found)
                 {
                     filter.facing = glm::vec3(0.0f);
                     TriangleBvh::Closest closest =
                         bvh.closestPoint(prediction, INFINITY, CoverFilter::accept, &filter);
                     c.kind = CoefficientKind::Vector;
-                    c.vector = closest.triangle == UINT32_MAX ? glm::vec3(0.0f) : closest.point - prediction;
-                    moved[i] = prediction + c.vector;
+                    target = closest.triangle == UINT32_MAX ? prediction : closest.point;
                 }
+
+                // Closed loop: the vertex goes where the runtime will put it, quantization included,
+                // and the finer levels are predicted from there.
+                if (c.kind == CoefficientKind::Vector)
+                {
+                    c.vector = target - prediction;
+                    if (step > 0.0f)
+                    {
+                        for (int k = 0; k < 3; ++k)
+                            c.quantized[size_t(k)] = quantizeCoefficient(c.vector[k], step);
+                        const detail::Vec3 r = detail::applyVector(pr, c.quantized.data(), step);
+                        moved[i] = {r.x, r.y, r.z};
+                        c.vector = moved[i] - prediction;
+                    }
+                    else
+                        moved[i] = target;
+                }
+                else if (step > 0.0f)
+                {
+                    c.quantized[0] = quantizeCoefficient(c.scalar, step);
+                    const detail::Vec3 r = detail::applyScalar(pr, nr, c.quantized[0], step);
+                    moved[i] = {r.x, r.y, r.z};
+                    c.scalar = float(c.quantized[0]) * step;
+                }
+                else
+                    moved[i] = prediction + n * c.scalar;
                 next.coefficients[i] = c;
             }
         };
@@ -291,19 +248,12 @@ RegularMesh buildRegularMesh(const Mesh& initial, const BaseMesh& base, const Re
         }
         regular.positions.insert(regular.positions.end(), moved.begin(), moved.end());
 
-        // 1 -> 4: the corner triangles keep their corners' winding, the middle one joins the mids.
-        next.indices.reserve(faces * 12);
-        next.face_owner.reserve(faces * 4);
-        for (size_t f = 0; f < faces; ++f)
-        {
-            const uint32_t a = indices[f * 3], b = indices[f * 3 + 1], c = indices[f * 3 + 2];
-            const uint32_t ab = mids[f * 3], bc = mids[f * 3 + 1], ca = mids[f * 3 + 2];
-            next.indices.insert(next.indices.end(), {a, ab, ca, ab, b, bc, ca, bc, c, ab, bc, ca});
-            next.face_owner.insert(next.face_owner.end(), 4, owner[f]);
-        }
-        indices = next.indices;
-        owner = next.face_owner;
-        creases.swap(next_creases);
+        detail::Level& fine = regular.topology[size_t(level) + 1];
+        detail::subdivideLevel(coarse, fine, level + 1 < levels);
+        next.indices.assign(fine.faces.begin(), fine.faces.end());
+        next.face_owner.resize(fine.triangleCount());
+        for (size_t f = 0; f < next.face_owner.size(); ++f)
+            next.face_owner[f] = uint32_t(f >> (2 * (level + 1)));
         report.scalar_coefficients += next.scalar_count;
         report.vector_coefficients += count - next.scalar_count;
         regular.levels.push_back(std::move(next));
@@ -311,7 +261,7 @@ RegularMesh buildRegularMesh(const Mesh& initial, const BaseMesh& base, const Re
 
     report.levels = regular.levels.size();
     report.vertices = regular.positions.size();
-    report.triangles = indices.size() / 3;
+    report.triangles = regular.topology.back().triangleCount();
     report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (report_out)
         *report_out = report;

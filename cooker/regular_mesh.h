@@ -8,12 +8,15 @@
 // The search goes through the cover set only: one BVH over the initial mesh, every query filtered
 // by cover membership, so a level costs O(n log n).
 //
-// This is the analysis in floating point. The asset issue adds quantization in a closed loop with
-// the runtime's reconstruction (DESIGN.md), which the prediction here will then come from.
+// Connectivity, prediction and normals are the runtime's own (runtime/src/subdivision.h), and with a
+// coefficient step the analysis runs in a closed loop with the runtime's reconstruction: every
+// vertex is placed where the runtime will put it, quantization included (DESIGN.md).
 #pragma once
 
 #include "decimate.h"
 #include "mesh.h"
+
+#include "subdivision.h"
 
 #include <array>
 #include <cstdint>
@@ -41,6 +44,10 @@ struct RegularMeshOptions
     // A hit farther from the prediction than this many times the edge's length is implausible;
     // the vertex then takes a vector coefficient to the closest covered point.
     float max_hit_distance = 1.0f;
+    // Closed-loop quantization (the asset): each coefficient is rounded to this step and the vertex
+    // placed where the runtime will put it before the finer levels are predicted from it. 0 keeps
+    // the analysis in floating point.
+    float coefficient_step = 0.0f;
 };
 
 enum class CoefficientKind : uint8_t
@@ -54,6 +61,7 @@ struct Coefficient
     CoefficientKind kind = CoefficientKind::Normal;
     float scalar = 0.0f;
     glm::vec3 vector{0.0f};
+    std::array<int32_t, 3> quantized{}; // with a coefficient step: scalar in [0], vector in [0..2]
 };
 
 struct RegularLevel
@@ -71,6 +79,7 @@ struct RegularMesh
     std::vector<glm::vec3> positions; // base vertices, then each level's new vertices in order
     std::vector<uint32_t> base_indices;
     std::vector<RegularLevel> levels;
+    std::vector<detail::Level> topology; // the runtime's connectivity of levels 0..L (edges below L)
 
     size_t vertexCount(size_t level) const; // vertices up to and including `level` (0 = base)
     Mesh mesh(size_t level) const;          // the regular mesh of `level` (0 = base)

@@ -24,6 +24,11 @@ int runBase(const std::vector<std::string>& args);
 int runScan(const std::vector<std::string>& args);
 int runMeshFromScans(const std::vector<std::string>& args);
 int runRemesh(const std::vector<std::string>& args);
+int runCook(const std::vector<std::string>& args);
+int runExtract(const std::vector<std::string>& args);
+
+// `info` on a .wlod asset.
+int assetInfo(const std::string& path, bool json);
 
 extern const Command kCommands[];
 extern const size_t kCommandCount;

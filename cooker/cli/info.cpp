@@ -114,10 +114,12 @@ int scanSetInfo(const std::string& path, bool json)
 int runInfo(const std::vector<std::string>& argv)
 {
     Args args(argv, {"json"}, {});
-    args.expectPositional(1, "one mesh or .conf file");
+    args.expectPositional(1, "one mesh, .conf or .wlod file");
     const std::string& path = args.positional()[0];
     if (fileExtension(path) == ".conf")
         return scanSetInfo(path, args.flag("json"));
+    if (fileExtension(path) == ".wlod")
+        return assetInfo(path, args.flag("json"));
 
     ImportReport import;
     Mesh mesh = readMesh(path, &import);

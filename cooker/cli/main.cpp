@@ -19,7 +19,8 @@ const Command kCommands[] = {
      "Reads a mesh (.gltf, .glb, .obj, .ply, .off), welds it by position and reports vertices,\n"
      "triangles, bounds, connected components, boundary loops, non-manifold edges and vertices,\n"
      "Euler characteristic and genus, and degenerate triangles. For a .conf of range images it\n"
-     "lists each scan's size, valid samples and scanner position.\n"
+     "lists each scan's size, valid samples and scanner position. For a .wlod asset it lists per\n"
+     "level the triangles, vertices, section and prefix bytes, scalar coefficients and error bound.\n"
      "\n"
      "  --json   one JSON object on stdout instead of the text report\n",
      runInfo},
@@ -87,6 +88,24 @@ const Command kCommands[] = {
      "triangles and the share of scalar coefficients; --measure adds the distance to the input.\n"
      "New vertices are predicted by the butterfly stencil (default) or the edge midpoint.\n",
      runRemesh},
+    {"cook", "cook a mesh into a .wlod asset (base mesh and quantized coefficients)",
+     "usage: wavelod cook IN -o OUT.wlod [--base-triangles N | --base-ratio R] [--levels L]\n"
+     "                    [--precision P] [--feature-angle DEG] [--prediction butterfly|midpoint] [--json]\n"
+     "\n"
+     "Decimates IN to its base mesh (1% of its triangles by default), builds the regular mesh of L\n"
+     "levels (default: until the triangle count reaches the input's) with coefficients quantized\n"
+     "in a closed loop with the runtime's reconstruction, and writes the asset: base mesh first,\n"
+     "then levels coarse to fine, so every level prefix is a valid coarser asset. P is the\n"
+     "quantization step relative to the bounding-box diagonal (default 2^-12 = 0.000244).\n"
+     "The same input and options always give the same bytes. Prints bytes per section, bits per\n"
+     "input vertex, the share of scalar coefficients, the error bound and the time per stage.\n",
+     runCook},
+    {"extract", "write a level of a .wlod asset as a mesh, as the runtime rebuilds it",
+     "usage: wavelod extract ASSET -o OUT [--level J|max] [--json]\n"
+     "\n"
+     "Loads ASSET through the runtime and writes the uniform mesh of level J (0 = base, max =\n"
+     "finest, the default) in the format OUT's extension names (.obj, .ply, .glb, .gltf, .off).\n",
+     runExtract},
 };
 const size_t kCommandCount = sizeof(kCommands) / sizeof(kCommands[0]);
 

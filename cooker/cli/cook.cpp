@@ -1,0 +1,221 @@
+// wavelod cook / extract, and `info` on an asset: the asset is read back through the runtime, the
+// same code an engine links.
+#include "../cook.h"
+#include "../error.h"
+#include "../io/file.h"
+#include "../io/mesh_io.h"
+#include "../json.h"
+#include "args.h"
+#include "commands.h"
+
+#include "wavelod/format.h"
+#include "wavelod/wavelod.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <cstdio>
+#include <memory>
+
+namespace wavelod::cli
+{
+
+namespace
+{
+
+struct AssetDeleter
+{
+    void operator()(Asset* a) const { destroyAsset(a); }
+};
+using AssetPointer = std::unique_ptr<Asset, AssetDeleter>;
+
+AssetPointer loadAssetFile(const std::string& path)
+{
+    const std::string bytes = readFile(path);
+    Asset* asset = nullptr;
+    ErrorInfo error;
+    if (loadAsset(bytes.data(), bytes.size(), 0, &asset, &error) != Status::ok)
+        throw wavelod::Error(path + ": " + error.message);
+    return AssetPointer(asset);
+}
+
+// The summary of `cook` and `info`: sizes per section, rate, coefficients and error bound.
+void describeAsset(JsonWriter& j, const Asset* asset, bool print)
+{
+    const AssetInfo info = getAssetInfo(asset);
+    const double diagonal =
+        std::sqrt(double(info.bounds_max[0] - info.bounds_min[0]) * (info.bounds_max[0] - info.bounds_min[0]) +
+                  double(info.bounds_max[1] - info.bounds_min[1]) * (info.bounds_max[1] - info.bounds_min[1]) +
+                  double(info.bounds_max[2] - info.bounds_min[2]) * (info.bounds_max[2] - info.bounds_min[2]));
+    size_t scalars = 0, coefficients = 0;
+    float error_bound = 0.0f;
+    j.field("input_vertices", info.input_vertex_count).field("input_triangles", info.input_triangle_count);
+    j.field("base_vertices", info.base_vertex_count).field("base_triangles", info.base_triangle_count);
+    j.field("levels", info.level_count).field("bytes", info.file_size);
+    j.field("bits_per_input_vertex",
+            info.input_vertex_count ? 8.0 * double(info.file_size) / info.input_vertex_count : 0.0);
+    j.field("coefficient_step", info.coefficient_step).field("diagonal", diagonal);
+    j.key("per_level").beginArray();
+    if (print)
+        std::printf("  level  triangles    vertices  section bytes  prefix bytes  scalar  error bound\n");
+    for (uint32_t level = 0; level <= info.levels_loaded; ++level)
+    {
+        LevelInfo l{};
+        getLevelInfo(asset, level, &l);
+        scalars += l.scalar_count;
+        coefficients += l.new_vertices;
+        error_bound = std::max(error_bound, l.max_error_bound);
+        j.beginObject().field("level", level).field("triangles", l.triangle_count).field("vertices", l.vertex_count);
+        j.field("section_bytes", l.section_bytes).field("prefix_bytes", l.prefix_bytes);
+        if (level > 0)
+            j.field("scalar_coefficients", l.scalar_count).field("max_error_bound", l.max_error_bound);
+        j.endObject();
+        if (print)
+        {
+            if (level == 0)
+                std::printf("  %5u %10u %11u %14llu %13llu\n", level, l.triangle_count, l.vertex_count,
+                            (unsigned long long)l.section_bytes, (unsigned long long)l.prefix_bytes);
+            else
+                std::printf("  %5u %10u %11u %14llu %13llu %6.1f%%  %.3g\n", level, l.triangle_count,
+                            l.vertex_count, (unsigned long long)l.section_bytes, (unsigned long long)l.prefix_bytes,
+                            100.0 * l.scalar_count / std::max<uint32_t>(1, l.new_vertices), l.max_error_bound);
+        }
+    }
+    j.endArray();
+    const double scalar_fraction = coefficients ? double(scalars) / double(coefficients) : 1.0;
+    j.field("scalar_fraction", scalar_fraction).field("max_error_bound", error_bound);
+    j.field("max_error_bound_relative", diagonal > 0.0 ? error_bound / diagonal : 0.0);
+    if (print)
+        std::printf("  %u input triangles -> %u base triangles, %u levels, %llu bytes (%.2f bits per input "
+                    "vertex), %.1f%% scalar coefficients, error bound %.3g (%.3g%% of the diagonal)\n",
+                    info.input_triangle_count, info.base_triangle_count, info.level_count,
+                    (unsigned long long)info.file_size,
+                    info.input_vertex_count ? 8.0 * double(info.file_size) / info.input_vertex_count : 0.0,
+                    100.0 * scalar_fraction, error_bound, diagonal > 0.0 ? 100.0 * error_bound / diagonal : 0.0);
+}
+
+std::string assetOutputPath(const Args& args)
+{
+    const std::string out = args.option("o", args.option("output"));
+    if (out.empty())
+        throw UsageError("missing -o OUT.wlod");
+    if (fileExtension(out) != ".wlod")
+        throw UsageError("the asset's name must end in .wlod, not '" + out + "'");
+    return out;
+}
+
+} // namespace
+
+int assetInfo(const std::string& path, bool json)
+{
+    const AssetPointer asset = loadAssetFile(path);
+    JsonWriter j;
+    j.beginObject().field("file", path).field("format", "wlod");
+    if (!json)
+        std::printf("%s: wavelod asset\n", path.c_str());
+    describeAsset(j, asset.get(), !json);
+    j.endObject();
+    if (json)
+        std::printf("%s\n", j.str().c_str());
+    return 0;
+}
+
+int runCook(const std::vector<std::string>& argv)
+{
+    Args args(argv, {"json"},
+              {"o", "output", "base-triangles", "base-ratio", "levels", "precision", "feature-angle", "prediction"});
+    args.expectPositional(1, "one input mesh");
+    const std::string& in = args.positional()[0];
+    const std::string out = assetOutputPath(args);
+
+    CookOptions options;
+    options.decimate.target_triangles = args.sizeOption("base-triangles", 0, 1, format::kMaxBaseTriangles);
+    options.decimate.target_ratio =
+        args.doubleOption("base-ratio", args.has("base-triangles") ? 0.0 : 0.01, 0.0, 1.0);
+    options.decimate.feature_angle = args.doubleOption("feature-angle", options.decimate.feature_angle, 0.0, 180.0);
+    options.regular.levels = int(args.sizeOption("levels", 0, 0, 12));
+    options.precision = args.doubleOption("precision", options.precision, 1e-7, 0.5);
+    const std::string prediction = args.option("prediction", "butterfly");
+    if (prediction == "midpoint")
+        options.regular.prediction = Prediction::Midpoint;
+    else if (prediction != "butterfly")
+        throw UsageError("--prediction must be midpoint or butterfly, not '" + prediction + "'");
+
+    ImportReport import;
+    const Mesh mesh = readMesh(in, &import);
+    if (!args.flag("json"))
+        printWarnings(import.warnings);
+    CookReport report;
+    std::vector<uint8_t> bytes;
+    {
+        std::unique_ptr<Progress> progress;
+        const char* shown = nullptr;
+        options.progress = [&](const char* stage, double fraction)
+        {
+            if (stage != shown)
+            {
+                progress = std::make_unique<Progress>(stage);
+                shown = stage;
+            }
+            (*progress)(fraction);
+        };
+        bytes = withContext(in, [&] { return cookAsset(mesh, options, &report); });
+    }
+    writeFileAtomic(out, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+
+    // The summary comes from the asset as written, read back by the runtime.
+    const AssetPointer asset = loadAssetFile(out);
+    JsonWriter j;
+    j.beginObject().field("input", in).field("output", out);
+    describeAsset(j, asset.get(), false);
+    j.key("seconds").beginObject().field("base_mesh", report.seconds_base);
+    j.field("regular_mesh", report.seconds_regular).field("encode", report.seconds_encode);
+    j.field("total", report.seconds_total).endObject();
+    j.endObject();
+    if (args.flag("json"))
+        std::printf("%s\n", j.str().c_str());
+    else
+    {
+        std::printf("%s -> %s\n", in.c_str(), out.c_str());
+        JsonWriter unused;
+        describeAsset(unused, asset.get(), true);
+        std::printf("  time: base mesh %.2f s, regular mesh %.2f s, encode %.2f s, total %.2f s\n",
+                    report.seconds_base, report.seconds_regular, report.seconds_encode, report.seconds_total);
+    }
+    return 0;
+}
+
+int runExtract(const std::vector<std::string>& argv)
+{
+    Args args(argv, {"json"}, {"o", "output", "level"});
+    args.expectPositional(1, "one .wlod asset");
+    const std::string& in = args.positional()[0];
+    const std::string out = meshOutputPath(args);
+    const AssetPointer asset = loadAssetFile(in);
+    const AssetInfo info = getAssetInfo(asset.get());
+    const std::string level_text = args.option("level", "max");
+    const uint32_t level =
+        level_text == "max" ? info.level_count : uint32_t(args.sizeOption("level", 0, 0, info.level_count));
+
+    Mesh mesh;
+    const size_t vertices = levelVertexCount(asset.get(), level);
+    const float* p = assetPositions(asset.get());
+    mesh.positions.resize(vertices);
+    for (size_t v = 0; v < vertices; ++v)
+        mesh.positions[v] = glm::vec3(p[v * 3], p[v * 3 + 1], p[v * 3 + 2]);
+    const uint32_t* indices = levelIndices(asset.get(), level);
+    mesh.indices.assign(indices, indices + levelTriangleCount(asset.get(), level) * 3);
+    writeMesh(out, mesh);
+
+    JsonWriter j;
+    j.beginObject().field("input", in).field("output", out).field("level", level);
+    j.field("vertices", mesh.vertexCount()).field("triangles", mesh.triangleCount()).endObject();
+    if (args.flag("json"))
+        std::printf("%s\n", j.str().c_str());
+    else
+        std::printf("%s: level %u of %u, %zu vertices, %zu triangles -> %s\n", in.c_str(), level, info.level_count,
+                    mesh.vertexCount(), mesh.triangleCount(), out.c_str());
+    return 0;
+}
+
+} // namespace wavelod::cli

@@ -1,0 +1,273 @@
+#include "cook.h"
+
+#include "error.h"
+
+#include "codec.h"
+#include "crc32.h"
+#include "subdivision.h"
+#include "wavelod/format.h"
+
+#include <glm/geometric.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <unordered_map>
+
+namespace wavelod
+{
+
+namespace
+{
+
+using Clock = std::chrono::steady_clock;
+
+double secondsSince(Clock::time_point start)
+{
+    return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+uint64_t sideKey(uint32_t a, uint32_t b)
+{
+    return (uint64_t(a) << 32) | b;
+}
+
+} // namespace
+
+BaseMesh orderForCoding(const BaseMesh& base)
+{
+    const size_t faces = base.mesh.triangleCount();
+    const std::vector<uint32_t>& in = base.mesh.indices;
+    std::unordered_map<uint64_t, uint32_t> side_face; // directed side (a, b) -> face
+    side_face.reserve(faces * 3);
+    for (uint32_t f = 0; f < faces; ++f)
+        for (int k = 0; k < 3; ++k)
+            side_face.emplace(sideKey(in[f * 3 + size_t(k)], in[f * 3 + size_t(k + 1) % 3]), f);
+
+    // The same FIFO of recent sides the base coder keeps (runtime/src/codec.cpp): a face reached
+    // across one of them costs a few bits.
+    constexpr size_t kFifo = 32;
+    std::vector<std::array<uint32_t, 2>> fifo; // most recent last
+    std::vector<uint8_t> visited(faces, 0);
+    std::vector<uint32_t> order;
+    std::vector<uint32_t> rotated; // faces in order, rotated
+    order.reserve(faces);
+    rotated.reserve(faces * 3);
+    size_t seed = 0;
+    while (order.size() < faces)
+    {
+        uint32_t face = UINT32_MAX;
+        int rotation = 0;
+        for (size_t s = fifo.size(); s-- > 0 && face == UINT32_MAX;)
+        {
+            auto it = side_face.find(sideKey(fifo[s][1], fifo[s][0]));
+            if (it == side_face.end() || visited[it->second])
+                continue;
+            face = it->second;
+            for (int k = 0; k < 3; ++k)
+                if (in[face * 3 + size_t(k)] == fifo[s][1])
+                    rotation = k;
+        }
+        if (face == UINT32_MAX)
+        {
+            while (visited[seed])
+                ++seed;
+            face = uint32_t(seed);
+        }
+        visited[face] = 1;
+        order.push_back(face);
+        uint32_t v[3];
+        for (int k = 0; k < 3; ++k)
+            v[k] = in[face * 3 + size_t(rotation + k) % 3];
+        rotated.insert(rotated.end(), v, v + 3);
+        for (int k = 0; k < 3; ++k)
+        {
+            fifo.push_back({v[k], v[(k + 1) % 3]});
+            if (fifo.size() > kFifo)
+                fifo.erase(fifo.begin());
+        }
+    }
+
+    // Vertices by first use.
+    std::vector<uint32_t> new_id(base.mesh.positions.size(), UINT32_MAX);
+    std::vector<uint32_t> old_id;
+    for (uint32_t& v : rotated)
+    {
+        if (new_id[v] == UINT32_MAX)
+        {
+            new_id[v] = uint32_t(old_id.size());
+            old_id.push_back(v);
+        }
+        v = new_id[v];
+    }
+
+    BaseMesh out;
+    out.mesh.indices = std::move(rotated);
+    for (uint32_t v : old_id)
+    {
+        out.mesh.positions.push_back(base.mesh.positions[v]);
+        out.source_vertex.push_back(v < base.source_vertex.size() ? base.source_vertex[v] : UINT32_MAX);
+    }
+    for (uint32_t f : order)
+        out.triangle_error.push_back(base.triangle_error[f]);
+    for (uint32_t v : base.feature_edges)
+        out.feature_edges.push_back(new_id[v]);
+    out.input_feature_edges = base.input_feature_edges;
+    out.covers.order = base.covers.order;
+    out.covers.position = base.covers.position;
+    out.covers.range_offsets.push_back(0);
+    for (uint32_t f : order)
+    {
+        for (uint32_t r = base.covers.range_offsets[f]; r < base.covers.range_offsets[f + 1]; ++r)
+            out.covers.ranges.push_back(base.covers.ranges[r]);
+        out.covers.range_offsets.push_back(uint32_t(out.covers.ranges.size()));
+        out.covers.bounds.push_back(base.covers.bounds[f]);
+    }
+    return out;
+}
+
+std::vector<uint8_t> cookAsset(const Mesh& input, const CookOptions& options, CookReport* report_out)
+{
+    const auto start = Clock::now();
+    auto progress = [&](const char* stage, double fraction)
+    {
+        if (options.progress)
+            options.progress(stage, fraction);
+    };
+    if (!(options.precision > 0.0) || options.precision > 0.5)
+        throw Error("the precision must lie in (0, 0.5] of the diagonal");
+    CookReport report;
+    report.input_vertices = input.vertexCount();
+    report.input_triangles = input.triangleCount();
+
+    // Base mesh, in coding order, its positions on the grid the runtime decodes.
+    DecimateOptions decimate_options = options.decimate;
+    decimate_options.progress = [&](double f) { progress("base mesh", f); };
+    BaseMesh base = orderForCoding(decimate(input, decimate_options, &report.decimate));
+    const Bounds bounds = computeBounds(input);
+    report.diagonal = bounds.diagonal();
+    const float step = float(options.precision * std::max(report.diagonal, 1e-30));
+    const glm::vec3 extent = bounds.size();
+    uint32_t position_bits = 1;
+    const double cells = std::ceil(double(std::max({extent.x, extent.y, extent.z})) / double(step)) + 1.0;
+    while (position_bits < format::kMaxPositionBits && double(uint64_t(1) << position_bits) < cells)
+        ++position_bits;
+    if (double(uint64_t(1) << position_bits) < cells || !std::isfinite(step) || step <= 0.0f)
+        throw Error("the mesh's extent needs more than 24 bits per coordinate at this precision");
+    const uint32_t grid_max = (uint32_t(1) << position_bits) - 1;
+    detail::BaseGrid grid;
+    grid.faces.assign(base.mesh.indices.begin(), base.mesh.indices.end());
+    grid.grid.resize(base.mesh.positions.size() * 3);
+    for (size_t v = 0; v < base.mesh.positions.size(); ++v)
+        for (int k = 0; k < 3; ++k)
+        {
+            const double q = std::nearbyint(double(base.mesh.positions[v][k] - bounds.min[k]) / double(step));
+            const uint32_t g = uint32_t(std::clamp(q, 0.0, double(grid_max)));
+            grid.grid[v * 3 + size_t(k)] = g;
+            base.mesh.positions[v][k] = detail::dequantize(bounds.min[k], g, step);
+        }
+    report.seconds_base = secondsSince(start);
+
+    // Regular mesh, in a closed loop with the runtime's reconstruction.
+    progress("regular mesh", 0.0);
+    const auto regular_start = Clock::now();
+    RegularMeshOptions regular_options = options.regular;
+    regular_options.coefficient_step = step;
+    const RegularMesh regular = buildRegularMesh(input, base, regular_options, &report.regular);
+    std::vector<float> bounds_per_vertex(regular.positions.size());
+    {
+        detail::Vector<float> scratch;
+        detail::computeErrorBounds(regular.topology.data(), regular.topology.size(),
+                                   reinterpret_cast<const detail::Vec3*>(regular.positions.data()),
+                                   bounds_per_vertex.data(), scratch);
+    }
+    report.seconds_regular = secondsSince(regular_start);
+    progress("regular mesh", 1.0);
+
+    // Sections.
+    const auto encode_start = Clock::now();
+    const size_t levels = regular.levels.size();
+    std::vector<std::vector<uint8_t>> sections(levels + 1);
+    detail::encodeBase(grid, regular.topology[0], position_bits, sections[0]);
+    detail::CodingState state;
+    state.magnitude.assign(base.mesh.positions.size(), detail::CodingState::kUnknown);
+    for (size_t j = 1; j <= levels; ++j)
+    {
+        const RegularLevel& level = regular.levels[j - 1];
+        const detail::Level& coarse = regular.topology[j - 1];
+        std::vector<detail::QuantizedCoefficient> q(level.coefficients.size());
+        for (size_t i = 0; i < q.size(); ++i)
+        {
+            const Coefficient& c = level.coefficients[i];
+            q[i].vector = c.kind == CoefficientKind::Vector;
+            std::copy(c.quantized.begin(), c.quantized.end(), q[i].q);
+        }
+        detail::encodeLevel(coarse, q.data(), state, sections[j]);
+        progress("encode", double(j) / double(levels));
+    }
+
+    format::Header header{};
+    std::memcpy(header.magic, format::kMagic, 4);
+    header.version_major = format::kVersionMajor;
+    header.version_minor = format::kVersionMinor;
+    header.header_size = sizeof(format::Header);
+    header.section_count = uint32_t(levels + 1);
+    for (int k = 0; k < 3; ++k)
+    {
+        header.bounds_min[k] = bounds.min[k];
+        header.bounds_max[k] = bounds.max[k];
+    }
+    header.position_step = step;
+    header.coefficient_step = step;
+    header.level_count = uint32_t(levels);
+    header.base_vertex_count = uint32_t(base.mesh.positions.size());
+    header.base_triangle_count = uint32_t(base.mesh.triangleCount());
+    header.input_vertex_count = uint32_t(std::min<size_t>(input.vertexCount(), UINT32_MAX));
+    header.input_triangle_count = uint32_t(std::min<size_t>(input.triangleCount(), UINT32_MAX));
+    header.position_bits = position_bits;
+    header.flags = regular_options.prediction == Prediction::Butterfly ? format::kFlagButterfly : 0u;
+
+    std::vector<format::SectionEntry> table(levels + 1);
+    uint64_t offset = sizeof(format::Header) + table.size() * sizeof(format::SectionEntry);
+    for (size_t s = 0; s < table.size(); ++s)
+    {
+        table[s].kind = s == 0 ? format::kSectionBase : format::kSectionLevel;
+        table[s].level = uint32_t(s);
+        table[s].offset = offset;
+        table[s].size = sections[s].size();
+        table[s].item_count =
+            s == 0 ? header.base_vertex_count : uint32_t(regular.levels[s - 1].coefficients.size());
+        table[s].crc = detail::crc32(sections[s].data(), sections[s].size());
+        offset += sections[s].size();
+    }
+    header.file_size = offset;
+    header.table_crc = detail::crc32(table.data(), table.size() * sizeof(format::SectionEntry));
+    header.header_crc = detail::crc32(&header, sizeof(header));
+
+    std::vector<uint8_t> out(offset);
+    std::memcpy(out.data(), &header, sizeof(header));
+    std::memcpy(out.data() + sizeof(header), table.data(), table.size() * sizeof(format::SectionEntry));
+    for (size_t s = 0; s < table.size(); ++s)
+        std::copy(sections[s].begin(), sections[s].end(), out.begin() + long(table[s].offset));
+    report.seconds_encode = secondsSince(encode_start);
+
+    report.base_vertices = header.base_vertex_count;
+    report.base_triangles = header.base_triangle_count;
+    report.levels = levels;
+    report.finest_triangles = regular.topology.back().triangleCount();
+    report.scalar_fraction = report.regular.scalarFraction();
+    report.error_bound = bounds_per_vertex.empty()
+                             ? 0.0
+                             : double(*std::max_element(bounds_per_vertex.begin(), bounds_per_vertex.end()));
+    report.coefficient_step = step;
+    for (const auto& s : sections)
+        report.section_bytes.push_back(s.size());
+    report.total_bytes = out.size();
+    report.seconds_total = secondsSince(start);
+    if (report_out)
+        *report_out = std::move(report);
+    return out;
+}
+
+} // namespace wavelod

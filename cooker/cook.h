@@ -1,0 +1,56 @@
+// Cooking: an initial mesh to a .wlod asset (runtime/include/wavelod/format.h, docs/format.md).
+//
+//   decimate -> base mesh in coding order, positions on the grid -> regular mesh and coefficients
+//   in a closed loop with the runtime's reconstruction -> error bounds per vertex -> sections
+//
+// The same input and options give the same bytes (tests/cook_test.cpp checks it).
+#pragma once
+
+#include "decimate.h"
+#include "mesh.h"
+#include "regular_mesh.h"
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace wavelod
+{
+
+struct CookOptions
+{
+    DecimateOptions decimate; // base size (triangles, ratio or error) and feature angle
+    RegularMeshOptions regular;
+    // Quantization step of base positions and coefficients, relative to the bounding-box diagonal.
+    double precision = 1.0 / 4096.0;
+    // Called with the stage name and the fraction of it done, for a progress display.
+    std::function<void(const char* stage, double fraction)> progress;
+};
+
+struct CookReport
+{
+    size_t input_vertices = 0, input_triangles = 0;
+    size_t base_vertices = 0, base_triangles = 0;
+    size_t levels = 0, finest_triangles = 0;
+    double scalar_fraction = 0.0;  // of all coefficients
+    double error_bound = 0.0;      // largest vertex error bound: how far the base is from the finest level
+    double diagonal = 0.0;         // of the input's bounding box
+    double coefficient_step = 0.0; // absolute
+    std::vector<uint64_t> section_bytes; // base, then level 1..L
+    uint64_t total_bytes = 0;
+    double seconds_base = 0.0, seconds_regular = 0.0, seconds_encode = 0.0, seconds_total = 0.0;
+    DecimateReport decimate;
+    RegularMeshReport regular;
+};
+
+// Throws Error when the input cannot be cooked (no usable triangle, an extent too large for the
+// grid at the requested precision).
+std::vector<uint8_t> cookAsset(const Mesh& input, const CookOptions& options, CookReport* report = nullptr);
+
+// Puts the base mesh in the order the base section codes it: faces along a traversal that keeps
+// each next face beside a recent one, each rotated to start on the shared side, vertices numbered
+// by first use. The cover sets, errors and feature edges follow their triangles and vertices.
+BaseMesh orderForCoding(const BaseMesh& base);
+
+} // namespace wavelod

@@ -1,0 +1,113 @@
+// wavelod runtime: loads a .wlod asset (cooked by `wavelod cook`) and rebuilds its levels of detail.
+//
+// Contract, for every function here:
+// - No exception leaves the library; bad *data* is a Status with a message, a caller mistake
+//   (null pointer, level out of range) is Status::invalid_argument or an assertion.
+// - Untrusted input is safe: every count, offset and stream of an asset is checked before it is
+//   used, and no allocation is sized by a count the file could not back with its own bytes.
+// - Memory is taken only while loading or streaming in a level, through the allocator hook below;
+//   the query functions never allocate.
+// - An Asset is immutable once loaded (or between stream calls): any number of threads may read it.
+//
+// Positions are in the units of the cooked mesh. Error bounds are distances in the same units.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+namespace wavelod
+{
+
+enum class Status : uint8_t
+{
+    ok = 0,
+    bad_magic,         // the data does not start with "WLOD"
+    unknown_version,   // a major version this runtime cannot read
+    truncated,         // fewer bytes than the header and section table promise
+    checksum_mismatch, // the CRC-32 of the header, the table or a section differs
+    trailing_bytes,    // bytes after the last section
+    malformed,         // a count, offset, bound or coded stream that no cooker writes
+    out_of_memory,     // the allocator hook returned null
+    invalid_argument,  // a caller mistake: a null pointer, a level that is not loaded
+};
+
+// A short, stable name for a status ("truncated"), for logs and tests.
+const char* statusName(Status status);
+
+struct ErrorInfo
+{
+    Status status = Status::ok;
+    char message[200] = {}; // one line, e.g. "level 3 section: checksum mismatch"
+};
+
+// Routes every allocation of the library (loading and streaming only) through the given functions.
+// Call before loading any asset; passing nulls restores operator new and delete.
+void setAllocator(void* (*allocate)(size_t), void (*deallocate)(void*));
+
+struct Asset; // opaque; many renderer instances may share one
+
+enum LoadFlags : uint32_t
+{
+    kLoadPrefix = 1u << 0, // accept a prefix of the file: decode the levels it holds completely
+};
+
+// Parses, checks and decodes an asset from memory. The data is not referenced after return.
+// Without kLoadPrefix the size must be the asset's size exactly (truncated / trailing_bytes
+// otherwise); with it, any size that holds the header, the section table and the base section.
+// On success *asset owns the decoded levels; on failure it is null and `error` (optional) says why.
+Status loadAsset(const void* data, size_t size, uint32_t flags, Asset** asset, ErrorInfo* error);
+
+// Streaming: `data` is the asset's first `size` bytes as received so far (growing between calls);
+// decodes every level that is now complete. A no-op when nothing new is complete.
+Status streamAsset(Asset* asset, const void* data, size_t size, ErrorInfo* error);
+
+void destroyAsset(Asset* asset);
+
+struct AssetInfo
+{
+    uint32_t level_count;   // levels above the base in the whole asset
+    uint32_t levels_loaded; // levels decoded so far (level_count unless loaded from a prefix)
+    uint32_t base_vertex_count, base_triangle_count;
+    uint32_t input_vertex_count, input_triangle_count; // of the mesh that was cooked
+    float bounds_min[3], bounds_max[3];
+    float coefficient_step; // quantization step of the coefficients
+    uint64_t file_size;     // of the whole asset
+};
+
+// Reads only the header and the section table: enough to plan a streamed download.
+Status peekAsset(const void* data, size_t size, AssetInfo* info, ErrorInfo* error);
+
+// Bytes of the asset's prefix that hold levels 0..level (what loadAsset with kLoadPrefix needs to
+// rebuild `level`); 0 when level > level_count. `data` as for peekAsset.
+uint64_t levelPrefixBytes(const void* data, size_t size, uint32_t level);
+
+AssetInfo getAssetInfo(const Asset* asset);
+
+// Level j (0 = base) of the regular mesh: 4^j times the base's triangles. Its vertices are the
+// first levelVertexCount(j) entries of assetPositions: coarse vertices never move (the
+// interpolating scheme), so one position array serves every level. 0 for a level not loaded.
+size_t levelVertexCount(const Asset* asset, uint32_t level);
+size_t levelTriangleCount(const Asset* asset, uint32_t level);
+const uint32_t* levelIndices(const Asset* asset, uint32_t level); // 3 per triangle; null if not loaded
+
+struct LevelInfo
+{
+    uint32_t vertex_count;   // of the whole level, coarser vertices included
+    uint32_t triangle_count;
+    uint64_t section_bytes;  // of this level's section (the base section for level 0)
+    uint64_t prefix_bytes;   // of the asset's prefix that ends with this level
+    uint32_t new_vertices;   // vertices this level adds (0 for the base)
+    uint32_t scalar_count;   // of those, how many moved along their edge's normal (the rest: vectors)
+    float max_error_bound;   // largest error bound of this level's new vertices
+};
+
+// Statistics of a loaded level; false when `level` is not loaded.
+bool getLevelInfo(const Asset* asset, uint32_t level, LevelInfo* info);
+
+const float* assetPositions(const Asset* asset); // x, y, z per vertex of the finest loaded level
+
+// Per vertex, a conservative bound of how far the surface moves when that vertex and all the
+// vertices that depend on it are left out (0 for base vertices, which are always present).
+const float* vertexErrorBounds(const Asset* asset);
+
+} // namespace wavelod

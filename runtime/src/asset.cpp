@@ -1,0 +1,498 @@
+// Loading a .wlod asset: the header and the section table are checked field by field before any
+// allocation, then the base mesh and the levels are decoded in order, each level rebuilt from the
+// one before by the same prediction and normal code the cooker used (subdivision.h).
+#include "wavelod/format.h"
+#include "wavelod/wavelod.h"
+
+#include "allocator.h"
+#include "codec.h"
+#include "crc32.h"
+#include "subdivision.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdarg>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+
+namespace wavelod
+{
+
+namespace detail
+{
+
+namespace
+{
+void* (*g_allocate)(size_t) = nullptr;
+void (*g_deallocate)(void*) = nullptr;
+} // namespace
+
+void* allocate(size_t bytes)
+{
+    return g_allocate ? g_allocate(bytes) : ::operator new(bytes, std::nothrow);
+}
+
+void deallocate(void* pointer)
+{
+    if (g_deallocate)
+        g_deallocate(pointer);
+    else
+        ::operator delete(pointer);
+}
+
+} // namespace detail
+
+using detail::Vec3;
+
+struct Asset
+{
+    format::Header header;
+    detail::Vector<format::SectionEntry> table;
+    detail::Vector<detail::Level> levels; // 0..levels_loaded
+    detail::Vector<Vec3> positions;
+    detail::Vector<float> errors;
+    detail::CodingState state;
+    detail::Vector<LevelInfo> level_info;
+    uint32_t levels_loaded = 0;
+};
+
+namespace
+{
+
+Status fail(ErrorInfo* error, Status status, const char* format, ...)
+{
+    if (error)
+    {
+        error->status = status;
+        va_list args;
+        va_start(args, format);
+        std::vsnprintf(error->message, sizeof(error->message), format, args);
+        va_end(args);
+    }
+    return status;
+}
+
+bool finite(float x)
+{
+    return std::isfinite(x);
+}
+
+// The header and table, checked: everything a reader may rely on afterwards.
+Status readTable(const uint8_t* data, size_t size, format::Header& header,
+                 detail::Vector<format::SectionEntry>* table, ErrorInfo* error)
+{
+    using namespace format;
+    if (!data)
+        return fail(error, Status::invalid_argument, "no data");
+    if (size >= 4 && std::memcmp(data, kMagic, 4) != 0)
+        return fail(error, Status::bad_magic, "not a .wlod asset (the file does not start with WLOD)");
+    if (size < 8)
+        return fail(error, Status::truncated, "truncated: %zu bytes, the header alone is %zu", size,
+                    sizeof(Header));
+    uint16_t major;
+    std::memcpy(&major, data + 4, 2);
+    if (major != kVersionMajor)
+        return fail(error, Status::unknown_version, "format version %u, this runtime reads version %u",
+                    unsigned(major), unsigned(kVersionMajor));
+    if (size < sizeof(Header))
+        return fail(error, Status::truncated, "truncated: %zu bytes, the header alone is %zu", size,
+                    sizeof(Header));
+    std::memcpy(&header, data, sizeof(Header));
+    Header zeroed = header;
+    zeroed.header_crc = 0;
+    if (detail::crc32(&zeroed, sizeof(Header)) != header.header_crc)
+        return fail(error, Status::checksum_mismatch, "header: checksum mismatch");
+    if (header.header_size != sizeof(Header))
+        return fail(error, Status::malformed, "header size %u, expected %zu", header.header_size, sizeof(Header));
+    if (header.level_count > kMaxLevels || header.section_count != header.level_count + 1)
+        return fail(error, Status::malformed, "%u levels in %u sections (at most %u levels)", header.level_count,
+                    header.section_count, kMaxLevels);
+    if (header.base_triangle_count == 0 || header.base_triangle_count > kMaxBaseTriangles ||
+        header.base_vertex_count < 3 || header.base_vertex_count > 3 * header.base_triangle_count)
+        return fail(error, Status::malformed, "base mesh of %u vertices and %u triangles",
+                    header.base_vertex_count, header.base_triangle_count);
+    if ((uint64_t(header.base_triangle_count) << (2 * header.level_count)) > kMaxTriangles)
+        return fail(error, Status::malformed, "the finest level would have more than %u triangles", kMaxTriangles);
+    if (header.position_bits == 0 || header.position_bits > kMaxPositionBits)
+        return fail(error, Status::malformed, "%u bits per base coordinate", header.position_bits);
+    for (int k = 0; k < 3; ++k)
+        if (!finite(header.bounds_min[k]) || !finite(header.bounds_max[k]) ||
+            header.bounds_min[k] > header.bounds_max[k])
+            return fail(error, Status::malformed, "invalid bounding box");
+    if (!(header.position_step > 0.0f) || !finite(header.position_step) || !(header.coefficient_step > 0.0f) ||
+        !finite(header.coefficient_step))
+        return fail(error, Status::malformed, "invalid quantization steps");
+    if (header.reserved != 0)
+        return fail(error, Status::malformed, "reserved header field is not zero");
+    if ((header.flags & ~uint32_t(kFlagButterfly)) != 0)
+        return fail(error, Status::malformed, "unknown flags 0x%x", header.flags);
+
+    const uint64_t table_end = sizeof(Header) + uint64_t(header.section_count) * sizeof(SectionEntry);
+    if (size < table_end)
+        return fail(error, Status::truncated, "truncated: %zu bytes, the section table ends at %llu", size,
+                    (unsigned long long)table_end);
+    if (detail::crc32(data + sizeof(Header), size_t(table_end - sizeof(Header))) != header.table_crc)
+        return fail(error, Status::checksum_mismatch, "section table: checksum mismatch");
+    uint64_t end = table_end;
+    for (uint32_t s = 0; s < header.section_count; ++s)
+    {
+        SectionEntry entry;
+        std::memcpy(&entry, data + sizeof(Header) + size_t(s) * sizeof(SectionEntry), sizeof(entry));
+        const uint32_t kind = s == 0 ? kSectionBase : kSectionLevel;
+        if (entry.kind != kind || entry.level != s || entry.offset != end || entry.size < 5 ||
+            entry.size > (uint64_t(1) << 40))
+            return fail(error, Status::malformed, "section %u: kind %u, level %u at %llu, %llu bytes", s, entry.kind,
+                        entry.level, (unsigned long long)entry.offset, (unsigned long long)entry.size);
+        if (s == 0 && entry.item_count != header.base_vertex_count)
+            return fail(error, Status::malformed, "base section: %u vertices, the header says %u", entry.item_count,
+                        header.base_vertex_count);
+        end += entry.size;
+        if (table)
+            table->push_back(entry);
+    }
+    if (end != header.file_size)
+        return fail(error, Status::malformed, "sections end at %llu, the header says the file has %llu bytes",
+                    (unsigned long long)end, (unsigned long long)header.file_size);
+    return Status::ok;
+}
+
+// The coded streams cannot describe more than this many items per byte (each item needs at least
+// a few binary decisions, and one decision costs at least 1/200 bit): a first, cheap check of the
+// declared counts against the bytes that back them, before anything is allocated.
+constexpr uint64_t kMaxItemsPerByte = 512;
+
+Status decodeBaseSection(Asset& asset, const uint8_t* data, ErrorInfo* error)
+{
+    const format::Header& h = asset.header;
+    const format::SectionEntry& entry = asset.table[0];
+    const uint8_t* bytes = data + entry.offset;
+    if (detail::crc32(bytes, size_t(entry.size)) != entry.crc)
+        return fail(error, Status::checksum_mismatch, "base section: checksum mismatch");
+    if (h.base_triangle_count > entry.size * kMaxItemsPerByte)
+        return fail(error, Status::malformed, "base section: %u triangles cannot fit in %llu bytes",
+                    h.base_triangle_count, (unsigned long long)entry.size);
+    detail::BaseGrid grid;
+    detail::Level level;
+    const char* message = "";
+    if (!detail::decodeBase(bytes, size_t(entry.size), h.base_vertex_count, h.base_triangle_count, h.position_bits,
+                            grid, level, &message))
+        return fail(error, Status::malformed, "base section: %s", message);
+    asset.positions.resize(h.base_vertex_count);
+    for (uint32_t v = 0; v < h.base_vertex_count; ++v)
+        asset.positions[v] = {detail::dequantize(h.bounds_min[0], grid.grid[size_t(v) * 3], h.position_step),
+                              detail::dequantize(h.bounds_min[1], grid.grid[size_t(v) * 3 + 1], h.position_step),
+                              detail::dequantize(h.bounds_min[2], grid.grid[size_t(v) * 3 + 2], h.position_step)};
+    asset.state.magnitude.assign(h.base_vertex_count, detail::CodingState::kUnknown);
+    LevelInfo info{};
+    info.vertex_count = level.vertex_count;
+    info.triangle_count = uint32_t(level.triangleCount());
+    info.section_bytes = entry.size;
+    info.prefix_bytes = entry.offset + entry.size;
+    asset.level_info.push_back(info);
+    asset.levels.push_back(std::move(level));
+    return Status::ok;
+}
+
+Status decodeLevelSection(Asset& asset, const uint8_t* data, uint32_t j, ErrorInfo* error)
+{
+    const format::Header& h = asset.header;
+    const format::SectionEntry& entry = asset.table[j];
+    const uint8_t* bytes = data + entry.offset;
+    if (detail::crc32(bytes, size_t(entry.size)) != entry.crc)
+        return fail(error, Status::checksum_mismatch, "level %u section: checksum mismatch", j);
+    const detail::Level& coarse = asset.levels[j - 1];
+    const size_t count = coarse.edges.size();
+    if (entry.item_count != count)
+        return fail(error, Status::malformed, "level %u section: %u vertices, the mesh has %zu edges to split", j,
+                    entry.item_count, count);
+    if (count > entry.size * kMaxItemsPerByte)
+        return fail(error, Status::malformed, "level %u section: %zu vertices cannot fit in %llu bytes", j, count,
+                    (unsigned long long)entry.size);
+
+    detail::Vector<detail::QuantizedCoefficient> coefficients(count);
+    const char* message = "";
+    if (!detail::decodeLevel(bytes, size_t(entry.size), coarse, coefficients.data(), asset.state,
+                             &message))
+        return fail(error, Status::malformed, "level %u section: %s", j, message);
+
+    detail::Level fine;
+    detail::subdivideLevel(coarse, fine, j < h.level_count);
+    const bool butterfly = (h.flags & format::kFlagButterfly) != 0;
+    asset.positions.resize(fine.vertex_count);
+    const Vec3* p = asset.positions.data();
+    LevelInfo info{};
+    info.vertex_count = fine.vertex_count;
+    info.triangle_count = uint32_t(fine.triangleCount());
+    info.section_bytes = entry.size;
+    info.prefix_bytes = entry.offset + entry.size;
+    info.new_vertices = uint32_t(count);
+    for (size_t e = 0; e < count; ++e)
+    {
+        const Vec3 prediction = detail::predictVertex(coarse, p, uint32_t(e), butterfly);
+        const detail::QuantizedCoefficient& c = coefficients[e];
+        asset.positions[coarse.vertex_count + e] =
+            c.vector ? detail::applyVector(prediction, c.q, h.coefficient_step)
+                     : detail::applyScalar(prediction, detail::edgeNormal(coarse, p, uint32_t(e)), c.q[0],
+                                           h.coefficient_step);
+        info.scalar_count += c.vector ? 0u : 1u;
+    }
+    asset.level_info.push_back(info);
+    asset.levels.push_back(std::move(fine));
+    asset.levels_loaded = j;
+    return Status::ok;
+}
+
+// The error bounds follow from the decoded levels (subdivision.h); they are recomputed whenever a
+// level arrives, since a finer level adds to the bounds of every coarser vertex.
+void updateErrorBounds(Asset& asset)
+{
+    const uint32_t vertices = asset.levels.back().vertex_count;
+    asset.errors.resize(vertices);
+    detail::Vector<float> scratch;
+    detail::computeErrorBounds(asset.levels.data(), asset.levels.size(), asset.positions.data(),
+                               asset.errors.data(), scratch);
+    for (uint32_t j = 1; j < asset.levels.size(); ++j)
+    {
+        float largest = 0.0f;
+        for (uint32_t v = asset.levels[j].first_vertex; v < asset.levels[j].vertex_count; ++v)
+            largest = std::max(largest, asset.errors[v]);
+        asset.level_info[j].max_error_bound = largest;
+    }
+}
+
+// Decodes every level whose bytes lie within `size` and are not decoded yet.
+Status decodeAvailable(Asset& asset, const uint8_t* data, size_t size, ErrorInfo* error)
+{
+    const uint32_t before = asset.levels_loaded;
+    for (uint32_t j = asset.levels_loaded + 1; j <= asset.header.level_count; ++j)
+    {
+        const format::SectionEntry& entry = asset.table[j];
+        if (entry.offset + entry.size > size)
+            break;
+        const Status s = decodeLevelSection(asset, data, j, error);
+        if (s != Status::ok)
+            return s;
+    }
+    if (asset.levels_loaded != before || asset.errors.empty())
+        updateErrorBounds(asset);
+    return Status::ok;
+}
+
+template <typename F> Status guarded(ErrorInfo* error, F&& f)
+{
+    try
+    {
+        return f();
+    }
+    catch (const std::bad_alloc&)
+    {
+        return fail(error, Status::out_of_memory, "out of memory");
+    }
+}
+
+} // namespace
+
+const char* statusName(Status status)
+{
+    switch (status)
+    {
+    case Status::ok:
+        return "ok";
+    case Status::bad_magic:
+        return "bad_magic";
+    case Status::unknown_version:
+        return "unknown_version";
+    case Status::truncated:
+        return "truncated";
+    case Status::checksum_mismatch:
+        return "checksum_mismatch";
+    case Status::trailing_bytes:
+        return "trailing_bytes";
+    case Status::malformed:
+        return "malformed";
+    case Status::out_of_memory:
+        return "out_of_memory";
+    case Status::invalid_argument:
+        return "invalid_argument";
+    }
+    return "unknown";
+}
+
+void setAllocator(void* (*allocate_function)(size_t), void (*deallocate_function)(void*))
+{
+    detail::g_allocate = allocate_function;
+    detail::g_deallocate = deallocate_function;
+}
+
+Status loadAsset(const void* data, size_t size, uint32_t flags, Asset** out, ErrorInfo* error)
+{
+    if (error)
+        *error = ErrorInfo{};
+    if (!out)
+        return fail(error, Status::invalid_argument, "no output pointer");
+    *out = nullptr;
+    const uint8_t* bytes = static_cast<const uint8_t*>(data);
+    return guarded(error,
+                   [&]
+                   {
+                       void* memory = detail::allocate(sizeof(Asset));
+                       if (!memory)
+                           return fail(error, Status::out_of_memory, "out of memory");
+                       Asset* asset = new (memory) Asset();
+                       auto discard = [&](Status s)
+                       {
+                           asset->~Asset();
+                           detail::deallocate(memory);
+                           return s;
+                       };
+                       try
+                       {
+                           Status s = readTable(bytes, size, asset->header, &asset->table, error);
+                           if (s != Status::ok)
+                               return discard(s);
+                           const uint64_t file_size = asset->header.file_size;
+                           if (size > file_size)
+                               return discard(fail(error, Status::trailing_bytes,
+                                                   "%llu bytes after the last section",
+                                                   (unsigned long long)(size - file_size)));
+                           const bool prefix = (flags & kLoadPrefix) != 0;
+                           const uint64_t needed =
+                               prefix ? asset->table[0].offset + asset->table[0].size : file_size;
+                           if (size < needed)
+                               return discard(fail(error, Status::truncated,
+                                                   "truncated: %zu bytes, %s needs %llu", size,
+                                                   prefix ? "the base mesh" : "the asset",
+                                                   (unsigned long long)needed));
+                           s = decodeBaseSection(*asset, bytes, error);
+                           if (s == Status::ok)
+                               s = decodeAvailable(*asset, bytes, size, error);
+                           if (s != Status::ok)
+                               return discard(s);
+                       }
+                       catch (...)
+                       {
+                           discard(Status::out_of_memory);
+                           throw;
+                       }
+                       *out = asset;
+                       return Status::ok;
+                   });
+}
+
+Status streamAsset(Asset* asset, const void* data, size_t size, ErrorInfo* error)
+{
+    if (error)
+        *error = ErrorInfo{};
+    if (!asset || !data)
+        return fail(error, Status::invalid_argument, "no asset or no data");
+    if (size > asset->header.file_size)
+        return fail(error, Status::trailing_bytes, "%llu bytes after the last section",
+                    (unsigned long long)(size - asset->header.file_size));
+    // The header and table must be the ones this asset was loaded from.
+    const size_t table_end = sizeof(format::Header) + asset->table.size() * sizeof(format::SectionEntry);
+    if (size < table_end || std::memcmp(data, &asset->header, sizeof(format::Header)) != 0 ||
+        std::memcmp(static_cast<const uint8_t*>(data) + sizeof(format::Header), asset->table.data(),
+                    table_end - sizeof(format::Header)) != 0)
+        return fail(error, Status::invalid_argument, "the data is not the asset that was loaded");
+    return guarded(error,
+                   [&] { return decodeAvailable(*asset, static_cast<const uint8_t*>(data), size, error); });
+}
+
+void destroyAsset(Asset* asset)
+{
+    if (!asset)
+        return;
+    asset->~Asset();
+    detail::deallocate(asset);
+}
+
+Status peekAsset(const void* data, size_t size, AssetInfo* info, ErrorInfo* error)
+{
+    if (error)
+        *error = ErrorInfo{};
+    if (!info)
+        return fail(error, Status::invalid_argument, "no output pointer");
+    format::Header h;
+    const Status s = readTable(static_cast<const uint8_t*>(data), size, h, nullptr, error);
+    if (s != Status::ok)
+        return s;
+    *info = AssetInfo{};
+    info->level_count = h.level_count;
+    info->base_vertex_count = h.base_vertex_count;
+    info->base_triangle_count = h.base_triangle_count;
+    info->input_vertex_count = h.input_vertex_count;
+    info->input_triangle_count = h.input_triangle_count;
+    std::memcpy(info->bounds_min, h.bounds_min, sizeof(h.bounds_min));
+    std::memcpy(info->bounds_max, h.bounds_max, sizeof(h.bounds_max));
+    info->coefficient_step = h.coefficient_step;
+    info->file_size = h.file_size;
+    return Status::ok;
+}
+
+uint64_t levelPrefixBytes(const void* data, size_t size, uint32_t level)
+{
+    format::Header h;
+    if (readTable(static_cast<const uint8_t*>(data), size, h, nullptr, nullptr) != Status::ok ||
+        level > h.level_count)
+        return 0;
+    format::SectionEntry entry;
+    std::memcpy(&entry, static_cast<const uint8_t*>(data) + sizeof(h) + size_t(level) * sizeof(entry),
+                sizeof(entry));
+    return entry.offset + entry.size;
+}
+
+AssetInfo getAssetInfo(const Asset* asset)
+{
+    AssetInfo info{};
+    if (!asset)
+        return info;
+    const format::Header& h = asset->header;
+    info.level_count = h.level_count;
+    info.levels_loaded = asset->levels_loaded;
+    info.base_vertex_count = h.base_vertex_count;
+    info.base_triangle_count = h.base_triangle_count;
+    info.input_vertex_count = h.input_vertex_count;
+    info.input_triangle_count = h.input_triangle_count;
+    std::memcpy(info.bounds_min, h.bounds_min, sizeof(h.bounds_min));
+    std::memcpy(info.bounds_max, h.bounds_max, sizeof(h.bounds_max));
+    info.coefficient_step = h.coefficient_step;
+    info.file_size = h.file_size;
+    return info;
+}
+
+size_t levelVertexCount(const Asset* asset, uint32_t level)
+{
+    return asset && level <= asset->levels_loaded ? asset->levels[level].vertex_count : 0;
+}
+
+size_t levelTriangleCount(const Asset* asset, uint32_t level)
+{
+    return asset && level <= asset->levels_loaded ? asset->levels[level].triangleCount() : 0;
+}
+
+const uint32_t* levelIndices(const Asset* asset, uint32_t level)
+{
+    return asset && level <= asset->levels_loaded ? asset->levels[level].faces.data() : nullptr;
+}
+
+bool getLevelInfo(const Asset* asset, uint32_t level, LevelInfo* info)
+{
+    if (!asset || !info || level > asset->levels_loaded)
+        return false;
+    *info = asset->level_info[level];
+    return true;
+}
+
+const float* assetPositions(const Asset* asset)
+{
+    static_assert(sizeof(Vec3) == 12, "positions are packed x, y, z floats");
+    return asset ? &asset->positions.data()->x : nullptr;
+}
+
+const float* vertexErrorBounds(const Asset* asset)
+{
+    return asset ? asset->errors.data() : nullptr;
+}
+
+} // namespace wavelod

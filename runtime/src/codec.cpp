@@ -1,0 +1,366 @@
+#include "codec.h"
+
+#include <algorithm>
+
+namespace wavelod::detail
+{
+
+namespace
+{
+
+// ---- base mesh -------------------------------------------------------------------------------
+//
+// Faces are coded one after the other. Most share a side with a recent face: the recent faces'
+// sides wait in a FIFO, and such a face is the FIFO slot of that side (reversed) plus its third
+// vertex. The others spell out three vertices. A vertex is "new" (the next id: its position
+// follows), a slot of a small most-recently-used cache, or an explicit distance back from the next
+// id. New positions are predicted by the parallelogram rule across the shared side (Touma and
+// Gotsman 1998) or, without one, by the previous new vertex; the residual is coded per axis.
+
+constexpr uint32_t kFifoSize = 32;  // sides remembered: slot 32 means "no shared side"
+constexpr uint32_t kCacheSize = 16; // vertices remembered
+
+struct FifoSide
+{
+    uint32_t a, b, opposite; // side a -> b of an earlier face whose third vertex is `opposite`
+};
+
+struct BaseModels
+{
+    SymbolModel<6> side;
+    BitModel is_new[2]; // by whether the face came through a shared side
+    BitModel is_cached;
+    SymbolModel<4> cache_slot;
+    UIntModel back;
+    IntModel parallelogram[3];
+    IntModel delta[3];
+    BitModel crease;
+};
+
+struct BaseState
+{
+    FifoSide fifo[kFifoSize];
+    uint32_t fifo_count = 0, fifo_head = 0; // head: where the next side goes
+    uint32_t cache[kCacheSize];
+    uint32_t cache_count = 0;
+    uint32_t next_vertex = 0;
+    int64_t last[3] = {0, 0, 0}; // grid of the previous new vertex
+
+    const FifoSide& side(uint32_t slot) const { return fifo[(fifo_head + kFifoSize - 1 - slot) % kFifoSize]; }
+
+    int findSide(uint32_t a, uint32_t b) const
+    {
+        for (uint32_t s = 0; s < fifo_count; ++s)
+            if (side(s).a == a && side(s).b == b)
+                return int(s);
+        return -1;
+    }
+
+    int findCached(uint32_t v) const
+    {
+        for (uint32_t i = 0; i < cache_count; ++i)
+            if (cache[i] == v)
+                return int(i);
+        return -1;
+    }
+
+    void touch(uint32_t v)
+    {
+        int i = findCached(v);
+        uint32_t at = i >= 0 ? uint32_t(i) : std::min(cache_count, kCacheSize - 1);
+        if (i < 0 && cache_count < kCacheSize)
+            ++cache_count;
+        for (; at > 0; --at)
+            cache[at] = cache[at - 1];
+        cache[0] = v;
+    }
+
+    void finishFace(const uint32_t v[3])
+    {
+        for (int k = 0; k < 3; ++k)
+        {
+            fifo[fifo_head] = {v[k], v[(k + 1) % 3], v[(k + 2) % 3]};
+            fifo_head = (fifo_head + 1) % kFifoSize;
+            fifo_count = std::min(fifo_count + 1, kFifoSize);
+        }
+        for (int k = 0; k < 3; ++k)
+            touch(v[k]);
+    }
+};
+
+int64_t clampGrid(int64_t x, uint32_t bits)
+{
+    return std::clamp<int64_t>(x, 0, (int64_t(1) << bits) - 1);
+}
+
+// ---- levels ----------------------------------------------------------------------------------
+//
+// Per new vertex, in edge order: a kind bit (context: crease edge), then the scalar (context: the
+// magnitude class of the edge's end vertices, which predicts the size of the detail) or the three
+// vector components.
+
+constexpr int kMagnitudeClasses = 4;
+
+struct LevelModels
+{
+    BitModel kind[2];
+    IntModel scalar[kMagnitudeClasses];
+    IntModel vector[3];
+};
+
+uint8_t magnitudeOf(const QuantizedCoefficient& c)
+{
+    uint32_t m = 0;
+    for (int k = 0; k < (c.vector ? 3 : 1); ++k)
+        m = std::max(m, uint32_t(c.q[k] < 0 ? -int64_t(c.q[k]) : c.q[k]));
+    uint8_t bits = 0;
+    while (m != 0 && bits < 31)
+    {
+        m >>= 1;
+        ++bits;
+    }
+    return bits;
+}
+
+int magnitudeContext(const CodingState& state, const Edge& e)
+{
+    uint8_t ma = state.magnitude[e.a], mb = state.magnitude[e.b];
+    if (ma == CodingState::kUnknown && mb == CodingState::kUnknown)
+        return kMagnitudeClasses - 1;
+    if (ma == CodingState::kUnknown)
+        ma = mb;
+    if (mb == CodingState::kUnknown)
+        mb = ma;
+    return std::min((ma + mb + 1) / 2, kMagnitudeClasses - 1);
+}
+
+} // namespace
+
+void encodeBase(const BaseGrid& base, const Level& level, uint32_t position_bits, std::vector<uint8_t>& out)
+{
+    RangeEncoder rc(out);
+    BaseModels models;
+    BaseState state;
+    auto position = [&](uint32_t v, const int64_t predicted[3], IntModel* m)
+    {
+        for (int k = 0; k < 3; ++k)
+        {
+            const int64_t value = base.grid[size_t(v) * 3 + k];
+            m[k].encode(rc, int32_t(value - clampGrid(predicted[k], position_bits)));
+            state.last[k] = value;
+        }
+    };
+    auto reference = [&](uint32_t v, int through_side, const int64_t* predicted)
+    {
+        rc.bit(models.is_new[through_side], v == state.next_vertex);
+        if (v == state.next_vertex)
+        {
+            ++state.next_vertex;
+            position(v, predicted ? predicted : state.last, predicted ? models.parallelogram : models.delta);
+            return;
+        }
+        const int slot = state.findCached(v);
+        rc.bit(models.is_cached, slot >= 0);
+        if (slot >= 0)
+            models.cache_slot.encode(rc, uint32_t(slot));
+        else
+            models.back.encode(rc, state.next_vertex - 1 - v);
+    };
+
+    const size_t faces = base.faces.size() / 3;
+    for (size_t f = 0; f < faces; ++f)
+    {
+        const uint32_t* v = &base.faces[f * 3];
+        const int slot = state.findSide(v[1], v[0]);
+        models.side.encode(rc, slot >= 0 ? uint32_t(slot) : kFifoSize);
+        if (slot >= 0)
+        {
+            const FifoSide& s = state.side(uint32_t(slot));
+            int64_t predicted[3];
+            for (int k = 0; k < 3; ++k)
+                predicted[k] = int64_t(base.grid[size_t(s.a) * 3 + k]) + base.grid[size_t(s.b) * 3 + k] -
+                               base.grid[size_t(s.opposite) * 3 + k];
+            reference(v[2], 1, predicted);
+        }
+        else
+        {
+            for (int k = 0; k < 3; ++k)
+                reference(v[k], 0, nullptr);
+        }
+        state.finishFace(v);
+    }
+    for (const Edge& e : level.edges)
+        rc.bit(models.crease, e.crease);
+    rc.finish();
+}
+
+bool decodeBase(const uint8_t* data, size_t size, uint32_t vertex_count, uint32_t triangle_count,
+                uint32_t position_bits, BaseGrid& base, Level& level, const char** message)
+{
+    RangeDecoder rc(data, size);
+    BaseModels models;
+    BaseState state;
+    base.faces.assign(size_t(triangle_count) * 3, 0);
+    base.grid.assign(size_t(vertex_count) * 3, 0);
+    const char* failure = nullptr;
+    auto position = [&](uint32_t v, const int64_t predicted[3], IntModel* m)
+    {
+        for (int k = 0; k < 3; ++k)
+        {
+            int32_t residual;
+            if (!m[k].decode(rc, residual))
+                return failure = "a position residual is out of range", false;
+            const int64_t value = clampGrid(predicted[k], position_bits) + residual;
+            if (value < 0 || value >= (int64_t(1) << position_bits))
+                return failure = "a base position lies outside the grid", false;
+            base.grid[size_t(v) * 3 + k] = uint32_t(value);
+            state.last[k] = value;
+        }
+        return true;
+    };
+    auto reference = [&](uint32_t& v, int through_side, const int64_t* predicted)
+    {
+        if (rc.bit(models.is_new[through_side]))
+        {
+            if (state.next_vertex >= vertex_count)
+                return failure = "the base mesh references more vertices than it declares", false;
+            v = state.next_vertex++;
+            return position(v, predicted ? predicted : state.last,
+                            predicted ? models.parallelogram : models.delta);
+        }
+        if (rc.bit(models.is_cached))
+        {
+            const uint32_t slot = models.cache_slot.decode(rc);
+            if (slot >= state.cache_count)
+                return failure = "a vertex cache slot is empty", false;
+            v = state.cache[slot];
+            return true;
+        }
+        uint32_t back;
+        if (!models.back.decode(rc, back) || back >= state.next_vertex)
+            return failure = "a vertex reference points before the first vertex", false;
+        v = state.next_vertex - 1 - back;
+        return true;
+    };
+
+    for (uint32_t f = 0; f < triangle_count && !failure; ++f)
+    {
+        uint32_t* v = &base.faces[size_t(f) * 3];
+        const uint32_t slot = models.side.decode(rc);
+        if (slot < kFifoSize)
+        {
+            if (slot >= state.fifo_count)
+            {
+                failure = "a face refers to a side that was never coded";
+                break;
+            }
+            const FifoSide s = state.side(slot);
+            v[0] = s.b;
+            v[1] = s.a;
+            int64_t predicted[3];
+            for (int k = 0; k < 3; ++k)
+                predicted[k] = int64_t(base.grid[size_t(s.a) * 3 + k]) + base.grid[size_t(s.b) * 3 + k] -
+                               base.grid[size_t(s.opposite) * 3 + k];
+            if (!reference(v[2], 1, predicted))
+                break;
+        }
+        else if (slot == kFifoSize)
+        {
+            if (!reference(v[0], 0, nullptr) || !reference(v[1], 0, nullptr) || !reference(v[2], 0, nullptr))
+                break;
+        }
+        else
+        {
+            failure = "a face has an unknown side code";
+            break;
+        }
+        if (v[0] == v[1] || v[1] == v[2] || v[2] == v[0])
+        {
+            failure = "a base triangle repeats a vertex";
+            break;
+        }
+        state.finishFace(v);
+        if (rc.overrun())
+            failure = "the base mesh stream ends early";
+    }
+    if (!failure && state.next_vertex != vertex_count)
+        failure = "the base mesh declares vertices that no triangle uses";
+    if (!failure)
+    {
+        level.faces = base.faces;
+        if (!buildBaseLevel(level, vertex_count))
+            failure = "the base mesh has an invalid triangle";
+    }
+    if (!failure)
+        for (Edge& e : level.edges)
+            e.crease = uint8_t(rc.bit(models.crease));
+    if (!failure && !rc.exhausted())
+        failure = rc.overrun() ? "the base mesh stream ends early" : "the base mesh stream has bytes left over";
+    if (failure && message)
+        *message = failure;
+    return failure == nullptr;
+}
+
+void encodeLevel(const Level& coarse, const QuantizedCoefficient* coefficients, CodingState& state,
+                 std::vector<uint8_t>& out)
+{
+    RangeEncoder rc(out);
+    LevelModels models;
+    const size_t count = coarse.edges.size();
+    const size_t first = coarse.vertex_count;
+    state.magnitude.resize(first + count, CodingState::kUnknown);
+    for (size_t i = 0; i < count; ++i)
+    {
+        const Edge& e = coarse.edges[i];
+        const QuantizedCoefficient& c = coefficients[i];
+        rc.bit(models.kind[e.crease], c.vector);
+        if (c.vector)
+            for (int k = 0; k < 3; ++k)
+                models.vector[k].encode(rc, c.q[k]);
+        else
+            models.scalar[magnitudeContext(state, e)].encode(rc, c.q[0]);
+        state.magnitude[first + i] = magnitudeOf(c);
+    }
+    rc.finish();
+}
+
+bool decodeLevel(const uint8_t* data, size_t size, const Level& coarse, QuantizedCoefficient* coefficients,
+                 CodingState& state, const char** message)
+{
+    RangeDecoder rc(data, size);
+    LevelModels models;
+    const size_t count = coarse.edges.size();
+    const size_t first = coarse.vertex_count;
+    state.magnitude.resize(first + count, CodingState::kUnknown);
+    const char* failure = nullptr;
+    for (size_t i = 0; i < count && !failure; ++i)
+    {
+        const Edge& e = coarse.edges[i];
+        QuantizedCoefficient& c = coefficients[i];
+        c.vector = uint8_t(rc.bit(models.kind[e.crease]));
+        bool ok = true;
+        if (c.vector)
+            for (int k = 0; k < 3; ++k)
+                ok = ok && models.vector[k].decode(rc, c.q[k]);
+        else
+        {
+            ok = models.scalar[magnitudeContext(state, e)].decode(rc, c.q[0]);
+            c.q[1] = c.q[2] = 0;
+        }
+        for (int k = 0; k < 3; ++k)
+            ok = ok && c.q[k] >= -kMaxCoefficient && c.q[k] <= kMaxCoefficient;
+        if (!ok)
+            failure = "a coefficient is out of range";
+        state.magnitude[first + i] = magnitudeOf(c);
+        // A hostile stream can claim millions of vertices in a few bytes: stop at the first overrun.
+        if ((i & 1023) == 0 && rc.overrun())
+            failure = "the level stream ends early";
+    }
+    if (!failure && !rc.exhausted())
+        failure = rc.overrun() ? "the level stream ends early" : "the level stream has bytes left over";
+    if (failure && message)
+        *message = failure;
+    return failure == nullptr;
+}
+
+} // namespace wavelod::detail

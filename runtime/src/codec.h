@@ -1,0 +1,59 @@
+// The payloads of the asset's sections: the base mesh (connectivity, quantized positions, crease
+// flags) and each level (one coefficient per new vertex). Encoder and decoder sit side by side and
+// share every model, so a change to one is a change to both. docs/format.md describes the streams.
+#pragma once
+
+#include "range_coder.h"
+#include "subdivision.h"
+
+#include <cstdint>
+#include <vector>
+
+namespace wavelod::detail
+{
+
+// The base mesh as coded: faces in coding order, each vertex referenced first by the face that
+// introduces it (vertex ids rise in order of first use), grid coordinates per vertex.
+struct BaseGrid
+{
+    Vector<uint32_t> faces;
+    Vector<uint32_t> grid; // 3 per vertex, each < 2^position_bits
+};
+
+struct QuantizedCoefficient
+{
+    uint8_t vector = 0; // 0: q[0] along the edge normal; 1: q[0..2] along x, y, z
+    int32_t q[3] = {0, 0, 0};
+};
+
+// What the coders carry from level to level: a small magnitude class of every vertex's coefficient
+// (base vertices have none: kUnknown).
+struct CodingState
+{
+    static constexpr uint8_t kUnknown = 255;
+    Vector<uint8_t> magnitude;
+};
+
+// Reorders nothing: the faces must already be in coding order with vertices numbered by first use
+// (the cooker's orderForCoding does both). `level` is the base level built from the same faces,
+// with its crease flags set.
+void encodeBase(const BaseGrid& base, const Level& level, uint32_t position_bits, std::vector<uint8_t>& out);
+
+// Decodes faces and grid coordinates, builds `level` (edges included) and sets its crease flags.
+// Returns false on any stream that no encoder writes (message names the reason).
+bool decodeBase(const uint8_t* data, size_t size, uint32_t vertex_count, uint32_t triangle_count,
+                uint32_t position_bits, BaseGrid& base, Level& level, const char** message);
+
+// Level j+1's stream: one coefficient per edge of `coarse` (level j).
+void encodeLevel(const Level& coarse, const QuantizedCoefficient* coefficients, CodingState& state,
+                 std::vector<uint8_t>& out);
+
+// Decodes level j+1's coefficients (one per edge of `coarse`) and extends `state`. Returns false on
+// a malformed stream.
+bool decodeLevel(const uint8_t* data, size_t size, const Level& coarse, QuantizedCoefficient* coefficients,
+                 CodingState& state, const char** message);
+
+// Bounds every coefficient must respect: a larger magnitude means a hostile or broken stream.
+constexpr int32_t kMaxCoefficient = (1 << 28) - 1;
+
+} // namespace wavelod::detail

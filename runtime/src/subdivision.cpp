@@ -1,0 +1,275 @@
+// 1->4 subdivision connectivity and the averaging step (the paper's section 3.2; the butterfly
+// stencil of Dyn, Levin and Gregory 1990, "A butterfly subdivision scheme for surface
+// interpolation with tension control").
+#include "subdivision.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace wavelod::detail
+{
+
+namespace
+{
+
+struct SideRef
+{
+    uint64_t key; // (min << 32) | max
+    uint32_t face;
+    uint8_t side;
+};
+
+Vec3 sub(Vec3 a, Vec3 b)
+{
+    return {a.x - b.x, a.y - b.y, a.z - b.z};
+}
+
+Vec3 cross(Vec3 a, Vec3 b)
+{
+    return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
+
+float length(Vec3 a)
+{
+    return std::sqrt(a.x * a.x + a.y * a.y + a.z * a.z);
+}
+
+void attach(Edge& e, uint32_t face, uint8_t side)
+{
+    const int slot = e.face[0] == kNone ? 0 : 1;
+    e.face[slot] = face;
+    e.side[slot] = side;
+}
+
+Edge makeEdge(uint32_t a, uint32_t b, uint8_t crease)
+{
+    Edge e{};
+    e.a = a;
+    e.b = b;
+    e.face[0] = e.face[1] = kNone;
+    e.crease = crease;
+    return e;
+}
+
+// The vertex of face f opposite its side s.
+uint32_t opposite(const Level& level, uint32_t f, uint8_t s)
+{
+    return level.faces[size_t(f) * 3 + (s + 2u) % 3u];
+}
+
+// Across side s of face f: the vertex opposite that side in the neighbouring face, or kNone when
+// the side is a boundary or a crease (the stencil must not reach across a crease: it would pull the
+// vertex off the flat side).
+uint32_t wing(const Level& level, uint32_t f, uint32_t s)
+{
+    const Edge& e = level.edges[level.face_edges[size_t(f) * 3 + s]];
+    if (e.crease || e.face[1] == kNone)
+        return kNone;
+    const int other = e.face[0] == f && e.side[0] == s ? 1 : 0;
+    return opposite(level, e.face[other], e.side[other]);
+}
+
+} // namespace
+
+bool buildBaseLevel(Level& level, uint32_t vertex_count)
+{
+    const size_t faces = level.triangleCount();
+    level.first_vertex = 0;
+    level.vertex_count = vertex_count;
+    std::vector<SideRef> sides(faces * 3);
+    for (size_t f = 0; f < faces; ++f)
+    {
+        const uint32_t* v = &level.faces[f * 3];
+        if (v[0] >= vertex_count || v[1] >= vertex_count || v[2] >= vertex_count || v[0] == v[1] ||
+            v[1] == v[2] || v[2] == v[0])
+            return false;
+        for (uint8_t k = 0; k < 3; ++k)
+        {
+            const uint32_t a = v[k], b = v[(k + 1) % 3];
+            sides[f * 3 + k] = {(uint64_t(std::min(a, b)) << 32) | std::max(a, b), uint32_t(f), k};
+        }
+    }
+    std::sort(sides.begin(), sides.end(),
+              [](const SideRef& x, const SideRef& y)
+              { return x.key != y.key ? x.key < y.key : x.face != y.face ? x.face < y.face : x.side < y.side; });
+
+    level.edges.clear();
+    level.face_edges.assign(faces * 3, kNone);
+    for (size_t i = 0; i < sides.size();)
+    {
+        size_t j = i;
+        while (j < sides.size() && sides[j].key == sides[i].key)
+            ++j;
+        // More than two faces on one pair (non-manifold): edges of two faces each, in face order.
+        for (size_t k = i; k < j; k += 2)
+        {
+            const uint32_t id = uint32_t(level.edges.size());
+            Edge e = makeEdge(uint32_t(sides[i].key >> 32), uint32_t(sides[i].key), 0);
+            for (size_t m = k; m < std::min(j, k + 2); ++m)
+            {
+                attach(e, sides[m].face, sides[m].side);
+                level.face_edges[size_t(sides[m].face) * 3 + sides[m].side] = id;
+            }
+            level.edges.push_back(e);
+        }
+        i = j;
+    }
+    return true;
+}
+
+void subdivideLevel(const Level& coarse, Level& fine, bool with_edges)
+{
+    const size_t faces = coarse.triangleCount();
+    const uint32_t edge_count = uint32_t(coarse.edges.size());
+    const uint32_t first = coarse.vertex_count;
+    fine.first_vertex = first;
+    fine.vertex_count = first + edge_count;
+    fine.faces.resize(faces * 12);
+    fine.face_edges.clear();
+    fine.edges.clear();
+
+    for (size_t f = 0; f < faces; ++f)
+    {
+        const uint32_t* v = &coarse.faces[f * 3];
+        const uint32_t* e = &coarse.face_edges[f * 3];
+        const uint32_t m0 = first + e[0], m1 = first + e[1], m2 = first + e[2];
+        const uint32_t children[12] = {v[0], m0, m2, m0, v[1], m1, m2, m1, v[2], m0, m1, m2};
+        std::copy(children, children + 12, &fine.faces[f * 12]);
+    }
+    if (!with_edges)
+        return;
+
+    fine.edges.resize(size_t(edge_count) * 2 + faces * 3);
+    fine.face_edges.resize(faces * 12);
+    for (uint32_t e = 0; e < edge_count; ++e)
+    {
+        const Edge& c = coarse.edges[e];
+        fine.edges[size_t(e) * 2] = makeEdge(c.a, first + e, c.crease);
+        fine.edges[size_t(e) * 2 + 1] = makeEdge(first + e, c.b, c.crease);
+    }
+    // The half of coarse edge e that ends at vertex x.
+    auto half = [&](uint32_t e, uint32_t x) { return coarse.edges[e].a == x ? e * 2 : e * 2 + 1; };
+    for (size_t f = 0; f < faces; ++f)
+    {
+        const uint32_t* v = &coarse.faces[f * 3];
+        const uint32_t* e = &coarse.face_edges[f * 3];
+        const uint32_t m0 = first + e[0], m1 = first + e[1], m2 = first + e[2];
+        const uint32_t inner = edge_count * 2 + uint32_t(f) * 3;
+        fine.edges[inner + 0] = makeEdge(m0, m1, 0);
+        fine.edges[inner + 1] = makeEdge(m1, m2, 0);
+        fine.edges[inner + 2] = makeEdge(m2, m0, 0);
+        const uint32_t sides[12] = {half(e[0], v[0]), inner + 2,        half(e[2], v[0]),
+                                    half(e[0], v[1]), half(e[1], v[1]), inner + 0,
+                                    inner + 1,        half(e[1], v[2]), half(e[2], v[2]),
+                                    inner + 0,        inner + 1,        inner + 2};
+        for (uint32_t k = 0; k < 12; ++k)
+        {
+            const uint32_t child = uint32_t(f) * 4 + k / 3;
+            fine.face_edges[f * 12 + k] = sides[k];
+            attach(fine.edges[sides[k]], child, uint8_t(k % 3));
+        }
+    }
+}
+
+Vec3 predictVertex(const Level& level, const Vec3* p, uint32_t edge, bool butterfly)
+{
+    const Edge& e = level.edges[edge];
+    const Vec3 a = p[e.a], b = p[e.b];
+    const Vec3 mid{(a.x + b.x) * 0.5f, (a.y + b.y) * 0.5f, (a.z + b.z) * 0.5f};
+    if (!butterfly || e.crease || e.face[1] == kNone)
+        return mid;
+    const uint32_t f0 = e.face[0], f1 = e.face[1];
+    const uint32_t s0 = e.side[0], s1 = e.side[1];
+    const uint32_t w[4] = {wing(level, f0, (s0 + 1) % 3), wing(level, f0, (s0 + 2) % 3),
+                           wing(level, f1, (s1 + 1) % 3), wing(level, f1, (s1 + 2) % 3)};
+    if (w[0] == kNone || w[1] == kNone || w[2] == kNone || w[3] == kNone)
+        return mid;
+    const Vec3 c = p[opposite(level, f0, uint8_t(s0))], d = p[opposite(level, f1, uint8_t(s1))];
+    const Vec3 w0 = p[w[0]], w1 = p[w[1]], w2 = p[w[2]], w3 = p[w[3]];
+    return {mid.x + (c.x + d.x) * 0.125f - (w0.x + w1.x + w2.x + w3.x) * 0.0625f,
+            mid.y + (c.y + d.y) * 0.125f - (w0.y + w1.y + w2.y + w3.y) * 0.0625f,
+            mid.z + (c.z + d.z) * 0.125f - (w0.z + w1.z + w2.z + w3.z) * 0.0625f};
+}
+
+Vec3 edgeNormal(const Level& level, const Vec3* p, uint32_t edge)
+{
+    const Edge& e = level.edges[edge];
+    Vec3 sum{0.0f, 0.0f, 0.0f};
+    for (int i = 0; i < 2; ++i)
+    {
+        if (e.face[i] == kNone)
+            continue;
+        const uint32_t* v = &level.faces[size_t(e.face[i]) * 3];
+        const Vec3 n = cross(sub(p[v[1]], p[v[0]]), sub(p[v[2]], p[v[0]]));
+        const float len = length(n);
+        if (len > 0.0f)
+            sum = {sum.x + n.x / len, sum.y + n.y / len, sum.z + n.z / len};
+    }
+    const float len = length(sum);
+    return len > 0.0f ? Vec3{sum.x / len, sum.y / len, sum.z / len} : Vec3{0.0f, 0.0f, 0.0f};
+}
+
+void computeErrorBounds(const Level* levels, size_t count, const Vec3* p, float* bounds, Vector<float>& scratch)
+{
+    const size_t vertices = levels[count - 1].vertex_count;
+    std::fill(bounds, bounds + vertices, 0.0f);
+    const size_t finest_faces = levels[count - 1].triangleCount();
+    scratch.assign(finest_faces * 2, 0.0f);
+    float* finer = scratch.data();                // B_j+1 per face of level j+1
+    float* here = scratch.data() + finest_faces; // B_j per face of level j
+    for (size_t j = count - 1; j-- > 0;)
+    {
+        const Level& coarse = levels[j];
+        const uint32_t first = coarse.vertex_count;
+        for (size_t f = 0; f < coarse.triangleCount(); ++f)
+        {
+            const uint32_t* e = &coarse.face_edges[f * 3];
+            float largest = 0.0f;
+            for (int k = 0; k < 3; ++k)
+            {
+                const Edge& edge = coarse.edges[e[k]];
+                const Vec3 a = p[edge.a], b = p[edge.b], m = p[first + e[k]];
+                const Vec3 d{m.x - (a.x + b.x) * 0.5f, m.y - (a.y + b.y) * 0.5f, m.z - (a.z + b.z) * 0.5f};
+                largest = std::max(largest, length(d));
+            }
+            float below = 0.0f;
+            if (j + 2 < count)
+                for (size_t c = 0; c < 4; ++c)
+                    below = std::max(below, finer[f * 4 + c]);
+            here[f] = largest + below;
+        }
+        for (size_t e = 0; e < coarse.edges.size(); ++e)
+        {
+            const Edge& edge = coarse.edges[e];
+            float b = here[edge.face[0]];
+            if (edge.face[1] != kNone)
+                b = std::max(b, here[edge.face[1]]);
+            bounds[first + e] = b;
+        }
+        std::swap(finer, here);
+    }
+    // Dependency closure, finest first so that it carries all the way up: the vertex on an edge of
+    // level j (j >= 1) needs the corners of that edge's faces.
+    for (size_t j = count - 1; j-- > 1;)
+    {
+        const Level& level = levels[j];
+        for (size_t e = 0; e < level.edges.size(); ++e)
+        {
+            const Edge& edge = level.edges[e];
+            const float b = bounds[level.vertex_count + e];
+            for (uint32_t face : edge.face)
+            {
+                if (face == kNone)
+                    continue;
+                for (int k = 0; k < 3; ++k)
+                {
+                    const uint32_t v = level.faces[size_t(face) * 3 + size_t(k)];
+                    if (v >= level.first_vertex)
+                        bounds[v] = std::max(bounds[v], b);
+                }
+            }
+        }
+    }
+}
+
+} // namespace wavelod::detail

@@ -1,0 +1,101 @@
+// The regular mesh's connectivity and the reconstruction of its vertices: what the runtime does to
+// rebuild every level and what the cooker calls, unchanged, to compute the coefficients against
+// the mesh as the runtime rebuilds it (DESIGN.md, "Closed-loop coding").
+//
+// Level j+1 follows from level j by structure alone, with no search or hashing:
+//
+//            v2                     face f of level j, sides k = (v_k, v_k+1), mid m_k on side k
+//           /  \                    children 4f+0 = (v0, m0, m2)   4f+1 = (m0, v1, m1)
+//         m2 -- m1                           4f+2 = (m2, m1, v2)   4f+3 = (m0, m1, m2)
+//        /  \  /  \                 edge e = (a, b) of level j gives the new vertex
+//      v0 -- m0 -- v1                   first_vertex(j+1) + e, and the edges 2e = (a, m), 2e+1 = (m, b);
+//                                   side k of child 4f+3 is the edge 2E + 3f + k (E = edges of level j).
+//
+// The base level's edges are the sorted, distinct vertex pairs; an edge with more than two faces
+// (a non-manifold input) is split into edges of at most two faces, paired in face order.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include "allocator.h"
+
+#include <cmath>
+
+namespace wavelod::detail
+{
+
+constexpr uint32_t kNone = UINT32_MAX;
+
+struct Vec3
+{
+    float x, y, z;
+};
+
+struct Edge
+{
+    uint32_t a, b;       // end vertices
+    uint32_t face[2];    // kNone when absent (a boundary edge has one face)
+    uint8_t side[2];     // which side of face[i] the edge is
+    uint8_t crease;      // 1 on a feature edge: the prediction stays on the edge
+    uint8_t padding[5];
+};
+static_assert(sizeof(Edge) == 24, "Edge is packed for the level tables");
+
+struct Level
+{
+    uint32_t first_vertex = 0; // ids of the vertices this level adds (0 for the base)
+    uint32_t vertex_count = 0; // vertices of the whole level (all coarser ones included)
+    Vector<uint32_t> faces;      // 3 vertex ids per triangle
+    Vector<uint32_t> face_edges; // 3 edge ids per triangle, side k = (v_k, v_k+1)
+    Vector<Edge> edges;          // empty on the finest level (nothing splits it)
+
+    size_t triangleCount() const { return faces.size() / 3; }
+};
+
+// Builds the base level's edges (crease flags all zero: the caller sets them) from its faces.
+// Returns false for a face with a repeated vertex or a vertex id outside [0, vertex_count).
+bool buildBaseLevel(Level& level, uint32_t vertex_count);
+
+// The next level's faces, face edges and (unless `last`) edges, by the rule above.
+void subdivideLevel(const Level& coarse, Level& fine, bool with_edges);
+
+// The averaging step for edge e of `level`: the butterfly stencil (8 points, 1/2, 1/8, -1/16) where
+// its whole stencil exists and no crease is near, otherwise the edge's midpoint.
+Vec3 predictVertex(const Level& level, const Vec3* positions, uint32_t edge, bool butterfly);
+
+// The direction of edge e's scalar coefficients: the normalized sum of its faces' unit normals;
+// zero when both faces are degenerate.
+Vec3 edgeNormal(const Level& level, const Vec3* positions, uint32_t edge);
+
+// The base grid and the coefficient step, as the runtime applies them.
+inline float dequantize(float origin, uint32_t q, float step)
+{
+    return origin + float(q) * step;
+}
+
+inline Vec3 applyScalar(Vec3 prediction, Vec3 normal, int32_t q, float step)
+{
+    const float t = float(q) * step;
+    return {prediction.x + normal.x * t, prediction.y + normal.y * t, prediction.z + normal.z * t};
+}
+
+inline Vec3 applyVector(Vec3 prediction, const int32_t q[3], float step)
+{
+    return {prediction.x + float(q[0]) * step, prediction.y + float(q[1]) * step,
+            prediction.z + float(q[2]) * step};
+}
+
+// Per vertex of levels[0..count), a bound of how far the surface moves when the vertex and all that
+// depends on it are left out (0 for base vertices); `bounds` has levels[count - 1].vertex_count
+// entries. With B_j(f) the bound of the finest given surface over face f of level j from the flat
+// triangle f (the surfaces share a parametrization, so the distance is largest at finer vertices):
+//   B_finest(f) = 0,   B_j(f) = max over f's three new vertices m of |m - midpoint of m's edge|
+//                               + max over f's four children c of B_j+1(c);
+// a vertex on edge e of level j takes the larger B_j of e's faces, and then at least the bound of
+// every vertex that needs it (a vertex is active only when the faces of its edge exist), so bounds
+// never grow from a vertex to the vertices that depend on it. `scratch` holds two floats per face
+// of the finest level.
+void computeErrorBounds(const Level* levels, size_t count, const Vec3* positions, float* bounds,
+                        Vector<float>& scratch);
+
+} // namespace wavelod::detail
