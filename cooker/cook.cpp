@@ -127,7 +127,8 @@ BaseMesh orderForCoding(const BaseMesh& base)
     return out;
 }
 
-std::vector<uint8_t> cookAsset(const Mesh& input, const CookOptions& options, CookReport* report_out)
+std::vector<uint8_t> cookAsset(const Mesh& input, const CookOptions& options, CookReport* report_out,
+                               RegularMesh* regular_out)
 {
     const auto start = Clock::now();
     auto progress = [&](const char* stage, double fraction)
@@ -174,7 +175,7 @@ std::vector<uint8_t> cookAsset(const Mesh& input, const CookOptions& options, Co
     const auto regular_start = Clock::now();
     RegularMeshOptions regular_options = options.regular;
     regular_options.coefficient_step = step;
-    const RegularMesh regular = buildRegularMesh(input, base, regular_options, &report.regular);
+    RegularMesh regular = buildRegularMesh(input, base, regular_options, &report.regular);
     std::vector<float> bounds_per_vertex(regular.positions.size());
     {
         detail::Vector<float> scratch;
@@ -267,6 +268,8 @@ std::vector<uint8_t> cookAsset(const Mesh& input, const CookOptions& options, Co
     report.seconds_total = secondsSince(start);
     if (report_out)
         *report_out = std::move(report);
+    if (regular_out)
+        *regular_out = std::move(regular);
     return out;
 }
 

@@ -20,7 +20,9 @@ namespace wavelod
 
 struct CookOptions
 {
-    DecimateOptions decimate; // base size (triangles, ratio or error) and feature angle
+    CookOptions() { decimate.target_ratio = 0.01; }
+
+    DecimateOptions decimate; // base size (default 1% of the input's triangles) and feature angle
     RegularMeshOptions regular;
     // Quantization step of base positions and coefficients, relative to the bounding-box diagonal.
     double precision = 1.0 / 4096.0;
@@ -45,8 +47,10 @@ struct CookReport
 };
 
 // Throws Error when the input cannot be cooked (no usable triangle, an extent too large for the
-// grid at the requested precision).
-std::vector<uint8_t> cookAsset(const Mesh& input, const CookOptions& options, CookReport* report = nullptr);
+// grid at the requested precision). `regular`, when given, receives the regular mesh as cooked:
+// its positions are the ones the runtime rebuilds from the asset, bit for bit.
+std::vector<uint8_t> cookAsset(const Mesh& input, const CookOptions& options, CookReport* report = nullptr,
+                               RegularMesh* regular = nullptr);
 
 // Puts the base mesh in the order the base section codes it: faces along a traversal that keeps
 // each next face beside a recent one, each rotated to start on the shared side, vertices numbered

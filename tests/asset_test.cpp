@@ -1,0 +1,425 @@
+// The .wlod asset: cooked by the cooker, read by the runtime. Round trips are bit exact (closed
+// loop), every damaged or truncated file gets its own status, and the real meshes meet the
+// fidelity bars of the asset issue.
+#include "fixtures.h"
+
+#include "cook.h"
+#include "crc32.h"
+#include "decimate.h"
+#include "distance.h"
+#include "bvh.h"
+#include "io/mesh_io.h"
+#include "mesh_report.h"
+#include "wavelod/format.h"
+#include "wavelod/wavelod.h"
+
+#include <doctest/doctest.h>
+
+#include <glm/geometric.hpp>
+
+#include <atomic>
+#include <cstdlib>
+#include <cstring>
+#include <memory>
+
+using namespace wavelod;
+
+namespace
+{
+
+struct AssetDeleter
+{
+    void operator()(Asset* a) const { destroyAsset(a); }
+};
+using AssetPointer = std::unique_ptr<Asset, AssetDeleter>;
+
+AssetPointer load(const std::vector<uint8_t>& bytes, size_t size, uint32_t flags, Status* status = nullptr)
+{
+    Asset* asset = nullptr;
+    ErrorInfo error;
+    const Status s = loadAsset(bytes.data(), size, flags, &asset, &error);
+    if (status)
+        *status = s;
+    CHECK((s == Status::ok) == (asset != nullptr));
+    CHECK((s == Status::ok) == (error.message[0] == 0));
+    return AssetPointer(asset);
+}
+
+Status loadStatus(const std::vector<uint8_t>& bytes, size_t size, uint32_t flags = 0)
+{
+    Status s;
+    load(bytes, size, flags, &s);
+    return s;
+}
+
+// A small asset: an icosphere's 1,280 triangles over a 40-triangle base, 3 levels.
+const std::vector<uint8_t>& smallAsset()
+{
+    static const std::vector<uint8_t> bytes = []
+    {
+        CookOptions options;
+        options.decimate.target_triangles = 40;
+        options.decimate.target_ratio = 0.0;
+        return cookAsset(test::icosphere(3), options);
+    }();
+    return bytes;
+}
+
+Mesh levelMesh(const Asset* asset, uint32_t level)
+{
+    Mesh m;
+    const float* p = assetPositions(asset);
+    for (size_t v = 0; v < levelVertexCount(asset, level); ++v)
+        m.positions.emplace_back(p[v * 3], p[v * 3 + 1], p[v * 3 + 2]);
+    const uint32_t* i = levelIndices(asset, level);
+    m.indices.assign(i, i + levelTriangleCount(asset, level) * 3);
+    return m;
+}
+
+format::Header headerOf(const std::vector<uint8_t>& bytes)
+{
+    format::Header h;
+    std::memcpy(&h, bytes.data(), sizeof(h));
+    return h;
+}
+
+format::SectionEntry sectionOf(const std::vector<uint8_t>& bytes, uint32_t s)
+{
+    format::SectionEntry e;
+    std::memcpy(&e, bytes.data() + sizeof(format::Header) + s * sizeof(e), sizeof(e));
+    return e;
+}
+
+// Rewrites the checksums after an edit, so that the edit reaches the checks behind them.
+void resealTable(std::vector<uint8_t>& bytes)
+{
+    format::Header h = headerOf(bytes);
+    h.table_crc = detail::crc32(bytes.data() + sizeof(h), h.section_count * sizeof(format::SectionEntry));
+    h.header_crc = 0;
+    h.header_crc = detail::crc32(&h, sizeof(h));
+    std::memcpy(bytes.data(), &h, sizeof(h));
+}
+
+void resealHeader(std::vector<uint8_t>& bytes, format::Header h)
+{
+    std::memcpy(bytes.data(), &h, sizeof(h));
+    resealTable(bytes);
+}
+
+} // namespace
+
+TEST_CASE("asset: the runtime rebuilds every vertex exactly where the cooker put it")
+{
+    CookOptions options;
+    options.decimate.target_triangles = 40;
+    options.decimate.target_ratio = 0.0;
+    RegularMesh regular;
+    CookReport report;
+    const std::vector<uint8_t> bytes = cookAsset(test::icosphere(3), options, &report, &regular);
+    REQUIRE(report.levels == 3);
+    AssetPointer asset = load(bytes, bytes.size(), 0);
+    REQUIRE(asset);
+    const AssetInfo info = getAssetInfo(asset.get());
+    CHECK(info.level_count == 3);
+    CHECK(info.levels_loaded == 3);
+    CHECK(info.file_size == bytes.size());
+    REQUIRE(levelVertexCount(asset.get(), 3) == regular.positions.size());
+    // Bit for bit: the closed loop means the cooker measured what the runtime shows.
+    CHECK(std::memcmp(assetPositions(asset.get()), regular.positions.data(), regular.positions.size() * 12) == 0);
+    for (uint32_t j = 0; j <= 3; ++j)
+    {
+        CAPTURE(j);
+        CHECK(levelTriangleCount(asset.get(), j) == 40u << (2 * j));
+        const Mesh m = levelMesh(asset.get(), j);
+        CHECK(m.indices == regular.mesh(j).indices);
+        const MeshReport r = analyzeMesh(m);
+        CHECK(r.isClosed());
+        CHECK(r.isManifold());
+        CHECK(r.isConsistentlyOriented());
+        LevelInfo l;
+        REQUIRE(getLevelInfo(asset.get(), j, &l));
+        CHECK(l.prefix_bytes == levelPrefixBytes(bytes.data(), bytes.size(), j));
+        CHECK(l.section_bytes == report.section_bytes[j]);
+    }
+    // Error bounds: zero on the base, never growing towards the vertices that depend on a vertex,
+    // and at least each vertex's own displacement from its edge's midpoint.
+    const float* bounds = vertexErrorBounds(asset.get());
+    for (uint32_t v = 0; v < info.base_vertex_count; ++v)
+        CHECK(bounds[v] == 0.0f);
+    for (uint32_t j = 1; j <= 3; ++j)
+    {
+        const RegularLevel& level = regular.levels[j - 1];
+        const uint32_t first = uint32_t(regular.vertexCount(j - 1));
+        for (size_t i = 0; i < level.edges.size(); ++i)
+        {
+            const glm::vec3 mid = (regular.positions[level.edges[i][0]] + regular.positions[level.edges[i][1]]) * 0.5f;
+            CHECK(bounds[first + i] >= glm::length(regular.positions[first + i] - mid));
+            for (uint32_t end : level.edges[i])
+                if (end >= regular.vertexCount(0))
+                    CHECK(bounds[end] >= bounds[first + i]);
+        }
+    }
+}
+
+TEST_CASE("asset: cooking is deterministic")
+{
+    CookOptions options;
+    options.decimate.target_ratio = 0.02;
+    const Mesh fandisk = readMesh(test::fandiskPath());
+    CHECK(cookAsset(fandisk, options) == cookAsset(fandisk, options));
+    CHECK(smallAsset() == []
+          {
+              CookOptions o;
+              o.decimate.target_triangles = 40;
+              o.decimate.target_ratio = 0.0;
+              return cookAsset(test::icosphere(3), o);
+          }());
+}
+
+TEST_CASE("asset: every truncation is refused, and every level prefix loads as a coarser asset")
+{
+    const std::vector<uint8_t>& bytes = smallAsset();
+    const format::Header h = headerOf(bytes);
+    const uint64_t base_end = levelPrefixBytes(bytes.data(), bytes.size(), 0);
+    MESSAGE("small asset: " << bytes.size() << " bytes, base section ends at " << base_end);
+    for (size_t size = 0; size < bytes.size(); ++size)
+    {
+        CAPTURE(size);
+        REQUIRE(loadStatus(bytes, size) == Status::truncated);
+        Status s;
+        AssetPointer prefix = load(bytes, size, kLoadPrefix, &s);
+        if (size < base_end)
+            REQUIRE(s == Status::truncated);
+        else
+        {
+            REQUIRE(s == Status::ok);
+            uint32_t complete = 0;
+            while (complete < h.level_count && levelPrefixBytes(bytes.data(), bytes.size(), complete + 1) <= size)
+                ++complete;
+            REQUIRE(getAssetInfo(prefix.get()).levels_loaded == complete);
+        }
+    }
+    CHECK(loadStatus(bytes, bytes.size()) == Status::ok);
+}
+
+TEST_CASE("asset: a streamed asset equals one loaded whole")
+{
+    const std::vector<uint8_t>& bytes = smallAsset();
+    AssetPointer whole = load(bytes, bytes.size(), 0);
+    AssetPointer streamed = load(bytes, levelPrefixBytes(bytes.data(), bytes.size(), 0), kLoadPrefix);
+    REQUIRE(streamed);
+    CHECK(getAssetInfo(streamed.get()).levels_loaded == 0);
+    for (size_t size = levelPrefixBytes(bytes.data(), bytes.size(), 0); size <= bytes.size(); size += 97)
+        REQUIRE(streamAsset(streamed.get(), bytes.data(), size, nullptr) == Status::ok);
+    REQUIRE(streamAsset(streamed.get(), bytes.data(), bytes.size(), nullptr) == Status::ok);
+    const uint32_t levels = getAssetInfo(whole.get()).level_count;
+    REQUIRE(getAssetInfo(streamed.get()).levels_loaded == levels);
+    const size_t vertices = levelVertexCount(whole.get(), levels);
+    CHECK(std::memcmp(assetPositions(whole.get()), assetPositions(streamed.get()), vertices * 12) == 0);
+    CHECK(std::memcmp(vertexErrorBounds(whole.get()), vertexErrorBounds(streamed.get()), vertices * 4) == 0);
+    // Bytes of another asset are refused.
+    std::vector<uint8_t> other = bytes;
+    other[10] ^= 1;
+    CHECK(streamAsset(streamed.get(), other.data(), other.size(), nullptr) == Status::invalid_argument);
+}
+
+TEST_CASE("asset: a flipped byte anywhere gets a distinct error, trailing bytes too")
+{
+    const std::vector<uint8_t>& bytes = smallAsset();
+    const format::Header h = headerOf(bytes);
+    const size_t table_end = sizeof(format::Header) + h.section_count * sizeof(format::SectionEntry);
+    for (size_t i = 0; i < bytes.size(); ++i)
+    {
+        std::vector<uint8_t> damaged = bytes;
+        damaged[i] ^= 0xFF;
+        CAPTURE(i);
+        const Status s = loadStatus(damaged, damaged.size());
+        if (i < 4)
+            REQUIRE(s == Status::bad_magic);
+        else if (i < 6)
+            REQUIRE(s == Status::unknown_version);
+        else
+            REQUIRE(s == Status::checksum_mismatch); // header, table or the section the byte is in
+        (void)table_end;
+    }
+    std::vector<uint8_t> longer = bytes;
+    longer.push_back(0);
+    CHECK(loadStatus(longer, longer.size()) == Status::trailing_bytes);
+    CHECK(loadStatus(longer, longer.size(), kLoadPrefix) == Status::trailing_bytes);
+
+    ErrorInfo error;
+    Asset* asset = nullptr;
+    std::vector<uint8_t> future = bytes;
+    future[4] = 2;
+    CHECK(loadAsset(future.data(), future.size(), 0, &asset, &error) == Status::unknown_version);
+    CHECK(std::string(error.message).find("version 2") != std::string::npos);
+    CHECK(loadAsset(nullptr, 0, 0, &asset, &error) == Status::invalid_argument);
+    CHECK(loadAsset(bytes.data(), bytes.size(), 0, nullptr, &error) == Status::invalid_argument);
+}
+
+TEST_CASE("asset: counts the bytes cannot back are refused before anything is allocated")
+{
+    const std::vector<uint8_t>& bytes = smallAsset();
+    SUBCASE("a huge base mesh in a small section")
+    {
+        std::vector<uint8_t> b = bytes;
+        format::Header h = headerOf(b);
+        h.base_triangle_count = format::kMaxBaseTriangles;
+        h.base_vertex_count = format::kMaxBaseTriangles / 2;
+        format::SectionEntry base = sectionOf(b, 0);
+        base.item_count = h.base_vertex_count;
+        std::memcpy(b.data() + sizeof(h), &base, sizeof(base));
+        resealHeader(b, h);
+        CHECK(loadStatus(b, b.size()) == Status::malformed);
+    }
+    SUBCASE("more levels than the format allows")
+    {
+        std::vector<uint8_t> b = bytes;
+        format::Header h = headerOf(b);
+        h.level_count = 40;
+        resealHeader(b, h);
+        CHECK(loadStatus(b, b.size()) == Status::malformed);
+    }
+    SUBCASE("a level that declares the wrong vertex count")
+    {
+        std::vector<uint8_t> b = bytes;
+        format::SectionEntry e = sectionOf(b, 1);
+        e.item_count += 1;
+        std::memcpy(b.data() + sizeof(format::Header) + sizeof(e), &e, sizeof(e));
+        resealTable(b);
+        CHECK(loadStatus(b, b.size()) == Status::malformed);
+    }
+    SUBCASE("sections that overlap or leave gaps")
+    {
+        std::vector<uint8_t> b = bytes;
+        format::SectionEntry e = sectionOf(b, 1);
+        e.offset -= 1;
+        std::memcpy(b.data() + sizeof(format::Header) + sizeof(e), &e, sizeof(e));
+        resealTable(b);
+        CHECK(loadStatus(b, b.size()) == Status::malformed);
+    }
+    SUBCASE("a section whose stream was damaged and resealed")
+    {
+        // Damage the stream, then fix its CRC: the decoder itself must notice.
+        size_t refused = 0, accepted = 0;
+        for (uint32_t s = 0; s <= headerOf(bytes).level_count; ++s)
+        {
+            const format::SectionEntry e = sectionOf(bytes, s);
+            for (uint64_t i = 0; i < e.size; i += 3)
+            {
+                std::vector<uint8_t> b = bytes;
+                b[e.offset + i] ^= 0x5A;
+                format::SectionEntry sealed = e;
+                sealed.crc = detail::crc32(b.data() + e.offset, size_t(e.size));
+                std::memcpy(b.data() + sizeof(format::Header) + s * sizeof(sealed), &sealed, sizeof(sealed));
+                resealTable(b);
+                const Status st = loadStatus(b, b.size());
+                REQUIRE((st == Status::ok || st == Status::malformed));
+                (st == Status::ok ? accepted : refused)++;
+            }
+        }
+        MESSAGE("resealed damaged streams: " << refused << " refused as malformed, " << accepted
+                                              << " decoded to some other mesh");
+        CHECK(refused > 0);
+    }
+}
+
+namespace
+{
+std::atomic<size_t> g_live{0}, g_calls{0};
+void* countingAllocate(size_t n)
+{
+    ++g_live;
+    ++g_calls;
+    return std::malloc(n);
+}
+void countingFree(void* p)
+{
+    if (p)
+        --g_live;
+    std::free(p);
+}
+} // namespace
+
+TEST_CASE("asset: every runtime allocation goes through the hook, and a failing hook is out_of_memory")
+{
+    const std::vector<uint8_t>& bytes = smallAsset();
+    setAllocator(countingAllocate, countingFree);
+    {
+        AssetPointer asset = load(bytes, bytes.size(), 0);
+        CHECK(asset);
+        CHECK(g_calls > 0);
+    }
+    CHECK(g_live == 0);
+    setAllocator([](size_t) -> void* { return nullptr; }, [](void*) {});
+    CHECK(loadStatus(bytes, bytes.size()) == Status::out_of_memory);
+    setAllocator(nullptr, nullptr);
+    CHECK(loadStatus(bytes, bytes.size()) == Status::ok);
+}
+
+TEST_CASE("asset: the bunny's finest level is within 2^-11 of the diagonal (RMS)")
+{
+    const Mesh bunny = readMesh(test::bunnyPath());
+    CookReport report;
+    const std::vector<uint8_t> bytes = cookAsset(bunny, {}, &report);
+    AssetPointer asset = load(bytes, bytes.size(), 0);
+    REQUIRE(asset);
+    const uint32_t levels = getAssetInfo(asset.get()).level_count;
+    const DistanceReport r = compareMeshes(bunny, levelMesh(asset.get(), levels), {300000});
+    MESSAGE("bunny: " << bytes.size() << " bytes, finest level RMS " << r.relative(r.rms) << " of the diagonal, "
+                      << r.psnr() << " dB, " << report.scalar_fraction * 100 << "% scalar coefficients");
+    CHECK(r.relative(r.rms) < 1.0 / 2048.0);
+    CHECK(report.scalar_fraction > 0.9);
+}
+
+TEST_CASE("asset: fandisk keeps its creases at every level")
+{
+    const Mesh fandisk = readMesh(test::fandiskPath());
+    CookOptions options;
+    RegularMesh regular;
+    CookReport report;
+    const std::vector<uint8_t> bytes = cookAsset(fandisk, options, &report, &regular);
+    AssetPointer asset = load(bytes, bytes.size(), 0);
+    REQUIRE(asset);
+
+    // The input's crease segments, as degenerate triangles for closest-point queries.
+    DecimateOptions d;
+    d.target_ratio = 0.5;
+    const BaseMesh probe = decimate(fandisk, d);
+    Mesh creases;
+    creases.positions = fandisk.positions;
+    for (size_t i = 0; i + 1 < probe.input_feature_edges.size(); i += 2)
+        creases.indices.insert(creases.indices.end(), {probe.input_feature_edges[i], probe.input_feature_edges[i + 1],
+                                                       probe.input_feature_edges[i + 1]});
+    const TriangleBvh crease_bvh(creases);
+    const float slack = float(report.coefficient_step) * 1.8f; // half a step per axis, with rounding
+
+    double previous = INFINITY;
+    for (uint32_t j = 0; j <= report.levels; ++j)
+    {
+        CAPTURE(j);
+        const Mesh m = levelMesh(asset.get(), j);
+        const DistanceReport r = compareMeshes(fandisk, m, {200000});
+        MESSAGE("fandisk level " << j << ": Hausdorff " << r.relative(r.hausdorff) << ", RMS " << r.relative(r.rms)
+                                 << " of the diagonal");
+        CHECK(r.hausdorff < previous);
+        previous = r.hausdorff;
+        if (j == report.levels)
+            CHECK(r.relative(r.hausdorff) < 0.005);
+        if (j == 0)
+            continue;
+        // Every vertex on a crease edge sits on the input's crease.
+        const detail::Level& coarse = regular.topology[j - 1];
+        size_t on_crease = 0;
+        for (size_t e = 0; e < coarse.edges.size(); ++e)
+        {
+            if (!coarse.edges[e].crease)
+                continue;
+            ++on_crease;
+            const glm::vec3 p = m.positions[coarse.vertex_count + e];
+            const TriangleBvh::Closest c = crease_bvh.closestPoint(p, INFINITY);
+            REQUIRE(glm::length(c.point - p) <= slack);
+        }
+        CHECK(on_crease > 0);
+    }
+}
