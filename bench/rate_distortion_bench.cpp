@@ -1,0 +1,176 @@
+// Rate-distortion of the .wlod asset against what a user would do instead: for every level prefix
+// of the asset its bytes and its PSNR against the input (Metro-style RMS, as `wavelod compare`),
+// beside the smallest Draco file (draco_encoder from Debian's `draco`, positions only, -cl 10,
+// -qp 8..16) of the input simplified by meshopt_simplify to halving ratios (1 .. 1/128) that reaches
+// the same PSNR. Prints both curves and, per target PSNR, the ratio of the bytes (goal: <= 0.5).
+//
+//   build/bin/rate_distortion_bench [--samples N] [MESH ...]     (default: the bunny and fandisk)
+#include "cook.h"
+#include "distance.h"
+#include "error.h"
+#include "io/file.h"
+#include "io/mesh_io.h"
+
+#include "wavelod/wavelod.h"
+
+#include <meshoptimizer.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+using namespace wavelod;
+
+namespace
+{
+
+struct Point
+{
+    double bytes, psnr;
+    std::string what;
+};
+
+size_t g_samples = 200000;
+
+double psnrOf(const Mesh& reference, const Mesh& candidate)
+{
+    DistanceOptions options;
+    options.samples = g_samples;
+    return compareMeshes(reference, candidate, options).psnr();
+}
+
+std::vector<Point> assetCurve(const Mesh& input, const CookOptions& options, const char* label)
+{
+    const std::vector<uint8_t> bytes = cookAsset(input, options);
+    Asset* asset = nullptr;
+    if (loadAsset(bytes.data(), bytes.size(), 0, &asset, nullptr) != Status::ok)
+        throw Error("the cooked asset does not load");
+    std::vector<Point> curve;
+    const AssetInfo info = getAssetInfo(asset);
+    for (uint32_t j = 0; j <= info.level_count; ++j)
+    {
+        Mesh m;
+        const float* p = assetPositions(asset);
+        for (size_t v = 0; v < levelVertexCount(asset, j); ++v)
+            m.positions.emplace_back(p[v * 3], p[v * 3 + 1], p[v * 3 + 2]);
+        const uint32_t* i = levelIndices(asset, j);
+        m.indices.assign(i, i + levelTriangleCount(asset, j) * 3);
+        char what[96];
+        std::snprintf(what, sizeof(what), "%s level %u (%zu triangles)", label, j, m.triangleCount());
+        curve.push_back({double(levelPrefixBytes(bytes.data(), bytes.size(), j)), psnrOf(input, m), what});
+    }
+    destroyAsset(asset);
+    return curve;
+}
+
+Mesh simplified(const Mesh& input, double ratio)
+{
+    if (ratio >= 1.0)
+        return input;
+    Mesh out;
+    out.positions = input.positions;
+    out.indices.resize(input.indices.size());
+    const size_t target = size_t(double(input.triangleCount()) * ratio) * 3;
+    out.indices.resize(meshopt_simplify(out.indices.data(), input.indices.data(), input.indices.size(),
+                                        &input.positions[0].x, input.positions.size(), sizeof(glm::vec3), target,
+                                        1.0f, 0, nullptr));
+    weldByPosition(out);
+    return out;
+}
+
+std::vector<Point> dracoCurve(const Mesh& input, const std::filesystem::path& dir)
+{
+    std::vector<Point> curve;
+    const std::string in = (dir / "in.ply").string(), drc = (dir / "out.drc").string(),
+                      back = (dir / "back.ply").string();
+    for (int halvings = 0; halvings <= 7; ++halvings)
+    {
+        const double ratio = std::ldexp(1.0, -halvings);
+        const Mesh m = simplified(input, ratio);
+        writeMesh(in, m);
+        for (int qp = 8; qp <= 16; ++qp)
+        {
+            const std::string encode = "draco_encoder -i '" + in + "' -o '" + drc + "' -cl 10 -qp " +
+                                       std::to_string(qp) + " > /dev/null 2>&1";
+            const std::string decode = "draco_decoder -i '" + drc + "' -o '" + back + "' > /dev/null 2>&1";
+            if (std::system(encode.c_str()) != 0 || std::system(decode.c_str()) != 0)
+                throw Error("draco_encoder/draco_decoder failed (is the Debian package draco installed?)");
+            char what[96];
+            std::snprintf(what, sizeof(what), "draco 1/%d -qp %d (%zu triangles)", 1 << halvings, qp,
+                          m.triangleCount());
+            curve.push_back({double(std::filesystem::file_size(drc)), psnrOf(input, readMesh(back)), what});
+        }
+    }
+    return curve;
+}
+
+// The smallest point of the curve with at least this PSNR (null if none).
+const Point* cheapest(const std::vector<Point>& curve, double psnr)
+{
+    const Point* best = nullptr;
+    for (const Point& p : curve)
+        if (p.psnr >= psnr && (!best || p.bytes < best->bytes))
+            best = &p;
+    return best;
+}
+
+void printCurve(const char* title, const std::vector<Point>& curve)
+{
+    std::printf("  %s\n", title);
+    for (const Point& p : curve)
+        std::printf("    %-44s %9.0f bytes %7.2f dB\n", p.what.c_str(), p.bytes, p.psnr);
+}
+
+} // namespace
+
+int main(int argc, char** argv)
+{
+    std::vector<std::string> meshes;
+    for (int i = 1; i < argc; ++i)
+    {
+        const std::string a = argv[i];
+        if (a == "--samples" && i + 1 < argc)
+            g_samples = size_t(std::atol(argv[++i]));
+        else
+            meshes.push_back(a);
+    }
+    if (meshes.empty())
+        meshes = {WAVELOD_BUNNY_PATH, WAVELOD_FANDISK_PATH};
+    const std::filesystem::path dir = std::filesystem::temp_directory_path() / "wavelod_rd_bench";
+    std::filesystem::create_directories(dir);
+    try
+    {
+        for (const std::string& path : meshes)
+        {
+            const Mesh input = readMesh(path);
+            std::printf("%s: %zu triangles\n", fileName(path).c_str(), input.triangleCount());
+            const std::vector<Point> ours = assetCurve(input, CookOptions(), "wavelod");
+            const std::vector<Point> draco = dracoCurve(input, dir);
+            printCurve("wavelod asset (defaults), every level prefix:", ours);
+            printCurve("draco of meshopt_simplify, every ratio and -qp:", draco);
+            std::printf("  %-8s %12s %12s %8s   %s\n", "PSNR", "wavelod", "draco", "ratio", "(goal: ratio <= 0.5)");
+            for (double target = 50.0; target <= 80.0; target += 5.0)
+            {
+                const Point* a = cheapest(ours, target);
+                const Point* b = cheapest(draco, target);
+                if (a && b)
+                    std::printf("  %5.1f dB %12.0f %12.0f %8.2f\n", target, a->bytes, b->bytes, a->bytes / b->bytes);
+                else
+                    std::printf("  %5.1f dB %12s %12s %8s\n", target, a ? std::to_string(a->bytes).c_str() : "-",
+                                b ? std::to_string(b->bytes).c_str() : "-", "-");
+            }
+            std::printf("\n");
+        }
+    }
+    catch (const std::exception& e)
+    {
+        std::fprintf(stderr, "rate_distortion_bench: %s\n", e.what());
+        return 1;
+    }
+    std::filesystem::remove_all(dir);
+    return 0;
+}
