@@ -28,6 +28,9 @@ find_package(glm REQUIRED)
 find_package(meshoptimizer REQUIRED)
 find_package(TinyGLTF REQUIRED)
 
+list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
+include(WavelodCook)
+
 add_subdirectory(runtime)
 add_subdirectory(cooker)
 

@@ -40,6 +40,12 @@ if(WAVELOD_ASAN_TESTS)
                        ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1:abort_on_error=1;UBSAN_OPTIONS=print_stacktrace=1")
 endif()
 
+# The build-step cooking of a game: the asset is cooked by wavelod_cook and read back by the runtime.
+wavelod_cook(TARGET cooked_fandisk INPUT ${WAVELOD_FANDISK} OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/assets/fandisk.wlod
+             OPTIONS --base-ratio 0.02 --levels 2)
+add_test(NAME cmake.wavelod_cook COMMAND wavelod info ${CMAKE_CURRENT_BINARY_DIR}/assets/fandisk.wlod --json)
+set_tests_properties(cmake.wavelod_cook PROPERTIES PASS_REGULAR_EXPRESSION "\"levels\":2")
+
 add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:wavelod> ${WAVELOD_BUNNY}
          ${WAVELOD_FANDISK} ${WAVELOD_ASSIMP_MODELS})
 set_tests_properties(cli PROPERTIES TIMEOUT 300)

@@ -126,6 +126,41 @@ check "scan bad view" 2 "$wavelod" scan "$bunny" -o "$tmp/x" --views sideways
 check "scan bad resolution" 2 "$wavelod" scan "$bunny" -o "$tmp/x" --resolution 0x10
 check "scan broken mesh" 1 "$wavelod" scan "$assimp/invalid/empty.ply" -o "$tmp/broken-scan"
 
+# The asset: cook, info, extract; deterministic; damaged assets refused with one line
+check "cook" 0 "$wavelod" cook "$fandisk" -o "$tmp/fandisk.wlod" --json
+contains "cook json levels" "$tmp/out" '"levels":4'
+contains "cook json per level" "$tmp/out" '"per_level":[{"level":0'
+contains "cook json seconds" "$tmp/out" '"seconds":{"base_mesh":'
+check "cook text" 0 "$wavelod" cook "$fandisk" -o "$tmp/fandisk2.wlod"
+contains "cook summary" "$tmp/out" "bits per input vertex"
+checks=$((checks + 1))
+if ! cmp -s "$tmp/fandisk.wlod" "$tmp/fandisk2.wlod"; then echo "FAIL: two cooks differ"; failures=$((failures + 1)); fi
+check "info asset" 0 "$wavelod" info "$tmp/fandisk.wlod" --json
+contains "info asset prefix bytes" "$tmp/out" '"prefix_bytes":'
+check "info asset text" 0 "$wavelod" info "$tmp/fandisk.wlod"
+contains "info asset table" "$tmp/out" "prefix bytes"
+check "extract finest" 0 "$wavelod" extract "$tmp/fandisk.wlod" -o "$tmp/fandisk-max.ply" --json
+contains "extract finest triangles" "$tmp/out" '"level":4,"vertices":'
+check "extract compare" 0 "$wavelod" compare "$fandisk" "$tmp/fandisk-max.ply" --samples 50000 --json
+below "fandisk asset Hausdorff" "$(grep -o '"hausdorff_relative":[-0-9.e+]*' "$tmp/out" | cut -d: -f2)" 0.005
+check "extract base" 0 "$wavelod" extract "$tmp/fandisk.wlod" --level 0 -o "$tmp/fandisk-0.obj"
+check "extract level out of range" 2 "$wavelod" extract "$tmp/fandisk.wlod" --level 9 -o "$tmp/x.obj"
+check "cook to a non-asset name" 2 "$wavelod" cook "$fandisk" -o "$tmp/fandisk.obj"
+check "cook bad precision" 2 "$wavelod" cook "$fandisk" -o "$tmp/x.wlod" --precision 2
+check "cook broken mesh" 1 "$wavelod" cook "$assimp/invalid/empty.ply" -o "$tmp/broken.wlod"
+checks=$((checks + 1))
+if [ -e "$tmp/broken.wlod" ]; then echo "FAIL: failed cook left an output file"; failures=$((failures + 1)); fi
+head -c 300 "$tmp/fandisk.wlod" > "$tmp/truncated.wlod"
+check "extract truncated asset" 1 "$wavelod" extract "$tmp/truncated.wlod" -o "$tmp/t.obj"
+contains "truncated message" "$tmp/err" "truncated.wlod: truncated"
+cp "$tmp/fandisk.wlod" "$tmp/flipped.wlod"
+printf '\x55' | dd of="$tmp/flipped.wlod" bs=1 seek=400 conv=notrunc 2>/dev/null
+check "info damaged asset" 1 "$wavelod" info "$tmp/flipped.wlod"
+contains "damaged message" "$tmp/err" "checksum mismatch"
+checks=$((checks + 1))
+if [ "$(wc -l <"$tmp/err")" -ne 1 ]; then echo "FAIL: damaged asset: message is not one line"; failures=$((failures + 1)); fi
+check "info not an asset" 1 "$wavelod" info "$tmp/fandisk-0.obj.wlod"
+
 # Bad input: exit 1, one line naming the file, no output file
 for bad in invalid/empty.ply invalid/OutOfMemory.off glTF2/IndexOutOfRange/IndexOutOfRange.gltf \
            glTF2/BoxWithInfinites-glTF-Binary/BoxWithInfinites.glb; do

@@ -5,6 +5,8 @@
 // fails the run.
 #include "fixtures.h"
 
+#include "cook.h"
+#include "crc32.h"
 #include "decimate.h"
 #include "error.h"
 #include "io/file.h"
@@ -13,9 +15,13 @@
 #include "range_image.h"
 #include "reconstruct.h"
 
+#include "wavelod/format.h"
+#include "wavelod/wavelod.h"
+
 #include <doctest/doctest.h>
 
 #include <algorithm>
+#include <cstring>
 #include <filesystem>
 #include <random>
 
@@ -360,4 +366,81 @@ TEST_CASE("corpus: reconstruction survives hostile scan data")
         {
         }
     }
+}
+
+TEST_CASE("corpus: damaged assets, resealed or not, never crash the runtime's reader")
+{
+    // A real asset (fandisk at 2%, 3 levels), then random damage: flipped bits, overwritten runs,
+    // truncations, each also with its checksums rewritten so that the decoders see the damage.
+    CookOptions options;
+    options.decimate.target_ratio = 0.02;
+    options.regular.levels = 3;
+    const std::vector<uint8_t> asset = cookAsset(readMesh(test::fandiskPath()), options);
+    format::Header header;
+    std::memcpy(&header, asset.data(), sizeof(header));
+    std::mt19937 rng(7);
+    size_t outcomes[16] = {};
+    for (int trial = 0; trial < 3000; ++trial)
+    {
+        std::vector<uint8_t> b = asset;
+        const int damage = trial % 3;
+        if (damage == 0)
+            b[rng() % b.size()] ^= uint8_t(1u << (rng() % 8));
+        else if (damage == 1)
+        {
+            const size_t at = rng() % b.size(), n = std::min<size_t>(1 + rng() % 16, b.size() - at);
+            for (size_t i = 0; i < n; ++i)
+                b[at + i] = uint8_t(rng());
+        }
+        else
+            b.resize(rng() % b.size());
+        if (trial % 2 == 0 && b.size() >= sizeof(format::Header) + header.section_count * sizeof(format::SectionEntry))
+        {
+            // Reseal: each complete section's CRC, the table's, the header's.
+            for (uint32_t s = 0; s < header.section_count; ++s)
+            {
+                format::SectionEntry e;
+                std::memcpy(&e, b.data() + sizeof(header) + s * sizeof(e), sizeof(e));
+                if (e.offset < b.size() && e.size <= b.size() - e.offset)
+                {
+                    e.crc = detail::crc32(b.data() + e.offset, size_t(e.size));
+                    std::memcpy(b.data() + sizeof(header) + s * sizeof(e), &e, sizeof(e));
+                }
+            }
+            format::Header h;
+            std::memcpy(&h, b.data(), sizeof(h));
+            h.table_crc = detail::crc32(b.data() + sizeof(h), header.section_count * sizeof(format::SectionEntry));
+            h.header_crc = 0;
+            h.header_crc = detail::crc32(&h, sizeof(h));
+            std::memcpy(b.data(), &h, sizeof(h));
+        }
+        for (uint32_t flags : {0u, uint32_t(kLoadPrefix)})
+        {
+            Asset* loaded = nullptr;
+            ErrorInfo error;
+            const Status s = loadAsset(b.data(), b.size(), flags, &loaded, &error);
+            ++outcomes[size_t(s)];
+            REQUIRE((s == Status::ok) == (loaded != nullptr));
+            if (loaded)
+            {
+                const AssetInfo info = getAssetInfo(loaded);
+                // Whatever decoded is a consistent mesh: every index is a vertex of its level.
+                bool consistent = true;
+                for (uint32_t j = 0; j <= info.levels_loaded; ++j)
+                {
+                    const uint32_t* indices = levelIndices(loaded, j);
+                    const size_t vertices = levelVertexCount(loaded, j);
+                    for (size_t i = 0; i < levelTriangleCount(loaded, j) * 3; ++i)
+                        consistent = consistent && indices[i] < vertices;
+                }
+                REQUIRE(consistent);
+            }
+            else
+                REQUIRE(error.message[0] != 0);
+            destroyAsset(loaded);
+        }
+    }
+    for (int s = 0; s <= int(Status::invalid_argument); ++s)
+        if (outcomes[s])
+            MESSAGE(std::string(statusName(Status(s))) << ": " << outcomes[s]);
 }
