@@ -20,6 +20,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -118,6 +119,60 @@ const Point* cheapest(const std::vector<Point>& curve, double psnr)
     return best;
 }
 
+// The coders, measured: each level's bytes against the order-0 entropy of its symbols (kind bits,
+// scalars, vector components, each alphabet on its own: what a static per-level coder would reach
+// at best, before the cost of its tables) and the base section against meshoptimizer's codecs
+// (meshopt_encodeIndexBuffer on the same triangle order, meshopt_encodeVertexBuffer on the same
+// grid coordinates as 16-bit x, y, z, w).
+void coderTable(const Mesh& input)
+{
+    RegularMesh regular;
+    CookReport report;
+    const std::vector<uint8_t> bytes = cookAsset(input, CookOptions(), &report, &regular);
+    auto entropy = [](const std::map<int64_t, size_t>& histogram)
+    {
+        double total = 0.0, bits = 0.0;
+        for (const auto& [symbol, n] : histogram)
+            total += double(n);
+        for (const auto& [symbol, n] : histogram)
+            bits -= double(n) * std::log2(double(n) / total);
+        return bits / 8.0;
+    };
+    std::printf("  coder: bytes per section against the order-0 entropy of its symbols\n");
+    std::printf("    %-6s %10s %10s %12s %8s\n", "level", "vertices", "bytes", "order-0", "ratio");
+    for (size_t j = 0; j < regular.levels.size(); ++j)
+    {
+        std::map<int64_t, size_t> kinds, scalars, vectors;
+        for (const Coefficient& c : regular.levels[j].coefficients)
+        {
+            kinds[int(c.kind)]++;
+            if (c.kind == CoefficientKind::Normal)
+                scalars[c.quantized[0]]++;
+            else
+                for (int k = 0; k < 3; ++k)
+                    vectors[c.quantized[size_t(k)]]++;
+        }
+        const double order0 = entropy(kinds) + entropy(scalars) + entropy(vectors);
+        std::printf("    %-6zu %10zu %10llu %12.0f %8.2f\n", j + 1, regular.levels[j].coefficients.size(),
+                    (unsigned long long)report.section_bytes[j + 1], order0,
+                    double(report.section_bytes[j + 1]) / order0);
+    }
+    // The base mesh through meshoptimizer's codecs, on the same order and the same grid.
+    const Mesh base = regular.mesh(0);
+    const Bounds bounds = computeBounds(input);
+    std::vector<uint16_t> grid(base.vertexCount() * 4, 0);
+    for (size_t v = 0; v < base.vertexCount(); ++v)
+        for (int k = 0; k < 3; ++k)
+            grid[v * 4 + size_t(k)] = uint16_t(std::lround((base.positions[v][k] - bounds.min[k]) / report.coefficient_step));
+    std::vector<uint8_t> ib(meshopt_encodeIndexBufferBound(base.indices.size(), base.vertexCount()));
+    std::vector<uint8_t> vb(meshopt_encodeVertexBufferBound(base.vertexCount(), 8));
+    ib.resize(meshopt_encodeIndexBuffer(ib.data(), ib.size(), base.indices.data(), base.indices.size()));
+    vb.resize(meshopt_encodeVertexBuffer(vb.data(), vb.size(), grid.data(), base.vertexCount(), 8));
+    std::printf("    base: %llu bytes (%zu triangles); meshoptimizer's codecs: index %zu + vertex %zu = %zu bytes\n",
+                (unsigned long long)report.section_bytes[0], base.triangleCount(), ib.size(), vb.size(),
+                ib.size() + vb.size());
+}
+
 void printCurve(const char* title, const std::vector<Point>& curve)
 {
     std::printf("  %s\n", title);
@@ -160,9 +215,10 @@ int main(int argc, char** argv)
                 if (a && b)
                     std::printf("  %5.1f dB %12.0f %12.0f %8.2f\n", target, a->bytes, b->bytes, a->bytes / b->bytes);
                 else
-                    std::printf("  %5.1f dB %12s %12s %8s\n", target, a ? std::to_string(a->bytes).c_str() : "-",
-                                b ? std::to_string(b->bytes).c_str() : "-", "-");
+                    std::printf("  %5.1f dB %12s %12s %8s\n", target, a ? std::to_string(long(a->bytes)).c_str() : "-",
+                                b ? std::to_string(long(b->bytes)).c_str() : "-", "-");
             }
+            coderTable(input);
             std::printf("\n");
         }
     }
