@@ -120,6 +120,8 @@ contains "info scans json" "$tmp/out" '"file":"fandisk_ring7.ply","cols":32,"row
 check "mesh-from-scans" 0 "$wavelod" mesh-from-scans "$tmp/ring/fandisk.conf" -o "$tmp/fandisk-scan.ply" --json
 contains "mesh-from-scans json" "$tmp/out" '"scans":8'
 check "mesh-from-scans compare" 0 "$wavelod" compare "$fandisk" "$tmp/fandisk-scan.ply" --samples 20000 --json
+check "cook scans" 0 "$wavelod" cook "$tmp/ring/fandisk.conf" -o "$tmp/fandisk-scans.wlod" --json
+contains "cook scans json" "$tmp/out" '"per_level":[{"level":0'
 check "mesh-from-scans missing conf" 1 "$wavelod" mesh-from-scans "$tmp/none.conf" -o "$tmp/none.ply"
 check "mesh-from-scans no output" 2 "$wavelod" mesh-from-scans "$tmp/ring/fandisk.conf"
 check "scan bad view" 2 "$wavelod" scan "$bunny" -o "$tmp/x" --views sideways

@@ -5,6 +5,8 @@
 #include "../io/file.h"
 #include "../io/mesh_io.h"
 #include "../json.h"
+#include "../range_image.h"
+#include "../reconstruct.h"
 #include "args.h"
 #include "commands.h"
 
@@ -141,10 +143,22 @@ int runCook(const std::vector<std::string>& argv)
     else if (prediction != "butterfly")
         throw UsageError("--prediction must be midpoint or butterfly, not '" + prediction + "'");
 
-    ImportReport import;
-    const Mesh mesh = readMesh(in, &import);
-    if (!args.flag("json"))
-        printWarnings(import.warnings);
+    // A .conf of range images goes through marching cubes first (the paper's section 2.1, with
+    // mesh-from-scans' defaults); any other input is an authored mesh.
+    Mesh mesh;
+    if (fileExtension(in) == ".conf")
+    {
+        Progress progress("initial mesh");
+        const ScanSet scans = readScanConf(in);
+        mesh = withContext(in, [&] { return reconstructFromScans(scans, ReconstructOptions()); });
+    }
+    else
+    {
+        ImportReport import;
+        mesh = readMesh(in, &import);
+        if (!args.flag("json"))
+            printWarnings(import.warnings);
+    }
     CookReport report;
     std::vector<uint8_t> bytes;
     {

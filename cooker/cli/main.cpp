@@ -78,7 +78,7 @@ const Command kCommands[] = {
      "spacing); the band reaches VOXELS voxels along each normal (default 2); space no scan saw\n"
      "stays empty.\n",
      runMeshFromScans},
-    {"remesh", "build the regular mesh and its wavelet coefficients (no asset yet)",
+    {"remesh", "build the regular mesh and its wavelet coefficients, in floating point",
      "usage: wavelod remesh IN -o OUT [--levels L] [--base-triangles N | --base-ratio R]\n"
      "                      [--feature-angle DEG] [--prediction butterfly|midpoint] [--measure] [--json]\n"
      "\n"
@@ -98,7 +98,9 @@ const Command kCommands[] = {
      "then levels coarse to fine, so every level prefix is a valid coarser asset. P is the\n"
      "quantization step relative to the bounding-box diagonal (default 2^-12 = 0.000244).\n"
      "The same input and options always give the same bytes. Prints bytes per section, bits per\n"
-     "input vertex, the share of scalar coefficients, the error bound and the time per stage.\n",
+     "input vertex, the share of scalar coefficients, the error bound and the time per stage.\n"
+     "IN may be a .conf of range images: the initial mesh is then reconstructed first, as by\n"
+     "mesh-from-scans with its defaults.\n",
      runCook},
     {"extract", "write a level of a .wlod asset as a mesh, as the runtime rebuilds it",
      "usage: wavelod extract ASSET -o OUT [--level J|max] [--json]\n"
