@@ -77,8 +77,8 @@ Mesh simplified(const Mesh& input, double ratio)
     out.indices.resize(input.indices.size());
     const size_t target = size_t(double(input.triangleCount()) * ratio) * 3;
     out.indices.resize(meshopt_simplify(out.indices.data(), input.indices.data(), input.indices.size(),
-                                        &input.positions[0].x, input.positions.size(), sizeof(glm::vec3), target,
-                                        1.0f, 0, nullptr));
+                                        &input.positions[0].x, input.positions.size(), sizeof(glm::vec3),
+                                        target, 1.0f, 0, nullptr));
     weldByPosition(out);
     return out;
 }
@@ -163,14 +163,16 @@ void coderTable(const Mesh& input)
     std::vector<uint16_t> grid(base.vertexCount() * 4, 0);
     for (size_t v = 0; v < base.vertexCount(); ++v)
         for (int k = 0; k < 3; ++k)
-            grid[v * 4 + size_t(k)] = uint16_t(std::lround((base.positions[v][k] - bounds.min[k]) / report.coefficient_step));
+            grid[v * 4 + size_t(k)] =
+                uint16_t(std::lround((base.positions[v][k] - bounds.min[k]) / report.coefficient_step));
     std::vector<uint8_t> ib(meshopt_encodeIndexBufferBound(base.indices.size(), base.vertexCount()));
     std::vector<uint8_t> vb(meshopt_encodeVertexBufferBound(base.vertexCount(), 8));
     ib.resize(meshopt_encodeIndexBuffer(ib.data(), ib.size(), base.indices.data(), base.indices.size()));
     vb.resize(meshopt_encodeVertexBuffer(vb.data(), vb.size(), grid.data(), base.vertexCount(), 8));
-    std::printf("    base: %llu bytes (%zu triangles); meshoptimizer's codecs: index %zu + vertex %zu = %zu bytes\n",
-                (unsigned long long)report.section_bytes[0], base.triangleCount(), ib.size(), vb.size(),
-                ib.size() + vb.size());
+    std::printf(
+        "    base: %llu bytes (%zu triangles); meshoptimizer's codecs: index %zu + vertex %zu = %zu bytes\n",
+        (unsigned long long)report.section_bytes[0], base.triangleCount(), ib.size(), vb.size(),
+        ib.size() + vb.size());
 }
 
 void printCurve(const char* title, const std::vector<Point>& curve)
@@ -207,15 +209,18 @@ int main(int argc, char** argv)
             const std::vector<Point> draco = dracoCurve(input, dir);
             printCurve("wavelod asset (defaults), every level prefix:", ours);
             printCurve("draco of meshopt_simplify, every ratio and -qp:", draco);
-            std::printf("  %-8s %12s %12s %8s   %s\n", "PSNR", "wavelod", "draco", "ratio", "(goal: ratio <= 0.5)");
+            std::printf("  %-8s %12s %12s %8s   %s\n", "PSNR", "wavelod", "draco", "ratio",
+                        "(goal: ratio <= 0.5)");
             for (double target = 50.0; target <= 80.0; target += 5.0)
             {
                 const Point* a = cheapest(ours, target);
                 const Point* b = cheapest(draco, target);
                 if (a && b)
-                    std::printf("  %5.1f dB %12.0f %12.0f %8.2f\n", target, a->bytes, b->bytes, a->bytes / b->bytes);
+                    std::printf("  %5.1f dB %12.0f %12.0f %8.2f\n", target, a->bytes, b->bytes,
+                                a->bytes / b->bytes);
                 else
-                    std::printf("  %5.1f dB %12s %12s %8s\n", target, a ? std::to_string(long(a->bytes)).c_str() : "-",
+                    std::printf("  %5.1f dB %12s %12s %8s\n", target,
+                                a ? std::to_string(long(a->bytes)).c_str() : "-",
                                 b ? std::to_string(long(b->bytes)).c_str() : "-", "-");
             }
             coderTable(input);

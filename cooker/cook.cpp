@@ -144,7 +144,10 @@ std::vector<uint8_t> cookAsset(const Mesh& input, const CookOptions& options, Co
 
     // Base mesh, in coding order, its positions on the grid the runtime decodes.
     DecimateOptions decimate_options = options.decimate;
-    decimate_options.progress = [&](double f) { progress("base mesh", f); };
+    decimate_options.progress = [&](double f)
+    {
+        progress("base mesh", f);
+    };
     BaseMesh base = orderForCoding(decimate(input, decimate_options, &report.decimate));
     const Bounds bounds = computeBounds(input);
     report.diagonal = bounds.diagonal();

@@ -89,8 +89,8 @@ RegularMesh buildRegularMesh(const Mesh& initial, const BaseMesh& base, const Re
     if (levels <= 0)
     {
         levels = 0;
-        for (size_t t = base.mesh.triangleCount(); t < initial.triangleCount() && levels < int(format::kMaxLevels);
-             t *= 4)
+        for (size_t t = base.mesh.triangleCount();
+             t < initial.triangleCount() && levels < int(format::kMaxLevels); t *= 4)
             ++levels;
     }
     auto trianglesAt = [&](int level)
@@ -165,7 +165,8 @@ RegularMesh buildRegularMesh(const Mesh& initial, const BaseMesh& base, const Re
                 const glm::vec3 prediction(pr.x, pr.y, pr.z), n(nr.x, nr.y, nr.z);
                 next.normals[i] = n;
                 const uint32_t owner_a = edge.face[0] >> owner_shift;
-                const uint32_t owner_b = edge.face[1] == detail::kNone ? owner_a : edge.face[1] >> owner_shift;
+                const uint32_t owner_b =
+                    edge.face[1] == detail::kNone ? owner_a : edge.face[1] >> owner_shift;
                 CoverFilter filter{&base.covers, &initial_normals, owner_a, owner_b, n};
                 // Plausible hits lie within the edge's length, and within twice the base triangles'
                 // error bound (the input is that close to the base surface) plus what quantization

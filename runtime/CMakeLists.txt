@@ -8,6 +8,9 @@ function(wavelod_runtime_library name)
   target_include_directories(${name} PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                              $<INSTALL_INTERFACE:include>)
   target_link_libraries(${name} PRIVATE wavelod_warnings)
+  # Reconstruction must be bit-exact between the cooker and every build of the runtime: no fused
+  # multiply-adds (the header-inline parts are compiled into the cooker too, hence PUBLIC).
+  target_compile_options(${name} PUBLIC -ffp-contract=off)
   set_target_properties(${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
 endfunction()
 

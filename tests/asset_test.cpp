@@ -3,11 +3,11 @@
 // fidelity bars of the asset issue.
 #include "fixtures.h"
 
+#include "bvh.h"
 #include "cook.h"
 #include "crc32.h"
 #include "decimate.h"
 #include "distance.h"
-#include "bvh.h"
 #include "io/mesh_io.h"
 #include "mesh_report.h"
 #include "wavelod/format.h"
@@ -125,7 +125,8 @@ TEST_CASE("asset: the runtime rebuilds every vertex exactly where the cooker put
     CHECK(info.file_size == bytes.size());
     REQUIRE(levelVertexCount(asset.get(), 3) == regular.positions.size());
     // Bit for bit: the closed loop means the cooker measured what the runtime shows.
-    CHECK(std::memcmp(assetPositions(asset.get()), regular.positions.data(), regular.positions.size() * 12) == 0);
+    CHECK(std::memcmp(assetPositions(asset.get()), regular.positions.data(), regular.positions.size() * 12) ==
+          0);
     for (uint32_t j = 0; j <= 3; ++j)
     {
         CAPTURE(j);
@@ -152,7 +153,8 @@ TEST_CASE("asset: the runtime rebuilds every vertex exactly where the cooker put
         const uint32_t first = uint32_t(regular.vertexCount(j - 1));
         for (size_t i = 0; i < level.edges.size(); ++i)
         {
-            const glm::vec3 mid = (regular.positions[level.edges[i][0]] + regular.positions[level.edges[i][1]]) * 0.5f;
+            const glm::vec3 mid =
+                (regular.positions[level.edges[i][0]] + regular.positions[level.edges[i][1]]) * 0.5f;
             CHECK(bounds[first + i] >= glm::length(regular.positions[first + i] - mid));
             for (uint32_t end : level.edges[i])
                 if (end >= regular.vertexCount(0))
@@ -167,7 +169,8 @@ TEST_CASE("asset: cooking is deterministic")
     options.decimate.target_ratio = 0.02;
     const Mesh fandisk = readMesh(test::fandiskPath());
     CHECK(cookAsset(fandisk, options) == cookAsset(fandisk, options));
-    CHECK(smallAsset() == []
+    CHECK(smallAsset() ==
+          []
           {
               CookOptions o;
               o.decimate.target_triangles = 40;
@@ -194,7 +197,8 @@ TEST_CASE("asset: every truncation is refused, and every level prefix loads as a
         {
             REQUIRE(s == Status::ok);
             uint32_t complete = 0;
-            while (complete < h.level_count && levelPrefixBytes(bytes.data(), bytes.size(), complete + 1) <= size)
+            while (complete < h.level_count &&
+                   levelPrefixBytes(bytes.data(), bytes.size(), complete + 1) <= size)
                 ++complete;
             REQUIRE(getAssetInfo(prefix.get()).levels_loaded == complete);
         }
@@ -319,7 +323,7 @@ TEST_CASE("asset: counts the bytes cannot back are refused before anything is al
             }
         }
         MESSAGE("resealed damaged streams: " << refused << " refused as malformed, " << accepted
-                                              << " decoded to some other mesh");
+                                             << " decoded to some other mesh");
         CHECK(refused > 0);
     }
 }
@@ -366,8 +370,9 @@ TEST_CASE("asset: the bunny's finest level is within 2^-11 of the diagonal (RMS)
     REQUIRE(asset);
     const uint32_t levels = getAssetInfo(asset.get()).level_count;
     const DistanceReport r = compareMeshes(bunny, levelMesh(asset.get(), levels), {300000});
-    MESSAGE("bunny: " << bytes.size() << " bytes, finest level RMS " << r.relative(r.rms) << " of the diagonal, "
-                      << r.psnr() << " dB, " << report.scalar_fraction * 100 << "% scalar coefficients");
+    MESSAGE("bunny: " << bytes.size() << " bytes, finest level RMS " << r.relative(r.rms)
+                      << " of the diagonal, " << r.psnr() << " dB, " << report.scalar_fraction * 100
+                      << "% scalar coefficients");
     CHECK(r.relative(r.rms) < 1.0 / 2048.0);
     CHECK(report.scalar_fraction > 0.9);
 }
@@ -389,8 +394,9 @@ TEST_CASE("asset: fandisk keeps its creases at every level")
     Mesh creases;
     creases.positions = fandisk.positions;
     for (size_t i = 0; i + 1 < probe.input_feature_edges.size(); i += 2)
-        creases.indices.insert(creases.indices.end(), {probe.input_feature_edges[i], probe.input_feature_edges[i + 1],
-                                                       probe.input_feature_edges[i + 1]});
+        creases.indices.insert(creases.indices.end(),
+                               {probe.input_feature_edges[i], probe.input_feature_edges[i + 1],
+                                probe.input_feature_edges[i + 1]});
     const TriangleBvh crease_bvh(creases);
     const float slack = float(report.coefficient_step) * 1.8f; // half a step per axis, with rounding
 
@@ -400,8 +406,8 @@ TEST_CASE("asset: fandisk keeps its creases at every level")
         CAPTURE(j);
         const Mesh m = levelMesh(asset.get(), j);
         const DistanceReport r = compareMeshes(fandisk, m, {200000});
-        MESSAGE("fandisk level " << j << ": Hausdorff " << r.relative(r.hausdorff) << ", RMS " << r.relative(r.rms)
-                                 << " of the diagonal");
+        MESSAGE("fandisk level " << j << ": Hausdorff " << r.relative(r.hausdorff) << ", RMS "
+                                 << r.relative(r.rms) << " of the diagonal");
         CHECK(r.hausdorff < previous);
         previous = r.hausdorff;
         if (j == report.levels)
@@ -422,4 +428,36 @@ TEST_CASE("asset: fandisk keeps its creases at every level")
         }
         CHECK(on_crease > 0);
     }
+}
+
+TEST_CASE("asset: a flat plane, whose coefficients are all zero, packs densely and still loads")
+{
+    CookOptions options;
+    options.decimate.target_triangles = 2;
+    options.decimate.target_ratio = 0.0;
+    options.regular.levels = 8; // 2 * 4^8 = 131,072 triangles
+    const std::vector<uint8_t> bytes = cookAsset(test::gridPlane(64), options);
+    const format::SectionEntry finest = sectionOf(bytes, headerOf(bytes).level_count);
+    MESSAGE("flat plane: finest level " << finest.item_count << " vertices in " << finest.size << " bytes");
+    CHECK(finest.item_count > 300 * finest.size); // hundreds of vertices per byte
+    AssetPointer asset = load(bytes, bytes.size(), 0);
+    REQUIRE(asset);
+    CHECK(levelTriangleCount(asset.get(), 8) == 131072);
+}
+
+TEST_CASE("asset: a stream that fails on a later level keeps the levels before it consistent")
+{
+    std::vector<uint8_t> bytes = smallAsset();
+    const format::SectionEntry level2 = sectionOf(bytes, 2);
+    bytes[level2.offset + level2.size / 2] ^= 0x10; // level 2's checksum no longer matches
+    AssetPointer asset = load(bytes, levelPrefixBytes(bytes.data(), bytes.size(), 0), kLoadPrefix);
+    REQUIRE(asset);
+    ErrorInfo error;
+    CHECK(streamAsset(asset.get(), bytes.data(), bytes.size(), &error) == Status::checksum_mismatch);
+    CHECK(std::string(error.message) == "level 2 section: checksum mismatch");
+    REQUIRE(getAssetInfo(asset.get()).levels_loaded == 1);
+    LevelInfo l;
+    REQUIRE(getLevelInfo(asset.get(), 1, &l));
+    CHECK(l.max_error_bound > 0.0f); // bounds were recomputed for level 1
+    CHECK(!getLevelInfo(asset.get(), 2, &l));
 }

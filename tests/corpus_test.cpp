@@ -394,7 +394,8 @@ TEST_CASE("corpus: damaged assets, resealed or not, never crash the runtime's re
         }
         else
             b.resize(rng() % b.size());
-        if (trial % 2 == 0 && b.size() >= sizeof(format::Header) + header.section_count * sizeof(format::SectionEntry))
+        if (trial % 2 == 0 &&
+            b.size() >= sizeof(format::Header) + header.section_count * sizeof(format::SectionEntry))
         {
             // Reseal: each complete section's CRC, the table's, the header's.
             for (uint32_t s = 0; s < header.section_count; ++s)
@@ -409,7 +410,8 @@ TEST_CASE("corpus: damaged assets, resealed or not, never crash the runtime's re
             }
             format::Header h;
             std::memcpy(&h, b.data(), sizeof(h));
-            h.table_crc = detail::crc32(b.data() + sizeof(h), header.section_count * sizeof(format::SectionEntry));
+            h.table_crc =
+                detail::crc32(b.data() + sizeof(h), header.section_count * sizeof(format::SectionEntry));
             h.header_crc = 0;
             h.header_crc = detail::crc32(&h, sizeof(h));
             std::memcpy(b.data(), &h, sizeof(h));

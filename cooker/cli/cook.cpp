@@ -45,10 +45,10 @@ AssetPointer loadAssetFile(const std::string& path)
 void describeAsset(JsonWriter& j, const Asset* asset, bool print)
 {
     const AssetInfo info = getAssetInfo(asset);
-    const double diagonal =
-        std::sqrt(double(info.bounds_max[0] - info.bounds_min[0]) * (info.bounds_max[0] - info.bounds_min[0]) +
-                  double(info.bounds_max[1] - info.bounds_min[1]) * (info.bounds_max[1] - info.bounds_min[1]) +
-                  double(info.bounds_max[2] - info.bounds_min[2]) * (info.bounds_max[2] - info.bounds_min[2]));
+    const double diagonal = std::sqrt(
+        double(info.bounds_max[0] - info.bounds_min[0]) * (info.bounds_max[0] - info.bounds_min[0]) +
+        double(info.bounds_max[1] - info.bounds_min[1]) * (info.bounds_max[1] - info.bounds_min[1]) +
+        double(info.bounds_max[2] - info.bounds_min[2]) * (info.bounds_max[2] - info.bounds_min[2]));
     size_t scalars = 0, coefficients = 0;
     float error_bound = 0.0f;
     j.field("input_vertices", info.input_vertex_count).field("input_triangles", info.input_triangle_count);
@@ -67,7 +67,10 @@ void describeAsset(JsonWriter& j, const Asset* asset, bool print)
         scalars += l.scalar_count;
         coefficients += l.new_vertices;
         error_bound = std::max(error_bound, l.max_error_bound);
-        j.beginObject().field("level", level).field("triangles", l.triangle_count).field("vertices", l.vertex_count);
+        j.beginObject()
+            .field("level", level)
+            .field("triangles", l.triangle_count)
+            .field("vertices", l.vertex_count);
         j.field("section_bytes", l.section_bytes).field("prefix_bytes", l.prefix_bytes);
         if (level > 0)
             j.field("scalar_coefficients", l.scalar_count).field("max_error_bound", l.max_error_bound);
@@ -78,9 +81,10 @@ void describeAsset(JsonWriter& j, const Asset* asset, bool print)
                 std::printf("  %5u %10u %11u %14llu %13llu\n", level, l.triangle_count, l.vertex_count,
                             (unsigned long long)l.section_bytes, (unsigned long long)l.prefix_bytes);
             else
-                std::printf("  %5u %10u %11u %14llu %13llu %6.1f%%  %.3g\n", level, l.triangle_count,
-                            l.vertex_count, (unsigned long long)l.section_bytes, (unsigned long long)l.prefix_bytes,
-                            100.0 * l.scalar_count / std::max<uint32_t>(1, l.new_vertices), l.max_error_bound);
+                std::printf(
+                    "  %5u %10u %11u %14llu %13llu %6.1f%%  %.3g\n", level, l.triangle_count, l.vertex_count,
+                    (unsigned long long)l.section_bytes, (unsigned long long)l.prefix_bytes,
+                    100.0 * l.scalar_count / std::max<uint32_t>(1, l.new_vertices), l.max_error_bound);
         }
     }
     j.endArray();
@@ -93,7 +97,8 @@ void describeAsset(JsonWriter& j, const Asset* asset, bool print)
                     info.input_triangle_count, info.base_triangle_count, info.level_count,
                     (unsigned long long)info.file_size,
                     info.input_vertex_count ? 8.0 * double(info.file_size) / info.input_vertex_count : 0.0,
-                    100.0 * scalar_fraction, error_bound, diagonal > 0.0 ? 100.0 * error_bound / diagonal : 0.0);
+                    100.0 * scalar_fraction, error_bound,
+                    diagonal > 0.0 ? 100.0 * error_bound / diagonal : 0.0);
 }
 
 std::string assetOutputPath(const Args& args)
@@ -125,7 +130,8 @@ int assetInfo(const std::string& path, bool json)
 int runCook(const std::vector<std::string>& argv)
 {
     Args args(argv, {"json"},
-              {"o", "output", "base-triangles", "base-ratio", "levels", "precision", "feature-angle", "prediction"});
+              {"o", "output", "base-triangles", "base-ratio", "levels", "precision", "feature-angle",
+               "prediction"});
     args.expectPositional(1, "one input mesh");
     const std::string& in = args.positional()[0];
     const std::string out = assetOutputPath(args);
@@ -134,7 +140,8 @@ int runCook(const std::vector<std::string>& argv)
     options.decimate.target_triangles = args.sizeOption("base-triangles", 0, 1, format::kMaxBaseTriangles);
     options.decimate.target_ratio =
         args.doubleOption("base-ratio", args.has("base-triangles") ? 0.0 : 0.01, 0.0, 1.0);
-    options.decimate.feature_angle = args.doubleOption("feature-angle", options.decimate.feature_angle, 0.0, 180.0);
+    options.decimate.feature_angle =
+        args.doubleOption("feature-angle", options.decimate.feature_angle, 0.0, 180.0);
     options.regular.levels = int(args.sizeOption("levels", 0, 0, 12));
     options.precision = args.doubleOption("precision", options.precision, 1e-7, 0.5);
     const std::string prediction = args.option("prediction", "butterfly");
@@ -227,8 +234,8 @@ int runExtract(const std::vector<std::string>& argv)
     if (args.flag("json"))
         std::printf("%s\n", j.str().c_str());
     else
-        std::printf("%s: level %u of %u, %zu vertices, %zu triangles -> %s\n", in.c_str(), level, info.level_count,
-                    mesh.vertexCount(), mesh.triangleCount(), out.c_str());
+        std::printf("%s: level %u of %u, %zu vertices, %zu triangles -> %s\n", in.c_str(), level,
+                    info.level_count, mesh.vertexCount(), mesh.triangleCount(), out.c_str());
     return 0;
 }
 

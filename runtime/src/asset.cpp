@@ -104,27 +104,33 @@ Status readTable(const uint8_t* data, size_t size, format::Header& header,
     if (detail::crc32(&zeroed, sizeof(Header)) != header.header_crc)
         return fail(error, Status::checksum_mismatch, "header: checksum mismatch");
     if (header.header_size != sizeof(Header))
-        return fail(error, Status::malformed, "header size %u, expected %zu", header.header_size, sizeof(Header));
+        return fail(error, Status::malformed, "header size %u, expected %zu", header.header_size,
+                    sizeof(Header));
     if (header.level_count > kMaxLevels || header.section_count != header.level_count + 1)
-        return fail(error, Status::malformed, "%u levels in %u sections (at most %u levels)", header.level_count,
-                    header.section_count, kMaxLevels);
+        return fail(error, Status::malformed, "%u levels in %u sections (at most %u levels)",
+                    header.level_count, header.section_count, kMaxLevels);
     if (header.base_triangle_count == 0 || header.base_triangle_count > kMaxBaseTriangles ||
         header.base_vertex_count < 3 || header.base_vertex_count > 3 * header.base_triangle_count)
         return fail(error, Status::malformed, "base mesh of %u vertices and %u triangles",
                     header.base_vertex_count, header.base_triangle_count);
     if ((uint64_t(header.base_triangle_count) << (2 * header.level_count)) > kMaxTriangles)
-        return fail(error, Status::malformed, "the finest level would have more than %u triangles", kMaxTriangles);
+        return fail(error, Status::malformed, "the finest level would have more than %u triangles",
+                    kMaxTriangles);
     if (header.position_bits == 0 || header.position_bits > kMaxPositionBits)
         return fail(error, Status::malformed, "%u bits per base coordinate", header.position_bits);
     for (int k = 0; k < 3; ++k)
         if (!finite(header.bounds_min[k]) || !finite(header.bounds_max[k]) ||
             header.bounds_min[k] > header.bounds_max[k])
             return fail(error, Status::malformed, "invalid bounding box");
-    if (!(header.position_step > 0.0f) || !finite(header.position_step) || !(header.coefficient_step > 0.0f) ||
-        !finite(header.coefficient_step))
+    if (!(header.position_step > 0.0f) || !finite(header.position_step) ||
+        !(header.coefficient_step > 0.0f) || !finite(header.coefficient_step))
         return fail(error, Status::malformed, "invalid quantization steps");
     if (header.reserved != 0)
         return fail(error, Status::malformed, "reserved header field is not zero");
+    for (int k = 0; k < 3; ++k)
+        if (!finite(header.bounds_min[k] +
+                    float((uint32_t(1) << header.position_bits) - 1) * header.position_step))
+            return fail(error, Status::malformed, "the base position grid reaches past the float range");
     if ((header.flags & ~uint32_t(kFlagButterfly)) != 0)
         return fail(error, Status::malformed, "unknown flags 0x%x", header.flags);
 
@@ -135,6 +141,7 @@ Status readTable(const uint8_t* data, size_t size, format::Header& header,
     if (detail::crc32(data + sizeof(Header), size_t(table_end - sizeof(Header))) != header.table_crc)
         return fail(error, Status::checksum_mismatch, "section table: checksum mismatch");
     uint64_t end = table_end;
+    uint32_t previous_items = 0;
     for (uint32_t s = 0; s < header.section_count; ++s)
     {
         SectionEntry entry;
@@ -142,11 +149,21 @@ Status readTable(const uint8_t* data, size_t size, format::Header& header,
         const uint32_t kind = s == 0 ? kSectionBase : kSectionLevel;
         if (entry.kind != kind || entry.level != s || entry.offset != end || entry.size < 5 ||
             entry.size > (uint64_t(1) << 40))
-            return fail(error, Status::malformed, "section %u: kind %u, level %u at %llu, %llu bytes", s, entry.kind,
-                        entry.level, (unsigned long long)entry.offset, (unsigned long long)entry.size);
+            return fail(error, Status::malformed, "section %u: kind %u, level %u at %llu, %llu bytes", s,
+                        entry.kind, entry.level, (unsigned long long)entry.offset,
+                        (unsigned long long)entry.size);
         if (s == 0 && entry.item_count != header.base_vertex_count)
-            return fail(error, Status::malformed, "base section: %u vertices, the header says %u", entry.item_count,
-                        header.base_vertex_count);
+            return fail(error, Status::malformed, "base section: %u vertices, the header says %u",
+                        entry.item_count, header.base_vertex_count);
+        // Level j+1 splits every edge of level j, and E_j = 2 E_j-1 + 3 F_j-1 (subdivision.h): from
+        // level 2 on, the counts follow from level 1's and the base's triangles.
+        if (s >= 2 &&
+            uint64_t(entry.item_count) !=
+                2 * uint64_t(previous_items) + 3 * (uint64_t(header.base_triangle_count) << (2 * (s - 2))))
+            return fail(error, Status::malformed,
+                        "level %u section: %u vertices do not follow from level %u's %u", s, entry.item_count,
+                        s - 1, previous_items);
+        previous_items = entry.item_count;
         end += entry.size;
         if (table)
             table->push_back(entry);
@@ -157,10 +174,12 @@ Status readTable(const uint8_t* data, size_t size, format::Header& header,
     return Status::ok;
 }
 
-// The coded streams cannot describe more than this many items per byte (each item needs at least
-// a few binary decisions, and one decision costs at least 1/200 bit): a first, cheap check of the
-// declared counts against the bytes that back them, before anything is allocated.
-constexpr uint64_t kMaxItemsPerByte = 512;
+// The coded streams cannot describe more than this many items per byte: an item takes at least
+// two binary decisions (a level's zero scalar: the kind bit and the zero flag), and a decision costs
+// at least -log2(4081/4096) = 0.0053 bits (the most skewed probability the models reach), so at
+// most 756 items fit in a byte. A first, cheap check of the declared counts against the bytes that
+// back them, before anything is allocated; format::kMaxTriangles caps the rest.
+constexpr uint64_t kMaxItemsPerByte = 1024;
 
 Status decodeBaseSection(Asset& asset, const uint8_t* data, ErrorInfo* error)
 {
@@ -175,14 +194,15 @@ Status decodeBaseSection(Asset& asset, const uint8_t* data, ErrorInfo* error)
     detail::BaseGrid grid;
     detail::Level level;
     const char* message = "";
-    if (!detail::decodeBase(bytes, size_t(entry.size), h.base_vertex_count, h.base_triangle_count, h.position_bits,
-                            grid, level, &message))
+    if (!detail::decodeBase(bytes, size_t(entry.size), h.base_vertex_count, h.base_triangle_count,
+                            h.position_bits, grid, level, &message))
         return fail(error, Status::malformed, "base section: %s", message);
     asset.positions.resize(h.base_vertex_count);
     for (uint32_t v = 0; v < h.base_vertex_count; ++v)
-        asset.positions[v] = {detail::dequantize(h.bounds_min[0], grid.grid[size_t(v) * 3], h.position_step),
-                              detail::dequantize(h.bounds_min[1], grid.grid[size_t(v) * 3 + 1], h.position_step),
-                              detail::dequantize(h.bounds_min[2], grid.grid[size_t(v) * 3 + 2], h.position_step)};
+        asset.positions[v] = {
+            detail::dequantize(h.bounds_min[0], grid.grid[size_t(v) * 3], h.position_step),
+            detail::dequantize(h.bounds_min[1], grid.grid[size_t(v) * 3 + 1], h.position_step),
+            detail::dequantize(h.bounds_min[2], grid.grid[size_t(v) * 3 + 2], h.position_step)};
     asset.state.magnitude.assign(h.base_vertex_count, detail::CodingState::kUnknown);
     LevelInfo info{};
     info.vertex_count = level.vertex_count;
@@ -204,16 +224,16 @@ Status decodeLevelSection(Asset& asset, const uint8_t* data, uint32_t j, ErrorIn
     const detail::Level& coarse = asset.levels[j - 1];
     const size_t count = coarse.edges.size();
     if (entry.item_count != count)
-        return fail(error, Status::malformed, "level %u section: %u vertices, the mesh has %zu edges to split", j,
-                    entry.item_count, count);
+        return fail(error, Status::malformed,
+                    "level %u section: %u vertices, the mesh has %zu edges to split", j, entry.item_count,
+                    count);
     if (count > entry.size * kMaxItemsPerByte)
-        return fail(error, Status::malformed, "level %u section: %zu vertices cannot fit in %llu bytes", j, count,
-                    (unsigned long long)entry.size);
+        return fail(error, Status::malformed, "level %u section: %zu vertices cannot fit in %llu bytes", j,
+                    count, (unsigned long long)entry.size);
 
     detail::Vector<detail::QuantizedCoefficient> coefficients(count);
     const char* message = "";
-    if (!detail::decodeLevel(bytes, size_t(entry.size), coarse, coefficients.data(), asset.state,
-                             &message))
+    if (!detail::decodeLevel(bytes, size_t(entry.size), coarse, coefficients.data(), asset.state, &message))
         return fail(error, Status::malformed, "level %u section: %s", j, message);
 
     detail::Level fine;
@@ -279,6 +299,16 @@ Status decodeAvailable(Asset& asset, const uint8_t* data, size_t size, ErrorInfo
     return Status::ok;
 }
 
+// The same, keeping the bounds in step with the levels that did decode when a later one fails.
+Status decodeAvailableOrKeep(Asset& asset, const uint8_t* data, size_t size, ErrorInfo* error)
+{
+    const uint32_t before = asset.levels_loaded;
+    const Status s = decodeAvailable(asset, data, size, error);
+    if (s != Status::ok && asset.levels_loaded != before)
+        updateErrorBounds(asset);
+    return s;
+}
+
 template <typename F> Status guarded(ErrorInfo* error, F&& f)
 {
     try
@@ -333,51 +363,48 @@ Status loadAsset(const void* data, size_t size, uint32_t flags, Asset** out, Err
         return fail(error, Status::invalid_argument, "no output pointer");
     *out = nullptr;
     const uint8_t* bytes = static_cast<const uint8_t*>(data);
-    return guarded(error,
-                   [&]
-                   {
-                       void* memory = detail::allocate(sizeof(Asset));
-                       if (!memory)
-                           return fail(error, Status::out_of_memory, "out of memory");
-                       Asset* asset = new (memory) Asset();
-                       auto discard = [&](Status s)
-                       {
-                           asset->~Asset();
-                           detail::deallocate(memory);
-                           return s;
-                       };
-                       try
-                       {
-                           Status s = readTable(bytes, size, asset->header, &asset->table, error);
-                           if (s != Status::ok)
-                               return discard(s);
-                           const uint64_t file_size = asset->header.file_size;
-                           if (size > file_size)
-                               return discard(fail(error, Status::trailing_bytes,
-                                                   "%llu bytes after the last section",
-                                                   (unsigned long long)(size - file_size)));
-                           const bool prefix = (flags & kLoadPrefix) != 0;
-                           const uint64_t needed =
-                               prefix ? asset->table[0].offset + asset->table[0].size : file_size;
-                           if (size < needed)
-                               return discard(fail(error, Status::truncated,
-                                                   "truncated: %zu bytes, %s needs %llu", size,
-                                                   prefix ? "the base mesh" : "the asset",
-                                                   (unsigned long long)needed));
-                           s = decodeBaseSection(*asset, bytes, error);
-                           if (s == Status::ok)
-                               s = decodeAvailable(*asset, bytes, size, error);
-                           if (s != Status::ok)
-                               return discard(s);
-                       }
-                       catch (...)
-                       {
-                           discard(Status::out_of_memory);
-                           throw;
-                       }
-                       *out = asset;
-                       return Status::ok;
-                   });
+    return guarded(
+        error,
+        [&]
+        {
+            void* memory = detail::allocate(sizeof(Asset));
+            if (!memory)
+                return fail(error, Status::out_of_memory, "out of memory");
+            Asset* asset = new (memory) Asset();
+            auto discard = [&](Status s)
+            {
+                asset->~Asset();
+                detail::deallocate(memory);
+                return s;
+            };
+            try
+            {
+                Status s = readTable(bytes, size, asset->header, &asset->table, error);
+                if (s != Status::ok)
+                    return discard(s);
+                const uint64_t file_size = asset->header.file_size;
+                if (size > file_size)
+                    return discard(fail(error, Status::trailing_bytes, "%llu bytes after the last section",
+                                        (unsigned long long)(size - file_size)));
+                const bool prefix = (flags & kLoadPrefix) != 0;
+                const uint64_t needed = prefix ? asset->table[0].offset + asset->table[0].size : file_size;
+                if (size < needed)
+                    return discard(fail(error, Status::truncated, "truncated: %zu bytes, %s needs %llu", size,
+                                        prefix ? "the base mesh" : "the asset", (unsigned long long)needed));
+                s = decodeBaseSection(*asset, bytes, error);
+                if (s == Status::ok)
+                    s = decodeAvailable(*asset, bytes, size, error);
+                if (s != Status::ok)
+                    return discard(s);
+            }
+            catch (...)
+            {
+                discard(Status::out_of_memory);
+                throw;
+            }
+            *out = asset;
+            return Status::ok;
+        });
 }
 
 Status streamAsset(Asset* asset, const void* data, size_t size, ErrorInfo* error)
@@ -395,8 +422,8 @@ Status streamAsset(Asset* asset, const void* data, size_t size, ErrorInfo* error
         std::memcmp(static_cast<const uint8_t*>(data) + sizeof(format::Header), asset->table.data(),
                     table_end - sizeof(format::Header)) != 0)
         return fail(error, Status::invalid_argument, "the data is not the asset that was loaded");
-    return guarded(error,
-                   [&] { return decodeAvailable(*asset, static_cast<const uint8_t*>(data), size, error); });
+    return guarded(error, [&]
+                   { return decodeAvailableOrKeep(*asset, static_cast<const uint8_t*>(data), size, error); });
 }
 
 void destroyAsset(Asset* asset)

@@ -295,7 +295,8 @@ bool decodeBase(const uint8_t* data, size_t size, uint32_t vertex_count, uint32_
         for (Edge& e : level.edges)
             e.crease = uint8_t(rc.bit(models.crease));
     if (!failure && !rc.exhausted())
-        failure = rc.overrun() ? "the base mesh stream ends early" : "the base mesh stream has bytes left over";
+        failure =
+            rc.overrun() ? "the base mesh stream ends early" : "the base mesh stream has bytes left over";
     if (failure && message)
         *message = failure;
     return failure == nullptr;

@@ -3,7 +3,8 @@
 //
 // Why this coder: coefficients are mostly small integers whose statistics differ per level and per
 // neighbourhood; adaptive binary models learn them within a few hundred symbols and need no tables
-// in the file, which matters for the small coarse levels. docs/format.md has the measurements.
+// in the file, which matters for the small coarse levels. docs/benchmarks.md has the measurements
+// (section "The coders").
 //
 // The encoder and decoder live side by side so that they cannot drift apart: every model step is
 // one function used by both (through the Coder template parameter).

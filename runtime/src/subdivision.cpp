@@ -89,9 +89,11 @@ bool buildBaseLevel(Level& level, uint32_t vertex_count)
             sides[f * 3 + k] = {(uint64_t(std::min(a, b)) << 32) | std::max(a, b), uint32_t(f), k};
         }
     }
-    std::sort(sides.begin(), sides.end(),
-              [](const SideRef& x, const SideRef& y)
-              { return x.key != y.key ? x.key < y.key : x.face != y.face ? x.face < y.face : x.side < y.side; });
+    std::sort(
+        sides.begin(), sides.end(),
+        [](const SideRef& x, const SideRef& y) {
+            return x.key != y.key ? x.key < y.key : x.face != y.face ? x.face < y.face : x.side < y.side;
+        });
 
     level.edges.clear();
     level.face_edges.assign(faces * 3, kNone);
@@ -148,7 +150,10 @@ void subdivideLevel(const Level& coarse, Level& fine, bool with_edges)
         fine.edges[size_t(e) * 2 + 1] = makeEdge(first + e, c.b, c.crease);
     }
     // The half of coarse edge e that ends at vertex x.
-    auto half = [&](uint32_t e, uint32_t x) { return coarse.edges[e].a == x ? e * 2 : e * 2 + 1; };
+    auto half = [&](uint32_t e, uint32_t x)
+    {
+        return coarse.edges[e].a == x ? e * 2 : e * 2 + 1;
+    };
     for (size_t f = 0; f < faces; ++f)
     {
         const uint32_t* v = &coarse.faces[f * 3];
@@ -158,10 +163,9 @@ void subdivideLevel(const Level& coarse, Level& fine, bool with_edges)
         fine.edges[inner + 0] = makeEdge(m0, m1, 0);
         fine.edges[inner + 1] = makeEdge(m1, m2, 0);
         fine.edges[inner + 2] = makeEdge(m2, m0, 0);
-        const uint32_t sides[12] = {half(e[0], v[0]), inner + 2,        half(e[2], v[0]),
-                                    half(e[0], v[1]), half(e[1], v[1]), inner + 0,
-                                    inner + 1,        half(e[1], v[2]), half(e[2], v[2]),
-                                    inner + 0,        inner + 1,        inner + 2};
+        const uint32_t sides[12] = {half(e[0], v[0]), inner + 2, half(e[2], v[0]), half(e[0], v[1]),
+                                    half(e[1], v[1]), inner + 0, inner + 1,        half(e[1], v[2]),
+                                    half(e[2], v[2]), inner + 0, inner + 1,        inner + 2};
         for (uint32_t k = 0; k < 12; ++k)
         {
             const uint32_t child = uint32_t(f) * 4 + k / 3;
@@ -209,13 +213,14 @@ Vec3 edgeNormal(const Level& level, const Vec3* p, uint32_t edge)
     return len > 0.0f ? Vec3{sum.x / len, sum.y / len, sum.z / len} : Vec3{0.0f, 0.0f, 0.0f};
 }
 
-void computeErrorBounds(const Level* levels, size_t count, const Vec3* p, float* bounds, Vector<float>& scratch)
+void computeErrorBounds(const Level* levels, size_t count, const Vec3* p, float* bounds,
+                        Vector<float>& scratch)
 {
     const size_t vertices = levels[count - 1].vertex_count;
     std::fill(bounds, bounds + vertices, 0.0f);
     const size_t finest_faces = levels[count - 1].triangleCount();
     scratch.assign(finest_faces * 2, 0.0f);
-    float* finer = scratch.data();                // B_j+1 per face of level j+1
+    float* finer = scratch.data();               // B_j+1 per face of level j+1
     float* here = scratch.data() + finest_faces; // B_j per face of level j
     for (size_t j = count - 1; j-- > 0;)
     {

@@ -15,9 +15,9 @@
 // (a non-manifold input) is split into edges of at most two faces, paired in face order.
 #pragma once
 
+#include "allocator.h"
 #include <cstddef>
 #include <cstdint>
-#include "allocator.h"
 
 #include <cmath>
 
@@ -33,18 +33,18 @@ struct Vec3
 
 struct Edge
 {
-    uint32_t a, b;       // end vertices
-    uint32_t face[2];    // kNone when absent (a boundary edge has one face)
-    uint8_t side[2];     // which side of face[i] the edge is
-    uint8_t crease;      // 1 on a feature edge: the prediction stays on the edge
+    uint32_t a, b;    // end vertices
+    uint32_t face[2]; // kNone when absent (a boundary edge has one face)
+    uint8_t side[2];  // which side of face[i] the edge is
+    uint8_t crease;   // 1 on a feature edge: the prediction stays on the edge
     uint8_t padding[5];
 };
 static_assert(sizeof(Edge) == 24, "Edge is packed for the level tables");
 
 struct Level
 {
-    uint32_t first_vertex = 0; // ids of the vertices this level adds (0 for the base)
-    uint32_t vertex_count = 0; // vertices of the whole level (all coarser ones included)
+    uint32_t first_vertex = 0;   // ids of the vertices this level adds (0 for the base)
+    uint32_t vertex_count = 0;   // vertices of the whole level (all coarser ones included)
     Vector<uint32_t> faces;      // 3 vertex ids per triangle
     Vector<uint32_t> face_edges; // 3 edge ids per triangle, side k = (v_k, v_k+1)
     Vector<Edge> edges;          // empty on the finest level (nothing splits it)

@@ -7,9 +7,11 @@
 //   section 1..L      the coefficients of level 1..L, coarse to fine
 //
 // Sections follow the table back to back, in table order, with no gaps; the file ends with the
-// last one. So every prefix that ends on a section boundary is itself a valid, coarser asset: a
-// reader that has the first `offset + size` bytes of level j's entry can rebuild levels 0..j.
-// All integers and floats are little-endian; each section carries the CRC-32 of its bytes.
+// last one. So a reader that has the first `offset + size` bytes of level j's entry can rebuild
+// levels 0..j (wavelod::loadAsset with kLoadPrefix, or streamAsset as more bytes arrive); the
+// header still describes the whole asset, so such a prefix loaded as a whole file is `truncated`.
+// All integers and floats are little-endian; the table entry of each section holds the CRC-32 of
+// its bytes.
 #pragma once
 
 #include <cstddef>
@@ -20,12 +22,15 @@ namespace wavelod::format
 
 constexpr char kMagic[4] = {'W', 'L', 'O', 'D'};
 constexpr uint16_t kVersionMajor = 1; // a reader refuses any other major version
-constexpr uint16_t kVersionMinor = 0; // minor versions only add meaning to reserved bits
+// Minor versions stay readable by every reader of the same major version: they may only add what
+// such a reader can ignore. Anything that changes the reconstruction takes a flag bit (which
+// older readers refuse) or a new major version.
+constexpr uint16_t kVersionMinor = 0;
 
-constexpr uint32_t kMaxLevels = 12;                      // finer levels than this are refused
+constexpr uint32_t kMaxLevels = 12;                       // finer levels than this are refused
 constexpr uint32_t kMaxBaseTriangles = uint32_t(1) << 22; // 4M
-constexpr uint32_t kMaxTriangles = uint32_t(1) << 27;    // finest level, 128M (about 6 GB decoded)
-constexpr uint32_t kMaxPositionBits = 24;                // base grid coordinates are below 2^24
+constexpr uint32_t kMaxTriangles = uint32_t(1) << 27;     // finest level, 128M (about 6 GB decoded)
+constexpr uint32_t kMaxPositionBits = 24;                 // base grid coordinates are below 2^24
 
 enum SectionKind : uint32_t
 {
@@ -50,7 +55,7 @@ struct Header
     float bounds_max[3];
     float position_step;    // base positions are bounds_min + q * position_step, q < 2^position_bits
     float coefficient_step; // a quantized coefficient q means the displacement q * coefficient_step
-    uint32_t reserved;      // zero
+    uint32_t reserved;      // zero (refused otherwise: version 1.0 gives it no meaning)
     uint32_t level_count;   // levels above the base, each 4x the triangles of the one before
     uint32_t base_vertex_count;
     uint32_t base_triangle_count;

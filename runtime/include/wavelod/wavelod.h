@@ -92,13 +92,13 @@ const uint32_t* levelIndices(const Asset* asset, uint32_t level); // 3 per trian
 
 struct LevelInfo
 {
-    uint32_t vertex_count;   // of the whole level, coarser vertices included
+    uint32_t vertex_count; // of the whole level, coarser vertices included
     uint32_t triangle_count;
-    uint64_t section_bytes;  // of this level's section (the base section for level 0)
-    uint64_t prefix_bytes;   // of the asset's prefix that ends with this level
-    uint32_t new_vertices;   // vertices this level adds (0 for the base)
-    uint32_t scalar_count;   // of those, how many moved along their edge's normal (the rest: vectors)
-    float max_error_bound;   // largest error bound of this level's new vertices
+    uint64_t section_bytes; // of this level's section (the base section for level 0)
+    uint64_t prefix_bytes;  // of the asset's prefix that ends with this level
+    uint32_t new_vertices;  // vertices this level adds (0 for the base)
+    uint32_t scalar_count;  // of those, how many moved along their edge's normal (the rest: vectors)
+    float max_error_bound;  // largest error bound of this level's new vertices
 };
 
 // Statistics of a loaded level; false when `level` is not loaded.
