@@ -1,5 +1,5 @@
 # The runtime library engines link: standard library only, no exceptions across its API.
-set(WAVELOD_RUNTIME_SOURCES src/asset.cpp src/codec.cpp src/subdivision.cpp)
+set(WAVELOD_RUNTIME_SOURCES src/asset.cpp src/codec.cpp src/lod.cpp src/subdivision.cpp)
 
 # `name` is the library; the cooker links it (closed-loop coding) and reaches its internal headers
 # in src/ through the include directory below, which is not installed.

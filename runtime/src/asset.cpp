@@ -5,6 +5,7 @@
 #include "wavelod/wavelod.h"
 
 #include "allocator.h"
+#include "asset_data.h"
 #include "codec.h"
 #include "crc32.h"
 #include "subdivision.h"
@@ -44,18 +45,6 @@ void deallocate(void* pointer)
 } // namespace detail
 
 using detail::Vec3;
-
-struct Asset
-{
-    format::Header header;
-    detail::Vector<format::SectionEntry> table;
-    detail::Vector<detail::Level> levels; // 0..levels_loaded
-    detail::Vector<Vec3> positions;
-    detail::Vector<float> errors;
-    detail::CodingState state;
-    detail::Vector<LevelInfo> level_info;
-    uint32_t levels_loaded = 0;
-};
 
 namespace
 {
@@ -197,6 +186,12 @@ Status decodeBaseSection(Asset& asset, const uint8_t* data, ErrorInfo* error)
     if (!detail::decodeBase(bytes, size_t(entry.size), h.base_vertex_count, h.base_triangle_count,
                             h.position_bits, grid, level, &message))
         return fail(error, Status::malformed, "base section: %s", message);
+    uint64_t total = h.base_vertex_count;
+    for (uint32_t j = 1; j < asset.table.size(); ++j)
+        total += asset.table[j].item_count;
+    if (total > UINT32_MAX)
+        return fail(error, Status::malformed, "the asset declares %llu vertices", (unsigned long long)total);
+    asset.total_vertex_count = uint32_t(total);
     asset.positions.resize(h.base_vertex_count);
     for (uint32_t v = 0; v < h.base_vertex_count; ++v)
         asset.positions[v] = {
@@ -263,9 +258,10 @@ Status decodeLevelSection(Asset& asset, const uint8_t* data, uint32_t j, ErrorIn
     return Status::ok;
 }
 
-// The error bounds follow from the decoded levels (subdivision.h); they are recomputed whenever a
-// level arrives, since a finer level adds to the bounds of every coarser vertex.
-void updateErrorBounds(Asset& asset)
+// What follows from the decoded levels (asset_data.h): error bounds, radii, normals and the order
+// by error. Recomputed whenever a level arrives, since a finer level adds to the bounds of every
+// coarser vertex and changes the normals.
+void updateDerived(Asset& asset)
 {
     const uint32_t vertices = asset.levels.back().vertex_count;
     asset.errors.resize(vertices);
@@ -279,6 +275,7 @@ void updateErrorBounds(Asset& asset)
             largest = std::max(largest, asset.errors[v]);
         asset.level_info[j].max_error_bound = largest;
     }
+    detail::computeLodData(asset);
 }
 
 // Decodes every level whose bytes lie within `size` and are not decoded yet.
@@ -295,7 +292,7 @@ Status decodeAvailable(Asset& asset, const uint8_t* data, size_t size, ErrorInfo
             return s;
     }
     if (asset.levels_loaded != before || asset.errors.empty())
-        updateErrorBounds(asset);
+        updateDerived(asset);
     return Status::ok;
 }
 
@@ -305,7 +302,7 @@ Status decodeAvailableOrKeep(Asset& asset, const uint8_t* data, size_t size, Err
     const uint32_t before = asset.levels_loaded;
     const Status s = decodeAvailable(asset, data, size, error);
     if (s != Status::ok && asset.levels_loaded != before)
-        updateErrorBounds(asset);
+        updateDerived(asset);
     return s;
 }
 

@@ -110,4 +110,69 @@ const float* assetPositions(const Asset* asset); // x, y, z per vertex of the fi
 // vertices that depend on it are left out (0 for base vertices, which are always present).
 const float* vertexErrorBounds(const Asset* asset);
 
+// Unit vertex normals (x, y, z per vertex), area-weighted over the finest loaded level: one smooth
+// shading for every level of detail.
+const float* assetNormals(const Asset* asset);
+
+// ---- Level of detail ---------------------------------------------------------------------------
+//
+// A Lod is one instance's choice of detail over a shared Asset: which vertices of the regular mesh
+// are active. A vertex is active only when both triangles of its edge exist (dependency closure);
+// a triangle whose three edge vertices are active splits in four, one with one or two active is
+// triangulated through them (the crack fix), so neighbours agree on every shared edge: the output
+// has no cracks and no T-junctions, for any selection.
+//
+// Output triangles index the asset's vertex arrays (assetPositions, assetNormals): upload those
+// once, and per frame only the index ranges of the patches (base triangles) that changed.
+// createLod allocates everything an instance needs; selecting and emitting never allocate.
+
+struct Lod;
+
+// `asset` must outlive the Lod; an asset that streams in more levels later needs no new Lod.
+Status createLod(const Asset* asset, Lod** lod, ErrorInfo* error);
+void destroyLod(Lod* lod);
+
+struct LodStats
+{
+    uint32_t active_vertices; // non-base vertices active after the call
+    uint32_t activated;       // by this call
+    uint32_t deactivated;     // by this call
+    uint32_t triangles;       // the mesh the selection describes
+    uint32_t dirty_patches;   // patches whose triangles changed (to re-emit and upload)
+};
+
+// Uniform LOD: activates vertices in the order of their error bounds, largest first (with what
+// each one depends on), while the mesh stays within `max_triangles`. The selection for a smaller
+// budget is always a subset of the one for a larger budget.
+LodStats selectByTriangles(Lod* lod, size_t max_triangles);
+
+struct Camera
+{
+    float view_projection[16]; // column-major (GLM's layout), clip = M * (x, y, z, 1), w > 0 in front
+    float viewport_width;      // pixels
+    float viewport_height;
+    float tolerance;  // pixels: a vertex is refined while its error projects larger
+    float hysteresis; // in (0, 1]: an active vertex stays until its error falls below
+                      // hysteresis * tolerance (0.8 is a good start)
+};
+
+// View-dependent LOD: a vertex is active when its error bound, projected at the nearest point of
+// its region to the camera, exceeds the tolerance; regions outside the view frustum stay coarse.
+LodStats selectByView(Lod* lod, const Camera& camera);
+
+// Triangles of the current selection, at most lodTriangleBound(asset) of them.
+size_t lodTriangleBound(const Asset* asset);
+
+// Writes the selection's triangles, compact, 3 indices each; returns the triangle count. `indices`
+// holds at least 3 * lodTriangleBound(asset) entries.
+size_t emitTriangles(const Lod* lod, uint32_t* indices);
+
+// Per-patch output for renderers that upload only what changed: patch p (base triangle p) owns
+// indices [3 * p * lodPatchCapacity(asset), 3 * (p + 1) * lodPatchCapacity(asset)), and its first
+// counts[p] triangles are valid. Rewrites only the patches changed since the last call on this Lod
+// (all of them the first time), marks them in `dirty` (one byte per patch, optional) and returns
+// how many triangles it wrote. `indices` holds 3 * lodPatchCapacity * base triangles entries.
+size_t lodPatchCapacity(const Asset* asset);
+size_t emitPatches(Lod* lod, uint32_t* indices, uint32_t* counts, uint8_t* dirty);
+
 } // namespace wavelod

@@ -1,0 +1,39 @@
+// The loaded asset as the runtime's parts share it: decoded levels and what follows from them.
+// Immutable between loads and stream calls, so any number of LOD instances may read it at once.
+#pragma once
+
+#include "wavelod/format.h"
+#include "wavelod/wavelod.h"
+
+#include "allocator.h"
+#include "codec.h"
+#include "subdivision.h"
+
+namespace wavelod
+{
+
+struct Asset
+{
+    format::Header header;
+    detail::Vector<format::SectionEntry> table;
+    detail::Vector<detail::Level> levels; // 0..levels_loaded
+    detail::Vector<detail::Vec3> positions;
+    detail::Vector<float> errors;
+    detail::CodingState state;
+    detail::Vector<LevelInfo> level_info;
+    uint32_t levels_loaded = 0;
+    uint32_t total_vertex_count = 0; // of the whole asset, all levels (from the section table)
+
+    // For LOD selection (lod.cpp), per vertex of the loaded levels:
+    detail::Vector<float> radius;         // distance to the farthest corner of its edge's faces
+    detail::Vector<detail::Vec3> normals; // unit, area-weighted over the finest loaded level
+    detail::Vector<uint32_t> by_error;    // non-base vertices, largest error bound first
+};
+
+namespace detail
+{
+// Fills radius, normals and by_error from the loaded levels.
+void computeLodData(Asset& asset);
+} // namespace detail
+
+} // namespace wavelod

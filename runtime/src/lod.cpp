@@ -1,0 +1,532 @@
+// Level of detail over the regular mesh: selection (by a triangle budget, or per frame from the
+// camera) and the crack-free triangulation of the selection (the paper's section 3.3, with the
+// intermediate-vertex fix of its reference [21]).
+//
+// A vertex v of level j sits on an edge e of level j-1; it may be active only when both faces of e
+// exist, and a face of level j-1 exists when its parent's three edge vertices are active (base
+// faces always exist). So activating v may force coarser vertices first: closure goes upwards,
+// never down. A face whose three edge vertices are active is replaced by its four children; with
+// one or two active it is cut through them: one active vertex m on side (a, b) of face (a, b, c)
+// gives (a, m, c) and (m, b, c); two, on sides (a, b) and (b, c), give the corner (m_ab, b, m_bc)
+// and the quad (a, m_ab, m_bc, c) cut along its shorter diagonal.
+//
+// Every edge vertex is seen the same way by both of its faces, so neighbours always agree.
+#include "asset_data.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+
+namespace wavelod
+{
+
+using detail::Edge;
+using detail::kNone;
+using detail::Level;
+using detail::Vec3;
+
+namespace
+{
+
+float distance(Vec3 a, Vec3 b)
+{
+    const float x = a.x - b.x, y = a.y - b.y, z = a.z - b.z;
+    return std::sqrt(x * x + y * y + z * z);
+}
+
+} // namespace
+
+namespace detail
+{
+
+void computeLodData(Asset& asset)
+{
+    const uint32_t vertices = asset.levels.back().vertex_count;
+    const Vec3* p = asset.positions.data();
+
+    asset.radius.assign(vertices, 0.0f);
+    for (size_t j = 1; j < asset.levels.size(); ++j)
+    {
+        const Level& coarse = asset.levels[j - 1];
+        for (size_t e = 0; e < coarse.edges.size(); ++e)
+        {
+            const uint32_t v = coarse.vertex_count + uint32_t(e);
+            float r = 0.0f;
+            for (uint32_t f : coarse.edges[e].face)
+                if (f != kNone)
+                    for (int k = 0; k < 3; ++k)
+                        r = std::max(r, distance(p[v], p[coarse.faces[size_t(f) * 3 + size_t(k)]]));
+            asset.radius[v] = r;
+        }
+    }
+
+    asset.normals.assign(vertices, Vec3{0.0f, 0.0f, 0.0f});
+    const Level& finest = asset.levels.back();
+    for (size_t f = 0; f < finest.triangleCount(); ++f)
+    {
+        const uint32_t* t = &finest.faces[f * 3];
+        const Vec3 a = p[t[0]], b = p[t[1]], c = p[t[2]];
+        const Vec3 u{b.x - a.x, b.y - a.y, b.z - a.z}, w{c.x - a.x, c.y - a.y, c.z - a.z};
+        const Vec3 n{u.y * w.z - u.z * w.y, u.z * w.x - u.x * w.z, u.x * w.y - u.y * w.x};
+        for (int k = 0; k < 3; ++k)
+        {
+            Vec3& s = asset.normals[t[k]];
+            s = {s.x + n.x, s.y + n.y, s.z + n.z};
+        }
+    }
+    for (Vec3& n : asset.normals)
+    {
+        const float len = std::sqrt(n.x * n.x + n.y * n.y + n.z * n.z);
+        n = len > 0.0f ? Vec3{n.x / len, n.y / len, n.z / len} : Vec3{0.0f, 0.0f, 1.0f};
+    }
+
+    // Largest error first, ties by vertex id (coarser first): a counting sort on the top 16 bits of
+    // the (non-negative) float bounds, 1/128 of an octave apart.
+    const uint32_t first = asset.levels[0].vertex_count;
+    Vector<uint32_t> buckets(65537, 0);
+    auto key = [&](uint32_t v)
+    {
+        uint32_t bits;
+        std::memcpy(&bits, &asset.errors[v], 4);
+        return 65535u - (bits >> 16);
+    };
+    for (uint32_t v = first; v < vertices; ++v)
+        ++buckets[key(v) + 1];
+    for (size_t b = 1; b < buckets.size(); ++b)
+        buckets[b] += buckets[b - 1];
+    asset.by_error.resize(vertices - first);
+    for (uint32_t v = first; v < vertices; ++v)
+        asset.by_error[buckets[key(v)]++] = v;
+}
+
+} // namespace detail
+
+struct Lod
+{
+    const Asset* asset = nullptr;
+    detail::Vector<uint8_t> active; // per vertex of the whole asset: 1 when active
+    detail::Vector<uint8_t> next;   // the selection being built
+    detail::Vector<uint32_t> stack, pending;
+    detail::Vector<uint8_t> patch_dirty;
+    bool emitted = false;
+};
+
+namespace
+{
+
+constexpr uint8_t kActive = 1;
+constexpr uint8_t kPending = 2;
+
+uint32_t loadedLevels(const Lod& lod)
+{
+    return lod.asset->levels_loaded;
+}
+
+// Face f of level j exists in `state` when j is 0 or its parent's edge vertices are all active.
+bool faceExists(const Asset& a, const uint8_t* state, uint32_t j, uint32_t f)
+{
+    if (j == 0)
+        return true;
+    const uint32_t* e = &a.levels[j - 1].face_edges[size_t(f >> 2) * 3];
+    const uint32_t first = a.levels[j].first_vertex;
+    return (state[first + e[0]] & kActive) && (state[first + e[1]] & kActive) &&
+           (state[first + e[2]] & kActive);
+}
+
+// The edge of level j-1 that vertex v of level j sits on.
+const Edge& edgeOf(const Asset& a, uint32_t v, uint32_t j)
+{
+    return a.levels[j - 1].edges[v - a.levels[j].first_vertex];
+}
+
+uint32_t levelOf(const Asset& a, uint32_t v)
+{
+    uint32_t j = 1;
+    while (v >= a.levels[j].vertex_count)
+        ++j;
+    return j;
+}
+
+// Collects in lod.pending every inactive vertex that v needs (v included), marked kPending, and
+// returns the triangles they add: one per face of each one's edge.
+uint32_t gather(Lod& lod, uint8_t* state, uint32_t v)
+{
+    const Asset& a = *lod.asset;
+    lod.pending.clear();
+    lod.stack.clear();
+    if (state[v] & (kActive | kPending))
+        return 0;
+    state[v] |= kPending;
+    lod.pending.push_back(v);
+    lod.stack.push_back(v);
+    uint32_t added = 0;
+    while (!lod.stack.empty())
+    {
+        const uint32_t x = lod.stack.back();
+        lod.stack.pop_back();
+        const uint32_t j = levelOf(a, x);
+        const Edge& e = edgeOf(a, x, j);
+        for (uint32_t f : e.face)
+        {
+            if (f == kNone)
+                continue;
+            ++added;
+            if (j < 2)
+                continue; // faces of the base always exist
+            const uint32_t* parent = &a.levels[j - 2].face_edges[size_t(f >> 2) * 3];
+            for (int k = 0; k < 3; ++k)
+            {
+                const uint32_t m = a.levels[j - 1].first_vertex + parent[k];
+                if (!(state[m] & (kActive | kPending)))
+                {
+                    state[m] |= kPending;
+                    lod.pending.push_back(m);
+                    lod.stack.push_back(m);
+                }
+            }
+        }
+    }
+    return added;
+}
+
+void commit(Lod& lod, uint8_t* state, bool keep)
+{
+    for (uint32_t v : lod.pending)
+        state[v] = keep ? kActive : uint8_t(state[v] & ~kPending);
+    lod.pending.clear();
+}
+
+// Makes `next` the selection: counts what changed against `active`, marks the patches it touches.
+LodStats finish(Lod& lod)
+{
+    const Asset& a = *lod.asset;
+    LodStats stats{};
+    uint64_t triangles = a.levels[0].triangleCount();
+    for (uint32_t j = 1; j <= loadedLevels(lod); ++j)
+    {
+        const Level& coarse = a.levels[j - 1];
+        const uint32_t first = a.levels[j].first_vertex;
+        const int shift = int(2 * (j - 1));
+        for (uint32_t e = 0; e < coarse.edges.size(); ++e)
+        {
+            const uint8_t now = lod.next[first + e], before = lod.active[first + e];
+            const Edge& edge = coarse.edges[e];
+            if (now)
+            {
+                ++stats.active_vertices;
+                triangles += edge.face[1] == kNone ? 1 : 2;
+            }
+            if (now == before)
+                continue;
+            (now ? stats.activated : stats.deactivated)++;
+            for (uint32_t f : edge.face)
+                if (f != kNone && !lod.patch_dirty[f >> shift])
+                {
+                    lod.patch_dirty[f >> shift] = 1;
+                    ++stats.dirty_patches;
+                }
+        }
+    }
+    stats.triangles = uint32_t(triangles);
+    lod.active.swap(lod.next);
+    return stats;
+}
+
+struct Frustum
+{
+    float plane[5][4]; // left, right, bottom, top, in front of the eye; unit normals
+    float row3[4];     // clip w
+    float row3_length;
+    float scale; // pixels per unit of length at clip w = 1
+};
+
+Frustum makeFrustum(const Camera& c)
+{
+    const float* m = c.view_projection;
+    float r[4][4];
+    for (int i = 0; i < 4; ++i)
+        for (int k = 0; k < 4; ++k)
+            r[i][k] = m[k * 4 + i];
+    Frustum f{};
+    for (int k = 0; k < 4; ++k)
+    {
+        f.plane[0][k] = r[3][k] + r[0][k];
+        f.plane[1][k] = r[3][k] - r[0][k];
+        f.plane[2][k] = r[3][k] + r[1][k];
+        f.plane[3][k] = r[3][k] - r[1][k];
+        f.plane[4][k] = r[3][k]; // w > 0: the near plane of either depth convention lies beyond it
+        f.row3[k] = r[3][k];
+    }
+    for (auto& p : f.plane)
+    {
+        const float len = std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
+        if (len > 0.0f)
+            for (float& x : p)
+                x /= len;
+    }
+    f.row3_length = std::sqrt(r[3][0] * r[3][0] + r[3][1] * r[3][1] + r[3][2] * r[3][2]);
+    const float sx = std::sqrt(r[0][0] * r[0][0] + r[0][1] * r[0][1] + r[0][2] * r[0][2]);
+    const float sy = std::sqrt(r[1][0] * r[1][0] + r[1][1] * r[1][1] + r[1][2] * r[1][2]);
+    f.scale = std::max(sx * c.viewport_width, sy * c.viewport_height) * 0.5f;
+    return f;
+}
+
+// Whether vertex v should be active: its error bound, projected at the nearest point of the sphere
+// around its region (its edge's faces and the detail below them), exceeds the threshold.
+bool wanted(const Asset& a, const Frustum& f, uint32_t v, float threshold)
+{
+    const float error = a.errors[v];
+    if (error <= 0.0f)
+        return false; // adds nothing to the surface
+    const Vec3 p = a.positions[v];
+    const float reach = a.radius[v] + error;
+    for (const auto& plane : f.plane)
+        if (plane[0] * p.x + plane[1] * p.y + plane[2] * p.z + plane[3] < -reach)
+            return false;
+    const float w = f.row3[0] * p.x + f.row3[1] * p.y + f.row3[2] * p.z + f.row3[3];
+    const float nearest = w - reach * f.row3_length;
+    if (nearest <= 0.0f)
+        return true; // the camera is inside the region's sphere
+    return error * f.scale > threshold * nearest;
+}
+
+// Activates v in `next` with everything it needs; returns the lowest level it had to activate.
+uint32_t force(Lod& lod, uint32_t v)
+{
+    uint8_t* state = lod.next.data();
+    gather(lod, state, v);
+    uint32_t lowest = UINT32_MAX;
+    for (uint32_t x : lod.pending)
+        lowest = std::min(lowest, levelOf(*lod.asset, x));
+    commit(lod, state, true);
+    return lowest;
+}
+
+void emitTriangle(uint32_t*& out, uint32_t a, uint32_t b, uint32_t c)
+{
+    out[0] = a;
+    out[1] = b;
+    out[2] = c;
+    out += 3;
+}
+
+void emitFace(const Asset& a, const uint8_t* active, uint32_t levels, uint32_t j, uint32_t f, uint32_t*& out)
+{
+    const uint32_t* v = &a.levels[j].faces[size_t(f) * 3];
+    if (j == levels)
+    {
+        emitTriangle(out, v[0], v[1], v[2]);
+        return;
+    }
+    const uint32_t* e = &a.levels[j].face_edges[size_t(f) * 3];
+    const uint32_t first = a.levels[j + 1].first_vertex;
+    const uint32_t m[3] = {first + e[0], first + e[1], first + e[2]};
+    const bool on[3] = {active[m[0]] != 0, active[m[1]] != 0, active[m[2]] != 0};
+    const int count = int(on[0]) + int(on[1]) + int(on[2]);
+    if (count == 3)
+    {
+        for (uint32_t c = 0; c < 4; ++c)
+            emitFace(a, active, levels, j + 1, f * 4 + c, out);
+        return;
+    }
+    if (count == 0)
+    {
+        emitTriangle(out, v[0], v[1], v[2]);
+        return;
+    }
+    if (count == 1)
+    {
+        const int k = on[0] ? 0 : on[1] ? 1 : 2; // m_k on side (v_k, v_k+1)
+        emitTriangle(out, v[k], m[k], v[(k + 2) % 3]);
+        emitTriangle(out, m[k], v[(k + 1) % 3], v[(k + 2) % 3]);
+        return;
+    }
+    // Two: sides k and k+1 active, side k+2 not. The corner triangle at v_k+1, then the quad
+    // (v_k, m_k, m_k+1, v_k+2) along its shorter diagonal.
+    const int k = !on[2] ? 0 : !on[0] ? 1 : 2;
+    const uint32_t a0 = v[k], b0 = v[(k + 1) % 3], c0 = v[(k + 2) % 3], mk = m[k], mk1 = m[(k + 1) % 3];
+    emitTriangle(out, mk, b0, mk1);
+    const Vec3* p = a.positions.data();
+    if (distance(p[a0], p[mk1]) <= distance(p[mk], p[c0]))
+    {
+        emitTriangle(out, a0, mk, mk1);
+        emitTriangle(out, a0, mk1, c0);
+    }
+    else
+    {
+        emitTriangle(out, mk, mk1, c0);
+        emitTriangle(out, mk, c0, a0);
+    }
+}
+
+} // namespace
+
+Status createLod(const Asset* asset, Lod** out, ErrorInfo* error)
+{
+    if (error)
+        *error = ErrorInfo{};
+    if (!asset || !out)
+    {
+        if (error)
+        {
+            error->status = Status::invalid_argument;
+            std::snprintf(error->message, sizeof(error->message), "no asset or no output pointer");
+        }
+        return Status::invalid_argument;
+    }
+    *out = nullptr;
+    void* memory = detail::allocate(sizeof(Lod));
+    if (!memory)
+    {
+        if (error)
+        {
+            error->status = Status::out_of_memory;
+            std::snprintf(error->message, sizeof(error->message), "out of memory");
+        }
+        return Status::out_of_memory;
+    }
+    Lod* lod = new (memory) Lod();
+    try
+    {
+        lod->asset = asset;
+        lod->active.assign(asset->total_vertex_count, 0);
+        lod->next.assign(asset->total_vertex_count, 0);
+        lod->stack.reserve(asset->total_vertex_count);
+        lod->pending.reserve(asset->total_vertex_count);
+        lod->patch_dirty.assign(asset->header.base_triangle_count, 1);
+        for (uint32_t v = 0; v < asset->header.base_vertex_count; ++v)
+            lod->active[v] = lod->next[v] = kActive;
+    }
+    catch (const std::bad_alloc&)
+    {
+        destroyLod(lod);
+        if (error)
+        {
+            error->status = Status::out_of_memory;
+            std::snprintf(error->message, sizeof(error->message), "out of memory");
+        }
+        return Status::out_of_memory;
+    }
+    *out = lod;
+    return Status::ok;
+}
+
+void destroyLod(Lod* lod)
+{
+    if (!lod)
+        return;
+    lod->~Lod();
+    detail::deallocate(lod);
+}
+
+LodStats selectByTriangles(Lod* lod, size_t max_triangles)
+{
+    const Asset& a = *lod->asset;
+    const uint32_t loaded = a.levels.back().vertex_count;
+    std::fill(lod->next.begin() + a.levels[0].vertex_count, lod->next.begin() + loaded, uint8_t(0));
+    uint8_t* state = lod->next.data();
+    size_t triangles = a.levels[0].triangleCount();
+    for (uint32_t v : a.by_error)
+    {
+        if (state[v])
+            continue;
+        const uint32_t added = gather(*lod, state, v);
+        const bool fits = triangles + added <= max_triangles;
+        commit(*lod, state, fits);
+        if (!fits)
+            break;
+        triangles += added;
+    }
+    return finish(*lod);
+}
+
+LodStats selectByView(Lod* lod, const Camera& camera)
+{
+    const Asset& a = *lod->asset;
+    const uint32_t levels = loadedLevels(*lod);
+    const uint32_t loaded = a.levels.back().vertex_count;
+    std::fill(lod->next.begin() + a.levels[0].vertex_count, lod->next.begin() + loaded, uint8_t(0));
+    const Frustum frustum = makeFrustum(camera);
+    const float stay = camera.tolerance * std::clamp(camera.hysteresis, 0.01f, 1.0f);
+    // Level by level, coarse to fine: the candidates of level j are the edges of level j-1 with a
+    // face that exists. Forcing a coarser vertex can make faces exist that an earlier sweep passed;
+    // those levels are swept again (selection only grows, so this ends).
+    uint32_t from = 1;
+    for (int pass = 0; pass < 4 && from <= levels; ++pass)
+    {
+        uint32_t redo = UINT32_MAX;
+        for (uint32_t j = from; j <= levels; ++j)
+        {
+            const Level& coarse = a.levels[j - 1];
+            const uint32_t first = a.levels[j].first_vertex;
+            const uint8_t* next = lod->next.data();
+            for (uint32_t e = 0; e < coarse.edges.size(); ++e)
+            {
+                const uint32_t v = first + e;
+                if (next[v])
+                    continue;
+                const Edge& edge = coarse.edges[e];
+                if (!faceExists(a, next, j - 1, edge.face[0]) &&
+                    !(edge.face[1] != kNone && faceExists(a, next, j - 1, edge.face[1])))
+                    continue;
+                if (!wanted(a, frustum, v, lod->active[v] ? stay : camera.tolerance))
+                    continue;
+                const uint32_t lowest = force(*lod, v);
+                if (lowest < j)
+                    redo = std::min(redo, lowest + 1);
+            }
+        }
+        from = redo;
+    }
+    return finish(*lod);
+}
+
+size_t lodTriangleBound(const Asset* asset)
+{
+    return asset ? size_t(asset->header.base_triangle_count) << (2 * asset->header.level_count) : 0;
+}
+
+size_t lodPatchCapacity(const Asset* asset)
+{
+    return asset ? size_t(1) << (2 * asset->header.level_count) : 0;
+}
+
+size_t emitTriangles(const Lod* lod, uint32_t* indices)
+{
+    const Asset& a = *lod->asset;
+    uint32_t* out = indices;
+    for (uint32_t f = 0; f < a.levels[0].triangleCount(); ++f)
+        emitFace(a, lod->active.data(), loadedLevels(*lod), 0, f, out);
+    return size_t(out - indices) / 3;
+}
+
+size_t emitPatches(Lod* lod, uint32_t* indices, uint32_t* counts, uint8_t* dirty)
+{
+    const Asset& a = *lod->asset;
+    const size_t capacity = lodPatchCapacity(&a) * 3;
+    size_t written = 0;
+    for (uint32_t f = 0; f < a.levels[0].triangleCount(); ++f)
+    {
+        const bool rewrite = !lod->emitted || lod->patch_dirty[f];
+        if (dirty)
+            dirty[f] = rewrite ? 1 : 0;
+        if (!rewrite)
+            continue;
+        uint32_t* begin = indices + f * capacity;
+        uint32_t* out = begin;
+        emitFace(a, lod->active.data(), loadedLevels(*lod), 0, f, out);
+        counts[f] = uint32_t(out - begin) / 3;
+        written += counts[f];
+        lod->patch_dirty[f] = 0;
+    }
+    lod->emitted = true;
+    return written;
+}
+
+const float* assetNormals(const Asset* asset)
+{
+    return asset ? &asset->normals.data()->x : nullptr;
+}
+
+} // namespace wavelod

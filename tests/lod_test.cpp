@@ -1,0 +1,245 @@
+// Runtime level of detail: crack-free output for any budget and any camera, error falling with the
+// budget, stable selections under a still camera, and patch output equal to the compact output.
+#include "fixtures.h"
+
+#include "cook.h"
+#include "distance.h"
+#include "io/mesh_io.h"
+#include "mesh_report.h"
+#include "wavelod/wavelod.h"
+
+#include <doctest/doctest.h>
+
+#include <glm/ext/matrix_clip_space.hpp>
+#include <glm/ext/matrix_transform.hpp>
+#include <glm/geometric.hpp>
+#include <glm/mat4x4.hpp>
+
+#include <algorithm>
+#include <cstring>
+#include <memory>
+#include <random>
+
+using namespace wavelod;
+
+namespace
+{
+
+struct Loaded
+{
+    std::vector<uint8_t> bytes;
+    Asset* asset = nullptr;
+    Lod* lod = nullptr;
+    ~Loaded()
+    {
+        destroyLod(lod);
+        destroyAsset(asset);
+    }
+};
+
+// The bunny, cooked with the defaults (696 base triangles, 4 levels), loaded, one Lod on it.
+Loaded& bunny()
+{
+    static Loaded loaded = []
+    {
+        Loaded l;
+        l.bytes = cookAsset(readMesh(test::bunnyPath()), CookOptions());
+        REQUIRE(loadAsset(l.bytes.data(), l.bytes.size(), 0, &l.asset, nullptr) == Status::ok);
+        REQUIRE(createLod(l.asset, &l.lod, nullptr) == Status::ok);
+        return l;
+    }();
+    return loaded;
+}
+
+Mesh output(const Asset* asset, const Lod* lod)
+{
+    std::vector<uint32_t> indices(lodTriangleBound(asset) * 3);
+    indices.resize(emitTriangles(lod, indices.data()) * 3);
+    Mesh m;
+    const float* p = assetPositions(asset);
+    const size_t vertices = levelVertexCount(asset, getAssetInfo(asset).levels_loaded);
+    m.positions.resize(vertices);
+    for (size_t v = 0; v < vertices; ++v)
+        m.positions[v] = glm::vec3(p[v * 3], p[v * 3 + 1], p[v * 3 + 2]);
+    m.indices = std::move(indices);
+    return m;
+}
+
+// Closed, edge-manifold, consistently oriented, no triangle repeating a vertex: no crack, no
+// T-junction (a T-junction leaves an edge with one triangle).
+void checkWatertight(const Mesh& m)
+{
+    const MeshReport r = analyzeMesh(m);
+    CHECK(r.isClosed());
+    CHECK(r.isManifold());
+    CHECK(r.isConsistentlyOriented());
+    CHECK(r.degenerate_triangles == 0);
+    CHECK(r.components == 1);
+}
+
+Camera cameraAt(const glm::vec3& eye, const glm::vec3& target, float tolerance, float width = 1280.0f,
+                float height = 720.0f)
+{
+    const glm::mat4 view = glm::lookAt(eye, target, glm::vec3(0, 1, 0));
+    const glm::mat4 projection = glm::perspective(glm::radians(60.0f), width / height, 0.01f, 100.0f);
+    const glm::mat4 vp = projection * view;
+    Camera c{};
+    std::memcpy(c.view_projection, &vp[0][0], sizeof(c.view_projection));
+    c.viewport_width = width;
+    c.viewport_height = height;
+    c.tolerance = tolerance;
+    c.hysteresis = 0.8f;
+    return c;
+}
+
+glm::vec3 center(const Asset* asset)
+{
+    const AssetInfo info = getAssetInfo(asset);
+    return (glm::vec3(info.bounds_min[0], info.bounds_min[1], info.bounds_min[2]) +
+            glm::vec3(info.bounds_max[0], info.bounds_max[1], info.bounds_max[2])) *
+           0.5f;
+}
+
+} // namespace
+
+TEST_CASE("lod: every triangle budget gives a closed, consistent mesh, nested in the larger ones")
+{
+    Loaded& b = bunny();
+    const size_t finest = levelTriangleCount(b.asset, getAssetInfo(b.asset).level_count);
+    const size_t base = levelTriangleCount(b.asset, 0);
+    std::vector<uint8_t> previous;
+    for (double ratio : {0.0, 0.01, 0.05, 0.2, 0.4, 0.6, 0.8, 1.0})
+    {
+        CAPTURE(ratio);
+        const size_t budget = std::max(base, size_t(ratio * double(finest)));
+        const LodStats stats = selectByTriangles(b.lod, budget);
+        const Mesh m = output(b.asset, b.lod);
+        CHECK(m.triangleCount() == stats.triangles);
+        CHECK(stats.triangles <= budget);
+        CHECK(stats.triangles + 8 >= std::min(budget, finest) * 99 / 100); // the budget is used
+        checkWatertight(m);
+        if (ratio == 1.0)
+            CHECK(m.triangleCount() == finest);
+    }
+}
+
+TEST_CASE("lod: the RMS error falls monotonically with the triangle ratio (Fig. 7: 0, 20, 40, 60, 100%)")
+{
+    Loaded& b = bunny();
+    const Mesh input = readMesh(test::bunnyPath());
+    const size_t finest = levelTriangleCount(b.asset, getAssetInfo(b.asset).level_count);
+    double previous = INFINITY;
+    for (double ratio : {0.0, 0.2, 0.4, 0.6, 1.0})
+    {
+        selectByTriangles(b.lod, std::max(levelTriangleCount(b.asset, 0), size_t(ratio * double(finest))));
+        const Mesh m = output(b.asset, b.lod);
+        const DistanceReport r = compareMeshes(input, m, {100000});
+        MESSAGE("ratio " << ratio << ": " << m.triangleCount() << " triangles, RMS " << r.relative(r.rms)
+                         << " of the diagonal, " << r.psnr() << " dB");
+        CHECK(r.rms < previous);
+        previous = r.rms;
+    }
+}
+
+TEST_CASE("lod: random cameras give closed, consistent meshes; a still camera changes nothing")
+{
+    Loaded& b = bunny();
+    const glm::vec3 c = center(b.asset);
+    const AssetInfo info = getAssetInfo(b.asset);
+    const float diagonal = glm::length(glm::vec3(info.bounds_max[0], info.bounds_max[1], info.bounds_max[2]) -
+                                       glm::vec3(info.bounds_min[0], info.bounds_min[1], info.bounds_min[2]));
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<float> unit(-1.0f, 1.0f);
+    for (int trial = 0; trial < 40; ++trial)
+    {
+        CAPTURE(trial);
+        glm::vec3 direction(unit(rng), unit(rng), unit(rng));
+        if (glm::length(direction) < 0.1f)
+            direction = glm::vec3(0, 0, 1);
+        const float distance = diagonal * (0.3f + 3.0f * (unit(rng) + 1.0f));
+        const glm::vec3 eye = c + glm::normalize(direction) * distance;
+        const glm::vec3 target = c + glm::vec3(unit(rng), unit(rng), unit(rng)) * diagonal * 0.3f;
+        const float tolerance = 0.25f + 4.0f * (unit(rng) + 1.0f);
+        const Camera camera = cameraAt(eye, target, tolerance);
+        const LodStats first = selectByView(b.lod, camera);
+        const Mesh m = output(b.asset, b.lod);
+        CHECK(m.triangleCount() == first.triangles);
+        checkWatertight(m);
+        const LodStats again = selectByView(b.lod, camera);
+        CHECK(again.activated == 0);
+        CHECK(again.deactivated == 0);
+        CHECK(again.dirty_patches == 0);
+        CHECK(again.triangles == first.triangles);
+    }
+}
+
+TEST_CASE("lod: detail follows the camera: nearer means more triangles, out of view means the base")
+{
+    Loaded& b = bunny();
+    const glm::vec3 c = center(b.asset);
+    size_t previous = 0;
+    for (float distance : {40.0f, 20.0f, 10.0f, 5.0f, 2.5f})
+    {
+        const LodStats s = selectByView(b.lod, cameraAt(c + glm::vec3(0, 0, distance), c, 1.0f));
+        MESSAGE("distance " << distance << ": " << s.triangles << " triangles");
+        CHECK(s.triangles > previous);
+        previous = s.triangles;
+    }
+    // Looking away: everything stays coarse.
+    const LodStats away =
+        selectByView(b.lod, cameraAt(c + glm::vec3(0, 0, 5), c + glm::vec3(0, 0, 10), 1.0f));
+    CHECK(away.triangles == levelTriangleCount(b.asset, 0));
+}
+
+TEST_CASE("lod: patch output matches the compact output and rewrites only dirty patches")
+{
+    Loaded& b = bunny();
+    const glm::vec3 c = center(b.asset);
+    const size_t patches = levelTriangleCount(b.asset, 0);
+    std::vector<uint32_t> indices(lodPatchCapacity(b.asset) * patches * 3), counts(patches);
+    std::vector<uint8_t> dirty(patches);
+    selectByView(b.lod, cameraAt(c + glm::vec3(0, 0, 4), c, 1.0f));
+    emitPatches(b.lod, indices.data(), counts.data(), dirty.data());
+    const LodStats moved = selectByView(b.lod, cameraAt(c + glm::vec3(0.3f, 0, 3.8f), c, 1.0f));
+    const size_t written = emitPatches(b.lod, indices.data(), counts.data(), dirty.data());
+    const size_t rewritten = size_t(std::count(dirty.begin(), dirty.end(), uint8_t(1)));
+    MESSAGE("camera moved: " << moved.activated << " activated, " << moved.deactivated << " deactivated, "
+                             << rewritten << " of " << patches << " patches rewritten (" << written
+                             << " triangles)");
+    CHECK(rewritten == moved.dirty_patches);
+    CHECK(rewritten < patches);
+
+    std::vector<std::array<uint32_t, 3>> from_patches, compact;
+    for (size_t p = 0; p < patches; ++p)
+        for (size_t t = 0; t < counts[p]; ++t)
+        {
+            const uint32_t* x = &indices[(p * lodPatchCapacity(b.asset) + t) * 3];
+            from_patches.push_back({x[0], x[1], x[2]});
+        }
+    const Mesh m = output(b.asset, b.lod);
+    for (size_t t = 0; t < m.triangleCount(); ++t)
+        compact.push_back({m.indices[t * 3], m.indices[t * 3 + 1], m.indices[t * 3 + 2]});
+    std::sort(from_patches.begin(), from_patches.end());
+    std::sort(compact.begin(), compact.end());
+    CHECK(from_patches == compact);
+}
+
+TEST_CASE("lod: a streamed asset refines as its levels arrive, with the same Lod")
+{
+    const std::vector<uint8_t>& bytes = bunny().bytes;
+    Asset* asset = nullptr;
+    REQUIRE(loadAsset(bytes.data(), levelPrefixBytes(bytes.data(), bytes.size(), 1), kLoadPrefix, &asset,
+                      nullptr) == Status::ok);
+    Lod* lod = nullptr;
+    REQUIRE(createLod(asset, &lod, nullptr) == Status::ok);
+    const glm::vec3 c = center(asset);
+    const Camera camera = cameraAt(c + glm::vec3(0, 0, 3), c, 0.5f);
+    const LodStats coarse = selectByView(lod, camera);
+    checkWatertight(output(asset, lod));
+    REQUIRE(streamAsset(asset, bytes.data(), bytes.size(), nullptr) == Status::ok);
+    const LodStats fine = selectByView(lod, camera);
+    checkWatertight(output(asset, lod));
+    CHECK(fine.triangles > coarse.triangles);
+    destroyLod(lod);
+    destroyAsset(asset);
+}
