@@ -43,3 +43,21 @@ endif()
 if(WAVELOD_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+
+# Installation: the runtime (headers, static library) as a CMake package, so that an engine does
+# find_package(wavelod) and links wavelod::runtime; the cooker as wavelod::cooker with the
+# wavelod_cook() function, so that its build can cook assets.
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+set(WAVELOD_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/wavelod)
+install(TARGETS wavelod_runtime EXPORT wavelodTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY runtime/include/wavelod DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+set_target_properties(wavelod PROPERTIES EXPORT_NAME cooker)
+install(TARGETS wavelod EXPORT wavelodTargets RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(EXPORT wavelodTargets NAMESPACE wavelod:: DESTINATION ${WAVELOD_CMAKE_DIR})
+configure_package_config_file(cmake/wavelodConfig.cmake.in ${PROJECT_BINARY_DIR}/wavelodConfig.cmake
+                              INSTALL_DESTINATION ${WAVELOD_CMAKE_DIR})
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/wavelodConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/wavelodConfig.cmake ${PROJECT_BINARY_DIR}/wavelodConfigVersion.cmake
+              cmake/WavelodCook.cmake DESTINATION ${WAVELOD_CMAKE_DIR})

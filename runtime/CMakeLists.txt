@@ -7,7 +7,7 @@ function(wavelod_runtime_library name)
   add_library(${name} STATIC ${WAVELOD_RUNTIME_SOURCES})
   target_include_directories(${name} PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                              $<INSTALL_INTERFACE:include>)
-  target_link_libraries(${name} PRIVATE wavelod_warnings)
+  target_link_libraries(${name} PRIVATE $<BUILD_INTERFACE:wavelod_warnings>)
   # Reconstruction must be bit-exact between the cooker and every build of the runtime: no fused
   # multiply-adds (the header-inline parts are compiled into the cooker too, hence PUBLIC).
   target_compile_options(${name} PUBLIC -ffp-contract=off)
@@ -15,6 +15,7 @@ function(wavelod_runtime_library name)
 endfunction()
 
 wavelod_runtime_library(wavelod_runtime)
+set_target_properties(wavelod_runtime PROPERTIES EXPORT_NAME runtime OUTPUT_NAME wavelod_runtime)
 add_library(wavelod::runtime ALIAS wavelod_runtime)
 
 add_library(wavelod_runtime_internal INTERFACE)

@@ -46,6 +46,10 @@ wavelod_cook(TARGET cooked_fandisk INPUT ${WAVELOD_FANDISK} OUTPUT ${CMAKE_CURRE
 add_test(NAME cmake.wavelod_cook COMMAND wavelod info ${CMAKE_CURRENT_BINARY_DIR}/assets/fandisk.wlod --json)
 set_tests_properties(cmake.wavelod_cook PROPERTIES PASS_REGULAR_EXPRESSION "\"levels\":2")
 
+add_test(NAME install.consumer COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/consumer_test.sh ${PROJECT_BINARY_DIR}
+         ${PROJECT_SOURCE_DIR} ${WAVELOD_FANDISK})
+set_tests_properties(install.consumer PROPERTIES TIMEOUT 300)
+
 add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:wavelod> ${WAVELOD_BUNNY}
          ${WAVELOD_FANDISK} ${WAVELOD_ASSIMP_MODELS})
 set_tests_properties(cli PROPERTIES TIMEOUT 300)

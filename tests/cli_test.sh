@@ -146,6 +146,20 @@ contains "extract finest triangles" "$tmp/out" '"level":4,"vertices":'
 check "extract compare" 0 "$wavelod" compare "$fandisk" "$tmp/fandisk-max.ply" --samples 50000 --json
 below "fandisk asset Hausdorff" "$(grep -o '"hausdorff_relative":[-0-9.e+]*' "$tmp/out" | cut -d: -f2)" 0.005
 check "extract base" 0 "$wavelod" extract "$tmp/fandisk.wlod" --level 0 -o "$tmp/fandisk-0.obj"
+check "extract ratio" 0 "$wavelod" extract "$tmp/fandisk.wlod" --ratio 0.3 -o "$tmp/fandisk-30.ply" --json
+contains "extract ratio mode" "$tmp/out" '"mode":"ratio"'
+check "extract ratio closed" 0 "$wavelod" info "$tmp/fandisk-30.ply" --json
+contains "extract ratio is closed" "$tmp/out" '"boundary_edges":0'
+check "extract camera" 0 "$wavelod" extract "$tmp/fandisk.wlod" --camera "eye=0,0,3 fov=50 size=640x480" \
+  --tolerance 0.5 -o "$tmp/fandisk-view.obj" --json
+contains "extract camera mode" "$tmp/out" '"mode":"camera"'
+check "extract camera closed" 0 "$wavelod" info "$tmp/fandisk-view.obj" --json
+contains "extract camera is closed" "$tmp/out" '"boundary_edges":0'
+check "extract camera without eye" 2 "$wavelod" extract "$tmp/fandisk.wlod" --camera "fov=50" -o "$tmp/x.obj"
+check "extract camera bad key" 2 "$wavelod" extract "$tmp/fandisk.wlod" --camera "eye=0,0,3 zoom=2" -o "$tmp/x.obj"
+check "extract camera bad vector" 2 "$wavelod" extract "$tmp/fandisk.wlod" --camera "eye=0,0" -o "$tmp/x.obj"
+check "extract two modes" 2 "$wavelod" extract "$tmp/fandisk.wlod" --ratio 0.5 --level 1 -o "$tmp/x.obj"
+check "extract tolerance alone" 2 "$wavelod" extract "$tmp/fandisk.wlod" --tolerance 2 -o "$tmp/x.obj"
 check "extract level out of range" 2 "$wavelod" extract "$tmp/fandisk.wlod" --level 9 -o "$tmp/x.obj"
 check "cook to a non-asset name" 2 "$wavelod" cook "$fandisk" -o "$tmp/fandisk.obj"
 check "cook bad precision" 2 "$wavelod" cook "$fandisk" -o "$tmp/x.wlod" --precision 2

@@ -13,8 +13,14 @@
 #include "wavelod/format.h"
 #include "wavelod/wavelod.h"
 
+#include <glm/ext/matrix_clip_space.hpp>
+#include <glm/ext/matrix_transform.hpp>
+#include <glm/geometric.hpp>
+#include <glm/mat4x4.hpp>
+
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include <cstdio>
 #include <memory>
@@ -206,36 +212,171 @@ int runCook(const std::vector<std::string>& argv)
     return 0;
 }
 
+namespace
+{
+
+glm::vec3 parseVector(const std::string& key, const std::string& text)
+{
+    glm::vec3 v;
+    char extra;
+    if (std::sscanf(text.c_str(), "%f,%f,%f%c", &v.x, &v.y, &v.z, &extra) != 3 || !std::isfinite(v.x) ||
+        !std::isfinite(v.y) || !std::isfinite(v.z))
+        throw UsageError("--camera: " + key + " must be X,Y,Z, not '" + text + "'");
+    return v;
+}
+
+// "eye=X,Y,Z target=X,Y,Z up=X,Y,Z fov=DEG size=WxH" (eye required; target defaults to the
+// bounding box's centre, up to +y, fov to 60, size to 1280x720).
+Camera parseCamera(const std::string& text, const AssetInfo& info, float tolerance)
+{
+    const glm::vec3 lo(info.bounds_min[0], info.bounds_min[1], info.bounds_min[2]);
+    const glm::vec3 hi(info.bounds_max[0], info.bounds_max[1], info.bounds_max[2]);
+    glm::vec3 eye(0.0f), target = (lo + hi) * 0.5f, up(0.0f, 1.0f, 0.0f);
+    float fov = 60.0f, width = 1280.0f, height = 720.0f;
+    bool has_eye = false;
+    size_t at = 0;
+    while (at < text.size())
+    {
+        const size_t space = text.find(' ', at);
+        const std::string token = text.substr(at, space == std::string::npos ? std::string::npos : space - at);
+        at = space == std::string::npos ? text.size() : space + 1;
+        if (token.empty())
+            continue;
+        const size_t equals = token.find('=');
+        if (equals == std::string::npos)
+            throw UsageError("--camera: '" + token + "' is not KEY=VALUE");
+        const std::string key = token.substr(0, equals), value = token.substr(equals + 1);
+        if (key == "eye")
+            eye = parseVector(key, value), has_eye = true;
+        else if (key == "target")
+            target = parseVector(key, value);
+        else if (key == "up")
+            up = parseVector(key, value);
+        else if (key == "fov")
+        {
+            char extra;
+            if (std::sscanf(value.c_str(), "%f%c", &fov, &extra) != 1 || !(fov > 0.0f && fov < 180.0f))
+                throw UsageError("--camera: fov must be degrees in (0, 180), not '" + value + "'");
+        }
+        else if (key == "size")
+        {
+            char extra;
+            if (std::sscanf(value.c_str(), "%fx%f%c", &width, &height, &extra) != 2 || !(width >= 1.0f) ||
+                !(height >= 1.0f) || width > 65536.0f || height > 65536.0f)
+                throw UsageError("--camera: size must be WxH, not '" + value + "'");
+        }
+        else
+            throw UsageError("--camera: unknown key '" + key + "' (eye, target, up, fov, size)");
+    }
+    if (!has_eye)
+        throw UsageError("--camera needs eye=X,Y,Z");
+    if (glm::length(target - eye) <= 0.0f || glm::length(glm::cross(target - eye, up)) <= 0.0f)
+        throw UsageError("--camera: eye, target and up must not be aligned");
+    const float diagonal = glm::length(hi - lo);
+    const glm::mat4 vp = glm::perspective(glm::radians(fov), width / height, diagonal * 1e-4f, diagonal * 1e4f) *
+                         glm::lookAt(eye, target, up);
+    Camera camera{};
+    std::memcpy(camera.view_projection, &vp[0][0], sizeof(camera.view_projection));
+    camera.viewport_width = width;
+    camera.viewport_height = height;
+    camera.tolerance = tolerance;
+    camera.hysteresis = 1.0f;
+    return camera;
+}
+
+struct LodDeleter
+{
+    void operator()(Lod* l) const { destroyLod(l); }
+};
+
+} // namespace
+
 int runExtract(const std::vector<std::string>& argv)
 {
-    Args args(argv, {"json"}, {"o", "output", "level"});
+    Args args(argv, {"json"}, {"o", "output", "level", "ratio", "triangles", "camera", "tolerance"});
     args.expectPositional(1, "one .wlod asset");
     const std::string& in = args.positional()[0];
     const std::string out = meshOutputPath(args);
+    const int modes = int(args.has("level")) + int(args.has("ratio")) + int(args.has("triangles")) +
+                      int(args.has("camera"));
+    if (modes > 1)
+        throw UsageError("choose one of --level, --ratio, --triangles and --camera");
+    if (args.has("tolerance") && !args.has("camera"))
+        throw UsageError("--tolerance goes with --camera");
     const AssetPointer asset = loadAssetFile(in);
     const AssetInfo info = getAssetInfo(asset.get());
-    const std::string level_text = args.option("level", "max");
-    const uint32_t level =
-        level_text == "max" ? info.level_count : uint32_t(args.sizeOption("level", 0, 0, info.level_count));
+    const size_t finest = levelTriangleCount(asset.get(), info.level_count);
 
+    std::vector<uint32_t> indices;
+    std::string mode;
+    uint32_t level = info.level_count;
+    LodStats stats{};
+    if (args.has("ratio") || args.has("triangles") || args.has("camera"))
+    {
+        Lod* raw = nullptr;
+        ErrorInfo error;
+        if (createLod(asset.get(), &raw, &error) != Status::ok)
+            throw wavelod::Error(in + ": " + error.message);
+        std::unique_ptr<Lod, LodDeleter> lod(raw);
+        if (args.has("camera"))
+        {
+            const float tolerance = float(args.doubleOption("tolerance", 1.0, 1e-3, 1e6));
+            stats = selectByView(lod.get(), parseCamera(args.option("camera"), info, tolerance));
+            mode = "camera";
+        }
+        else
+        {
+            const size_t budget = args.has("triangles")
+                                      ? args.sizeOption("triangles", 0, 1, SIZE_MAX)
+                                      : size_t(args.doubleOption("ratio", 1.0, 0.0, 1.0) * double(finest));
+            stats = selectByTriangles(lod.get(), budget);
+            mode = args.has("triangles") ? "triangles" : "ratio";
+        }
+        indices.resize(lodTriangleBound(asset.get()) * 3);
+        indices.resize(emitTriangles(lod.get(), indices.data()) * 3);
+    }
+    else
+    {
+        const std::string level_text = args.option("level", "max");
+        level = level_text == "max" ? info.level_count : uint32_t(args.sizeOption("level", 0, 0, info.level_count));
+        const uint32_t* i = levelIndices(asset.get(), level);
+        indices.assign(i, i + levelTriangleCount(asset.get(), level) * 3);
+        mode = "level";
+    }
+
+    // Only the vertices the triangles use, in order of first use.
     Mesh mesh;
-    const size_t vertices = levelVertexCount(asset.get(), level);
     const float* p = assetPositions(asset.get());
-    mesh.positions.resize(vertices);
-    for (size_t v = 0; v < vertices; ++v)
-        mesh.positions[v] = glm::vec3(p[v * 3], p[v * 3 + 1], p[v * 3 + 2]);
-    const uint32_t* indices = levelIndices(asset.get(), level);
-    mesh.indices.assign(indices, indices + levelTriangleCount(asset.get(), level) * 3);
+    std::vector<uint32_t> remap(levelVertexCount(asset.get(), info.level_count), UINT32_MAX);
+    for (uint32_t& v : indices)
+    {
+        if (remap[v] == UINT32_MAX)
+        {
+            remap[v] = uint32_t(mesh.positions.size());
+            mesh.positions.emplace_back(p[size_t(v) * 3], p[size_t(v) * 3 + 1], p[size_t(v) * 3 + 2]);
+        }
+        v = remap[v];
+    }
+    mesh.indices = std::move(indices);
     writeMesh(out, mesh);
 
     JsonWriter j;
-    j.beginObject().field("input", in).field("output", out).field("level", level);
-    j.field("vertices", mesh.vertexCount()).field("triangles", mesh.triangleCount()).endObject();
+    j.beginObject().field("input", in).field("output", out).field("mode", mode);
+    if (mode == "level")
+        j.field("level", level);
+    else
+        j.field("active_vertices", stats.active_vertices);
+    j.field("vertices", mesh.vertexCount()).field("triangles", mesh.triangleCount());
+    j.field("finest_triangles", finest).endObject();
     if (args.flag("json"))
         std::printf("%s\n", j.str().c_str());
+    else if (mode == "level")
+        std::printf("%s: level %u of %u, %zu vertices, %zu triangles -> %s\n", in.c_str(), level, info.level_count,
+                    mesh.vertexCount(), mesh.triangleCount(), out.c_str());
     else
-        std::printf("%s: level %u of %u, %zu vertices, %zu triangles -> %s\n", in.c_str(), level,
-                    info.level_count, mesh.vertexCount(), mesh.triangleCount(), out.c_str());
+        std::printf("%s: %s, %zu vertices, %zu triangles (%.1f%% of the finest level) -> %s\n", in.c_str(),
+                    mode.c_str(), mesh.vertexCount(), mesh.triangleCount(),
+                    100.0 * double(mesh.triangleCount()) / double(std::max<size_t>(1, finest)), out.c_str());
     return 0;
 }
 

@@ -102,11 +102,21 @@ const Command kCommands[] = {
      "IN may be a .conf of range images: the initial mesh is then reconstructed first, as by\n"
      "mesh-from-scans with its defaults.\n",
      runCook},
-    {"extract", "write a level of a .wlod asset as a mesh, as the runtime rebuilds it",
-     "usage: wavelod extract ASSET -o OUT [--level J|max] [--json]\n"
+    {"extract", "write a level of detail of a .wlod asset as a mesh, as the runtime rebuilds it",
+     "usage: wavelod extract ASSET -o OUT [--level J|max | --ratio R | --triangles N |\n"
+     "                       --camera \"eye=X,Y,Z target=X,Y,Z up=X,Y,Z fov=DEG size=WxH\" [--tolerance PX]]\n"
+     "                       [--json]\n"
      "\n"
-     "Loads ASSET through the runtime and writes the uniform mesh of level J (0 = base, max =\n"
-     "finest, the default) in the format OUT's extension names (.obj, .ply, .glb, .gltf, .off).\n",
+     "Loads ASSET through the runtime and writes, in the format OUT's extension names (.obj, .ply,\n"
+     "  .glb, .gltf, .off):\n"
+     "  --level J      the uniform mesh of level J (0 = base, max = finest; the default)\n"
+     "  --ratio R      the mesh of at most R times the finest level's triangles, vertices chosen\n"
+     "                 by the size of their error (closed and crack-free for any R)\n"
+     "  --triangles N  the same with a triangle count\n"
+     "  --camera ...   the view-dependent mesh for that camera: every vertex whose error projects\n"
+     "                 above the tolerance (default 1 pixel) is in, the rest of the view and what\n"
+     "                 lies outside it stay coarse. target defaults to the model's centre, up to\n"
+     "                 +y, fov to 60 degrees, size to 1280x720.\n",
      runExtract},
 };
 const size_t kCommandCount = sizeof(kCommands) / sizeof(kCommands[0]);
