@@ -1,7 +1,7 @@
 # Benchmarks print ratios against a baseline measured in the same run (see docs/benchmarks.md).
 find_package(benchmark REQUIRED)
 
-foreach(name distance_bench decimate_bench reconstruct_bench)
+foreach(name distance_bench decimate_bench reconstruct_bench lod_bench)
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE wavelod_cooker meshoptimizer::meshoptimizer benchmark::benchmark
                         wavelod_warnings)

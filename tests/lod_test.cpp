@@ -16,6 +16,7 @@
 #include <glm/mat4x4.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <memory>
 #include <random>
@@ -165,11 +166,18 @@ TEST_CASE("lod: random cameras give closed, consistent meshes; a still camera ch
         const Mesh m = output(b.asset, b.lod);
         CHECK(m.triangleCount() == first.triangles);
         checkWatertight(m);
-        const LodStats again = selectByView(b.lod, camera);
-        CHECK(again.activated == 0);
-        CHECK(again.deactivated == 0);
-        CHECK(again.dirty_patches == 0);
-        CHECK(again.triangles == first.triangles);
+        // The same camera returns at once; a camera that differs only in a bit of the hysteresis
+        // is evaluated in full, and must change nothing either.
+        Camera same = camera, evaluated = camera;
+        evaluated.hysteresis = std::nextafter(camera.hysteresis, 1.0f);
+        for (const Camera& c : {same, evaluated})
+        {
+            const LodStats again = selectByView(b.lod, c);
+            CHECK(again.activated == 0);
+            CHECK(again.deactivated == 0);
+            CHECK(again.dirty_patches == 0);
+            CHECK(again.triangles == first.triangles);
+        }
     }
 }
 

@@ -105,11 +105,21 @@ void computeLodData(Asset& asset)
 struct Lod
 {
     const Asset* asset = nullptr;
-    detail::Vector<uint8_t> active; // per vertex of the whole asset: 1 when active
-    detail::Vector<uint8_t> next;   // the selection being built
+    // Per vertex of the whole asset (base vertices always kActive). `active` is the selection in
+    // force, `next` the one being built; each has the list of its non-base active vertices, so that
+    // a frame costs what it touches, not what the asset holds.
+    detail::Vector<uint8_t> active, next;
+    detail::Vector<uint32_t> active_list, next_list;
+    detail::Vector<uint32_t> decided; // vertices evaluated in this frame (their kDecided bit is set)
+    detail::Vector<uint32_t> queue;   // faces to visit: level << 28 | face
     detail::Vector<uint32_t> stack, pending;
-    detail::Vector<uint8_t> patch_dirty;
+    detail::Vector<uint8_t> patch_dirty;      // per base triangle: changed since the last emitPatches
+    detail::Vector<uint32_t> patch_inactive; // per base triangle: its loaded vertices not active
+    uint32_t levels_seen = 0;                 // levels loaded when patch_inactive was counted
+    uint32_t triangles = 0;                   // of the selection in force
     bool emitted = false;
+    bool has_camera = false;
+    Camera camera{};
 };
 
 namespace
@@ -117,27 +127,12 @@ namespace
 
 constexpr uint8_t kActive = 1;
 constexpr uint8_t kPending = 2;
+constexpr uint8_t kDecided = 4;
+constexpr uint32_t kFaceBits = 28;
 
 uint32_t loadedLevels(const Lod& lod)
 {
     return lod.asset->levels_loaded;
-}
-
-// Face f of level j exists in `state` when j is 0 or its parent's edge vertices are all active.
-bool faceExists(const Asset& a, const uint8_t* state, uint32_t j, uint32_t f)
-{
-    if (j == 0)
-        return true;
-    const uint32_t* e = &a.levels[j - 1].face_edges[size_t(f >> 2) * 3];
-    const uint32_t first = a.levels[j].first_vertex;
-    return (state[first + e[0]] & kActive) && (state[first + e[1]] & kActive) &&
-           (state[first + e[2]] & kActive);
-}
-
-// The edge of level j-1 that vertex v of level j sits on.
-const Edge& edgeOf(const Asset& a, uint32_t v, uint32_t j)
-{
-    return a.levels[j - 1].edges[v - a.levels[j].first_vertex];
 }
 
 uint32_t levelOf(const Asset& a, uint32_t v)
@@ -146,6 +141,52 @@ uint32_t levelOf(const Asset& a, uint32_t v)
     while (v >= a.levels[j].vertex_count)
         ++j;
     return j;
+}
+
+// The edge of level j-1 that vertex v of level j sits on.
+const Edge& edgeOf(const Asset& a, uint32_t v, uint32_t j)
+{
+    return a.levels[j - 1].edges[v - a.levels[j].first_vertex];
+}
+
+// The vertex on side k of face f of level j (a vertex of level j+1).
+uint32_t midOf(const Asset& a, uint32_t j, uint32_t f, int k)
+{
+    return a.levels[j + 1].first_vertex + a.levels[j].face_edges[size_t(f) * 3 + size_t(k)];
+}
+
+bool isSplit(const Asset& a, const uint8_t* state, uint32_t j, uint32_t f)
+{
+    return (state[midOf(a, j, f, 0)] & kActive) && (state[midOf(a, j, f, 1)] & kActive) &&
+           (state[midOf(a, j, f, 2)] & kActive);
+}
+
+// Calls f(patch) for each base triangle whose region holds vertex v of level j (one or two).
+template <typename F> void forPatches(const Asset& a, uint32_t v, uint32_t j, F&& f)
+{
+    const Edge& e = edgeOf(a, v, j);
+    const int shift = int(2 * (j - 1));
+    const uint32_t p0 = e.face[0] >> shift;
+    f(p0);
+    if (e.face[1] != kNone && (e.face[1] >> shift) != p0)
+        f(e.face[1] >> shift);
+}
+
+uint32_t trianglesAdded(const Asset& a, uint32_t v, uint32_t j)
+{
+    return edgeOf(a, v, j).face[1] == kNone ? 1u : 2u;
+}
+
+// Counts, per patch, the loaded vertices that are not active (for the emission's fast path).
+void countPatches(Lod& lod)
+{
+    const Asset& a = *lod.asset;
+    std::fill(lod.patch_inactive.begin(), lod.patch_inactive.end(), 0u);
+    for (uint32_t j = 1; j <= loadedLevels(lod); ++j)
+        for (uint32_t v = a.levels[j].first_vertex; v < a.levels[j].vertex_count; ++v)
+            if (!(lod.active[v] & kActive))
+                forPatches(a, v, j, [&](uint32_t p) { ++lod.patch_inactive[p]; });
+    lod.levels_seen = loadedLevels(lod);
 }
 
 // Collects in lod.pending every inactive vertex that v needs (v included), marked kPending, and
@@ -174,10 +215,9 @@ uint32_t gather(Lod& lod, uint8_t* state, uint32_t v)
             ++added;
             if (j < 2)
                 continue; // faces of the base always exist
-            const uint32_t* parent = &a.levels[j - 2].face_edges[size_t(f >> 2) * 3];
             for (int k = 0; k < 3; ++k)
             {
-                const uint32_t m = a.levels[j - 1].first_vertex + parent[k];
+                const uint32_t m = midOf(a, j - 2, f >> 2, k);
                 if (!(state[m] & (kActive | kPending)))
                 {
                     state[m] |= kPending;
@@ -190,46 +230,86 @@ uint32_t gather(Lod& lod, uint8_t* state, uint32_t v)
     return added;
 }
 
-void commit(Lod& lod, uint8_t* state, bool keep)
+// Activates (or, with keep false, drops) what gather collected. Faces that become split have their
+// children queued when `visit` is set (the view-dependent traversal).
+void commit(Lod& lod, uint8_t* state, bool keep, bool visit)
 {
+    const Asset& a = *lod.asset;
+    if (!keep)
+    {
+        for (uint32_t v : lod.pending)
+            state[v] = uint8_t(state[v] & ~kPending);
+        lod.pending.clear();
+        return;
+    }
     for (uint32_t v : lod.pending)
-        state[v] = keep ? kActive : uint8_t(state[v] & ~kPending);
+    {
+        state[v] = uint8_t((state[v] & ~kPending) | kActive);
+        lod.next_list.push_back(v);
+    }
+    if (visit)
+        for (uint32_t v : lod.pending)
+        {
+            const uint32_t j = levelOf(a, v);
+            if (j >= loadedLevels(lod))
+                continue; // its faces' children are leaves: nothing to visit
+            for (uint32_t f : edgeOf(a, v, j).face)
+                if (f != kNone && isSplit(a, state, j - 1, f))
+                    for (uint32_t c = 0; c < 4; ++c)
+                        lod.queue.push_back((j << kFaceBits) | (f * 4 + c));
+        }
     lod.pending.clear();
 }
 
-// Makes `next` the selection: counts what changed against `active`, marks the patches it touches.
+// Makes `next` the selection in force: what changed, the patches it touches, the triangle count.
 LodStats finish(Lod& lod)
 {
     const Asset& a = *lod.asset;
+    if (lod.levels_seen != loadedLevels(lod))
+        countPatches(lod);
     LodStats stats{};
-    uint64_t triangles = a.levels[0].triangleCount();
-    for (uint32_t j = 1; j <= loadedLevels(lod); ++j)
+    auto touch = [&](uint32_t p)
     {
-        const Level& coarse = a.levels[j - 1];
-        const uint32_t first = a.levels[j].first_vertex;
-        const int shift = int(2 * (j - 1));
-        for (uint32_t e = 0; e < coarse.edges.size(); ++e)
+        if (!lod.patch_dirty[p])
         {
-            const uint8_t now = lod.next[first + e], before = lod.active[first + e];
-            const Edge& edge = coarse.edges[e];
-            if (now)
-            {
-                ++stats.active_vertices;
-                triangles += edge.face[1] == kNone ? 1 : 2;
-            }
-            if (now == before)
-                continue;
-            (now ? stats.activated : stats.deactivated)++;
-            for (uint32_t f : edge.face)
-                if (f != kNone && !lod.patch_dirty[f >> shift])
-                {
-                    lod.patch_dirty[f >> shift] = 1;
-                    ++stats.dirty_patches;
-                }
+            lod.patch_dirty[p] = 1;
+            ++stats.dirty_patches;
+        }
+    };
+    for (uint32_t v : lod.active_list)
+        if (!(lod.next[v] & kActive))
+        {
+            ++stats.deactivated;
+            forPatches(a, v, levelOf(a, v),
+                       [&](uint32_t p)
+                       {
+                           touch(p);
+                           ++lod.patch_inactive[p];
+                       });
+        }
+    uint64_t triangles = a.levels[0].triangleCount();
+    for (uint32_t v : lod.next_list)
+    {
+        const uint32_t j = levelOf(a, v);
+        triangles += trianglesAdded(a, v, j);
+        if (!(lod.active[v] & kActive))
+        {
+            ++stats.activated;
+            forPatches(a, v, j,
+                       [&](uint32_t p)
+                       {
+                           touch(p);
+                           --lod.patch_inactive[p];
+                       });
         }
     }
-    stats.triangles = uint32_t(triangles);
+    for (uint32_t v : lod.active_list)
+        lod.active[v] = 0;
     lod.active.swap(lod.next);
+    lod.active_list.swap(lod.next_list);
+    lod.next_list.clear();
+    stats.active_vertices = uint32_t(lod.active_list.size());
+    stats.triangles = lod.triangles = uint32_t(triangles);
     return stats;
 }
 
@@ -291,18 +371,6 @@ bool wanted(const Asset& a, const Frustum& f, uint32_t v, float threshold)
     return error * f.scale > threshold * nearest;
 }
 
-// Activates v in `next` with everything it needs; returns the lowest level it had to activate.
-uint32_t force(Lod& lod, uint32_t v)
-{
-    uint8_t* state = lod.next.data();
-    gather(lod, state, v);
-    uint32_t lowest = UINT32_MAX;
-    for (uint32_t x : lod.pending)
-        lowest = std::min(lowest, levelOf(*lod.asset, x));
-    commit(lod, state, true);
-    return lowest;
-}
-
 void emitTriangle(uint32_t*& out, uint32_t a, uint32_t b, uint32_t c)
 {
     out[0] = a;
@@ -319,9 +387,7 @@ void emitFace(const Asset& a, const uint8_t* active, uint32_t levels, uint32_t j
         emitTriangle(out, v[0], v[1], v[2]);
         return;
     }
-    const uint32_t* e = &a.levels[j].face_edges[size_t(f) * 3];
-    const uint32_t first = a.levels[j + 1].first_vertex;
-    const uint32_t m[3] = {first + e[0], first + e[1], first + e[2]};
+    const uint32_t m[3] = {midOf(a, j, f, 0), midOf(a, j, f, 1), midOf(a, j, f, 2)};
     const bool on[3] = {active[m[0]] != 0, active[m[1]] != 0, active[m[2]] != 0};
     const int count = int(on[0]) + int(on[1]) + int(on[2]);
     if (count == 3)
@@ -360,53 +426,77 @@ void emitFace(const Asset& a, const uint8_t* active, uint32_t levels, uint32_t j
     }
 }
 
+// A patch's triangles; a patch refined all the way down is its finest faces, copied as they are.
+uint32_t* emitPatch(const Lod& lod, uint32_t p, uint32_t* out)
+{
+    const Asset& a = *lod.asset;
+    const uint32_t levels = loadedLevels(lod);
+    if (lod.levels_seen == levels && lod.patch_inactive[p] == 0)
+    {
+        const size_t count = size_t(3) << (2 * levels);
+        std::memcpy(out, &a.levels[levels].faces[p * count], count * sizeof(uint32_t));
+        return out + count;
+    }
+    emitFace(a, lod.active.data(), levels, 0, p, out);
+    return out;
+}
+
+bool sameCamera(const Camera& x, const Camera& y)
+{
+    return std::memcmp(&x, &y, sizeof(Camera)) == 0;
+}
+
 } // namespace
 
 Status createLod(const Asset* asset, Lod** out, ErrorInfo* error)
 {
+    auto fail = [&](Status status, const char* message)
+    {
+        if (error)
+        {
+            error->status = status;
+            std::snprintf(error->message, sizeof(error->message), "%s", message);
+        }
+        return status;
+    };
     if (error)
         *error = ErrorInfo{};
-    if (!asset || !out)
-    {
-        if (error)
-        {
-            error->status = Status::invalid_argument;
-            std::snprintf(error->message, sizeof(error->message), "no asset or no output pointer");
-        }
-        return Status::invalid_argument;
-    }
+    if (!out)
+        return fail(Status::invalid_argument, "no output pointer");
     *out = nullptr;
+    if (!asset)
+        return fail(Status::invalid_argument, "no asset");
     void* memory = detail::allocate(sizeof(Lod));
     if (!memory)
-    {
-        if (error)
-        {
-            error->status = Status::out_of_memory;
-            std::snprintf(error->message, sizeof(error->message), "out of memory");
-        }
-        return Status::out_of_memory;
-    }
+        return fail(Status::out_of_memory, "out of memory");
     Lod* lod = new (memory) Lod();
     try
     {
+        const uint32_t vertices = asset->total_vertex_count;
+        size_t faces = 0;
+        for (uint32_t j = 0; j < asset->header.level_count; ++j)
+            faces += size_t(asset->header.base_triangle_count) << (2 * j);
         lod->asset = asset;
-        lod->active.assign(asset->total_vertex_count, 0);
-        lod->next.assign(asset->total_vertex_count, 0);
-        lod->stack.reserve(asset->total_vertex_count);
-        lod->pending.reserve(asset->total_vertex_count);
+        lod->active.assign(vertices, 0);
+        lod->next.assign(vertices, 0);
+        const uint32_t non_base = vertices - asset->header.base_vertex_count;
+        lod->active_list.reserve(non_base);
+        lod->next_list.reserve(non_base);
+        lod->decided.reserve(non_base);
+        lod->stack.reserve(non_base);
+        lod->pending.reserve(non_base);
+        lod->queue.reserve(faces);
         lod->patch_dirty.assign(asset->header.base_triangle_count, 1);
+        lod->patch_inactive.assign(asset->header.base_triangle_count, 0);
         for (uint32_t v = 0; v < asset->header.base_vertex_count; ++v)
             lod->active[v] = lod->next[v] = kActive;
+        countPatches(*lod);
+        lod->triangles = asset->header.base_triangle_count;
     }
     catch (const std::bad_alloc&)
     {
         destroyLod(lod);
-        if (error)
-        {
-            error->status = Status::out_of_memory;
-            std::snprintf(error->message, sizeof(error->message), "out of memory");
-        }
-        return Status::out_of_memory;
+        return fail(Status::out_of_memory, "out of memory");
     }
     *out = lod;
     return Status::ok;
@@ -420,11 +510,24 @@ void destroyLod(Lod* lod)
     detail::deallocate(lod);
 }
 
+LodStats selectLevel(Lod* lod, uint32_t level)
+{
+    const Asset& a = *lod->asset;
+    level = std::min(level, loadedLevels(*lod));
+    for (uint32_t v = a.levels[0].vertex_count; v < a.levels[level].vertex_count; ++v)
+    {
+        lod->next[v] = kActive;
+        lod->next_list.push_back(v);
+    }
+    lod->has_camera = false;
+    return finish(*lod);
+}
+
 LodStats selectByTriangles(Lod* lod, size_t max_triangles)
 {
     const Asset& a = *lod->asset;
-    const uint32_t loaded = a.levels.back().vertex_count;
-    std::fill(lod->next.begin() + a.levels[0].vertex_count, lod->next.begin() + loaded, uint8_t(0));
+    if (max_triangles >= a.levels.back().triangleCount())
+        return selectLevel(lod, loadedLevels(*lod));
     uint8_t* state = lod->next.data();
     size_t triangles = a.levels[0].triangleCount();
     for (uint32_t v : a.by_error)
@@ -433,52 +536,62 @@ LodStats selectByTriangles(Lod* lod, size_t max_triangles)
             continue;
         const uint32_t added = gather(*lod, state, v);
         const bool fits = triangles + added <= max_triangles;
-        commit(*lod, state, fits);
+        commit(*lod, state, fits, false);
         if (!fits)
             break;
         triangles += added;
     }
+    lod->has_camera = false;
     return finish(*lod);
 }
 
 LodStats selectByView(Lod* lod, const Camera& camera)
 {
     const Asset& a = *lod->asset;
+    // A still camera over unchanged data changes nothing: nothing to recompute.
+    if (lod->has_camera && sameCamera(camera, lod->camera) && lod->levels_seen == loadedLevels(*lod))
+    {
+        LodStats stats{};
+        stats.active_vertices = uint32_t(lod->active_list.size());
+        stats.triangles = lod->triangles;
+        return stats;
+    }
     const uint32_t levels = loadedLevels(*lod);
-    const uint32_t loaded = a.levels.back().vertex_count;
-    std::fill(lod->next.begin() + a.levels[0].vertex_count, lod->next.begin() + loaded, uint8_t(0));
     const Frustum frustum = makeFrustum(camera);
     const float stay = camera.tolerance * std::clamp(camera.hysteresis, 0.01f, 1.0f);
-    // Level by level, coarse to fine: the candidates of level j are the edges of level j-1 with a
-    // face that exists. Forcing a coarser vertex can make faces exist that an earlier sweep passed;
-    // those levels are swept again (selection only grows, so this ends).
-    uint32_t from = 1;
-    for (int pass = 0; pass < 4 && from <= levels; ++pass)
+    uint8_t* state = lod->next.data();
+
+    // Visit the faces that exist, starting from the base: each decides its three edge vertices
+    // (once per frame), and a face whose three are active queues its children. Activating a vertex
+    // activates what it needs first (coarser vertices, possibly in faces visited already); faces
+    // that this splits queue their children then, so the result does not depend on the order.
+    lod->queue.clear();
+    if (levels > 0)
+        for (uint32_t f = 0; f < a.levels[0].triangleCount(); ++f)
+            lod->queue.push_back(f);
+    while (!lod->queue.empty())
     {
-        uint32_t redo = UINT32_MAX;
-        for (uint32_t j = from; j <= levels; ++j)
+        const uint32_t item = lod->queue.back();
+        lod->queue.pop_back();
+        const uint32_t j = item >> kFaceBits, f = item & ((1u << kFaceBits) - 1);
+        for (int k = 0; k < 3; ++k)
         {
-            const Level& coarse = a.levels[j - 1];
-            const uint32_t first = a.levels[j].first_vertex;
-            const uint8_t* next = lod->next.data();
-            for (uint32_t e = 0; e < coarse.edges.size(); ++e)
-            {
-                const uint32_t v = first + e;
-                if (next[v])
-                    continue;
-                const Edge& edge = coarse.edges[e];
-                if (!faceExists(a, next, j - 1, edge.face[0]) &&
-                    !(edge.face[1] != kNone && faceExists(a, next, j - 1, edge.face[1])))
-                    continue;
-                if (!wanted(a, frustum, v, lod->active[v] ? stay : camera.tolerance))
-                    continue;
-                const uint32_t lowest = force(*lod, v);
-                if (lowest < j)
-                    redo = std::min(redo, lowest + 1);
-            }
+            const uint32_t m = midOf(a, j, f, k);
+            if (state[m] & (kActive | kDecided))
+                continue;
+            state[m] |= kDecided;
+            lod->decided.push_back(m);
+            if (!wanted(a, frustum, m, (lod->active[m] & kActive) ? stay : camera.tolerance))
+                continue;
+            gather(*lod, state, m);
+            commit(*lod, state, true, true);
         }
-        from = redo;
     }
+    for (uint32_t v : lod->decided)
+        state[v] = uint8_t(state[v] & ~kDecided);
+    lod->decided.clear();
+    lod->camera = camera;
+    lod->has_camera = true;
     return finish(*lod);
 }
 
@@ -494,31 +607,27 @@ size_t lodPatchCapacity(const Asset* asset)
 
 size_t emitTriangles(const Lod* lod, uint32_t* indices)
 {
-    const Asset& a = *lod->asset;
     uint32_t* out = indices;
-    for (uint32_t f = 0; f < a.levels[0].triangleCount(); ++f)
-        emitFace(a, lod->active.data(), loadedLevels(*lod), 0, f, out);
+    for (uint32_t p = 0; p < lod->asset->levels[0].triangleCount(); ++p)
+        out = emitPatch(*lod, p, out);
     return size_t(out - indices) / 3;
 }
 
 size_t emitPatches(Lod* lod, uint32_t* indices, uint32_t* counts, uint8_t* dirty)
 {
-    const Asset& a = *lod->asset;
-    const size_t capacity = lodPatchCapacity(&a) * 3;
+    const size_t capacity = lodPatchCapacity(lod->asset) * 3;
     size_t written = 0;
-    for (uint32_t f = 0; f < a.levels[0].triangleCount(); ++f)
+    for (uint32_t p = 0; p < lod->asset->levels[0].triangleCount(); ++p)
     {
-        const bool rewrite = !lod->emitted || lod->patch_dirty[f];
+        const bool rewrite = !lod->emitted || lod->patch_dirty[p];
         if (dirty)
-            dirty[f] = rewrite ? 1 : 0;
+            dirty[p] = rewrite ? 1 : 0;
         if (!rewrite)
             continue;
-        uint32_t* begin = indices + f * capacity;
-        uint32_t* out = begin;
-        emitFace(a, lod->active.data(), loadedLevels(*lod), 0, f, out);
-        counts[f] = uint32_t(out - begin) / 3;
-        written += counts[f];
-        lod->patch_dirty[f] = 0;
+        uint32_t* begin = indices + p * capacity;
+        counts[p] = uint32_t(emitPatch(*lod, p, begin) - begin) / 3;
+        written += counts[p];
+        lod->patch_dirty[p] = 0;
     }
     lod->emitted = true;
     return written;

@@ -141,6 +141,9 @@ struct LodStats
     uint32_t dirty_patches;   // patches whose triangles changed (to re-emit and upload)
 };
 
+// The uniform mesh of level J (0 = base; past the finest loaded level: the finest).
+LodStats selectLevel(Lod* lod, uint32_t level);
+
 // Uniform LOD: activates vertices in the order of their error bounds, largest first (with what
 // each one depends on), while the mesh stays within `max_triangles`. The selection for a smaller
 // budget is always a subset of the one for a larger budget.
@@ -158,6 +161,8 @@ struct Camera
 
 // View-dependent LOD: a vertex is active when its error bound, projected at the nearest point of
 // its region to the camera, exceeds the tolerance; regions outside the view frustum stay coarse.
+// The work is proportional to the faces of the result, and a camera equal to the last call's (with
+// no level streamed in since) returns at once.
 LodStats selectByView(Lod* lod, const Camera& camera);
 
 // Triangles of the current selection, at most lodTriangleBound(asset) of them.

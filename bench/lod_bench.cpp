@@ -1,0 +1,254 @@
+// The runtime's LOD on a 1-million-triangle cook (the subdivided bunny of bench_meshes.h):
+// - rebuilding the full finest level (selection + emission) against memcpy of the same output
+//   bytes, in the same run;
+// - a flythrough from close to far: per frame the view-dependent update (selection and the
+//   rewrite of the dirty patches), its median time and triangles;
+// - a still camera's frame against a full rebuild;
+// - along the same path, the triangles of the coarsest meshoptimizer LOD (meshopt_simplify at
+//   halving ratios) whose error passes the same pixel tolerance, beside the view-dependent mesh's.
+//
+//   build/bin/lod_bench [google benchmark flags]
+#include "bench_meshes.h"
+#include "bench_report.h"
+#include "cook.h"
+
+#include "wavelod/wavelod.h"
+
+#include <benchmark/benchmark.h>
+#include <meshoptimizer.h>
+
+#include <glm/ext/matrix_clip_space.hpp>
+#include <glm/ext/matrix_transform.hpp>
+#include <glm/geometric.hpp>
+#include <glm/mat4x4.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cstring>
+
+using namespace wavelod;
+
+namespace
+{
+
+constexpr float kTolerance = 1.0f; // pixels
+constexpr float kWidth = 1920.0f, kHeight = 1080.0f, kFov = 60.0f;
+
+struct Scene
+{
+    Mesh input;
+    std::vector<uint8_t> bytes;
+    Asset* asset = nullptr;
+    glm::vec3 center{0.0f};
+    float diagonal = 0.0f;
+};
+
+Scene& scene()
+{
+    static Scene s = []
+    {
+        Scene x;
+        x.input = bench::subdividedBunny();
+        x.bytes = cookAsset(x.input, CookOptions());
+        if (loadAsset(x.bytes.data(), x.bytes.size(), 0, &x.asset, nullptr) != Status::ok)
+            std::abort();
+        const Bounds b = computeBounds(x.input);
+        x.center = (b.min + b.max) * 0.5f;
+        x.diagonal = float(b.diagonal());
+        return x;
+    }();
+    return s;
+}
+
+Camera cameraAt(const glm::vec3& eye, const glm::vec3& target)
+{
+    const Scene& s = scene();
+    const glm::mat4 vp = glm::perspective(glm::radians(kFov), kWidth / kHeight, s.diagonal * 1e-4f, s.diagonal * 1e3f) *
+                         glm::lookAt(eye, target, glm::vec3(0, 1, 0));
+    Camera c{};
+    std::memcpy(c.view_projection, &vp[0][0], sizeof(c.view_projection));
+    c.viewport_width = kWidth;
+    c.viewport_height = kHeight;
+    c.tolerance = kTolerance;
+    c.hysteresis = 0.8f;
+    return c;
+}
+
+// Frame f of n: from 0.35 diagonals in front of the model (close, off-centre) out to 12 diagonals,
+// circling a little, always looking near the centre.
+std::pair<glm::vec3, glm::vec3> flythrough(int f, int n)
+{
+    const Scene& s = scene();
+    const float t = float(f) / float(n - 1);
+    const float distance = s.diagonal * (0.35f * std::pow(12.0f / 0.35f, t));
+    const float angle = 0.6f * t + 0.3f;
+    const glm::vec3 eye = s.center + distance * glm::vec3(std::sin(angle), 0.15f, std::cos(angle));
+    const glm::vec3 target = s.center + glm::vec3(0.08f, 0.05f, 0.0f) * s.diagonal * (1.0f - t);
+    return {eye, target};
+}
+
+void baselineMemcpyOfOutput(benchmark::State& state)
+{
+    const size_t bytes = lodTriangleBound(scene().asset) * 3 * sizeof(uint32_t);
+    std::vector<uint8_t> from(bytes, 1), to(bytes);
+    for (auto _ : state)
+    {
+        std::memcpy(to.data(), from.data(), bytes);
+        benchmark::DoNotOptimize(to.data());
+        benchmark::ClobberMemory();
+    }
+    state.SetBytesProcessed(int64_t(state.iterations() * bytes));
+}
+
+void rebuildFinestLevel(benchmark::State& state)
+{
+    Lod* lod = nullptr;
+    createLod(scene().asset, &lod, nullptr);
+    std::vector<uint32_t> indices(lodTriangleBound(scene().asset) * 3);
+    size_t triangles = 0;
+    for (auto _ : state)
+    {
+        selectByTriangles(lod, lodTriangleBound(scene().asset));
+        triangles = emitTriangles(lod, indices.data());
+        benchmark::DoNotOptimize(indices.data());
+    }
+    state.counters["triangles"] = double(triangles);
+    state.SetBytesProcessed(int64_t(state.iterations() * triangles * 12));
+    destroyLod(lod);
+}
+
+void emitFinestLevel(benchmark::State& state)
+{
+    Lod* lod = nullptr;
+    createLod(scene().asset, &lod, nullptr);
+    selectByTriangles(lod, lodTriangleBound(scene().asset));
+    std::vector<uint32_t> indices(lodTriangleBound(scene().asset) * 3);
+    size_t triangles = 0;
+    for (auto _ : state)
+    {
+        triangles = emitTriangles(lod, indices.data());
+        benchmark::DoNotOptimize(indices.data());
+    }
+    state.SetBytesProcessed(int64_t(state.iterations() * triangles * 12));
+    destroyLod(lod);
+}
+
+// The view-dependent frame, still camera: selection and the patch rewrite (nothing is dirty).
+void stillCameraFrame(benchmark::State& state)
+{
+    Lod* lod = nullptr;
+    createLod(scene().asset, &lod, nullptr);
+    const auto [eye, target] = flythrough(10, 60);
+    const Camera camera = cameraAt(eye, target);
+    const size_t patches = levelTriangleCount(scene().asset, 0);
+    std::vector<uint32_t> indices(lodPatchCapacity(scene().asset) * patches * 3), counts(patches);
+    selectByView(lod, camera);
+    emitPatches(lod, indices.data(), counts.data(), nullptr);
+    LodStats stats{};
+    for (auto _ : state)
+    {
+        stats = selectByView(lod, camera);
+        benchmark::DoNotOptimize(emitPatches(lod, indices.data(), counts.data(), nullptr));
+    }
+    state.counters["triangles"] = double(stats.triangles);
+    destroyLod(lod);
+}
+
+struct DiscreteLod
+{
+    size_t triangles;
+    float error; // absolute, meshoptimizer's estimate
+};
+
+// A meshoptimizer LOD chain: the input, then each level simplified to half of the one before.
+std::vector<DiscreteLod> lodChain(const Mesh& m)
+{
+    std::vector<DiscreteLod> chain{{m.triangleCount(), 0.0f}};
+    const float scale = meshopt_simplifyScale(&m.positions[0].x, m.positions.size(), sizeof(glm::vec3));
+    std::vector<uint32_t> indices = m.indices, out(m.indices.size());
+    for (int level = 1; level <= 12 && indices.size() > 300; ++level)
+    {
+        float error = 0.0f;
+        out.resize(meshopt_simplify(out.data(), m.indices.data(), m.indices.size(), &m.positions[0].x,
+                                    m.positions.size(), sizeof(glm::vec3), indices.size() / 2 / 3 * 3, 1.0f, 0,
+                                    &error));
+        indices = out;
+        out.resize(m.indices.size());
+        chain.push_back({indices.size() / 3, error * scale});
+    }
+    return chain;
+}
+
+void flythroughTable()
+{
+    Scene& s = scene();
+    Lod* lod = nullptr;
+    createLod(s.asset, &lod, nullptr);
+    const size_t patches = levelTriangleCount(s.asset, 0);
+    std::vector<uint32_t> indices(lodPatchCapacity(s.asset) * patches * 3), counts(patches);
+    const std::vector<DiscreteLod> chain = lodChain(s.input);
+    const glm::mat4 projection = glm::perspective(glm::radians(kFov), kWidth / kHeight, 0.01f, 100.0f);
+    const float pixels_per_unit = projection[1][1] * kHeight * 0.5f; // at distance 1
+    const Bounds b = computeBounds(s.input);
+
+    constexpr int kFrames = 120;
+    std::vector<double> frame_ms;
+    std::vector<size_t> frame_triangles;
+    std::printf("\nflythrough, %d frames, %gx%g, tolerance %g px (every 10th frame shown):\n", kFrames, kWidth,
+                kHeight, kTolerance);
+    std::printf("%6s %10s %12s %12s %10s %10s %14s %8s\n", "frame", "distance", "wavelod", "meshopt LOD", "ratio",
+                "update ms", "dirty patches", "changed");
+    size_t worse = 0;
+    for (int f = 0; f < kFrames; ++f)
+    {
+        const auto [eye, target] = flythrough(f, kFrames);
+        const Camera camera = cameraAt(eye, target);
+        const auto start = std::chrono::steady_clock::now();
+        const LodStats stats = selectByView(lod, camera);
+        emitPatches(lod, indices.data(), counts.data(), nullptr);
+        const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+        frame_ms.push_back(ms);
+        frame_triangles.push_back(stats.triangles);
+        // The discrete LOD a game would pick: the coarsest whose error, seen at the nearest point of
+        // the bounding box, stays under the tolerance.
+        const glm::vec3 nearest = glm::clamp(eye, b.min, b.max);
+        const float d = std::max(glm::length(eye - nearest), s.diagonal * 1e-4f);
+        size_t discrete = chain.front().triangles;
+        for (const DiscreteLod& l : chain)
+            if (l.error * pixels_per_unit / d <= kTolerance)
+                discrete = l.triangles;
+        worse += stats.triangles * 2 > discrete;
+        if (f % 10 == 0 || f == kFrames - 1)
+            std::printf("%6d %10.2f %12u %12zu %10.2f %10.3f %14u %8u\n", f, glm::length(eye - s.center) / s.diagonal,
+                        stats.triangles, discrete, double(stats.triangles) / double(discrete), ms, stats.dirty_patches,
+                        stats.activated + stats.deactivated);
+    }
+    std::vector<double> sorted = frame_ms;
+    std::sort(sorted.begin(), sorted.end());
+    std::vector<size_t> tris = frame_triangles;
+    std::sort(tris.begin(), tris.end());
+    std::printf("median frame update %.3f ms (max %.3f), median %zu triangles; frames where wavelod uses more than "
+                "half the discrete LOD's triangles: %zu of %d\n",
+                sorted[sorted.size() / 2], sorted.back(), tris[tris.size() / 2], worse, kFrames);
+    destroyLod(lod);
+}
+
+} // namespace
+
+BENCHMARK(baselineMemcpyOfOutput)->Unit(benchmark::kMillisecond)->Repetitions(3)->ReportAggregatesOnly();
+BENCHMARK(rebuildFinestLevel)->Unit(benchmark::kMillisecond)->Repetitions(3)->ReportAggregatesOnly();
+BENCHMARK(emitFinestLevel)->Unit(benchmark::kMillisecond)->Repetitions(3)->ReportAggregatesOnly();
+BENCHMARK(stillCameraFrame)->Unit(benchmark::kMillisecond)->Repetitions(3)->ReportAggregatesOnly();
+
+int main(int argc, char** argv)
+{
+    benchmark::Initialize(&argc, argv);
+    std::printf("asset: %zu bytes, finest level %zu triangles\n", scene().bytes.size(), lodTriangleBound(scene().asset));
+    bench::MedianReporter reporter;
+    benchmark::RunSpecifiedBenchmarks(&reporter);
+    reporter.printRatios("baselineMemcpyOfOutput");
+    flythroughTable();
+    benchmark::Shutdown();
+    destroyAsset(scene().asset);
+    return 0;
+}
