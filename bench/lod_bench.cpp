@@ -63,8 +63,9 @@ Scene& scene()
 Camera cameraAt(const glm::vec3& eye, const glm::vec3& target)
 {
     const Scene& s = scene();
-    const glm::mat4 vp = glm::perspective(glm::radians(kFov), kWidth / kHeight, s.diagonal * 1e-4f, s.diagonal * 1e3f) *
-                         glm::lookAt(eye, target, glm::vec3(0, 1, 0));
+    const glm::mat4 vp =
+        glm::perspective(glm::radians(kFov), kWidth / kHeight, s.diagonal * 1e-4f, s.diagonal * 1e3f) *
+        glm::lookAt(eye, target, glm::vec3(0, 1, 0));
     Camera c{};
     std::memcpy(c.view_projection, &vp[0][0], sizeof(c.view_projection));
     c.viewport_width = kWidth;
@@ -108,6 +109,10 @@ void rebuildFinestLevel(benchmark::State& state)
     size_t triangles = 0;
     for (auto _ : state)
     {
+        // From the base mesh every time: the whole level is new.
+        state.PauseTiming();
+        selectLevel(lod, 0);
+        state.ResumeTiming();
         selectByTriangles(lod, lodTriangleBound(scene().asset));
         triangles = emitTriangles(lod, indices.data());
         benchmark::DoNotOptimize(indices.data());
@@ -170,8 +175,8 @@ std::vector<DiscreteLod> lodChain(const Mesh& m)
     {
         float error = 0.0f;
         out.resize(meshopt_simplify(out.data(), m.indices.data(), m.indices.size(), &m.positions[0].x,
-                                    m.positions.size(), sizeof(glm::vec3), indices.size() / 2 / 3 * 3, 1.0f, 0,
-                                    &error));
+                                    m.positions.size(), sizeof(glm::vec3), indices.size() / 2 / 3 * 3, 1.0f,
+                                    0, &error));
         indices = out;
         out.resize(m.indices.size());
         chain.push_back({indices.size() / 3, error * scale});
@@ -194,10 +199,10 @@ void flythroughTable()
     constexpr int kFrames = 120;
     std::vector<double> frame_ms;
     std::vector<size_t> frame_triangles;
-    std::printf("\nflythrough, %d frames, %gx%g, tolerance %g px (every 10th frame shown):\n", kFrames, kWidth,
-                kHeight, kTolerance);
-    std::printf("%6s %10s %12s %12s %10s %10s %14s %8s\n", "frame", "distance", "wavelod", "meshopt LOD", "ratio",
-                "update ms", "dirty patches", "changed");
+    std::printf("\nflythrough, %d frames, %gx%g, tolerance %g px (every 10th frame shown):\n", kFrames,
+                kWidth, kHeight, kTolerance);
+    std::printf("%6s %10s %12s %12s %10s %10s %14s %8s\n", "frame", "distance", "wavelod", "meshopt LOD",
+                "ratio", "update ms", "dirty patches", "changed");
     size_t worse = 0;
     for (int f = 0; f < kFrames; ++f)
     {
@@ -206,7 +211,8 @@ void flythroughTable()
         const auto start = std::chrono::steady_clock::now();
         const LodStats stats = selectByView(lod, camera);
         emitPatches(lod, indices.data(), counts.data(), nullptr);
-        const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+        const double ms =
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
         frame_ms.push_back(ms);
         frame_triangles.push_back(stats.triangles);
         // The discrete LOD a game would pick: the coarsest whose error, seen at the nearest point of
@@ -219,17 +225,19 @@ void flythroughTable()
                 discrete = l.triangles;
         worse += stats.triangles * 2 > discrete;
         if (f % 10 == 0 || f == kFrames - 1)
-            std::printf("%6d %10.2f %12u %12zu %10.2f %10.3f %14u %8u\n", f, glm::length(eye - s.center) / s.diagonal,
-                        stats.triangles, discrete, double(stats.triangles) / double(discrete), ms, stats.dirty_patches,
+            std::printf("%6d %10.2f %12u %12zu %10.2f %10.3f %14u %8u\n", f,
+                        glm::length(eye - s.center) / s.diagonal, stats.triangles, discrete,
+                        double(stats.triangles) / double(discrete), ms, stats.dirty_patches,
                         stats.activated + stats.deactivated);
     }
     std::vector<double> sorted = frame_ms;
     std::sort(sorted.begin(), sorted.end());
     std::vector<size_t> tris = frame_triangles;
     std::sort(tris.begin(), tris.end());
-    std::printf("median frame update %.3f ms (max %.3f), median %zu triangles; frames where wavelod uses more than "
-                "half the discrete LOD's triangles: %zu of %d\n",
-                sorted[sorted.size() / 2], sorted.back(), tris[tris.size() / 2], worse, kFrames);
+    std::printf(
+        "median frame update %.3f ms (max %.3f), median %zu triangles; frames where wavelod uses more than "
+        "half the discrete LOD's triangles: %zu of %d\n",
+        sorted[sorted.size() / 2], sorted.back(), tris[tris.size() / 2], worse, kFrames);
     destroyLod(lod);
 }
 
@@ -243,7 +251,8 @@ BENCHMARK(stillCameraFrame)->Unit(benchmark::kMillisecond)->Repetitions(3)->Repo
 int main(int argc, char** argv)
 {
     benchmark::Initialize(&argc, argv);
-    std::printf("asset: %zu bytes, finest level %zu triangles\n", scene().bytes.size(), lodTriangleBound(scene().asset));
+    std::printf("asset: %zu bytes, finest level %zu triangles\n", scene().bytes.size(),
+                lodTriangleBound(scene().asset));
     bench::MedianReporter reporter;
     benchmark::RunSpecifiedBenchmarks(&reporter);
     reporter.printRatios("baselineMemcpyOfOutput");

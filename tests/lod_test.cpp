@@ -2,6 +2,7 @@
 // budget, stable selections under a still camera, and patch output equal to the compact output.
 #include "fixtures.h"
 
+#include "bvh.h"
 #include "cook.h"
 #include "distance.h"
 #include "io/mesh_io.h"
@@ -250,4 +251,59 @@ TEST_CASE("lod: a streamed asset refines as its levels arrive, with the same Lod
     CHECK(fine.triangles > coarse.triangles);
     destroyLod(lod);
     destroyAsset(asset);
+}
+
+TEST_CASE("lod: the view-dependent mesh stays within the pixel tolerance of the finest level")
+{
+    Loaded& b = bunny();
+    const AssetInfo info = getAssetInfo(b.asset);
+    const glm::vec3 c = center(b.asset);
+    const float diagonal = glm::length(glm::vec3(info.bounds_max[0], info.bounds_max[1], info.bounds_max[2]) -
+                                       glm::vec3(info.bounds_min[0], info.bounds_min[1], info.bounds_min[2]));
+    // Sample points of the finest level: its vertices and its triangles' centroids.
+    selectLevel(b.lod, info.level_count);
+    const Mesh finest = output(b.asset, b.lod);
+    std::vector<glm::vec3> samples = finest.positions;
+    for (size_t t = 0; t < finest.triangleCount(); ++t)
+        samples.push_back((finest.positions[finest.indices[t * 3]] +
+                           finest.positions[finest.indices[t * 3 + 1]] +
+                           finest.positions[finest.indices[t * 3 + 2]]) /
+                          3.0f);
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<float> unit(-1.0f, 1.0f);
+    for (int trial = 0; trial < 10; ++trial)
+    {
+        CAPTURE(trial);
+        glm::vec3 direction(unit(rng), 0.5f * unit(rng), unit(rng));
+        const float distance = diagonal * (0.6f + 2.0f * (unit(rng) + 1.0f));
+        const glm::vec3 eye = c + glm::normalize(direction) * distance;
+        const float tolerance = trial % 2 ? 1.0f : 3.0f;
+        const Camera camera =
+            cameraAt(eye, c + glm::vec3(unit(rng), unit(rng), 0.0f) * diagonal * 0.2f, tolerance);
+        const LodStats stats = selectByView(b.lod, camera);
+        const Mesh coarse = output(b.asset, b.lod);
+        const TriangleBvh bvh(coarse);
+        glm::mat4 vp;
+        std::memcpy(&vp[0][0], camera.view_projection, sizeof(camera.view_projection));
+        const float scale =
+            std::max(glm::length(glm::vec3(vp[0][0], vp[1][0], vp[2][0])) * camera.viewport_width,
+                     glm::length(glm::vec3(vp[0][1], vp[1][1], vp[2][1])) * camera.viewport_height) *
+            0.5f;
+        float worst = 0.0f;
+        size_t seen = 0;
+        for (const glm::vec3& s : samples)
+        {
+            const glm::vec4 clip = vp * glm::vec4(s, 1.0f);
+            if (clip.w <= 0.0f || std::abs(clip.x) > clip.w || std::abs(clip.y) > clip.w)
+                continue; // outside the view
+            ++seen;
+            const TriangleBvh::Closest closest = bvh.closestPoint(s, INFINITY);
+            const float d = glm::length(closest.point - s);
+            worst = std::max(worst, d * scale / std::max(clip.w - d, 1e-6f));
+        }
+        MESSAGE("camera " << trial << ": " << stats.triangles << " triangles, " << seen
+                          << " samples in view, worst " << worst << " px (tolerance " << tolerance << ")");
+        CHECK(seen > 0);
+        CHECK(worst <= tolerance * 1.001f + 1e-4f);
+    }
 }

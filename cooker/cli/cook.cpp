@@ -238,7 +238,8 @@ Camera parseCamera(const std::string& text, const AssetInfo& info, float toleran
     while (at < text.size())
     {
         const size_t space = text.find(' ', at);
-        const std::string token = text.substr(at, space == std::string::npos ? std::string::npos : space - at);
+        const std::string token =
+            text.substr(at, space == std::string::npos ? std::string::npos : space - at);
         at = space == std::string::npos ? text.size() : space + 1;
         if (token.empty())
             continue;
@@ -273,8 +274,9 @@ Camera parseCamera(const std::string& text, const AssetInfo& info, float toleran
     if (glm::length(target - eye) <= 0.0f || glm::length(glm::cross(target - eye, up)) <= 0.0f)
         throw UsageError("--camera: eye, target and up must not be aligned");
     const float diagonal = glm::length(hi - lo);
-    const glm::mat4 vp = glm::perspective(glm::radians(fov), width / height, diagonal * 1e-4f, diagonal * 1e4f) *
-                         glm::lookAt(eye, target, up);
+    const glm::mat4 vp =
+        glm::perspective(glm::radians(fov), width / height, diagonal * 1e-4f, diagonal * 1e4f) *
+        glm::lookAt(eye, target, up);
     Camera camera{};
     std::memcpy(camera.view_projection, &vp[0][0], sizeof(camera.view_projection));
     camera.viewport_width = width;
@@ -338,7 +340,8 @@ int runExtract(const std::vector<std::string>& argv)
     else
     {
         const std::string level_text = args.option("level", "max");
-        level = level_text == "max" ? info.level_count : uint32_t(args.sizeOption("level", 0, 0, info.level_count));
+        level = level_text == "max" ? info.level_count
+                                    : uint32_t(args.sizeOption("level", 0, 0, info.level_count));
         const uint32_t* i = levelIndices(asset.get(), level);
         indices.assign(i, i + levelTriangleCount(asset.get(), level) * 3);
         mode = "level";
@@ -371,8 +374,8 @@ int runExtract(const std::vector<std::string>& argv)
     if (args.flag("json"))
         std::printf("%s\n", j.str().c_str());
     else if (mode == "level")
-        std::printf("%s: level %u of %u, %zu vertices, %zu triangles -> %s\n", in.c_str(), level, info.level_count,
-                    mesh.vertexCount(), mesh.triangleCount(), out.c_str());
+        std::printf("%s: level %u of %u, %zu vertices, %zu triangles -> %s\n", in.c_str(), level,
+                    info.level_count, mesh.vertexCount(), mesh.triangleCount(), out.c_str());
     else
         std::printf("%s: %s, %zu vertices, %zu triangles (%.1f%% of the finest level) -> %s\n", in.c_str(),
                     mode.c_str(), mesh.vertexCount(), mesh.triangleCount(),

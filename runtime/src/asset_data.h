@@ -28,6 +28,11 @@ struct Asset
     detail::Vector<float> radius;         // distance to the farthest corner of its edge's faces
     detail::Vector<detail::Vec3> normals; // unit, area-weighted over the finest loaded level
     detail::Vector<uint32_t> by_error;    // non-base vertices, largest error bound first
+    detail::Vector<uint8_t> vertex_level; // 0 for the base, j for the vertices level j adds
+    // Per base triangle (patch): a sphere holding the region spheres (radius + error) of every
+    // vertex of the patch, for culling whole patches against the view frustum.
+    detail::Vector<detail::Vec3> patch_center;
+    detail::Vector<float> patch_radius;
 };
 
 namespace detail

@@ -81,6 +81,42 @@ void computeLodData(Asset& asset)
         n = len > 0.0f ? Vec3{n.x / len, n.y / len, n.z / len} : Vec3{0.0f, 0.0f, 1.0f};
     }
 
+    asset.vertex_level.assign(vertices, 0);
+    for (uint32_t j = 1; j < asset.levels.size(); ++j)
+        std::fill(asset.vertex_level.begin() + asset.levels[j].first_vertex,
+                  asset.vertex_level.begin() + asset.levels[j].vertex_count, uint8_t(j));
+
+    // Patch spheres: centred on the base triangle's centroid, reaching every vertex region.
+    const Level& base = asset.levels[0];
+    const size_t patches = base.triangleCount();
+    asset.patch_center.resize(patches);
+    asset.patch_radius.assign(patches, 0.0f);
+    for (size_t f = 0; f < patches; ++f)
+    {
+        const Vec3 a = p[base.faces[f * 3]], b = p[base.faces[f * 3 + 1]], c = p[base.faces[f * 3 + 2]];
+        asset.patch_center[f] = {(a.x + b.x + c.x) / 3.0f, (a.y + b.y + c.y) / 3.0f,
+                                 (a.z + b.z + c.z) / 3.0f};
+        for (const Vec3& x : {a, b, c})
+            asset.patch_radius[f] = std::max(asset.patch_radius[f], distance(asset.patch_center[f], x));
+    }
+    for (size_t j = 1; j < asset.levels.size(); ++j)
+    {
+        const Level& coarse = asset.levels[j - 1];
+        const int shift = int(2 * (j - 1));
+        for (size_t e = 0; e < coarse.edges.size(); ++e)
+        {
+            const uint32_t v = coarse.vertex_count + uint32_t(e);
+            for (uint32_t f : coarse.edges[e].face)
+                if (f != kNone)
+                {
+                    const uint32_t patch = f >> shift;
+                    asset.patch_radius[patch] =
+                        std::max(asset.patch_radius[patch], distance(asset.patch_center[patch], p[v]) +
+                                                                asset.radius[v] + asset.errors[v]);
+                }
+        }
+    }
+
     // Largest error first, ties by vertex id (coarser first): a counting sort on the top 16 bits of
     // the (non-negative) float bounds, 1/128 of an octave apart.
     const uint32_t first = asset.levels[0].vertex_count;
@@ -113,10 +149,11 @@ struct Lod
     detail::Vector<uint32_t> decided; // vertices evaluated in this frame (their kDecided bit is set)
     detail::Vector<uint32_t> queue;   // faces to visit: level << 28 | face
     detail::Vector<uint32_t> stack, pending;
-    detail::Vector<uint8_t> patch_dirty;      // per base triangle: changed since the last emitPatches
+    detail::Vector<uint8_t> patch_dirty;     // per base triangle: changed since the last emitPatches
     detail::Vector<uint32_t> patch_inactive; // per base triangle: its loaded vertices not active
-    uint32_t levels_seen = 0;                 // levels loaded when patch_inactive was counted
-    uint32_t triangles = 0;                   // of the selection in force
+    detail::Vector<uint8_t> patch_view;      // per base triangle, this frame: kOutside, kInside or 0
+    uint32_t levels_seen = 0;                // levels loaded when patch_inactive was counted
+    uint32_t triangles = 0;                  // of the selection in force
     bool emitted = false;
     bool has_camera = false;
     Camera camera{};
@@ -129,6 +166,8 @@ constexpr uint8_t kActive = 1;
 constexpr uint8_t kPending = 2;
 constexpr uint8_t kDecided = 4;
 constexpr uint32_t kFaceBits = 28;
+constexpr uint8_t kOutside = 1; // the patch sphere lies outside the view frustum
+constexpr uint8_t kInside = 2;  // ... inside it: no plane test for its vertices
 
 uint32_t loadedLevels(const Lod& lod)
 {
@@ -137,10 +176,7 @@ uint32_t loadedLevels(const Lod& lod)
 
 uint32_t levelOf(const Asset& a, uint32_t v)
 {
-    uint32_t j = 1;
-    while (v >= a.levels[j].vertex_count)
-        ++j;
-    return j;
+    return a.vertex_level[v];
 }
 
 // The edge of level j-1 that vertex v of level j sits on.
@@ -354,16 +390,17 @@ Frustum makeFrustum(const Camera& c)
 
 // Whether vertex v should be active: its error bound, projected at the nearest point of the sphere
 // around its region (its edge's faces and the detail below them), exceeds the threshold.
-bool wanted(const Asset& a, const Frustum& f, uint32_t v, float threshold)
+bool wanted(const Asset& a, const Frustum& f, uint32_t v, float threshold, bool inside)
 {
     const float error = a.errors[v];
     if (error <= 0.0f)
         return false; // adds nothing to the surface
     const Vec3 p = a.positions[v];
     const float reach = a.radius[v] + error;
-    for (const auto& plane : f.plane)
-        if (plane[0] * p.x + plane[1] * p.y + plane[2] * p.z + plane[3] < -reach)
-            return false;
+    if (!inside)
+        for (const auto& plane : f.plane)
+            if (plane[0] * p.x + plane[1] * p.y + plane[2] * p.z + plane[3] < -reach)
+                return false;
     const float w = f.row3[0] * p.x + f.row3[1] * p.y + f.row3[2] * p.z + f.row3[3];
     const float nearest = w - reach * f.row3_length;
     if (nearest <= 0.0f)
@@ -488,6 +525,7 @@ Status createLod(const Asset* asset, Lod** out, ErrorInfo* error)
         lod->queue.reserve(faces);
         lod->patch_dirty.assign(asset->header.base_triangle_count, 1);
         lod->patch_inactive.assign(asset->header.base_triangle_count, 0);
+        lod->patch_view.assign(asset->header.base_triangle_count, 0);
         for (uint32_t v = 0; v < asset->header.base_vertex_count; ++v)
             lod->active[v] = lod->next[v] = kActive;
         countPatches(*lod);
@@ -514,6 +552,28 @@ LodStats selectLevel(Lod* lod, uint32_t level)
 {
     const Asset& a = *lod->asset;
     level = std::min(level, loadedLevels(*lod));
+    if (level == loadedLevels(*lod) && lod->levels_seen == level)
+    {
+        // Everything: no closure to compute, and every patch is either unchanged or refined all
+        // the way down.
+        const uint32_t first = a.levels[0].vertex_count, end = a.levels[level].vertex_count;
+        LodStats stats{};
+        stats.activated = (end - first) - uint32_t(lod->active_list.size());
+        if (stats.activated > 0)
+        {
+            std::fill(lod->active.begin() + first, lod->active.begin() + end, kActive);
+            lod->active_list.resize(end - first);
+            for (uint32_t v = first; v < end; ++v)
+                lod->active_list[v - first] = v;
+            std::fill(lod->patch_dirty.begin(), lod->patch_dirty.end(), uint8_t(1));
+            std::fill(lod->patch_inactive.begin(), lod->patch_inactive.end(), 0u);
+            stats.dirty_patches = uint32_t(lod->patch_dirty.size());
+        }
+        stats.active_vertices = end - first;
+        stats.triangles = lod->triangles = uint32_t(a.levels[level].triangleCount());
+        lod->has_camera = false;
+        return stats;
+    }
     for (uint32_t v = a.levels[0].vertex_count; v < a.levels[level].vertex_count; ++v)
     {
         lod->next[v] = kActive;
@@ -566,14 +626,30 @@ LodStats selectByView(Lod* lod, const Camera& camera)
     // activates what it needs first (coarser vertices, possibly in faces visited already); faces
     // that this splits queue their children then, so the result does not depend on the order.
     lod->queue.clear();
-    if (levels > 0)
-        for (uint32_t f = 0; f < a.levels[0].triangleCount(); ++f)
+    for (uint32_t f = 0; f < a.levels[0].triangleCount() && levels > 0; ++f)
+    {
+        // A patch whose sphere is outside the frustum has no vertex to refine: not even visited.
+        const Vec3 c = a.patch_center[f];
+        const float r = a.patch_radius[f];
+        uint8_t view = kInside;
+        for (const auto& plane : frustum.plane)
+        {
+            const float d = plane[0] * c.x + plane[1] * c.y + plane[2] * c.z + plane[3];
+            if (d < -r)
+                view = kOutside;
+            else if (d < r && view == kInside)
+                view = 0;
+        }
+        lod->patch_view[f] = view;
+        if (view != kOutside)
             lod->queue.push_back(f);
+    }
     while (!lod->queue.empty())
     {
         const uint32_t item = lod->queue.back();
         lod->queue.pop_back();
         const uint32_t j = item >> kFaceBits, f = item & ((1u << kFaceBits) - 1);
+        const bool inside = lod->patch_view[f >> (2 * j)] == kInside;
         for (int k = 0; k < 3; ++k)
         {
             const uint32_t m = midOf(a, j, f, k);
@@ -581,8 +657,22 @@ LodStats selectByView(Lod* lod, const Camera& camera)
                 continue;
             state[m] |= kDecided;
             lod->decided.push_back(m);
-            if (!wanted(a, frustum, m, (lod->active[m] & kActive) ? stay : camera.tolerance))
+            if (!wanted(a, frustum, m, (lod->active[m] & kActive) ? stay : camera.tolerance, inside))
                 continue;
+            // Most often both faces of m's edge exist already: m needs nothing else.
+            const Edge& e = a.levels[j].edges[m - a.levels[j + 1].first_vertex];
+            const uint32_t other = e.face[0] == f ? e.face[1] : e.face[0];
+            if (j == 0 || other == kNone || isSplit(a, state, j - 1, other >> 2))
+            {
+                state[m] |= kActive;
+                lod->next_list.push_back(m);
+                if (j + 1 < levels)
+                    for (uint32_t g : e.face)
+                        if (g != kNone && isSplit(a, state, j, g))
+                            for (uint32_t c = 0; c < 4; ++c)
+                                lod->queue.push_back(((j + 1) << kFaceBits) | (g * 4 + c));
+                continue;
+            }
             gather(*lod, state, m);
             commit(*lod, state, true, true);
         }
