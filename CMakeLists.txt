@@ -17,6 +17,7 @@ set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
 option(WAVELOD_BUILD_TESTS "Build the unit, corpus and CLI tests" ON)
 option(WAVELOD_BUILD_BENCH "Build the benchmarks" ON)
 option(WAVELOD_ASAN_TESTS "Also build the bad-input corpus test under AddressSanitizer" ON)
+option(WAVELOD_BUILD_SAMPLES "Build the Vulkan sample renderer and its frame tests" ON)
 
 # Warnings apply to our targets only, through this interface library.
 add_library(wavelod_warnings INTERFACE)
@@ -33,6 +34,9 @@ include(WavelodCook)
 
 add_subdirectory(runtime)
 add_subdirectory(cooker)
+if(WAVELOD_BUILD_SAMPLES)
+  add_subdirectory(samples)
+endif()
 
 if(WAVELOD_BUILD_TESTS)
   find_package(doctest REQUIRED)

@@ -40,6 +40,16 @@ if(WAVELOD_ASAN_TESTS)
                        ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1:abort_on_error=1;UBSAN_OPTIONS=print_stacktrace=1")
 endif()
 
+# Frame tests on a Vulkan device (lavapipe without a GPU), when the sample renderer is built.
+if(TARGET wavelod_renderer)
+  add_executable(wavelod_frame_tests test_main.cpp fixtures.cpp frame_test.cpp)
+  target_link_libraries(wavelod_frame_tests PRIVATE wavelod_renderer wavelod_cooker doctest::doctest wavelod_warnings)
+  wavelod_test_data(wavelod_frame_tests)
+  target_compile_definitions(wavelod_frame_tests PRIVATE WAVELOD_GOLDEN_DIR="${CMAKE_CURRENT_SOURCE_DIR}/golden"
+                             WAVELOD_TEST_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+  doctest_discover_tests(wavelod_frame_tests PROPERTIES TIMEOUT 300)
+endif()
+
 # The build-step cooking of a game: the asset is cooked by wavelod_cook and read back by the runtime.
 wavelod_cook(TARGET cooked_fandisk INPUT ${WAVELOD_FANDISK} OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/assets/fandisk.wlod
              OPTIONS --base-ratio 0.02 --levels 2)

@@ -1,0 +1,276 @@
+// wavelod-view: renders a .wlod asset headless (offscreen, PNGs out), every frame through the
+// runtime's view-dependent update, on any Vulkan 1.3 device: lavapipe when there is no GPU.
+#include "config.h"
+#include "renderer.h"
+#include "scene.h"
+
+#include <glm/geometric.hpp>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+using namespace wavelod;
+using namespace wavelod::sample;
+
+namespace
+{
+
+const char* kUsage =
+    "usage: wavelod-view ASSET --out DIR [--camera \"eye=X,Y,Z target=X,Y,Z up=X,Y,Z fov=DEG\" | --orbit N "
+    "|\n"
+    "                    --flythrough N [--strip] | --figure7] [--size WxH] [--tolerance PX] [--wireframe]\n"
+    "                    [--validation] [--json]\n"
+    "\n"
+    "Renders ASSET offscreen and writes DIR/frame_NNNN.png. Each frame runs the runtime's view-dependent\n"
+    "update (a vertex is refined while its error projects above the tolerance, default 1 pixel), writes\n"
+    "only the patches that changed, and draws with depth test and lighting. Per frame it reports the\n"
+    "triangles, the LOD update time, the bytes written for upload and the draw time.\n"
+    "  --camera      one frame from that camera (target defaults to the model's centre, fov to 45)\n"
+    "  --orbit N     N frames around the model (the default: one frame)\n"
+    "  --flythrough N  N frames from far away to close by; --strip also writes DIR/strip.png\n"
+    "  --figure7     the paper's Fig. 7: the mesh at 0, 20, 40, 60 and 100% of its triangles, side by\n"
+    "                side with wireframe, into DIR/figure7.png\n"
+    "  --size WxH    image size (default 800x600; per panel with --figure7)\n"
+    "  --validation  enable the Khronos validation layer (on by default in debug builds)\n"
+    "The device is the first GPU, else lavapipe; WAVELOD_DEVICE=NAME picks another by name.\n";
+
+[[noreturn]] void usage(const std::string& message)
+{
+    std::fprintf(stderr, "wavelod-view: %s\n\n%s", message.c_str(), kUsage);
+    std::exit(2);
+}
+
+bool parseVector(const std::string& text, glm::vec3& v)
+{
+    char extra;
+    return std::sscanf(text.c_str(), "%f,%f,%f%c", &v.x, &v.y, &v.z, &extra) == 3;
+}
+
+View parseView(const std::string& text, const Scene& scene)
+{
+    View v;
+    v.target = scene.center;
+    bool has_eye = false;
+    size_t at = 0;
+    while (at < text.size())
+    {
+        size_t end = text.find(' ', at);
+        if (end == std::string::npos)
+            end = text.size();
+        const std::string token = text.substr(at, end - at);
+        at = end + 1;
+        if (token.empty())
+            continue;
+        const size_t eq = token.find('=');
+        const std::string key = token.substr(0, eq),
+                          value = eq == std::string::npos ? "" : token.substr(eq + 1);
+        char extra;
+        if (key == "eye" && parseVector(value, v.eye))
+            has_eye = true;
+        else if ((key == "target" && parseVector(value, v.target)) ||
+                 (key == "up" && parseVector(value, v.up)))
+            continue;
+        else if (key == "fov" && std::sscanf(value.c_str(), "%f%c", &v.fov_degrees, &extra) == 1 &&
+                 v.fov_degrees > 0.0f && v.fov_degrees < 180.0f)
+            continue;
+        else
+            usage("--camera: cannot read '" + token + "'");
+    }
+    if (!has_eye)
+        usage("--camera needs eye=X,Y,Z");
+    return v;
+}
+
+struct FrameReport
+{
+    uint32_t triangles;
+    double lod_ms, draw_ms;
+    size_t upload_bytes;
+    uint32_t dirty_patches;
+};
+
+} // namespace
+
+int main(int argc, char** argv)
+{
+    std::string asset_path, out, camera_text;
+    int orbit = 0, flythrough = 0;
+    bool figure7 = false, wireframe = false, json = false, strip = false;
+#ifdef NDEBUG
+    bool validation = false;
+#else
+    bool validation = true;
+#endif
+    uint32_t width = 800, height = 600;
+    float tolerance = 1.0f;
+    for (int i = 1; i < argc; ++i)
+    {
+        const std::string a = argv[i];
+        auto value = [&]() -> std::string
+        {
+            if (i + 1 >= argc)
+                usage(a + " needs a value");
+            return argv[++i];
+        };
+        if (a == "--help" || a == "-h")
+        {
+            std::printf("%s", kUsage);
+            return 0;
+        }
+        else if (a == "--out")
+            out = value();
+        else if (a == "--camera")
+            camera_text = value();
+        else if (a == "--orbit")
+            orbit = std::atoi(value().c_str());
+        else if (a == "--flythrough")
+            flythrough = std::atoi(value().c_str());
+        else if (a == "--figure7")
+            figure7 = true;
+        else if (a == "--strip")
+            strip = true;
+        else if (a == "--wireframe")
+            wireframe = true;
+        else if (a == "--validation")
+            validation = true;
+        else if (a == "--json")
+            json = true;
+        else if (a == "--tolerance")
+        {
+            tolerance = float(std::atof(value().c_str()));
+            if (!(tolerance > 0.0f))
+                usage("--tolerance must be a positive number of pixels");
+        }
+        else if (a == "--size")
+        {
+            char extra;
+            const std::string v = value();
+            if (std::sscanf(v.c_str(), "%ux%u%c", &width, &height, &extra) != 2 || width < 8 || height < 8 ||
+                width > 8192 || height > 8192)
+                usage("--size must be WxH between 8 and 8192, not '" + v + "'");
+        }
+        else if (!a.empty() && a[0] == '-')
+            usage("unknown option " + a);
+        else if (asset_path.empty())
+            asset_path = a;
+        else
+            usage("one asset only");
+    }
+    if (asset_path.empty() || out.empty())
+        usage("an ASSET and --out DIR are required");
+    if (int(!camera_text.empty()) + int(orbit > 0) + int(flythrough > 0) + int(figure7) > 1)
+        usage("choose one of --camera, --orbit, --flythrough and --figure7");
+    if ((orbit < 0 || flythrough < 0) || orbit > 100000 || flythrough > 100000)
+        usage("frame counts must lie in 1..100000");
+    if (strip && flythrough == 0)
+        usage("--strip goes with --flythrough");
+
+    Scene scene;
+    std::string error;
+    if (!loadScene(asset_path, scene, &error))
+    {
+        std::fprintf(stderr, "wavelod-view: %s\n", error.c_str());
+        return 1;
+    }
+    std::filesystem::create_directories(out);
+    Renderer renderer;
+    if (!createRenderer(renderer, width, height, validation, &error))
+    {
+        std::fprintf(stderr, "wavelod-view: %s\n", error.c_str());
+        return 1;
+    }
+    GpuMesh mesh;
+    uploadAsset(renderer, scene.asset, mesh);
+    const float aspect = float(width) / float(height);
+    const float background[4] = {1.0f, 1.0f, 1.0f, 1.0f};
+    std::vector<Pass> passes = {{WAVELOD_MODE_SHADED, {0.72f, 0.74f, 0.78f, 1.0f}, false}};
+    if (wireframe || figure7)
+        passes.push_back({WAVELOD_MODE_FLAT, {0.1f, 0.12f, 0.2f, 1.0f}, true});
+
+    std::vector<FrameReport> reports;
+    std::vector<uint8_t> image, composite;
+    const size_t finest = levelTriangleCount(scene.asset, getAssetInfo(scene.asset).level_count);
+    const int frames = figure7 ? 5 : flythrough > 0 ? flythrough : orbit > 0 ? orbit : 1;
+    const uint32_t panels = figure7 || strip ? uint32_t(frames) : 1;
+    if (panels > 1)
+        composite.assign(size_t(width) * panels * height * 4, 255);
+    for (int f = 0; f < frames; ++f)
+    {
+        const View view = !camera_text.empty() ? parseView(camera_text, scene)
+                          : flythrough > 0     ? flythroughView(scene, f, frames)
+                                           : orbitView(scene, f, std::max(frames, 1), figure7 ? 2.2f : 2.6f);
+        const glm::mat4 vp = viewProjection(scene, view, aspect);
+        const auto start = std::chrono::steady_clock::now();
+        LodStats stats;
+        if (figure7)
+        {
+            const double ratios[5] = {0.0, 0.2, 0.4, 0.6, 1.0};
+            stats = selectByTriangles(scene.lod, size_t(ratios[f] * double(finest)));
+        }
+        else
+            stats = selectByView(scene.lod, lodCamera(vp, width, height, tolerance));
+        const size_t upload = updateMesh(mesh, scene.lod);
+        const double lod_ms =
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+        const View lit = figure7 ? orbitView(scene, 0, 1, 2.2f) : view;
+        const double draw_ms = drawFrame(renderer, mesh, &viewProjection(scene, lit, aspect)[0][0],
+                                         passes.data(), passes.size(), background, &image);
+        reports.push_back({stats.triangles, lod_ms, draw_ms, upload, stats.dirty_patches});
+        char name[64];
+        std::snprintf(name, sizeof(name), "frame_%04d.png", f);
+        if (!figure7 && !writePng((std::filesystem::path(out) / name).string(), width, height, image))
+        {
+            std::fprintf(stderr, "wavelod-view: %s: cannot write the image\n",
+                         (std::filesystem::path(out) / name).c_str());
+            return 1;
+        }
+        if (panels > 1)
+            for (uint32_t y = 0; y < height; ++y)
+                std::memcpy(&composite[(size_t(y) * width * panels + size_t(f) * width) * 4],
+                            &image[size_t(y) * width * 4], size_t(width) * 4);
+        if (!json)
+            std::printf(
+                "frame %4d: %8u triangles, LOD update %7.3f ms (%u patches, %zu bytes to upload), draw %7.2f "
+                "ms\n",
+                f, stats.triangles, lod_ms, stats.dirty_patches, upload, draw_ms);
+    }
+    if (panels > 1)
+    {
+        const std::string path =
+            (std::filesystem::path(out) / (figure7 ? "figure7.png" : "strip.png")).string();
+        if (!writePng(path, width * panels, height, composite))
+        {
+            std::fprintf(stderr, "wavelod-view: %s: cannot write the image\n", path.c_str());
+            return 1;
+        }
+        if (!json)
+            std::printf("wrote %s\n", path.c_str());
+    }
+    if (json)
+    {
+        std::printf("{\"asset\":\"%s\",\"device\":\"%s\",\"cpu_device\":%s,\"width\":%u,\"height\":%u,"
+                    "\"tolerance\":%g,"
+                    "\"validation_messages\":%u,\"frames\":[",
+                    asset_path.c_str(), renderer.device.name.c_str(),
+                    renderer.device.is_cpu ? "true" : "false", width, height, double(tolerance),
+                    renderer.device.validation_errors);
+        for (size_t i = 0; i < reports.size(); ++i)
+            std::printf("%s{\"triangles\":%u,\"lod_ms\":%.4f,\"upload_bytes\":%zu,\"dirty_patches\":%u,"
+                        "\"draw_ms\":%.3f}",
+                        i ? "," : "", reports[i].triangles, reports[i].lod_ms, reports[i].upload_bytes,
+                        reports[i].dirty_patches, reports[i].draw_ms);
+        std::printf("]}\n");
+    }
+    else
+        std::printf("%s on %s%s\n", asset_path.c_str(), renderer.device.name.c_str(),
+                    renderer.device.validation ? ", validation on" : "");
+    const uint32_t messages = renderer.device.validation_errors;
+    destroyMesh(renderer, mesh);
+    destroyRenderer(renderer);
+    return messages == 0 ? 0 : 4;
+}

@@ -1,0 +1,89 @@
+#include "scene.h"
+
+#include <glm/ext/matrix_clip_space.hpp>
+#include <glm/ext/matrix_transform.hpp>
+#include <glm/geometric.hpp>
+#include <glm/trigonometric.hpp>
+
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+
+namespace wavelod::sample
+{
+
+Scene::~Scene()
+{
+    destroyLod(lod);
+    destroyAsset(asset);
+}
+
+bool loadScene(const std::string& path, Scene& scene, std::string* error)
+{
+    std::ifstream file(path, std::ios::binary);
+    if (!file)
+    {
+        *error = path + ": cannot open the file";
+        return false;
+    }
+    scene.bytes.assign(std::istreambuf_iterator<char>(file), std::istreambuf_iterator<char>());
+    ErrorInfo info;
+    if (loadAsset(scene.bytes.data(), scene.bytes.size(), 0, &scene.asset, &info) != Status::ok ||
+        createLod(scene.asset, &scene.lod, &info) != Status::ok)
+    {
+        *error = path + ": " + info.message;
+        return false;
+    }
+    const AssetInfo a = getAssetInfo(scene.asset);
+    const glm::vec3 lo(a.bounds_min[0], a.bounds_min[1], a.bounds_min[2]);
+    const glm::vec3 hi(a.bounds_max[0], a.bounds_max[1], a.bounds_max[2]);
+    scene.center = (lo + hi) * 0.5f;
+    scene.radius = std::max(glm::length(hi - lo) * 0.5f, 1e-6f);
+    return true;
+}
+
+glm::mat4 viewProjection(const Scene& scene, const View& view, float aspect)
+{
+    const float distance = glm::length(view.eye - scene.center);
+    const float near_plane = std::max(distance - scene.radius, scene.radius * 1e-3f);
+    const float far_plane = distance + scene.radius * 2.0f;
+    return glm::perspectiveRH_ZO(glm::radians(view.fov_degrees), aspect, near_plane, far_plane) *
+           glm::lookAt(view.eye, view.target, view.up);
+}
+
+Camera lodCamera(const glm::mat4& vp, uint32_t width, uint32_t height, float tolerance)
+{
+    Camera c{};
+    std::memcpy(c.view_projection, &vp[0][0], sizeof(c.view_projection));
+    c.viewport_width = float(width);
+    c.viewport_height = float(height);
+    c.tolerance = tolerance;
+    c.hysteresis = 0.8f;
+    return c;
+}
+
+View orbitView(const Scene& scene, int i, int n, float distance)
+{
+    const float angle = 2.0f * 3.14159265f * float(i) / float(std::max(n, 1));
+    const float elevation = glm::radians(20.0f);
+    View v;
+    v.target = scene.center;
+    v.eye = scene.center + scene.radius * distance *
+                               glm::vec3(std::sin(angle) * std::cos(elevation), std::sin(elevation),
+                                         std::cos(angle) * std::cos(elevation));
+    return v;
+}
+
+View flythroughView(const Scene& scene, int i, int n)
+{
+    const float t = n > 1 ? float(i) / float(n - 1) : 0.0f;
+    const float distance = 12.0f * std::pow(0.5f / 12.0f, t);
+    const float angle = 1.2f * t - 0.4f;
+    View v;
+    v.target = scene.center + glm::vec3(0.25f, 0.1f, 0.0f) * scene.radius * t;
+    v.eye = scene.center + scene.radius * distance * glm::vec3(std::sin(angle), 0.25f, std::cos(angle));
+    return v;
+}
+
+} // namespace wavelod::sample
