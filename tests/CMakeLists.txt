@@ -48,6 +48,9 @@ if(TARGET wavelod_renderer)
   target_compile_definitions(wavelod_frame_tests PRIVATE WAVELOD_GOLDEN_DIR="${CMAKE_CURRENT_SOURCE_DIR}/golden"
                              WAVELOD_TEST_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}")
   doctest_discover_tests(wavelod_frame_tests PROPERTIES TIMEOUT 300)
+  add_test(NAME view COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/view_test.sh $<TARGET_FILE:wavelod-view>
+           ${CMAKE_CURRENT_BINARY_DIR}/assets/fandisk.wlod)
+  set_tests_properties(view PROPERTIES TIMEOUT 300)
 endif()
 
 # The build-step cooking of a game: the asset is cooked by wavelod_cook and read back by the runtime.

@@ -190,7 +190,7 @@ int main(int argc, char** argv)
     const float background[4] = {1.0f, 1.0f, 1.0f, 1.0f};
     std::vector<Pass> passes = {{WAVELOD_MODE_SHADED, {0.72f, 0.74f, 0.78f, 1.0f}, false}};
     if (wireframe || figure7)
-        passes.push_back({WAVELOD_MODE_FLAT, {0.1f, 0.12f, 0.2f, 1.0f}, true});
+        passes.push_back({WAVELOD_MODE_FLAT, {0.3f, 0.33f, 0.42f, 1.0f}, true});
 
     std::vector<FrameReport> reports;
     std::vector<uint8_t> image, composite;
@@ -214,13 +214,13 @@ int main(int argc, char** argv)
         }
         else
             stats = selectByView(scene.lod, lodCamera(vp, width, height, tolerance));
-        const size_t upload = updateMesh(mesh, scene.lod);
+        const Upload upload = updateMesh(mesh, scene.lod);
         const double lod_ms =
             std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
         const View lit = figure7 ? orbitView(scene, 0, 1, 2.2f) : view;
         const double draw_ms = drawFrame(renderer, mesh, &viewProjection(scene, lit, aspect)[0][0],
                                          passes.data(), passes.size(), background, &image);
-        reports.push_back({stats.triangles, lod_ms, draw_ms, upload, stats.dirty_patches});
+        reports.push_back({stats.triangles, lod_ms, draw_ms, upload.bytes, upload.patches});
         char name[64];
         std::snprintf(name, sizeof(name), "frame_%04d.png", f);
         if (!figure7 && !writePng((std::filesystem::path(out) / name).string(), width, height, image))

@@ -252,7 +252,7 @@ void destroyMesh(Renderer& r, GpuMesh& mesh)
     mesh = GpuMesh{};
 }
 
-size_t updateMesh(GpuMesh& mesh, Lod* lod)
+Upload updateMesh(GpuMesh& mesh, Lod* lod)
 {
     const size_t triangles =
         emitPatches(lod, static_cast<uint32_t*>(mesh.indices.mapped), mesh.counts.data(), mesh.dirty.data());
@@ -264,7 +264,7 @@ size_t updateMesh(GpuMesh& mesh, Lod* lod)
             commands[p].indexCount = mesh.counts[p] * 3;
             ++dirty;
         }
-    return triangles * 12 + dirty * sizeof(VkDrawIndexedIndirectCommand);
+    return {triangles * 12 + dirty * sizeof(VkDrawIndexedIndirectCommand), uint32_t(dirty)};
 }
 
 double drawFrame(Renderer& r, const GpuMesh& mesh, const float view_projection[16], const Pass* passes,

@@ -46,9 +46,15 @@ struct GpuMesh
 void uploadAsset(Renderer& r, const Asset* asset, GpuMesh& mesh);
 void destroyMesh(Renderer& r, GpuMesh& mesh);
 
+struct Upload
+{
+    size_t bytes;     // index and draw-command bytes written: what a discrete GPU would upload
+    uint32_t patches; // patches rewritten
+};
+
 // Writes the Lod's changed patches straight into the index buffer and their draw commands into the
-// indirect buffer; returns the bytes written (what a discrete GPU would have to upload).
-size_t updateMesh(GpuMesh& mesh, Lod* lod);
+// indirect buffer.
+Upload updateMesh(GpuMesh& mesh, Lod* lod);
 
 struct Pass
 {

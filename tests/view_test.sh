@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# wavelod-view end to end on lavapipe: frames written, --json per frame, validation clean, bad
+# input refused with one line. usage: view_test.sh WAVELOD_VIEW ASSET
+set -u
+view=$1 asset=$2
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+failures=0
+fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
+
+"$view" "$asset" --out "$tmp/orbit" --orbit 3 --size 160x120 --validation --json >"$tmp/out" 2>"$tmp/err" \
+  || fail "orbit exited $?: $(head -3 "$tmp/err")"
+grep -q '"validation_messages":0' "$tmp/out" || fail "validation messages: $(head -c 300 "$tmp/out")"
+[ "$(grep -o '"triangles":' "$tmp/out" | wc -l)" -eq 3 ] || fail "three frames expected in --json"
+[ -f "$tmp/orbit/frame_0002.png" ] || fail "frame_0002.png missing"
+"$view" "$asset" --out "$tmp/fig" --figure7 --size 64x64 >/dev/null 2>&1 || fail "figure7"
+[ -f "$tmp/fig/figure7.png" ] || fail "figure7.png missing"
+"$view" "$asset" --out "$tmp/cam" --camera "eye=0,0,3 fov=40" --wireframe >/dev/null 2>&1 || fail "camera"
+"$view" "$asset" --out "$tmp/x" --camera "fov=40" >/dev/null 2>&1; [ $? -eq 2 ] || fail "camera without eye: exit 2"
+"$view" "$asset" --out "$tmp/x" --orbit 2 --figure7 >/dev/null 2>&1; [ $? -eq 2 ] || fail "two modes: exit 2"
+"$view" "$tmp/none.wlod" --out "$tmp/x" >/dev/null 2>"$tmp/err"; [ $? -eq 1 ] || fail "missing asset: exit 1"
+grep -q "none.wlod" "$tmp/err" || fail "missing asset: message names the file"
+head -c 200 "$asset" >"$tmp/short.wlod"
+"$view" "$tmp/short.wlod" --out "$tmp/x" >/dev/null 2>"$tmp/err"; [ $? -eq 1 ] || fail "truncated asset: exit 1"
+[ "$(wc -l <"$tmp/err")" -eq 1 ] || fail "truncated asset: one line"
+"$view" --help >/dev/null || fail "--help"
+[ "$failures" -eq 0 ] && echo "view: all checks passed"
+[ "$failures" -eq 0 ]
