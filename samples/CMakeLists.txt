@@ -41,4 +41,13 @@ set_source_files_properties(viewer/renderer.cpp PROPERTIES COMPILE_OPTIONS "-Wno
 
 add_executable(wavelod-view viewer/main.cpp)
 target_link_libraries(wavelod-view PRIVATE wavelod_renderer wavelod_warnings)
+# The interactive window, where GLFW is installed (scripts/setup installs it).
+find_package(glfw3 QUIET)
+if(glfw3_FOUND)
+  target_sources(wavelod-view PRIVATE viewer/window.cpp)
+  target_link_libraries(wavelod-view PRIVATE glfw)
+  target_compile_definitions(wavelod-view PRIVATE WAVELOD_HAS_WINDOW)
+else()
+  message(STATUS "GLFW not found: wavelod-view is built without --window")
+endif()
 set(WAVELOD_HAS_RENDERER ON PARENT_SCOPE)

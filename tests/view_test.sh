@@ -24,5 +24,15 @@ head -c 200 "$asset" >"$tmp/short.wlod"
 "$view" "$tmp/short.wlod" --out "$tmp/x" >/dev/null 2>"$tmp/err"; [ $? -eq 1 ] || fail "truncated asset: exit 1"
 [ "$(wc -l <"$tmp/err")" -eq 1 ] || fail "truncated asset: one line"
 "$view" --help >/dev/null || fail "--help"
+# The window, on a virtual display when xvfb-run is there (scripts/setup installs it).
+if command -v xvfb-run >/dev/null; then
+  xvfb-run -a "$view" "$asset" --window --frames 12 --size 320x200 --wireframe --validation --json >"$tmp/out" \
+    2>"$tmp/err" || fail "window exited $?: $(head -3 "$tmp/err")"
+  grep -q '"frames":12' "$tmp/out" || fail "window: 12 frames expected: $(head -c 300 "$tmp/out")"
+  grep -q '"validation_messages":0' "$tmp/out" || fail "window: validation messages"
+else
+  echo "view: xvfb-run not installed, the window is not tried"
+fi
+"$view" "$asset" --window --out "$tmp/x" >/dev/null 2>&1; [ $? -eq 2 ] || fail "--window with --out: exit 2"
 [ "$failures" -eq 0 ] && echo "view: all checks passed"
 [ "$failures" -eq 0 ]

@@ -3,6 +3,9 @@
 #include "config.h"
 #include "renderer.h"
 #include "scene.h"
+#ifdef WAVELOD_HAS_WINDOW
+#include "window.h"
+#endif
 
 #include <glm/geometric.hpp>
 
@@ -25,6 +28,7 @@ const char* kUsage =
     "|\n"
     "                    --flythrough N [--strip] | --figure7] [--size WxH] [--tolerance PX] [--wireframe]\n"
     "                    [--validation] [--json]\n"
+    "       wavelod-view ASSET --window [--size WxH] [--tolerance PX] [--wireframe] [--frames N] [--json]\n"
     "\n"
     "Renders ASSET offscreen and writes DIR/frame_NNNN.png. Each frame runs the runtime's view-dependent\n"
     "update (a vertex is refined while its error projects above the tolerance, default 1 pixel), writes\n"
@@ -37,6 +41,8 @@ const char* kUsage =
     "                side with wireframe, into DIR/figure7.png\n"
     "  --size WxH    image size (default 800x600; per panel with --figure7)\n"
     "  --validation  enable the Khronos validation layer (on by default in debug builds)\n"
+    "  --window      interactive, where a display exists: drag to orbit, scroll to zoom, + and - change\n"
+    "                the tolerance, W toggles the wireframe, Esc quits; --frames N stops after N frames\n"
     "The device is the first GPU, else lavapipe; WAVELOD_DEVICE=NAME picks another by name.\n";
 
 [[noreturn]] void usage(const std::string& message)
@@ -99,7 +105,8 @@ struct FrameReport
 int main(int argc, char** argv)
 {
     std::string asset_path, out, camera_text;
-    int orbit = 0, flythrough = 0;
+    int orbit = 0, flythrough = 0, window_frames = 0;
+    bool window = false;
     bool figure7 = false, wireframe = false, json = false, strip = false;
 #ifdef NDEBUG
     bool validation = false;
@@ -132,6 +139,14 @@ int main(int argc, char** argv)
             flythrough = std::atoi(value().c_str());
         else if (a == "--figure7")
             figure7 = true;
+        else if (a == "--window")
+            window = true;
+        else if (a == "--frames")
+        {
+            window_frames = std::atoi(value().c_str());
+            if (window_frames < 1)
+                usage("--frames must be a positive count");
+        }
         else if (a == "--strip")
             strip = true;
         else if (a == "--wireframe")
@@ -161,6 +176,46 @@ int main(int argc, char** argv)
         else
             usage("one asset only");
     }
+    if (window)
+    {
+        if (asset_path.empty())
+            usage("an ASSET is required");
+        if (!out.empty() || !camera_text.empty() || orbit || flythrough || figure7 || strip)
+            usage("--window takes no --out, --camera, --orbit, --flythrough, --figure7 or --strip");
+#ifdef WAVELOD_HAS_WINDOW
+        Scene scene;
+        std::string error;
+        WindowOptions options;
+        options.width = width;
+        options.height = height;
+        options.tolerance = tolerance;
+        options.wireframe = wireframe;
+        options.validation = validation;
+        options.frames = window_frames;
+        WindowReport report;
+        if (!loadScene(asset_path, scene, &error) || !runWindow(scene, options, report, &error))
+        {
+            std::fprintf(stderr, "wavelod-view: %s\n", error.c_str());
+            return 1;
+        }
+        if (json)
+            std::printf(
+                "{\"asset\":\"%s\",\"device\":\"%s\",\"window\":true,\"frames\":%d,\"median_lod_ms\":%.4f,"
+                "\"median_frame_ms\":%.3f,\"last_triangles\":%u,\"validation_messages\":%u}\n",
+                asset_path.c_str(), report.device.c_str(), report.frames, report.median_lod_ms,
+                report.median_frame_ms, report.last_triangles, report.validation_messages);
+        else
+            std::printf("%s on %s: %d frames, median LOD update %.3f ms, median frame %.2f ms\n",
+                        asset_path.c_str(), report.device.c_str(), report.frames, report.median_lod_ms,
+                        report.median_frame_ms);
+        return report.validation_messages == 0 ? 0 : 4;
+#else
+        std::fprintf(stderr, "wavelod-view: built without GLFW (libglfw3-dev): no --window\n");
+        return 1;
+#endif
+    }
+    if (window_frames)
+        usage("--frames goes with --window");
     if (asset_path.empty() || out.empty())
         usage("an ASSET and --out DIR are required");
     if (int(!camera_text.empty()) + int(orbit > 0) + int(flythrough > 0) + int(figure7) > 1)
@@ -237,7 +292,7 @@ int main(int argc, char** argv)
             std::printf(
                 "frame %4d: %8u triangles, LOD update %7.3f ms (%u patches, %zu bytes to upload), draw %7.2f "
                 "ms\n",
-                f, stats.triangles, lod_ms, stats.dirty_patches, upload, draw_ms);
+                f, stats.triangles, lod_ms, upload.patches, upload.bytes, draw_ms);
     }
     if (panels > 1)
     {

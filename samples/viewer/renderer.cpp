@@ -145,9 +145,10 @@ void imageBarrier(VkCommandBuffer cmd, VkImage image, VkImageAspectFlags aspect,
 
 } // namespace
 
-bool createRenderer(Renderer& r, uint32_t width, uint32_t height, bool validation, std::string* error)
+bool createRenderer(Renderer& r, uint32_t width, uint32_t height, bool validation, std::string* error,
+                    const std::vector<const char*>& instance_extensions, bool swapchain)
 {
-    if (!createDevice(r.device, validation, error))
+    if (!createDevice(r.device, validation, error, instance_extensions, swapchain))
         return false;
     r.width = width;
     r.height = height;
@@ -267,14 +268,9 @@ Upload updateMesh(GpuMesh& mesh, Lod* lod)
     return {triangles * 12 + dirty * sizeof(VkDrawIndexedIndirectCommand), uint32_t(dirty)};
 }
 
-double drawFrame(Renderer& r, const GpuMesh& mesh, const float view_projection[16], const Pass* passes,
-                 size_t pass_count, const float clear[4], std::vector<uint8_t>* rgba)
+void recordFrame(Renderer& r, VkCommandBuffer cmd, const GpuMesh& mesh, const float view_projection[16],
+                 const Pass* passes, size_t pass_count, const float clear[4])
 {
-    const VkCommandBuffer cmd = r.cmd;
-    VK_CHECK(vkResetCommandBuffer(cmd, 0));
-    VkCommandBufferBeginInfo begin{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
-    begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
-    VK_CHECK(vkBeginCommandBuffer(cmd, &begin));
     imageBarrier(cmd, r.color.image, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
                  VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_PIPELINE_STAGE_2_TOP_OF_PIPE_BIT, 0,
                  VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT, VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT);
@@ -354,8 +350,19 @@ double drawFrame(Renderer& r, const GpuMesh& mesh, const float view_projection[1
 
     imageBarrier(cmd, r.color.image, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
                  VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
-                 VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT, VK_PIPELINE_STAGE_2_COPY_BIT,
-                 VK_ACCESS_2_TRANSFER_READ_BIT);
+                 VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT,
+                 VK_PIPELINE_STAGE_2_COPY_BIT | VK_PIPELINE_STAGE_2_BLIT_BIT, VK_ACCESS_2_TRANSFER_READ_BIT);
+}
+
+double drawFrame(Renderer& r, const GpuMesh& mesh, const float view_projection[16], const Pass* passes,
+                 size_t pass_count, const float clear[4], std::vector<uint8_t>* rgba)
+{
+    const VkCommandBuffer cmd = r.cmd;
+    VK_CHECK(vkResetCommandBuffer(cmd, 0));
+    VkCommandBufferBeginInfo begin{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+    begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+    VK_CHECK(vkBeginCommandBuffer(cmd, &begin));
+    recordFrame(r, cmd, mesh, view_projection, passes, pass_count, clear);
     VkBufferImageCopy copy{};
     copy.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
     copy.imageExtent = {r.width, r.height, 1};

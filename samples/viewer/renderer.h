@@ -30,7 +30,8 @@ struct Renderer
     bool multi_draw = false;
 };
 
-bool createRenderer(Renderer& r, uint32_t width, uint32_t height, bool validation, std::string* error);
+bool createRenderer(Renderer& r, uint32_t width, uint32_t height, bool validation, std::string* error,
+                    const std::vector<const char*>& instance_extensions = {}, bool swapchain = false);
 void destroyRenderer(Renderer& r);
 
 // The asset's vertices (uploaded once) and the LOD's patches (rewritten where they changed).
@@ -68,6 +69,11 @@ struct Pass
 // `view_projection` is column-major, Vulkan clip space (depth 0..1); y points up on screen.
 double drawFrame(Renderer& r, const GpuMesh& mesh, const float view_projection[16], const Pass* passes,
                  size_t pass_count, const float clear[4], std::vector<uint8_t>* rgba);
+
+// Records the passes into `cmd` (begun by the caller): the offscreen colour image ends in
+// TRANSFER_SRC_OPTIMAL, ready to be copied or blitted.
+void recordFrame(Renderer& r, VkCommandBuffer cmd, const GpuMesh& mesh, const float view_projection[16],
+                 const Pass* passes, size_t pass_count, const float clear[4]);
 
 // PNG output (stb_image_write); false when the file cannot be written.
 bool writePng(const std::string& path, uint32_t width, uint32_t height, const std::vector<uint8_t>& rgba);

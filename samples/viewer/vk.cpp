@@ -55,20 +55,23 @@ uint32_t memoryType(const Device& device, uint32_t bits, VkMemoryPropertyFlags f
 
 } // namespace
 
-bool createDevice(Device& device, bool validation, std::string* error)
+bool createDevice(Device& device, bool validation, std::string* error,
+                  const std::vector<const char*>& instance_extensions, bool swapchain)
 {
     VkApplicationInfo app{VK_STRUCTURE_TYPE_APPLICATION_INFO};
     app.pApplicationName = "wavelod-view";
     app.apiVersion = VK_API_VERSION_1_3;
     const char* layer = "VK_LAYER_KHRONOS_validation";
     device.validation = validation && hasLayer(layer);
-    const char* extensions[] = {VK_EXT_DEBUG_UTILS_EXTENSION_NAME};
+    std::vector<const char*> extensions = instance_extensions;
+    if (device.validation)
+        extensions.push_back(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
     VkInstanceCreateInfo info{VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO};
     info.pApplicationInfo = &app;
     info.enabledLayerCount = device.validation ? 1 : 0;
     info.ppEnabledLayerNames = &layer;
-    info.enabledExtensionCount = device.validation ? 1 : 0;
-    info.ppEnabledExtensionNames = extensions;
+    info.enabledExtensionCount = uint32_t(extensions.size());
+    info.ppEnabledExtensionNames = extensions.data();
     if (vkCreateInstance(&info, nullptr, &device.instance) != VK_SUCCESS)
     {
         *error = "cannot create a Vulkan 1.3 instance (is a Vulkan driver installed? mesa-vulkan-drivers "
@@ -152,6 +155,9 @@ bool createDevice(Device& device, bool validation, std::string* error)
     create.queueCreateInfoCount = 1;
     create.pQueueCreateInfos = &queue;
     create.pEnabledFeatures = &features;
+    const char* device_extensions[] = {VK_KHR_SWAPCHAIN_EXTENSION_NAME};
+    create.enabledExtensionCount = swapchain ? 1 : 0;
+    create.ppEnabledExtensionNames = device_extensions;
     if (vkCreateDevice(device.physical, &create, nullptr, &device.device) != VK_SUCCESS)
     {
         *error = "cannot create a Vulkan device on " + device.name;

@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 namespace wavelod::sample
 {
@@ -41,7 +42,10 @@ struct Device
 // first when there is one, unless WAVELOD_DEVICE names part of another device's name. With
 // `validation`, the Khronos layer is enabled when installed (messages go to stderr and are counted).
 // Returns false with a message when no device can be created.
-bool createDevice(Device& device, bool validation, std::string* error);
+// `instance_extensions` are added to the instance (a window's surface extensions); `swapchain` also
+// enables VK_KHR_swapchain on the device.
+bool createDevice(Device& device, bool validation, std::string* error,
+                  const std::vector<const char*>& instance_extensions = {}, bool swapchain = false);
 void destroyDevice(Device& device);
 
 struct Buffer
