@@ -66,13 +66,7 @@ Camera cameraAt(const glm::vec3& eye, const glm::vec3& target)
     const glm::mat4 vp =
         glm::perspective(glm::radians(kFov), kWidth / kHeight, s.diagonal * 1e-4f, s.diagonal * 1e3f) *
         glm::lookAt(eye, target, glm::vec3(0, 1, 0));
-    Camera c{};
-    std::memcpy(c.view_projection, &vp[0][0], sizeof(c.view_projection));
-    c.viewport_width = kWidth;
-    c.viewport_height = kHeight;
-    c.tolerance = kTolerance;
-    c.hysteresis = 0.8f;
-    return c;
+    return makeCamera(&vp[0][0], kWidth, kHeight, kTolerance);
 }
 
 // Frame f of n: from 0.35 diagonals in front of the model (close, off-centre) out to 12 diagonals,

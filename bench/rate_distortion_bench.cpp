@@ -54,12 +54,7 @@ std::vector<Point> assetCurve(const Mesh& input, const CookOptions& options, con
     const AssetInfo info = getAssetInfo(asset);
     for (uint32_t j = 0; j <= info.level_count; ++j)
     {
-        Mesh m;
-        const float* p = assetPositions(asset);
-        for (size_t v = 0; v < levelVertexCount(asset, j); ++v)
-            m.positions.emplace_back(p[v * 3], p[v * 3 + 1], p[v * 3 + 2]);
-        const uint32_t* i = levelIndices(asset, j);
-        m.indices.assign(i, i + levelTriangleCount(asset, j) * 3);
+        const Mesh m = levelMesh(asset, j);
         char what[96];
         std::snprintf(what, sizeof(what), "%s level %u (%zu triangles)", label, j, m.triangleCount());
         curve.push_back({double(levelPrefixBytes(bytes.data(), bytes.size(), j)), psnrOf(input, m), what});

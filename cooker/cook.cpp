@@ -35,6 +35,18 @@ uint64_t sideKey(uint32_t a, uint32_t b)
 
 } // namespace
 
+Mesh levelMesh(const Asset* asset, uint32_t level)
+{
+    Mesh m;
+    const float* p = assetPositions(asset);
+    m.positions.resize(levelVertexCount(asset, level));
+    for (size_t v = 0; v < m.positions.size(); ++v)
+        m.positions[v] = glm::vec3(p[v * 3], p[v * 3 + 1], p[v * 3 + 2]);
+    const uint32_t* indices = levelIndices(asset, level);
+    m.indices.assign(indices, indices + levelTriangleCount(asset, level) * 3);
+    return m;
+}
+
 BaseMesh orderForCoding(const BaseMesh& base)
 {
     const size_t faces = base.mesh.triangleCount();

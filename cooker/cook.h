@@ -10,6 +10,8 @@
 #include "mesh.h"
 #include "regular_mesh.h"
 
+#include "wavelod/wavelod.h"
+
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -51,6 +53,10 @@ struct CookReport
 // its positions are the ones the runtime rebuilds from the asset, bit for bit.
 std::vector<uint8_t> cookAsset(const Mesh& input, const CookOptions& options, CookReport* report = nullptr,
                                RegularMesh* regular = nullptr);
+
+// The uniform mesh of a loaded level of an asset, as the runtime rebuilds it (all the vertices up
+// to that level, the level's triangles).
+Mesh levelMesh(const Asset* asset, uint32_t level);
 
 // Puts the base mesh in the order the base section codes it: faces along a traversal that keeps
 // each next face beside a recent one, each rotated to start on the shared side, vertices numbered

@@ -65,17 +65,6 @@ const std::vector<uint8_t>& smallAsset()
     return bytes;
 }
 
-Mesh levelMesh(const Asset* asset, uint32_t level)
-{
-    Mesh m;
-    const float* p = assetPositions(asset);
-    for (size_t v = 0; v < levelVertexCount(asset, level); ++v)
-        m.positions.emplace_back(p[v * 3], p[v * 3 + 1], p[v * 3 + 2]);
-    const uint32_t* i = levelIndices(asset, level);
-    m.indices.assign(i, i + levelTriangleCount(asset, level) * 3);
-    return m;
-}
-
 format::Header headerOf(const std::vector<uint8_t>& bytes)
 {
     format::Header h;

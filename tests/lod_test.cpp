@@ -85,13 +85,7 @@ Camera cameraAt(const glm::vec3& eye, const glm::vec3& target, float tolerance, 
     const glm::mat4 view = glm::lookAt(eye, target, glm::vec3(0, 1, 0));
     const glm::mat4 projection = glm::perspective(glm::radians(60.0f), width / height, 0.01f, 100.0f);
     const glm::mat4 vp = projection * view;
-    Camera c{};
-    std::memcpy(c.view_projection, &vp[0][0], sizeof(c.view_projection));
-    c.viewport_width = width;
-    c.viewport_height = height;
-    c.tolerance = tolerance;
-    c.hysteresis = 0.8f;
-    return c;
+    return makeCamera(&vp[0][0], width, height, tolerance);
 }
 
 glm::vec3 center(const Asset* asset)
@@ -171,9 +165,9 @@ TEST_CASE("lod: random cameras give closed, consistent meshes; a still camera ch
         // is evaluated in full, and must change nothing either.
         Camera same = camera, evaluated = camera;
         evaluated.hysteresis = std::nextafter(camera.hysteresis, 1.0f);
-        for (const Camera& c : {same, evaluated})
+        for (const Camera& repeat : {same, evaluated})
         {
-            const LodStats again = selectByView(b.lod, c);
+            const LodStats again = selectByView(b.lod, repeat);
             CHECK(again.activated == 0);
             CHECK(again.deactivated == 0);
             CHECK(again.dirty_patches == 0);

@@ -277,13 +277,7 @@ Camera parseCamera(const std::string& text, const AssetInfo& info, float toleran
     const glm::mat4 vp =
         glm::perspective(glm::radians(fov), width / height, diagonal * 1e-4f, diagonal * 1e4f) *
         glm::lookAt(eye, target, up);
-    Camera camera{};
-    std::memcpy(camera.view_projection, &vp[0][0], sizeof(camera.view_projection));
-    camera.viewport_width = width;
-    camera.viewport_height = height;
-    camera.tolerance = tolerance;
-    camera.hysteresis = 1.0f;
-    return camera;
+    return makeCamera(&vp[0][0], width, height, tolerance, 1.0f);
 }
 
 struct LodDeleter

@@ -123,26 +123,6 @@ VkPipeline createPipeline(const Renderer& r, VkShaderModule vert, VkShaderModule
     return pipeline;
 }
 
-void imageBarrier(VkCommandBuffer cmd, VkImage image, VkImageAspectFlags aspect, VkImageLayout from,
-                  VkImageLayout to, VkPipelineStageFlags2 src_stage, VkAccessFlags2 src_access,
-                  VkPipelineStageFlags2 dst_stage, VkAccessFlags2 dst_access)
-{
-    VkImageMemoryBarrier2 b{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER_2};
-    b.srcStageMask = src_stage;
-    b.srcAccessMask = src_access;
-    b.dstStageMask = dst_stage;
-    b.dstAccessMask = dst_access;
-    b.oldLayout = from;
-    b.newLayout = to;
-    b.srcQueueFamilyIndex = b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-    b.image = image;
-    b.subresourceRange = {aspect, 0, 1, 0, 1};
-    VkDependencyInfo d{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
-    d.imageMemoryBarrierCount = 1;
-    d.pImageMemoryBarriers = &b;
-    vkCmdPipelineBarrier2(cmd, &d);
-}
-
 } // namespace
 
 bool createRenderer(Renderer& r, uint32_t width, uint32_t height, bool validation, std::string* error,

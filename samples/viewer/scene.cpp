@@ -54,13 +54,7 @@ glm::mat4 viewProjection(const Scene& scene, const View& view, float aspect)
 
 Camera lodCamera(const glm::mat4& vp, uint32_t width, uint32_t height, float tolerance)
 {
-    Camera c{};
-    std::memcpy(c.view_projection, &vp[0][0], sizeof(c.view_projection));
-    c.viewport_width = float(width);
-    c.viewport_height = float(height);
-    c.tolerance = tolerance;
-    c.hysteresis = 0.8f;
-    return c;
+    return makeCamera(&vp[0][0], float(width), float(height), tolerance);
 }
 
 View orbitView(const Scene& scene, int i, int n, float distance)

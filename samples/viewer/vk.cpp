@@ -53,6 +53,16 @@ uint32_t memoryType(const Device& device, uint32_t bits, VkMemoryPropertyFlags f
     std::exit(3);
 }
 
+VkDeviceMemory allocate(const Device& device, const VkMemoryRequirements& r, VkMemoryPropertyFlags flags)
+{
+    VkMemoryAllocateInfo alloc{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
+    alloc.allocationSize = r.size;
+    alloc.memoryTypeIndex = memoryType(device, r.memoryTypeBits, flags);
+    VkDeviceMemory memory;
+    VK_CHECK(vkAllocateMemory(device.device, &alloc, nullptr, &memory));
+    return memory;
+}
+
 } // namespace
 
 bool createDevice(Device& device, bool validation, std::string* error,
@@ -193,11 +203,8 @@ Buffer createBuffer(const Device& device, VkDeviceSize size, VkBufferUsageFlags 
     VK_CHECK(vkCreateBuffer(device.device, &info, nullptr, &b.buffer));
     VkMemoryRequirements r;
     vkGetBufferMemoryRequirements(device.device, b.buffer, &r);
-    VkMemoryAllocateInfo alloc{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
-    alloc.allocationSize = r.size;
-    alloc.memoryTypeIndex = memoryType(
-        device, r.memoryTypeBits, VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT);
-    VK_CHECK(vkAllocateMemory(device.device, &alloc, nullptr, &b.memory));
+    b.memory =
+        allocate(device, r, VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT);
     VK_CHECK(vkBindBufferMemory(device.device, b.buffer, b.memory, 0));
     VK_CHECK(vkMapMemory(device.device, b.memory, 0, size, 0, &b.mapped));
     return b;
@@ -230,10 +237,7 @@ Image createImage(const Device& device, uint32_t width, uint32_t height, VkForma
     VK_CHECK(vkCreateImage(device.device, &info, nullptr, &image.image));
     VkMemoryRequirements r;
     vkGetImageMemoryRequirements(device.device, image.image, &r);
-    VkMemoryAllocateInfo alloc{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
-    alloc.allocationSize = r.size;
-    alloc.memoryTypeIndex = memoryType(device, r.memoryTypeBits, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
-    VK_CHECK(vkAllocateMemory(device.device, &alloc, nullptr, &image.memory));
+    image.memory = allocate(device, r, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
     VK_CHECK(vkBindImageMemory(device.device, image.image, image.memory, 0));
     VkImageViewCreateInfo view{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
     view.image = image.image;
@@ -253,6 +257,26 @@ void destroyImage(const Device& device, Image& image)
         vkFreeMemory(device.device, image.memory, nullptr);
     }
     image = Image{};
+}
+
+void imageBarrier(VkCommandBuffer cmd, VkImage image, VkImageAspectFlags aspect, VkImageLayout from,
+                  VkImageLayout to, VkPipelineStageFlags2 src_stage, VkAccessFlags2 src_access,
+                  VkPipelineStageFlags2 dst_stage, VkAccessFlags2 dst_access)
+{
+    VkImageMemoryBarrier2 b{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER_2};
+    b.srcStageMask = src_stage;
+    b.srcAccessMask = src_access;
+    b.dstStageMask = dst_stage;
+    b.dstAccessMask = dst_access;
+    b.oldLayout = from;
+    b.newLayout = to;
+    b.srcQueueFamilyIndex = b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+    b.image = image;
+    b.subresourceRange = {aspect, 0, 1, 0, 1};
+    VkDependencyInfo d{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
+    d.imageMemoryBarrierCount = 1;
+    d.pImageMemoryBarriers = &b;
+    vkCmdPipelineBarrier2(cmd, &d);
 }
 
 } // namespace wavelod::sample

@@ -72,4 +72,9 @@ Image createImage(const Device& device, uint32_t width, uint32_t height, VkForma
                   VkImageUsageFlags usage, VkImageAspectFlags aspect);
 void destroyImage(const Device& device, Image& image);
 
+// One image layout transition (synchronization2), the whole image, one mip, one layer.
+void imageBarrier(VkCommandBuffer cmd, VkImage image, VkImageAspectFlags aspect, VkImageLayout from,
+                  VkImageLayout to, VkPipelineStageFlags2 src_stage, VkAccessFlags2 src_access,
+                  VkPipelineStageFlags2 dst_stage, VkAccessFlags2 dst_access);
+
 } // namespace wavelod::sample

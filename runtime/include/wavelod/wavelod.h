@@ -159,6 +159,20 @@ struct Camera
                       // hysteresis * tolerance (0.8 is a good start)
 };
 
+// A Camera from a view-projection matrix (column-major) and a viewport.
+inline Camera makeCamera(const float view_projection[16], float viewport_width, float viewport_height,
+                         float tolerance, float hysteresis = 0.8f)
+{
+    Camera c{};
+    for (int i = 0; i < 16; ++i)
+        c.view_projection[i] = view_projection[i];
+    c.viewport_width = viewport_width;
+    c.viewport_height = viewport_height;
+    c.tolerance = tolerance;
+    c.hysteresis = hysteresis;
+    return c;
+}
+
 // View-dependent LOD: a vertex is active when its error bound, projected at the nearest point of
 // its region to the camera, exceeds the tolerance; regions outside the view frustum stay coarse.
 // The work is proportional to the faces of the result, and a camera equal to the last call's (with
