@@ -436,6 +436,16 @@ TEST_CASE("corpus: damaged assets, resealed or not, never crash the runtime's re
                         consistent = consistent && indices[i] < vertices;
                 }
                 REQUIRE(consistent);
+                // And the LOD machinery runs on whatever decoded, without a fault.
+                Lod* lod = nullptr;
+                REQUIRE(createLod(loaded, &lod, nullptr) == Status::ok);
+                std::vector<uint32_t> indices(lodTriangleBound(loaded) * 3);
+                selectByTriangles(lod, lodTriangleBound(loaded) / 3);
+                REQUIRE(emitTriangles(lod, indices.data()) <= lodTriangleBound(loaded));
+                const float view_projection[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, -1, -1, 0, 0, 3, 3};
+                selectByView(lod, makeCamera(view_projection, 640, 480, 1.0f));
+                REQUIRE(emitTriangles(lod, indices.data()) <= lodTriangleBound(loaded));
+                destroyLod(lod);
             }
             else
                 REQUIRE(error.message[0] != 0);
