@@ -301,3 +301,73 @@ TEST_CASE("lod: the view-dependent mesh stays within the pixel tolerance of the 
         CHECK(worst <= tolerance * 1.001f + 1e-4f);
     }
 }
+
+TEST_CASE("lod: the finest level's normals measure better than the LOD mesh's own, clearly so when coarse")
+{
+    // The two ways to get normals at equal runtime cost (none is stored in the asset): the
+    // area-weighted normals of the finest level (assetNormals, computed once at load) or those of
+    // the mesh being drawn (recomputed whenever it changes). Measured against the input: the angle
+    // between a vertex's normal and the area-weighted normal of the input around its closest point.
+    Loaded& b = bunny();
+    const Mesh input = readMesh(test::bunnyPath());
+    std::vector<glm::vec3> input_normals(input.positions.size(), glm::vec3(0.0f));
+    for (size_t t = 0; t < input.triangleCount(); ++t)
+    {
+        const uint32_t* v = &input.indices[t * 3];
+        const glm::vec3 n = glm::cross(input.positions[v[1]] - input.positions[v[0]],
+                                       input.positions[v[2]] - input.positions[v[0]]);
+        for (int k = 0; k < 3; ++k)
+            input_normals[v[k]] += n;
+    }
+    const TriangleBvh bvh(input);
+    auto reference = [&](const glm::vec3& p)
+    {
+        const TriangleBvh::Closest c = bvh.closestPoint(p, INFINITY);
+        const uint32_t* v = &input.indices[size_t(c.triangle) * 3];
+        return glm::normalize(input_normals[v[0]] + input_normals[v[1]] + input_normals[v[2]]);
+    };
+    const size_t finest = levelTriangleCount(b.asset, getAssetInfo(b.asset).level_count);
+    const float* asset_normals = assetNormals(b.asset);
+    double finest_sum = 0.0, own_sum = 0.0;
+    for (double ratio : {0.02, 0.2, 0.6})
+    {
+        selectByTriangles(b.lod, size_t(ratio * double(finest)));
+        const Mesh m = output(b.asset, b.lod);
+        std::vector<glm::vec3> own(m.positions.size(), glm::vec3(0.0f));
+        std::vector<uint8_t> used(m.positions.size(), 0);
+        for (size_t t = 0; t < m.triangleCount(); ++t)
+        {
+            const uint32_t* v = &m.indices[t * 3];
+            const glm::vec3 n =
+                glm::cross(m.positions[v[1]] - m.positions[v[0]], m.positions[v[2]] - m.positions[v[0]]);
+            for (int k = 0; k < 3; ++k)
+            {
+                own[v[k]] += n;
+                used[v[k]] = 1;
+            }
+        }
+        double finest_error = 0.0, own_error = 0.0;
+        size_t count = 0;
+        for (size_t v = 0; v < m.positions.size(); ++v)
+        {
+            if (!used[v])
+                continue;
+            const glm::vec3 r = reference(m.positions[v]);
+            const glm::vec3 a(asset_normals[v * 3], asset_normals[v * 3 + 1], asset_normals[v * 3 + 2]);
+            finest_error += std::acos(std::clamp(double(glm::dot(a, r)), -1.0, 1.0));
+            own_error += std::acos(std::clamp(double(glm::dot(glm::normalize(own[v]), r)), -1.0, 1.0));
+            ++count;
+        }
+        finest_error = finest_error / double(count) * 180.0 / 3.14159265358979;
+        own_error = own_error / double(count) * 180.0 / 3.14159265358979;
+        MESSAGE("ratio " << ratio << ": mean normal error " << finest_error << " degrees (finest level's), "
+                         << own_error << " degrees (the LOD mesh's own)");
+        // Measured: at 2 % the finest level's normals are far better (6.6 against 11.2 degrees); from
+        // 20 % on the two agree within 0.1 degree, the LOD's own slightly ahead at 20 %.
+        if (ratio < 0.05)
+            CHECK(finest_error < 0.8 * own_error);
+        finest_sum += finest_error;
+        own_sum += own_error;
+    }
+    CHECK(finest_sum < own_sum);
+}
