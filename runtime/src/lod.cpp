@@ -478,6 +478,26 @@ uint32_t* emitPatch(const Lod& lod, uint32_t p, uint32_t* out)
     return out;
 }
 
+// The children of a face are visited soon after they are queued (the queue is a stack): fetch what
+// deciding their edge vertices reads while the rest of the frame goes on. The traversal is bound by
+// memory latency, not arithmetic (measured with perf: most of its time sat on these loads).
+void prefetchChildren(const Asset& a, uint32_t j, uint32_t first_child)
+{
+    const uint32_t* e = &a.levels[j].face_edges[size_t(first_child) * 3];
+    const uint32_t first = a.levels[j + 1].first_vertex;
+    for (int k = 0; k < 12; k += 2) // the 4 children's 12 sides touch 9 edges; neighbours share lines
+    {
+        const uint32_t m = first + e[k];
+#if defined(__GNUC__) || defined(__clang__)
+        __builtin_prefetch(&a.errors[m]);
+        __builtin_prefetch(&a.positions[m]);
+        __builtin_prefetch(&a.radius[m]);
+#else
+        (void)m;
+#endif
+    }
+}
+
 bool sameCamera(const Camera& x, const Camera& y)
 {
     return std::memcmp(&x, &y, sizeof(Camera)) == 0;
@@ -669,8 +689,11 @@ LodStats selectByView(Lod* lod, const Camera& camera)
                 if (j + 1 < levels)
                     for (uint32_t g : e.face)
                         if (g != kNone && isSplit(a, state, j, g))
+                        {
                             for (uint32_t c = 0; c < 4; ++c)
                                 lod->queue.push_back(((j + 1) << kFaceBits) | (g * 4 + c));
+                            prefetchChildren(a, j + 1, g * 4);
+                        }
                 continue;
             }
             gather(*lod, state, m);
