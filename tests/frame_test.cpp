@@ -115,6 +115,24 @@ TEST_CASE("frame: no back face shows through the view-dependent bunny, from 24 c
         }
 }
 
+TEST_CASE("frame: geomorphing vertices leave no crack either")
+{
+    Fixture f;
+    const Pass facing{WAVELOD_MODE_FACING, {1, 1, 1, 1}, false};
+    for (int i = 0; i < 6; ++i)
+    {
+        // Each step brings the camera closer: new vertices appear and start at their origins.
+        const glm::mat4 vp = viewProjection(f.scene, flythroughView(f.scene, 3 + i, 10), 1.0f);
+        const LodStats stats = selectByView(f.scene.lod, lodCamera(vp, kSize, kSize, 1.0f));
+        updateMesh(f.mesh, f.scene.lod, 0.25f);
+        std::vector<uint8_t> image;
+        drawFrame(f.renderer, f.mesh, &vp[0][0], &facing, 1, kBlack, &image);
+        CAPTURE(i);
+        CAPTURE(stats.activated);
+        CHECK(countPixels(image, 255, 0, 0) == 0);
+    }
+}
+
 TEST_CASE("frame: the crack test sees a hole: patches left out show their back faces")
 {
     // The property the test above relies on, shown failing on purpose: drop every other patch.

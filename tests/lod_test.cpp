@@ -371,3 +371,33 @@ TEST_CASE("lod: the finest level's normals measure better than the LOD mesh's ow
     }
     CHECK(finest_sum < own_sum);
 }
+
+TEST_CASE("lod: geomorphs start on the surface as it was and end in place")
+{
+    Loaded& b = bunny();
+    const Asset* a = b.asset;
+    selectLevel(b.lod, 1);
+    advanceMorph(b.lod, 1.0f, nullptr); // level 1 in place
+    const Mesh coarse = output(a, b.lod);
+    const TriangleBvh bvh(coarse);
+    selectLevel(b.lod, 2);
+    std::vector<uint32_t> changed(lodVertexBound(a));
+    // At t = 0 every new vertex of level 2 sits at its edge's midpoint: on level 1's triangles.
+    const float* origin = assetMorphOrigins(a);
+    const float* t = lodMorphWeights(b.lod);
+    float worst = 0.0f;
+    for (size_t v = levelVertexCount(a, 1); v < levelVertexCount(a, 2); ++v)
+    {
+        CHECK(t[v] == 0.0f);
+        const glm::vec3 o(origin[v * 3], origin[v * 3 + 1], origin[v * 3 + 2]);
+        worst = std::max(worst, std::sqrt(bvh.closestPoint(o, INFINITY).distance_sq));
+    }
+    CHECK(worst < 1e-5f);
+    // Four steps of 1/4: every weight reaches 1 and nothing is left morphing.
+    size_t steps = 0;
+    while (advanceMorph(b.lod, 0.25f, changed.data()) > 0)
+        ++steps;
+    CHECK(steps == 4);
+    for (size_t v = 0; v < levelVertexCount(a, 2); ++v)
+        CHECK(t[v] == 1.0f);
+}

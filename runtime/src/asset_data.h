@@ -33,6 +33,7 @@ struct Asset
     // vertex of the patch, for culling whole patches against the view frustum.
     detail::Vector<detail::Vec3> patch_center;
     detail::Vector<float> patch_radius;
+    detail::Vector<detail::Vec3> morph_origin; // geomorph start: the midpoint of the vertex's edge
 };
 
 namespace detail

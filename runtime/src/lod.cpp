@@ -81,6 +81,18 @@ void computeLodData(Asset& asset)
         n = len > 0.0f ? Vec3{n.x / len, n.y / len, n.z / len} : Vec3{0.0f, 0.0f, 1.0f};
     }
 
+    asset.morph_origin.assign(p, p + vertices);
+    for (size_t j = 1; j < asset.levels.size(); ++j)
+    {
+        const Level& coarse = asset.levels[j - 1];
+        for (size_t e = 0; e < coarse.edges.size(); ++e)
+        {
+            const Vec3 a = p[coarse.edges[e].a], b = p[coarse.edges[e].b];
+            asset.morph_origin[coarse.vertex_count + e] = {(a.x + b.x) * 0.5f, (a.y + b.y) * 0.5f,
+                                                           (a.z + b.z) * 0.5f};
+        }
+    }
+
     asset.vertex_level.assign(vertices, 0);
     for (uint32_t j = 1; j < asset.levels.size(); ++j)
         std::fill(asset.vertex_level.begin() + asset.levels[j].first_vertex,
@@ -156,6 +168,8 @@ struct Lod
     uint32_t triangles = 0;                  // of the selection in force
     bool emitted = false;
     bool has_camera = false;
+    detail::Vector<float> morph;       // per vertex, the geomorph weight: 0 at the origin, 1 in place
+    detail::Vector<uint32_t> morphing; // vertices whose weight is below 1
     Camera camera{};
 };
 
@@ -297,6 +311,14 @@ void commit(Lod& lod, uint8_t* state, bool keep, bool visit)
     lod.pending.clear();
 }
 
+// A vertex that has just become active starts at its morph origin.
+void startMorph(Lod& lod, uint32_t v)
+{
+    if (lod.morph[v] >= 1.0f)
+        lod.morphing.push_back(v);
+    lod.morph[v] = 0.0f;
+}
+
 // Makes `next` the selection in force: what changed, the patches it touches, the triangle count.
 LodStats finish(Lod& lod)
 {
@@ -331,6 +353,7 @@ LodStats finish(Lod& lod)
         if (!(lod.active[v] & kActive))
         {
             ++stats.activated;
+            startMorph(lod, v);
             forPatches(a, v, j,
                        [&](uint32_t p)
                        {
@@ -546,6 +569,8 @@ Status createLod(const Asset* asset, Lod** out, ErrorInfo* error)
         lod->patch_dirty.assign(asset->header.base_triangle_count, 1);
         lod->patch_inactive.assign(asset->header.base_triangle_count, 0);
         lod->patch_view.assign(asset->header.base_triangle_count, 0);
+        lod->morph.assign(vertices, 1.0f);
+        lod->morphing.reserve(non_base);
         for (uint32_t v = 0; v < asset->header.base_vertex_count; ++v)
             lod->active[v] = lod->next[v] = kActive;
         countPatches(*lod);
@@ -581,6 +606,9 @@ LodStats selectLevel(Lod* lod, uint32_t level)
         stats.activated = (end - first) - uint32_t(lod->active_list.size());
         if (stats.activated > 0)
         {
+            for (uint32_t v = first; v < end; ++v)
+                if (!lod->active[v])
+                    startMorph(*lod, v);
             std::fill(lod->active.begin() + first, lod->active.begin() + end, kActive);
             lod->active_list.resize(end - first);
             for (uint32_t v = first; v < end; ++v)
@@ -744,6 +772,43 @@ size_t emitPatches(Lod* lod, uint32_t* indices, uint32_t* counts, uint8_t* dirty
     }
     lod->emitted = true;
     return written;
+}
+
+size_t lodVertexBound(const Asset* asset)
+{
+    return asset ? asset->total_vertex_count : 0;
+}
+
+const float* assetMorphOrigins(const Asset* asset)
+{
+    return asset ? &asset->morph_origin.data()->x : nullptr;
+}
+
+const float* lodMorphWeights(const Lod* lod)
+{
+    return lod ? lod->morph.data() : nullptr;
+}
+
+size_t advanceMorph(Lod* lod, float step, uint32_t* changed)
+{
+    size_t count = 0, kept = 0;
+    for (uint32_t v : lod->morphing)
+    {
+        float& t = lod->morph[v];
+        const float before = t;
+        // A vertex that left the selection before its morph ended holds 1 until it comes back.
+        t = (lod->active[v] & kActive) ? std::min(1.0f, t + std::max(step, 0.0f)) : 1.0f;
+        if (t != before)
+        {
+            if (changed)
+                changed[count] = v;
+            ++count;
+        }
+        if (t < 1.0f)
+            lod->morphing[kept++] = v;
+    }
+    lod->morphing.resize(kept);
+    return count;
 }
 
 const float* assetNormals(const Asset* asset)

@@ -28,7 +28,8 @@ const char* kUsage =
     "|\n"
     "                    --flythrough N [--strip] | --figure7] [--size WxH] [--tolerance PX] [--wireframe]\n"
     "                    [--validation] [--json]\n"
-    "       wavelod-view ASSET --window [--size WxH] [--tolerance PX] [--wireframe] [--frames N] [--json]\n"
+    "       wavelod-view ASSET --window [--size WxH] [--tolerance PX] [--wireframe] [--morph N] [--frames N] "
+    "[--json]\n"
     "\n"
     "Renders ASSET offscreen and writes DIR/frame_NNNN.png. Each frame runs the runtime's view-dependent\n"
     "update (a vertex is refined while its error projects above the tolerance, default 1 pixel), writes\n"
@@ -40,6 +41,8 @@ const char* kUsage =
     "  --figure7     the paper's Fig. 7: the mesh at 0, 20, 40, 60 and 100% of its triangles, side by\n"
     "                side with wireframe, into DIR/figure7.png\n"
     "  --size WxH    image size (default 800x600; per panel with --figure7)\n"
+    "  --morph N     geomorphs: a new vertex glides from its edge's midpoint to its place over N\n"
+    "                frames (default: 1, it appears in place; 8 in a window)\n"
     "  --validation  enable the Khronos validation layer (on by default in debug builds)\n"
     "  --window      interactive, where a display exists: drag to orbit, scroll to zoom, + and - change\n"
     "                the tolerance, W toggles the wireframe, Esc quits; --frames N stops after N frames\n"
@@ -105,7 +108,7 @@ struct FrameReport
 int main(int argc, char** argv)
 {
     std::string asset_path, out, camera_text;
-    int orbit = 0, flythrough = 0, window_frames = 0;
+    int orbit = 0, flythrough = 0, window_frames = 0, morph_frames = 0; // 0: the mode's default
     bool window = false;
     bool figure7 = false, wireframe = false, json = false, strip = false;
 #ifdef NDEBUG
@@ -141,6 +144,12 @@ int main(int argc, char** argv)
             figure7 = true;
         else if (a == "--window")
             window = true;
+        else if (a == "--morph")
+        {
+            morph_frames = std::atoi(value().c_str());
+            if (morph_frames < 1 || morph_frames > 1000)
+                usage("--morph must be a frame count in 1..1000");
+        }
         else if (a == "--frames")
         {
             window_frames = std::atoi(value().c_str());
@@ -192,6 +201,7 @@ int main(int argc, char** argv)
         options.wireframe = wireframe;
         options.validation = validation;
         options.frames = window_frames;
+        options.morph_frames = morph_frames > 0 ? morph_frames : 8;
         WindowReport report;
         if (!loadScene(asset_path, scene, &error) || !runWindow(scene, options, report, &error))
         {
@@ -269,7 +279,8 @@ int main(int argc, char** argv)
         }
         else
             stats = selectByView(scene.lod, lodCamera(vp, width, height, tolerance));
-        const Upload upload = updateMesh(mesh, scene.lod);
+        const float morph_step = figure7 || f == 0 || morph_frames <= 1 ? 1.0f : 1.0f / float(morph_frames);
+        const Upload upload = updateMesh(mesh, scene.lod, morph_step);
         const double lod_ms =
             std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
         const View lit = figure7 ? orbitView(scene, 0, 1, 2.2f) : view;

@@ -58,14 +58,19 @@ VkPipeline createPipeline(const Renderer& r, VkShaderModule vert, VkShaderModule
     stages[2].module = geom;
     stages[2].pName = "main";
 
-    const VkVertexInputBindingDescription bindings[2] = {{0, 12, VK_VERTEX_INPUT_RATE_VERTEX},
-                                                         {1, 12, VK_VERTEX_INPUT_RATE_VERTEX}};
-    const VkVertexInputAttributeDescription attributes[2] = {{0, 0, VK_FORMAT_R32G32B32_SFLOAT, 0},
-                                                             {1, 1, VK_FORMAT_R32G32B32_SFLOAT, 0}};
+    // Positions, normals, morph origins, morph weights: one buffer each, as the runtime keeps them.
+    const VkVertexInputBindingDescription bindings[4] = {{0, 12, VK_VERTEX_INPUT_RATE_VERTEX},
+                                                         {1, 12, VK_VERTEX_INPUT_RATE_VERTEX},
+                                                         {2, 12, VK_VERTEX_INPUT_RATE_VERTEX},
+                                                         {3, 4, VK_VERTEX_INPUT_RATE_VERTEX}};
+    const VkVertexInputAttributeDescription attributes[4] = {{0, 0, VK_FORMAT_R32G32B32_SFLOAT, 0},
+                                                             {1, 1, VK_FORMAT_R32G32B32_SFLOAT, 0},
+                                                             {2, 2, VK_FORMAT_R32G32B32_SFLOAT, 0},
+                                                             {3, 3, VK_FORMAT_R32_SFLOAT, 0}};
     VkPipelineVertexInputStateCreateInfo input{VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
-    input.vertexBindingDescriptionCount = 2;
+    input.vertexBindingDescriptionCount = 4;
     input.pVertexBindingDescriptions = bindings;
-    input.vertexAttributeDescriptionCount = 2;
+    input.vertexAttributeDescriptionCount = 4;
     input.pVertexAttributeDescriptions = attributes;
     VkPipelineInputAssemblyStateCreateInfo assembly{
         VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
@@ -208,8 +213,14 @@ void uploadAsset(Renderer& r, const Asset* asset, GpuMesh& mesh)
     const VkDeviceSize bytes = std::max<VkDeviceSize>(vertices * 12, 12);
     mesh.positions = createBuffer(r.device, bytes, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
     mesh.normals = createBuffer(r.device, bytes, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+    mesh.origins = createBuffer(r.device, bytes, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+    mesh.weights =
+        createBuffer(r.device, std::max<VkDeviceSize>(vertices * 4, 4), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
     std::memcpy(mesh.positions.mapped, assetPositions(asset), vertices * 12);
     std::memcpy(mesh.normals.mapped, assetNormals(asset), vertices * 12);
+    std::memcpy(mesh.origins.mapped, assetMorphOrigins(asset), vertices * 12);
+    std::fill_n(static_cast<float*>(mesh.weights.mapped), vertices, 1.0f);
+    mesh.morphed.resize(lodVertexBound(asset));
     mesh.patches = info.base_triangle_count;
     mesh.patch_capacity = lodPatchCapacity(asset);
     mesh.indices = createBuffer(r.device, VkDeviceSize(mesh.patch_capacity) * mesh.patches * 12,
@@ -228,15 +239,25 @@ void destroyMesh(Renderer& r, GpuMesh& mesh)
     vkDeviceWaitIdle(r.device.device);
     destroyBuffer(r.device, mesh.positions);
     destroyBuffer(r.device, mesh.normals);
+    destroyBuffer(r.device, mesh.origins);
+    destroyBuffer(r.device, mesh.weights);
     destroyBuffer(r.device, mesh.indices);
     destroyBuffer(r.device, mesh.indirect);
     mesh = GpuMesh{};
 }
 
-Upload updateMesh(GpuMesh& mesh, Lod* lod)
+Upload updateMesh(GpuMesh& mesh, Lod* lod, float morph_step)
 {
     const size_t triangles =
         emitPatches(lod, static_cast<uint32_t*>(mesh.indices.mapped), mesh.counts.data(), mesh.dirty.data());
+    // Morph weights of the vertices the loaded levels hold (the buffer was sized for those).
+    const size_t morphed = advanceMorph(lod, morph_step, mesh.morphed.data());
+    const float* t = lodMorphWeights(lod);
+    float* weights = static_cast<float*>(mesh.weights.mapped);
+    const size_t capacity = size_t(mesh.weights.size / 4);
+    for (size_t i = 0; i < morphed; ++i)
+        if (mesh.morphed[i] < capacity)
+            weights[mesh.morphed[i]] = t[mesh.morphed[i]];
     auto* commands = static_cast<VkDrawIndexedIndirectCommand*>(mesh.indirect.mapped);
     size_t dirty = 0;
     for (uint32_t p = 0; p < mesh.patches; ++p)
@@ -245,7 +266,7 @@ Upload updateMesh(GpuMesh& mesh, Lod* lod)
             commands[p].indexCount = mesh.counts[p] * 3;
             ++dirty;
         }
-    return {triangles * 12 + dirty * sizeof(VkDrawIndexedIndirectCommand), uint32_t(dirty)};
+    return {triangles * 12 + dirty * sizeof(VkDrawIndexedIndirectCommand) + morphed * 4, uint32_t(dirty)};
 }
 
 void recordFrame(Renderer& r, VkCommandBuffer cmd, const GpuMesh& mesh, const float view_projection[16],
@@ -286,6 +307,8 @@ void recordFrame(Renderer& r, VkCommandBuffer cmd, const GpuMesh& mesh, const fl
     const VkDeviceSize zero = 0;
     vkCmdBindVertexBuffers(cmd, 0, 1, &mesh.positions.buffer, &zero);
     vkCmdBindVertexBuffers(cmd, 1, 1, &mesh.normals.buffer, &zero);
+    vkCmdBindVertexBuffers(cmd, 2, 1, &mesh.origins.buffer, &zero);
+    vkCmdBindVertexBuffers(cmd, 3, 1, &mesh.weights.buffer, &zero);
     vkCmdBindIndexBuffer(cmd, mesh.indices.buffer, 0, VK_INDEX_TYPE_UINT32);
     bool any_lines = false;
     for (size_t i = 0; i < pass_count; ++i)

@@ -37,11 +37,12 @@ void destroyRenderer(Renderer& r);
 // The asset's vertices (uploaded once) and the LOD's patches (rewritten where they changed).
 struct GpuMesh
 {
-    Buffer positions, normals, indices, indirect;
+    Buffer positions, normals, origins, weights, indices, indirect;
     uint32_t patches = 0;
     size_t patch_capacity = 0; // triangles per patch slot
     std::vector<uint32_t> counts;
     std::vector<uint8_t> dirty;
+    std::vector<uint32_t> morphed; // scratch: vertices whose morph weight changed
 };
 
 void uploadAsset(Renderer& r, const Asset* asset, GpuMesh& mesh);
@@ -54,8 +55,9 @@ struct Upload
 };
 
 // Writes the Lod's changed patches straight into the index buffer and their draw commands into the
-// indirect buffer.
-Upload updateMesh(GpuMesh& mesh, Lod* lod);
+// indirect buffer, and advances the geomorphs by `morph_step` (1: vertices appear in place at once)
+// writing the weights that changed.
+Upload updateMesh(GpuMesh& mesh, Lod* lod, float morph_step = 1.0f);
 
 struct Pass
 {

@@ -209,7 +209,8 @@ bool runWindow(Scene& scene, const WindowOptions& options, WindowReport& report,
         const auto lod_start = std::chrono::steady_clock::now();
         const LodStats stats =
             selectByView(scene.lod, lodCamera(vp, options.width, options.height, controls.tolerance));
-        updateMesh(mesh, scene.lod);
+        updateMesh(mesh, scene.lod,
+                   report.frames == 0 ? 1.0f : 1.0f / float(std::max(options.morph_frames, 1)));
         lod_ms.push_back(
             std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - lod_start).count());
         report.last_triangles = stats.triangles;

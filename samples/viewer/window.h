@@ -19,7 +19,8 @@ struct WindowOptions
     float tolerance = 1.0f;
     bool wireframe = false;
     bool validation = false;
-    int frames = 0; // stop after this many frames (0: until the window closes)
+    int frames = 0;       // stop after this many frames (0: until the window closes)
+    int morph_frames = 8; // geomorphs: frames a new vertex takes to reach its place
 };
 
 struct WindowReport

@@ -194,4 +194,24 @@ size_t emitTriangles(const Lod* lod, uint32_t* indices);
 size_t lodPatchCapacity(const Asset* asset);
 size_t emitPatches(Lod* lod, uint32_t* indices, uint32_t* counts, uint8_t* dirty);
 
+// ---- Geomorphs (optional) -----------------------------------------------------------------------
+//
+// A vertex that becomes active would pop from the flat triangles it splits to its place. With
+// geomorphs it starts at its morph origin (the midpoint of its edge: on the surface as it was) and
+// a renderer draws mix(origin, position, t) with t rising to 1 over a few frames.
+
+size_t lodVertexBound(const Asset* asset); // vertices of the whole asset, every level
+
+// x, y, z per vertex: where a vertex starts (base vertices: their position).
+const float* assetMorphOrigins(const Asset* asset);
+
+// Per vertex, t in [0, 1] (lodVertexBound entries). A vertex activated by a select call starts at
+// 0; one that is not active holds 1 until its next activation.
+const float* lodMorphWeights(const Lod* lod);
+
+// Moves every morphing vertex's t up by `step` (1 ends every morph now). Writes the ids of the
+// vertices whose t changed to `changed` when given (room for lodVertexBound entries: what to
+// upload) and returns how many there are.
+size_t advanceMorph(Lod* lod, float step, uint32_t* changed);
+
 } // namespace wavelod
