@@ -22,6 +22,7 @@ set(WAVELOD_COOKER_SOURCES
 function(wavelod_cooker_library name runtime)
   add_library(${name} STATIC ${WAVELOD_COOKER_SOURCES})
   target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_options(${name} PRIVATE -ffp-contract=off) # as the runtime: bit-exact reconstruction
   target_link_libraries(${name} PUBLIC glm::glm ${runtime} wavelod_runtime_internal
                         PRIVATE meshoptimizer::meshoptimizer TinyGLTF::TinyGLTF Threads::Threads wavelod_warnings)
 endfunction()

@@ -13,6 +13,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <string>
 #include <unordered_map>
 
 namespace wavelod
@@ -170,7 +171,8 @@ std::vector<uint8_t> cookAsset(const Mesh& input, const CookOptions& options, Co
     while (position_bits < format::kMaxPositionBits && double(uint64_t(1) << position_bits) < cells)
         ++position_bits;
     if (double(uint64_t(1) << position_bits) < cells || !std::isfinite(step) || step <= 0.0f)
-        throw Error("the mesh's extent needs more than 24 bits per coordinate at this precision");
+        throw Error("the mesh's extent needs more than " + std::to_string(format::kMaxPositionBits) +
+                    " bits per coordinate at this precision");
     const uint32_t grid_max = (uint32_t(1) << position_bits) - 1;
     detail::BaseGrid grid;
     grid.faces.assign(base.mesh.indices.begin(), base.mesh.indices.end());

@@ -3,7 +3,7 @@
 //   decimate -> base mesh in coding order, positions on the grid -> regular mesh and coefficients
 //   in a closed loop with the runtime's reconstruction -> error bounds per vertex -> sections
 //
-// The same input and options give the same bytes (tests/cook_test.cpp checks it).
+// The same input and options give the same bytes (tests/asset_test.cpp checks it).
 #pragma once
 
 #include "decimate.h"

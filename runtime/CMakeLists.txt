@@ -9,8 +9,9 @@ function(wavelod_runtime_library name)
                              $<INSTALL_INTERFACE:include>)
   target_link_libraries(${name} PRIVATE $<BUILD_INTERFACE:wavelod_warnings>)
   # Reconstruction must be bit-exact between the cooker and every build of the runtime: no fused
-  # multiply-adds (the header-inline parts are compiled into the cooker too, hence PUBLIC).
-  target_compile_options(${name} PUBLIC -ffp-contract=off)
+  # multiply-adds. Not exported: the cooker, which compiles the header-inline parts too, asks for it
+  # itself (cooker/CMakeLists.txt).
+  target_compile_options(${name} PRIVATE -ffp-contract=off)
   set_target_properties(${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
 endfunction()
 

@@ -3,7 +3,8 @@
 # with their #include dependencies tracked through depfiles.
 find_package(Vulkan)
 find_program(WAVELOD_GLSLANG glslangValidator)
-if(NOT Vulkan_FOUND OR NOT WAVELOD_GLSLANG OR NOT EXISTS /usr/include/stb/stb_image_write.h)
+find_path(WAVELOD_STB_DIR stb/stb_image_write.h)
+if(NOT Vulkan_FOUND OR NOT WAVELOD_GLSLANG OR NOT WAVELOD_STB_DIR)
   message(WARNING "Vulkan, glslangValidator or stb missing (run scripts/setup): the sample renderer is not built")
   return()
 endif()
@@ -34,7 +35,7 @@ endforeach()
 
 add_library(wavelod_renderer STATIC viewer/vk.cpp viewer/renderer.cpp viewer/scene.cpp ${shader_headers})
 target_include_directories(wavelod_renderer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/viewer ${WAVELOD_SHADER_DIR}
-                           ${generated})
+                           ${generated} PRIVATE ${WAVELOD_STB_DIR})
 target_link_libraries(wavelod_renderer PUBLIC Vulkan::Vulkan wavelod_runtime glm::glm PRIVATE wavelod_warnings)
 # stb's implementation is compiled in renderer.cpp; its own warnings are not ours.
 set_source_files_properties(viewer/renderer.cpp PROPERTIES COMPILE_OPTIONS "-Wno-missing-field-initializers")
@@ -50,4 +51,3 @@ if(glfw3_FOUND)
 else()
   message(STATUS "GLFW not found: wavelod-view is built without --window")
 endif()
-set(WAVELOD_HAS_RENDERER ON PARENT_SCOPE)

@@ -53,9 +53,12 @@ if(TARGET wavelod_renderer)
   set_tests_properties(view PROPERTIES TIMEOUT 300)
 endif()
 
-# The build-step cooking of a game: the asset is cooked by wavelod_cook and read back by the runtime.
-wavelod_cook(TARGET cooked_fandisk INPUT ${WAVELOD_FANDISK} OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/assets/fandisk.wlod
-             OPTIONS --base-ratio 0.02 --levels 2)
+# The build-step cooking of a game: the asset is cooked by wavelod_cook and read back by the runtime
+# (and by the view test). Only with the test data: an ALL target must not break the build without it.
+if(EXISTS ${WAVELOD_FANDISK})
+  wavelod_cook(TARGET cooked_fandisk INPUT ${WAVELOD_FANDISK} OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/assets/fandisk.wlod
+               OPTIONS --base-ratio 0.02 --levels 2)
+endif()
 add_test(NAME cmake.wavelod_cook COMMAND wavelod info ${CMAKE_CURRENT_BINARY_DIR}/assets/fandisk.wlod --json)
 set_tests_properties(cmake.wavelod_cook PROPERTIES PASS_REGULAR_EXPRESSION "\"levels\":2")
 

@@ -150,6 +150,24 @@ TEST_CASE("asset: the runtime rebuilds every vertex exactly where the cooker put
                     CHECK(bounds[end] >= bounds[first + i]);
         }
     }
+    // ... and never from a vertex to one it needs: the edge vertices of its faces' parents.
+    size_t checked = 0;
+    for (uint32_t j = 2; j <= 3; ++j)
+    {
+        const detail::Level& coarse = regular.topology[j - 1];
+        const detail::Level& parent = regular.topology[j - 2];
+        for (size_t e = 0; e < coarse.edges.size(); ++e)
+            for (uint32_t face : coarse.edges[e].face)
+                if (face != detail::kNone)
+                    for (int k = 0; k < 3; ++k)
+                    {
+                        const uint32_t needed =
+                            coarse.first_vertex + parent.face_edges[size_t(face >> 2) * 3 + size_t(k)];
+                        CHECK(bounds[needed] >= bounds[coarse.vertex_count + e]);
+                        ++checked;
+                    }
+    }
+    CHECK(checked > 0);
 }
 
 TEST_CASE("asset: cooking is deterministic")
@@ -219,8 +237,6 @@ TEST_CASE("asset: a streamed asset equals one loaded whole")
 TEST_CASE("asset: a flipped byte anywhere gets a distinct error, trailing bytes too")
 {
     const std::vector<uint8_t>& bytes = smallAsset();
-    const format::Header h = headerOf(bytes);
-    const size_t table_end = sizeof(format::Header) + h.section_count * sizeof(format::SectionEntry);
     for (size_t i = 0; i < bytes.size(); ++i)
     {
         std::vector<uint8_t> damaged = bytes;
@@ -233,7 +249,6 @@ TEST_CASE("asset: a flipped byte anywhere gets a distinct error, trailing bytes 
             REQUIRE(s == Status::unknown_version);
         else
             REQUIRE(s == Status::checksum_mismatch); // header, table or the section the byte is in
-        (void)table_end;
     }
     std::vector<uint8_t> longer = bytes;
     longer.push_back(0);
@@ -264,6 +279,23 @@ TEST_CASE("asset: counts the bytes cannot back are refused before anything is al
         std::memcpy(b.data() + sizeof(h), &base, sizeof(base));
         resealHeader(b, h);
         CHECK(loadStatus(b, b.size()) == Status::malformed);
+    }
+    SUBCASE("level counts that follow the recurrence from a wrong level 1")
+    {
+        // Every level's count from level 2 on follows from level 1's; level 1's from the base
+        // mesh's edges, which only the base section tells. A huge level 1 must not size anything.
+        std::vector<uint8_t> b = bytes;
+        const format::Header h = headerOf(b);
+        uint64_t items = 100000000;
+        for (uint32_t j = 1; j <= h.level_count; ++j)
+        {
+            format::SectionEntry e = sectionOf(b, j);
+            e.item_count = uint32_t(items);
+            std::memcpy(b.data() + sizeof(format::Header) + j * sizeof(e), &e, sizeof(e));
+            items = 2 * items + 3 * (uint64_t(h.base_triangle_count) << (2 * (j - 1)));
+        }
+        resealTable(b);
+        CHECK(loadStatus(b, levelPrefixBytes(b.data(), b.size(), 0), kLoadPrefix) == Status::malformed);
     }
     SUBCASE("more levels than the format allows")
     {
@@ -348,6 +380,29 @@ TEST_CASE("asset: every runtime allocation goes through the hook, and a failing 
     CHECK(loadStatus(bytes, bytes.size()) == Status::out_of_memory);
     setAllocator(nullptr, nullptr);
     CHECK(loadStatus(bytes, bytes.size()) == Status::ok);
+}
+
+TEST_CASE("asset: a stream that runs out of memory leaves the asset usable at the levels it had")
+{
+    const std::vector<uint8_t>& bytes = smallAsset();
+    AssetPointer asset = load(bytes, levelPrefixBytes(bytes.data(), bytes.size(), 1), kLoadPrefix);
+    REQUIRE(asset);
+    Lod* lod = nullptr;
+    REQUIRE(createLod(asset.get(), &lod, nullptr) == Status::ok);
+    setAllocator([](size_t) -> void* { return nullptr; }, [](void* p) { ::operator delete(p); });
+    ErrorInfo error;
+    const Status s = streamAsset(asset.get(), bytes.data(), bytes.size(), &error);
+    setAllocator(nullptr, nullptr);
+    CHECK(s == Status::out_of_memory);
+    REQUIRE(getAssetInfo(asset.get()).levels_loaded == 1);
+    // Everything the LOD reads still matches the levels loaded.
+    selectByTriangles(lod, lodTriangleBound(asset.get()));
+    std::vector<uint32_t> indices(lodTriangleBound(asset.get()) * 3);
+    CHECK(emitTriangles(lod, indices.data()) == levelTriangleCount(asset.get(), 1));
+    // And the stream picks up where it stopped once memory is back.
+    CHECK(streamAsset(asset.get(), bytes.data(), bytes.size(), nullptr) == Status::ok);
+    CHECK(getAssetInfo(asset.get()).levels_loaded == 3);
+    destroyLod(lod);
 }
 
 TEST_CASE("asset: the bunny's finest level is within 2^-11 of the diagonal (RMS)")

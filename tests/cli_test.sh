@@ -175,7 +175,9 @@ check "info damaged asset" 1 "$wavelod" info "$tmp/flipped.wlod"
 contains "damaged message" "$tmp/err" "checksum mismatch"
 checks=$((checks + 1))
 if [ "$(wc -l <"$tmp/err")" -ne 1 ]; then echo "FAIL: damaged asset: message is not one line"; failures=$((failures + 1)); fi
-check "info not an asset" 1 "$wavelod" info "$tmp/fandisk-0.obj.wlod"
+cp "$tmp/fandisk-0.obj" "$tmp/not-an-asset.wlod"
+check "info not an asset" 1 "$wavelod" info "$tmp/not-an-asset.wlod"
+contains "not an asset message" "$tmp/err" "not a .wlod asset"
 
 # Bad input: exit 1, one line naming the file, no output file
 for bad in invalid/empty.ply invalid/OutOfMemory.off glTF2/IndexOutOfRange/IndexOutOfRange.gltf \

@@ -13,9 +13,11 @@
 
 #include <glm/geometric.hpp>
 
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <random>
+#include <unistd.h>
 
 using namespace wavelod;
 using namespace wavelod::sample;
@@ -36,10 +38,13 @@ struct Fixture
     {
         // The bunny cooked with the defaults, through the file path an application would use.
         const std::vector<uint8_t> bytes = cookAsset(readMesh(test::bunnyPath()), CookOptions());
-        const std::string path = std::string(WAVELOD_TEST_OUTPUT_DIR) + "/frame_test_bunny.wlod";
+        // One file per process: ctest runs the cases of this file in parallel processes.
+        const std::string path =
+            std::string(WAVELOD_TEST_OUTPUT_DIR) + "/frame_test_bunny_" + std::to_string(getpid()) + ".wlod";
         std::ofstream(path, std::ios::binary)
             .write(reinterpret_cast<const char*>(bytes.data()), long(bytes.size()));
         REQUIRE_MESSAGE(loadScene(path, scene, &error), error);
+        std::remove(path.c_str());
         REQUIRE_MESSAGE(createRenderer(renderer, kSize, kSize, validation, &error), error);
         uploadAsset(renderer, scene.asset, mesh);
     }

@@ -20,6 +20,7 @@
 #include <cmath>
 #include <cstring>
 #include <memory>
+#include <new>
 #include <random>
 
 using namespace wavelod;
@@ -32,6 +33,14 @@ struct Loaded
     std::vector<uint8_t> bytes;
     Asset* asset = nullptr;
     Lod* lod = nullptr;
+    Loaded()
+    {
+        bytes = cookAsset(readMesh(test::bunnyPath()), CookOptions());
+        REQUIRE(loadAsset(bytes.data(), bytes.size(), 0, &asset, nullptr) == Status::ok);
+        REQUIRE(createLod(asset, &lod, nullptr) == Status::ok);
+    }
+    Loaded(const Loaded&) = delete;
+    Loaded& operator=(const Loaded&) = delete;
     ~Loaded()
     {
         destroyLod(lod);
@@ -42,14 +51,7 @@ struct Loaded
 // The bunny, cooked with the defaults (696 base triangles, 4 levels), loaded, one Lod on it.
 Loaded& bunny()
 {
-    static Loaded loaded = []
-    {
-        Loaded l;
-        l.bytes = cookAsset(readMesh(test::bunnyPath()), CookOptions());
-        REQUIRE(loadAsset(l.bytes.data(), l.bytes.size(), 0, &l.asset, nullptr) == Status::ok);
-        REQUIRE(createLod(l.asset, &l.lod, nullptr) == Status::ok);
-        return l;
-    }();
+    static Loaded loaded;
     return loaded;
 }
 
@@ -103,7 +105,7 @@ TEST_CASE("lod: every triangle budget gives a closed, consistent mesh, nested in
     Loaded& b = bunny();
     const size_t finest = levelTriangleCount(b.asset, getAssetInfo(b.asset).level_count);
     const size_t base = levelTriangleCount(b.asset, 0);
-    std::vector<uint8_t> previous;
+    selectLevel(b.lod, 0);
     for (double ratio : {0.0, 0.01, 0.05, 0.2, 0.4, 0.6, 0.8, 1.0})
     {
         CAPTURE(ratio);
@@ -112,6 +114,7 @@ TEST_CASE("lod: every triangle budget gives a closed, consistent mesh, nested in
         const Mesh m = output(b.asset, b.lod);
         CHECK(m.triangleCount() == stats.triangles);
         CHECK(stats.triangles <= budget);
+        CHECK(stats.deactivated == 0); // nested: a larger budget only adds vertices
         CHECK(stats.triangles + 8 >= std::min(budget, finest) * 99 / 100); // the budget is used
         checkWatertight(m);
         if (ratio == 1.0)
@@ -400,4 +403,43 @@ TEST_CASE("lod: geomorphs start on the surface as it was and end in place")
     CHECK(steps == 4);
     for (size_t v = 0; v < levelVertexCount(a, 2); ++v)
         CHECK(t[v] == 1.0f);
+}
+
+namespace
+{
+size_t g_allocations = 0;
+void* countedAllocate(size_t n)
+{
+    ++g_allocations;
+    return ::operator new(n, std::nothrow);
+}
+void countedFree(void* p)
+{
+    ::operator delete(p);
+}
+} // namespace
+
+TEST_CASE("lod: selecting and emitting never allocate, even when everything is wanted")
+{
+    Loaded& b = bunny();
+    const glm::vec3 c = center(b.asset);
+    std::vector<uint32_t> indices(lodTriangleBound(b.asset) * 3);
+    const size_t patches = levelTriangleCount(b.asset, 0);
+    std::vector<uint32_t> patch_indices(lodPatchCapacity(b.asset) * patches * 3), counts(patches);
+    std::vector<uint32_t> changed(lodVertexBound(b.asset));
+    g_allocations = 0;
+    setAllocator(countedAllocate, countedFree);
+    for (float tolerance : {0.0f, 0.01f, 1.0f, 100.0f})
+    {
+        selectByView(b.lod, cameraAt(c + glm::vec3(0.1f, 0.2f, 1.5f), c, tolerance));
+        emitTriangles(b.lod, indices.data());
+        emitPatches(b.lod, patch_indices.data(), counts.data(), nullptr);
+        advanceMorph(b.lod, 0.5f, changed.data());
+    }
+    for (double ratio : {1.0, 0.3, 0.0})
+        selectByTriangles(b.lod, size_t(ratio * double(lodTriangleBound(b.asset))));
+    for (uint32_t level = 0; level <= getAssetInfo(b.asset).level_count; ++level)
+        selectLevel(b.lod, level);
+    setAllocator(nullptr, nullptr);
+    CHECK(g_allocations == 0);
 }

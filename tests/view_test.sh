@@ -10,7 +10,8 @@ fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
 
 "$view" "$asset" --out "$tmp/orbit" --orbit 3 --size 160x120 --validation --json >"$tmp/out" 2>"$tmp/err" \
   || fail "orbit exited $?: $(head -3 "$tmp/err")"
-grep -q '"validation_messages":0' "$tmp/out" || fail "validation messages: $(head -c 300 "$tmp/out")"
+grep -q '"validation":true,"validation_messages":0' "$tmp/out" \
+  || fail "validation on and silent: $(head -c 300 "$tmp/out")"
 [ "$(grep -o '"triangles":' "$tmp/out" | wc -l)" -eq 3 ] || fail "three frames expected in --json"
 [ -f "$tmp/orbit/frame_0002.png" ] || fail "frame_0002.png missing"
 "$view" "$asset" --out "$tmp/fig" --figure7 --size 64x64 >/dev/null 2>&1 || fail "figure7"
@@ -26,7 +27,7 @@ head -c 200 "$asset" >"$tmp/short.wlod"
 "$view" --help >/dev/null || fail "--help"
 # The window, on a virtual display when xvfb-run is there (scripts/setup installs it).
 if command -v xvfb-run >/dev/null; then
-  xvfb-run -a "$view" "$asset" --window --frames 12 --size 320x200 --wireframe --validation --json >"$tmp/out" \
+  timeout 120 xvfb-run -a "$view" "$asset" --window --frames 12 --size 320x200 --wireframe --validation --json >"$tmp/out" \
     2>"$tmp/err" || fail "window exited $?: $(head -3 "$tmp/err")"
   grep -q '"frames":12' "$tmp/out" || fail "window: 12 frames expected: $(head -c 300 "$tmp/out")"
   grep -q '"validation_messages":0' "$tmp/out" || fail "window: validation messages"
@@ -34,5 +35,9 @@ else
   echo "view: xvfb-run not installed, the window is not tried"
 fi
 "$view" "$asset" --window --out "$tmp/x" >/dev/null 2>&1; [ $? -eq 2 ] || fail "--window with --out: exit 2"
+"$view" "$asset" --out "$tmp/x" --orbit abc >/dev/null 2>&1; [ $? -eq 2 ] || fail "--orbit abc: exit 2"
+"$view" "$asset" --out "$tmp/x" --tolerance inf >/dev/null 2>&1; [ $? -eq 2 ] || fail "--tolerance inf: exit 2"
+touch "$tmp/file"
+"$view" "$asset" --out "$tmp/file" >/dev/null 2>"$tmp/err"; [ $? -eq 1 ] || fail "--out on a file: exit 1"
 [ "$failures" -eq 0 ] && echo "view: all checks passed"
 [ "$failures" -eq 0 ]

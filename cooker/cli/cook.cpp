@@ -148,7 +148,7 @@ int runCook(const std::vector<std::string>& argv)
         args.doubleOption("base-ratio", args.has("base-triangles") ? 0.0 : 0.01, 0.0, 1.0);
     options.decimate.feature_angle =
         args.doubleOption("feature-angle", options.decimate.feature_angle, 0.0, 180.0);
-    options.regular.levels = int(args.sizeOption("levels", 0, 0, 12));
+    options.regular.levels = int(args.sizeOption("levels", 0, 0, format::kMaxLevels));
     options.precision = args.doubleOption("precision", options.precision, 1e-7, 0.5);
     const std::string prediction = args.option("prediction", "butterfly");
     if (prediction == "midpoint")
@@ -179,7 +179,7 @@ int runCook(const std::vector<std::string>& argv)
         const char* shown = nullptr;
         options.progress = [&](const char* stage, double fraction)
         {
-            if (stage != shown)
+            if (!shown || std::strcmp(stage, shown) != 0)
             {
                 progress = std::make_unique<Progress>(stage);
                 shown = stage;

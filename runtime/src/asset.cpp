@@ -170,6 +170,22 @@ Status readTable(const uint8_t* data, size_t size, format::Header& header,
 // back them, before anything is allocated; format::kMaxTriangles caps the rest.
 constexpr uint64_t kMaxItemsPerByte = 1024;
 
+// Everything that grows as levels arrive is given its final capacity once, with the base: a level
+// that streams in later then allocates only its own decoding, before it changes anything, and the
+// derived data (updateDerived) never allocates, so a failure leaves the asset as it was.
+void reserveDerived(Asset& asset)
+{
+    const uint32_t vertices = asset.total_vertex_count;
+    const size_t finest_faces = size_t(asset.header.base_triangle_count) << (2 * asset.header.level_count);
+    asset.levels.reserve(asset.table.size());
+    asset.level_info.reserve(asset.table.size());
+    asset.positions.reserve(vertices);
+    asset.errors.reserve(vertices);
+    asset.state.magnitude.reserve(vertices);
+    asset.bounds_scratch.reserve(finest_faces * 2);
+    detail::reserveLodData(asset);
+}
+
 Status decodeBaseSection(Asset& asset, const uint8_t* data, ErrorInfo* error)
 {
     const format::Header& h = asset.header;
@@ -186,12 +202,18 @@ Status decodeBaseSection(Asset& asset, const uint8_t* data, ErrorInfo* error)
     if (!detail::decodeBase(bytes, size_t(entry.size), h.base_vertex_count, h.base_triangle_count,
                             h.position_bits, grid, level, &message))
         return fail(error, Status::malformed, "base section: %s", message);
+    // Level 1 splits every base edge: its count is now known, and with it (the table checked the
+    // recurrence) every level's. Only then may counts size anything.
+    if (h.level_count > 0 && asset.table[1].item_count != level.edges.size())
+        return fail(error, Status::malformed, "level 1 section: %u vertices, the base mesh has %zu edges",
+                    asset.table[1].item_count, level.edges.size());
     uint64_t total = h.base_vertex_count;
     for (uint32_t j = 1; j < asset.table.size(); ++j)
         total += asset.table[j].item_count;
     if (total > UINT32_MAX)
         return fail(error, Status::malformed, "the asset declares %llu vertices", (unsigned long long)total);
     asset.total_vertex_count = uint32_t(total);
+    reserveDerived(asset);
     asset.positions.resize(h.base_vertex_count);
     for (uint32_t v = 0; v < h.base_vertex_count; ++v)
         asset.positions[v] = {
@@ -251,6 +273,10 @@ Status decodeLevelSection(Asset& asset, const uint8_t* data, uint32_t j, ErrorIn
                      : detail::applyScalar(prediction, detail::edgeNormal(coarse, p, uint32_t(e)), c.q[0],
                                            h.coefficient_step);
         info.scalar_count += c.vector ? 0u : 1u;
+        const Vec3 q = asset.positions[coarse.vertex_count + e];
+        if (!std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z))
+            return fail(error, Status::malformed, "level %u section: a vertex lands outside the float range",
+                        j);
     }
     asset.level_info.push_back(info);
     asset.levels.push_back(std::move(fine));
@@ -265,9 +291,8 @@ void updateDerived(Asset& asset)
 {
     const uint32_t vertices = asset.levels.back().vertex_count;
     asset.errors.resize(vertices);
-    detail::Vector<float> scratch;
     detail::computeErrorBounds(asset.levels.data(), asset.levels.size(), asset.positions.data(),
-                               asset.errors.data(), scratch);
+                               asset.errors.data(), asset.bounds_scratch);
     for (uint32_t j = 1; j < asset.levels.size(); ++j)
     {
         float largest = 0.0f;
@@ -315,6 +340,10 @@ template <typename F> Status guarded(ErrorInfo* error, F&& f)
     catch (const std::bad_alloc&)
     {
         return fail(error, Status::out_of_memory, "out of memory");
+    }
+    catch (...)
+    {
+        return fail(error, Status::out_of_memory, "out of memory (a container refused to grow)");
     }
 }
 

@@ -21,6 +21,7 @@ struct Asset
     detail::Vector<float> errors;
     detail::CodingState state;
     detail::Vector<LevelInfo> level_info;
+    detail::Vector<float> bounds_scratch; // computeErrorBounds' two floats per finest face
     uint32_t levels_loaded = 0;
     uint32_t total_vertex_count = 0; // of the whole asset, all levels (from the section table)
 
@@ -34,12 +35,15 @@ struct Asset
     detail::Vector<detail::Vec3> patch_center;
     detail::Vector<float> patch_radius;
     detail::Vector<detail::Vec3> morph_origin; // geomorph start: the midpoint of the vertex's edge
+    detail::Vector<uint32_t> error_buckets;    // scratch of the by_error counting sort
 };
 
 namespace detail
 {
-// Fills radius, normals and by_error from the loaded levels.
+// Fills radius, normals, by_error and the rest from the loaded levels, within the capacity that
+// reserveLodData gave them (no allocation).
 void computeLodData(Asset& asset);
+void reserveLodData(Asset& asset);
 } // namespace detail
 
 } // namespace wavelod

@@ -14,6 +14,7 @@
 #include "asset_data.h"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -39,6 +40,20 @@ float distance(Vec3 a, Vec3 b)
 
 namespace detail
 {
+
+void reserveLodData(Asset& asset)
+{
+    const size_t vertices = asset.total_vertex_count;
+    const size_t patches = asset.header.base_triangle_count;
+    asset.radius.reserve(vertices);
+    asset.normals.reserve(vertices);
+    asset.morph_origin.reserve(vertices);
+    asset.vertex_level.reserve(vertices);
+    asset.by_error.reserve(vertices);
+    asset.error_buckets.reserve(65537);
+    asset.patch_center.reserve(patches);
+    asset.patch_radius.reserve(patches);
+}
 
 void computeLodData(Asset& asset)
 {
@@ -132,7 +147,8 @@ void computeLodData(Asset& asset)
     // Largest error first, ties by vertex id (coarser first): a counting sort on the top 16 bits of
     // the (non-negative) float bounds, 1/128 of an octave apart.
     const uint32_t first = asset.levels[0].vertex_count;
-    Vector<uint32_t> buckets(65537, 0);
+    Vector<uint32_t>& buckets = asset.error_buckets;
+    buckets.assign(65537, 0);
     auto key = [&](uint32_t v)
     {
         uint32_t bits;
@@ -239,6 +255,44 @@ void countPatches(Lod& lod)
     lod.levels_seen = loadedLevels(lod);
 }
 
+// The children of a face are visited soon after they are queued (the queue is a stack): fetch what
+// deciding their edge vertices reads while the rest of the frame goes on. The traversal is bound by
+// memory latency, not arithmetic (measured with perf: most of its time sat on these loads).
+void prefetchChildren(const Asset& a, uint32_t j, uint32_t first_child)
+{
+    const uint32_t* e = &a.levels[j].face_edges[size_t(first_child) * 3];
+    const uint32_t first = a.levels[j + 1].first_vertex;
+    for (int k = 0; k < 12; k += 2) // the 4 children's 12 sides touch 9 edges; neighbours share lines
+    {
+        const uint32_t m = first + e[k];
+#if defined(__GNUC__) || defined(__clang__)
+        __builtin_prefetch(&a.errors[m]);
+        __builtin_prefetch(&a.positions[m]);
+        __builtin_prefetch(&a.radius[m]);
+#else
+        (void)m;
+#endif
+    }
+}
+
+// After vertex v of level j became active: the faces of its edge that are now split queue their
+// children for the view-dependent traversal (unless those are the finest loaded faces: no edge
+// vertices to decide). A vertex still pending is not active yet, so a face is found split exactly
+// once, when its last edge vertex arrives.
+void queueSplitChildren(Lod& lod, const uint8_t* state, uint32_t v, uint32_t j)
+{
+    const Asset& a = *lod.asset;
+    if (j >= loadedLevels(lod))
+        return;
+    for (uint32_t f : edgeOf(a, v, j).face)
+        if (f != kNone && isSplit(a, state, j - 1, f))
+        {
+            for (uint32_t c = 0; c < 4; ++c)
+                lod.queue.push_back((j << kFaceBits) | (f * 4 + c));
+            prefetchChildren(a, j, f * 4);
+        }
+}
+
 // Collects in lod.pending every inactive vertex that v needs (v included), marked kPending, and
 // returns the triangles they add: one per face of each one's edge.
 uint32_t gather(Lod& lod, uint8_t* state, uint32_t v)
@@ -292,22 +346,15 @@ void commit(Lod& lod, uint8_t* state, bool keep, bool visit)
         lod.pending.clear();
         return;
     }
+    // One at a time, each followed by its faces' split test: a face is found split once, when its
+    // last edge vertex arrives, so its children are queued once (the queue's capacity counts on it).
     for (uint32_t v : lod.pending)
     {
         state[v] = uint8_t((state[v] & ~kPending) | kActive);
         lod.next_list.push_back(v);
+        if (visit)
+            queueSplitChildren(lod, state, v, levelOf(a, v));
     }
-    if (visit)
-        for (uint32_t v : lod.pending)
-        {
-            const uint32_t j = levelOf(a, v);
-            if (j >= loadedLevels(lod))
-                continue; // its faces' children are leaves: nothing to visit
-            for (uint32_t f : edgeOf(a, v, j).face)
-                if (f != kNone && isSplit(a, state, j - 1, f))
-                    for (uint32_t c = 0; c < 4; ++c)
-                        lod.queue.push_back((j << kFaceBits) | (f * 4 + c));
-        }
     lod.pending.clear();
 }
 
@@ -501,26 +548,6 @@ uint32_t* emitPatch(const Lod& lod, uint32_t p, uint32_t* out)
     return out;
 }
 
-// The children of a face are visited soon after they are queued (the queue is a stack): fetch what
-// deciding their edge vertices reads while the rest of the frame goes on. The traversal is bound by
-// memory latency, not arithmetic (measured with perf: most of its time sat on these loads).
-void prefetchChildren(const Asset& a, uint32_t j, uint32_t first_child)
-{
-    const uint32_t* e = &a.levels[j].face_edges[size_t(first_child) * 3];
-    const uint32_t first = a.levels[j + 1].first_vertex;
-    for (int k = 0; k < 12; k += 2) // the 4 children's 12 sides touch 9 edges; neighbours share lines
-    {
-        const uint32_t m = first + e[k];
-#if defined(__GNUC__) || defined(__clang__)
-        __builtin_prefetch(&a.errors[m]);
-        __builtin_prefetch(&a.positions[m]);
-        __builtin_prefetch(&a.radius[m]);
-#else
-        (void)m;
-#endif
-    }
-}
-
 bool sameCamera(const Camera& x, const Camera& y)
 {
     return std::memcmp(&x, &y, sizeof(Camera)) == 0;
@@ -595,6 +622,7 @@ void destroyLod(Lod* lod)
 
 LodStats selectLevel(Lod* lod, uint32_t level)
 {
+    assert(lod && "a Lod from createLod");
     const Asset& a = *lod->asset;
     level = std::min(level, loadedLevels(*lod));
     if (level == loadedLevels(*lod) && lod->levels_seen == level)
@@ -633,6 +661,7 @@ LodStats selectLevel(Lod* lod, uint32_t level)
 
 LodStats selectByTriangles(Lod* lod, size_t max_triangles)
 {
+    assert(lod && "a Lod from createLod");
     const Asset& a = *lod->asset;
     if (max_triangles >= a.levels.back().triangleCount())
         return selectLevel(lod, loadedLevels(*lod));
@@ -655,6 +684,7 @@ LodStats selectByTriangles(Lod* lod, size_t max_triangles)
 
 LodStats selectByView(Lod* lod, const Camera& camera)
 {
+    assert(lod && "a Lod from createLod");
     const Asset& a = *lod->asset;
     // A still camera over unchanged data changes nothing: nothing to recompute.
     if (lod->has_camera && sameCamera(camera, lod->camera) && lod->levels_seen == loadedLevels(*lod))
@@ -714,14 +744,7 @@ LodStats selectByView(Lod* lod, const Camera& camera)
             {
                 state[m] |= kActive;
                 lod->next_list.push_back(m);
-                if (j + 1 < levels)
-                    for (uint32_t g : e.face)
-                        if (g != kNone && isSplit(a, state, j, g))
-                        {
-                            for (uint32_t c = 0; c < 4; ++c)
-                                lod->queue.push_back(((j + 1) << kFaceBits) | (g * 4 + c));
-                            prefetchChildren(a, j + 1, g * 4);
-                        }
+                queueSplitChildren(*lod, state, m, j + 1);
                 continue;
             }
             gather(*lod, state, m);
@@ -748,6 +771,7 @@ size_t lodPatchCapacity(const Asset* asset)
 
 size_t emitTriangles(const Lod* lod, uint32_t* indices)
 {
+    assert(lod && "a Lod from createLod");
     uint32_t* out = indices;
     for (uint32_t p = 0; p < lod->asset->levels[0].triangleCount(); ++p)
         out = emitPatch(*lod, p, out);
@@ -756,6 +780,7 @@ size_t emitTriangles(const Lod* lod, uint32_t* indices)
 
 size_t emitPatches(Lod* lod, uint32_t* indices, uint32_t* counts, uint8_t* dirty)
 {
+    assert(lod && "a Lod from createLod");
     const size_t capacity = lodPatchCapacity(lod->asset) * 3;
     size_t written = 0;
     for (uint32_t p = 0; p < lod->asset->levels[0].triangleCount(); ++p)
@@ -791,6 +816,7 @@ const float* lodMorphWeights(const Lod* lod)
 
 size_t advanceMorph(Lod* lod, float step, uint32_t* changed)
 {
+    assert(lod && "a Lod from createLod");
     size_t count = 0, kept = 0;
     for (uint32_t v : lod->morphing)
     {

@@ -76,7 +76,7 @@ bool buildBaseLevel(Level& level, uint32_t vertex_count)
     const size_t faces = level.triangleCount();
     level.first_vertex = 0;
     level.vertex_count = vertex_count;
-    std::vector<SideRef> sides(faces * 3);
+    Vector<SideRef> sides(faces * 3);
     for (size_t f = 0; f < faces; ++f)
     {
         const uint32_t* v = &level.faces[f * 3];
@@ -254,23 +254,24 @@ void computeErrorBounds(const Level* levels, size_t count, const Vec3* p, float*
         std::swap(finer, here);
     }
     // Dependency closure, finest first so that it carries all the way up: the vertex on an edge of
-    // level j (j >= 1) needs the corners of that edge's faces.
+    // level j (j >= 1) needs that edge's faces to exist, that is the three edge vertices of each
+    // face's parent (level j-1) to be active; those take at least its bound.
     for (size_t j = count - 1; j-- > 1;)
     {
         const Level& level = levels[j];
+        const Level& parent = levels[j - 1];
         for (size_t e = 0; e < level.edges.size(); ++e)
         {
-            const Edge& edge = level.edges[e];
             const float b = bounds[level.vertex_count + e];
-            for (uint32_t face : edge.face)
+            for (uint32_t face : level.edges[e].face)
             {
                 if (face == kNone)
                     continue;
+                const uint32_t* mids = &parent.face_edges[size_t(face >> 2) * 3];
                 for (int k = 0; k < 3; ++k)
                 {
-                    const uint32_t v = level.faces[size_t(face) * 3 + size_t(k)];
-                    if (v >= level.first_vertex)
-                        bounds[v] = std::max(bounds[v], b);
+                    float& needed = bounds[level.first_vertex + mids[k]];
+                    needed = std::max(needed, b);
                 }
             }
         }

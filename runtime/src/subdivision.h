@@ -92,8 +92,9 @@ inline Vec3 applyVector(Vec3 prediction, const int32_t q[3], float step)
 //   B_finest(f) = 0,   B_j(f) = max over f's three new vertices m of |m - midpoint of m's edge|
 //                               + max over f's four children c of B_j+1(c);
 // a vertex on edge e of level j takes the larger B_j of e's faces, and then at least the bound of
-// every vertex that needs it (a vertex is active only when the faces of its edge exist), so bounds
-// never grow from a vertex to the vertices that depend on it. `scratch` holds two floats per face
+// every vertex that needs it (a vertex is active only when the faces of its edge exist, that is
+// when the three edge vertices of each face's parent are active), so bounds never grow from a
+// vertex to the vertices that depend on it. `scratch` holds two floats per face
 // of the finest level.
 void computeErrorBounds(const Level* levels, size_t count, const Vec3* positions, float* bounds,
                         Vector<float>& scratch);

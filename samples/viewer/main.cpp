@@ -10,6 +10,7 @@
 #include <glm/geometric.hpp>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -57,7 +58,18 @@ const char* kUsage =
 bool parseVector(const std::string& text, glm::vec3& v)
 {
     char extra;
-    return std::sscanf(text.c_str(), "%f,%f,%f%c", &v.x, &v.y, &v.z, &extra) == 3;
+    return std::sscanf(text.c_str(), "%f,%f,%f%c", &v.x, &v.y, &v.z, &extra) == 3 && std::isfinite(v.x) &&
+           std::isfinite(v.y) && std::isfinite(v.z);
+}
+
+int parseCount(const std::string& option, const std::string& text, int low, int high)
+{
+    char* end = nullptr;
+    const long n = std::strtol(text.c_str(), &end, 10);
+    if (text.empty() || *end != 0 || n < low || n > high)
+        usage(option + " must be a whole number in " + std::to_string(low) + ".." + std::to_string(high) +
+              ", not '" + text + "'");
+    return int(n);
 }
 
 View parseView(const std::string& text, const Scene& scene)
@@ -92,6 +104,8 @@ View parseView(const std::string& text, const Scene& scene)
     }
     if (!has_eye)
         usage("--camera needs eye=X,Y,Z");
+    if (glm::length(v.target - v.eye) <= 0.0f || glm::length(glm::cross(v.target - v.eye, v.up)) <= 0.0f)
+        usage("--camera: eye, target and up must not be aligned");
     return v;
 }
 
@@ -137,24 +151,20 @@ int main(int argc, char** argv)
         else if (a == "--camera")
             camera_text = value();
         else if (a == "--orbit")
-            orbit = std::atoi(value().c_str());
+            orbit = parseCount(a, value(), 1, 100000);
         else if (a == "--flythrough")
-            flythrough = std::atoi(value().c_str());
+            flythrough = parseCount(a, value(), 1, 100000);
         else if (a == "--figure7")
             figure7 = true;
         else if (a == "--window")
             window = true;
         else if (a == "--morph")
         {
-            morph_frames = std::atoi(value().c_str());
-            if (morph_frames < 1 || morph_frames > 1000)
-                usage("--morph must be a frame count in 1..1000");
+            morph_frames = parseCount(a, value(), 1, 1000);
         }
         else if (a == "--frames")
         {
-            window_frames = std::atoi(value().c_str());
-            if (window_frames < 1)
-                usage("--frames must be a positive count");
+            window_frames = parseCount(a, value(), 1, 1000000);
         }
         else if (a == "--strip")
             strip = true;
@@ -166,9 +176,12 @@ int main(int argc, char** argv)
             json = true;
         else if (a == "--tolerance")
         {
-            tolerance = float(std::atof(value().c_str()));
-            if (!(tolerance > 0.0f))
-                usage("--tolerance must be a positive number of pixels");
+            const std::string v = value();
+            char* end = nullptr;
+            tolerance = std::strtof(v.c_str(), &end);
+            if (v.empty() || *end != 0 || !(tolerance > 0.0f) || !std::isfinite(tolerance) ||
+                tolerance > 1e6f)
+                usage("--tolerance must be a positive number of pixels, not '" + v + "'");
         }
         else if (a == "--size")
         {
@@ -230,10 +243,10 @@ int main(int argc, char** argv)
         usage("an ASSET and --out DIR are required");
     if (int(!camera_text.empty()) + int(orbit > 0) + int(flythrough > 0) + int(figure7) > 1)
         usage("choose one of --camera, --orbit, --flythrough and --figure7");
-    if ((orbit < 0 || flythrough < 0) || orbit > 100000 || flythrough > 100000)
-        usage("frame counts must lie in 1..100000");
     if (strip && flythrough == 0)
         usage("--strip goes with --flythrough");
+    if (strip && uint64_t(width) * uint64_t(flythrough) > 32768)
+        usage("--strip: the strip would be wider than 32768 pixels (fewer frames or a smaller --size)");
 
     Scene scene;
     std::string error;
@@ -242,7 +255,13 @@ int main(int argc, char** argv)
         std::fprintf(stderr, "wavelod-view: %s\n", error.c_str());
         return 1;
     }
-    std::filesystem::create_directories(out);
+    std::error_code made;
+    std::filesystem::create_directories(out, made);
+    if (made || !std::filesystem::is_directory(out))
+    {
+        std::fprintf(stderr, "wavelod-view: %s: cannot make the output directory\n", out.c_str());
+        return 1;
+    }
     Renderer renderer;
     if (!createRenderer(renderer, width, height, validation, &error))
     {
@@ -321,10 +340,10 @@ int main(int argc, char** argv)
     {
         std::printf("{\"asset\":\"%s\",\"device\":\"%s\",\"cpu_device\":%s,\"width\":%u,\"height\":%u,"
                     "\"tolerance\":%g,"
-                    "\"validation_messages\":%u,\"frames\":[",
+                    "\"validation\":%s,\"validation_messages\":%u,\"frames\":[",
                     asset_path.c_str(), renderer.device.name.c_str(),
                     renderer.device.is_cpu ? "true" : "false", width, height, double(tolerance),
-                    renderer.device.validation_errors);
+                    renderer.device.validation ? "true" : "false", renderer.device.validation_errors);
         for (size_t i = 0; i < reports.size(); ++i)
             std::printf("%s{\"triangles\":%u,\"lod_ms\":%.4f,\"upload_bytes\":%zu,\"dirty_patches\":%u,"
                         "\"draw_ms\":%.3f}",

@@ -246,6 +246,8 @@ void destroyMesh(Renderer& r, GpuMesh& mesh)
     mesh = GpuMesh{};
 }
 
+// The CPU writes the mapped buffers while no frame is in flight: drawFrame (and the window's loop)
+// wait for each frame's fence before returning, which is what makes these writes safe.
 Upload updateMesh(GpuMesh& mesh, Lod* lod, float morph_step)
 {
     const size_t triangles =
@@ -278,7 +280,8 @@ void recordFrame(Renderer& r, VkCommandBuffer cmd, const GpuMesh& mesh, const fl
     imageBarrier(cmd, r.depth.image, VK_IMAGE_ASPECT_DEPTH_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
                  VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL, VK_PIPELINE_STAGE_2_TOP_OF_PIPE_BIT, 0,
                  VK_PIPELINE_STAGE_2_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_2_LATE_FRAGMENT_TESTS_BIT,
-                 VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT);
+                 VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_READ_BIT |
+                     VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT);
 
     VkRenderingAttachmentInfo color{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
     color.imageView = r.color.view;

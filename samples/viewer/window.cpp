@@ -22,6 +22,9 @@ struct Swapchain
 {
     VkSwapchainKHR swapchain = VK_NULL_HANDLE;
     std::vector<VkImage> images;
+    // One "rendered" semaphore per image: the present of an image may still wait on its semaphore
+    // when the next frame is submitted, so a single one could be signalled twice.
+    std::vector<VkSemaphore> rendered;
     VkExtent2D extent{};
 };
 
@@ -41,6 +44,12 @@ bool createSwapchain(const Device& d, VkSurfaceKHR surface, GLFWwindow* window, 
             format = f;
     int w = 0, h = 0;
     glfwGetFramebufferSize(window, &w, &h);
+    while ((w == 0 || h == 0) && !glfwWindowShouldClose(window)) // minimised: wait to be shown again
+    {
+        glfwWaitEvents();
+        glfwGetFramebufferSize(window, &w, &h);
+    }
+    VK_CHECK(vkGetPhysicalDeviceSurfaceCapabilitiesKHR(d.physical, surface, &caps));
     s.extent =
         caps.currentExtent.width != UINT32_MAX ? caps.currentExtent : VkExtent2D{uint32_t(w), uint32_t(h)};
     if (s.extent.width == 0 || s.extent.height == 0)
@@ -68,6 +77,13 @@ bool createSwapchain(const Device& d, VkSurfaceKHR surface, GLFWwindow* window, 
     vkGetSwapchainImagesKHR(d.device, s.swapchain, &count, nullptr);
     s.images.resize(count);
     vkGetSwapchainImagesKHR(d.device, s.swapchain, &count, s.images.data());
+    VkSemaphoreCreateInfo semaphore{VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO};
+    while (s.rendered.size() < count)
+    {
+        VkSemaphore created;
+        VK_CHECK(vkCreateSemaphore(d.device, &semaphore, nullptr, &created));
+        s.rendered.push_back(created);
+    }
     return true;
 }
 
@@ -186,9 +202,8 @@ bool runWindow(Scene& scene, const WindowOptions& options, WindowReport& report,
     glfwSetCursorPosCallback(window, onCursor);
     glfwSetScrollCallback(window, onScroll);
     VkSemaphoreCreateInfo semaphore{VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO};
-    VkSemaphore acquired, rendered;
+    VkSemaphore acquired;
     VK_CHECK(vkCreateSemaphore(d.device, &semaphore, nullptr, &acquired));
-    VK_CHECK(vkCreateSemaphore(d.device, &semaphore, nullptr, &rendered));
 
     std::vector<double> lod_ms, frame_ms;
     const float background[4] = {1.0f, 1.0f, 1.0f, 1.0f};
@@ -259,11 +274,11 @@ bool runWindow(Scene& scene, const WindowOptions& options, WindowReport& report,
         submit.commandBufferCount = 1;
         submit.pCommandBuffers = &cmd;
         submit.signalSemaphoreCount = 1;
-        submit.pSignalSemaphores = &rendered;
+        submit.pSignalSemaphores = &swapchain.rendered[index];
         VK_CHECK(vkQueueSubmit(d.queue, 1, &submit, renderer.fence));
         VkPresentInfoKHR info{VK_STRUCTURE_TYPE_PRESENT_INFO_KHR};
         info.waitSemaphoreCount = 1;
-        info.pWaitSemaphores = &rendered;
+        info.pWaitSemaphores = &swapchain.rendered[index];
         info.swapchainCount = 1;
         info.pSwapchains = &swapchain.swapchain;
         info.pImageIndices = &index;
@@ -288,13 +303,18 @@ bool runWindow(Scene& scene, const WindowOptions& options, WindowReport& report,
         ++report.frames;
     }
 
+    if (!ok && glfwWindowShouldClose(window))
+        ok = true; // closed while minimised: not a failure
+    else if (!ok && error->empty())
+        *error = "the swapchain of " + d.name + " cannot be recreated";
     vkDeviceWaitIdle(d.device);
     report.median_lod_ms = median(lod_ms);
     report.median_frame_ms = median(frame_ms);
     report.device = d.name;
     report.validation_messages = d.validation_errors;
     vkDestroySemaphore(d.device, acquired, nullptr);
-    vkDestroySemaphore(d.device, rendered, nullptr);
+    for (VkSemaphore r : swapchain.rendered)
+        vkDestroySemaphore(d.device, r, nullptr);
     destroyMesh(renderer, mesh);
     if (swapchain.swapchain)
         vkDestroySwapchainKHR(d.device, swapchain.swapchain, nullptr);

@@ -146,7 +146,8 @@ LodStats selectLevel(Lod* lod, uint32_t level);
 
 // Uniform LOD: activates vertices in the order of their error bounds, largest first (with what
 // each one depends on), while the mesh stays within `max_triangles`. The selection for a smaller
-// budget is always a subset of the one for a larger budget.
+// budget is always a subset of the one for a larger budget. A budget below the base mesh's
+// triangle count gives the base mesh (which has more).
 LodStats selectByTriangles(Lod* lod, size_t max_triangles);
 
 struct Camera
@@ -202,7 +203,8 @@ size_t emitPatches(Lod* lod, uint32_t* indices, uint32_t* counts, uint8_t* dirty
 
 size_t lodVertexBound(const Asset* asset); // vertices of the whole asset, every level
 
-// x, y, z per vertex: where a vertex starts (base vertices: their position).
+// x, y, z per vertex of the loaded levels (levelVertexCount of the finest loaded level, like
+// assetPositions): where a vertex starts (base vertices: their position).
 const float* assetMorphOrigins(const Asset* asset);
 
 // Per vertex, t in [0, 1] (lodVertexBound entries). A vertex activated by a select call starts at
