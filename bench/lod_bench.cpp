@@ -8,6 +8,7 @@
 //   halving ratios) whose error passes the same pixel tolerance, beside the view-dependent mesh's.
 //
 //   build/bin/lod_bench [google benchmark flags]
+//   WAVELOD_BENCH_BASE_RATIO=0.001 build/bin/lod_bench   (the base at 0.1 % instead of the default 1 %)
 #include "bench_meshes.h"
 #include "bench_report.h"
 #include "cook.h"
@@ -24,6 +25,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <cstring>
 
 using namespace wavelod;
@@ -49,7 +51,10 @@ Scene& scene()
     {
         Scene x;
         x.input = bench::subdividedBunny();
-        x.bytes = cookAsset(x.input, CookOptions());
+        CookOptions options;
+        if (const char* ratio = std::getenv("WAVELOD_BENCH_BASE_RATIO")) // to try other bases
+            options.decimate.target_ratio = std::atof(ratio);
+        x.bytes = cookAsset(x.input, options);
         if (loadAsset(x.bytes.data(), x.bytes.size(), 0, &x.asset, nullptr) != Status::ok)
             std::abort();
         const Bounds b = computeBounds(x.input);
