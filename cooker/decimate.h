@@ -46,7 +46,7 @@ struct DecimateOptions
     // chain of base edges.
     double feature_angle = 30.0;
     // A new triangle may turn at most this far (degrees) from the removed fan's average plane.
-    double max_normal_angle = 60.0;
+    double max_normal_angle = 80.0;
     // Smallest allowed new-triangle quality, 4 sqrt(3) area / (sum of squared edge lengths):
     // 1 for an equilateral triangle, 0 for a degenerate one.
     double min_triangle_quality = 0.01;
