@@ -603,7 +603,7 @@ Status createLod(const Asset* asset, Lod** out, ErrorInfo* error)
         countPatches(*lod);
         lod->triangles = asset->header.base_triangle_count;
     }
-    catch (const std::bad_alloc&)
+    catch (...) // bad_alloc from the allocator hook, or a container that refused to grow
     {
         destroyLod(lod);
         return fail(Status::out_of_memory, "out of memory");
