@@ -175,7 +175,10 @@ struct Lod
     detail::Vector<uint8_t> active, next;
     detail::Vector<uint32_t> active_list, next_list;
     detail::Vector<uint32_t> decided; // vertices evaluated in this frame (their kDecided bit is set)
-    detail::Vector<uint32_t> queue;   // faces to visit: level << 28 | face
+    // Faces to visit, one list per level, in the order they come to exist; visiting a level in
+    // list order walks its vertex arrays almost in memory order.
+    detail::Vector<uint32_t> level_queue[format::kMaxLevels];
+    size_t level_done[format::kMaxLevels] = {};
     detail::Vector<uint32_t> stack, pending;
     detail::Vector<uint8_t> patch_dirty;     // per base triangle: changed since the last emitPatches
     detail::Vector<uint32_t> patch_inactive; // per base triangle: its loaded vertices not active
@@ -195,7 +198,6 @@ namespace
 constexpr uint8_t kActive = 1;
 constexpr uint8_t kPending = 2;
 constexpr uint8_t kDecided = 4;
-constexpr uint32_t kFaceBits = 28;
 constexpr uint8_t kOutside = 1; // the patch sphere lies outside the view frustum
 constexpr uint8_t kInside = 2;  // ... inside it: no plane test for its vertices
 
@@ -255,24 +257,23 @@ void countPatches(Lod& lod)
     lod.levels_seen = loadedLevels(lod);
 }
 
-// The children of a face are visited soon after they are queued (the queue is a stack): fetch what
-// deciding their edge vertices reads while the rest of the frame goes on. The traversal is bound by
-// memory latency, not arithmetic (measured with perf: most of its time sat on these loads).
-void prefetchChildren(const Asset& a, uint32_t j, uint32_t first_child)
+// Deciding a face's edge vertices reads their error, position and radius: fetch them for a face
+// a few places ahead in its level's list. The traversal is bound by memory latency, not arithmetic
+// (measured with perf: most of its time sat on these loads).
+void prefetchFace(const Asset& a, uint32_t j, uint32_t f)
 {
-    const uint32_t* e = &a.levels[j].face_edges[size_t(first_child) * 3];
-    const uint32_t first = a.levels[j + 1].first_vertex;
-    for (int k = 0; k < 12; k += 2) // the 4 children's 12 sides touch 9 edges; neighbours share lines
-    {
-        const uint32_t m = first + e[k];
 #if defined(__GNUC__) || defined(__clang__)
-        __builtin_prefetch(&a.errors[m]);
-        __builtin_prefetch(&a.positions[m]);
-        __builtin_prefetch(&a.radius[m]);
-#else
-        (void)m;
-#endif
+    const uint32_t* e = &a.levels[j].face_edges[size_t(f) * 3];
+    const uint32_t first = a.levels[j + 1].first_vertex;
+    for (int k = 0; k < 3; ++k)
+    {
+        __builtin_prefetch(&a.errors[first + e[k]]);
+        __builtin_prefetch(&a.positions[first + e[k]]);
+        __builtin_prefetch(&a.radius[first + e[k]]);
     }
+#else
+    (void)a, (void)j, (void)f;
+#endif
 }
 
 // After vertex v of level j became active: the faces of its edge that are now split queue their
@@ -286,11 +287,8 @@ void queueSplitChildren(Lod& lod, const uint8_t* state, uint32_t v, uint32_t j)
         return;
     for (uint32_t f : edgeOf(a, v, j).face)
         if (f != kNone && isSplit(a, state, j - 1, f))
-        {
             for (uint32_t c = 0; c < 4; ++c)
-                lod.queue.push_back((j << kFaceBits) | (f * 4 + c));
-            prefetchChildren(a, j, f * 4);
-        }
+                lod.level_queue[j].push_back(f * 4 + c);
 }
 
 // Collects in lod.pending every inactive vertex that v needs (v included), marked kPending, and
@@ -580,9 +578,6 @@ Status createLod(const Asset* asset, Lod** out, ErrorInfo* error)
     try
     {
         const uint32_t vertices = asset->total_vertex_count;
-        size_t faces = 0;
-        for (uint32_t j = 0; j < asset->header.level_count; ++j)
-            faces += size_t(asset->header.base_triangle_count) << (2 * j);
         lod->asset = asset;
         lod->active.assign(vertices, 0);
         lod->next.assign(vertices, 0);
@@ -592,7 +587,8 @@ Status createLod(const Asset* asset, Lod** out, ErrorInfo* error)
         lod->decided.reserve(non_base);
         lod->stack.reserve(non_base);
         lod->pending.reserve(non_base);
-        lod->queue.reserve(faces);
+        for (uint32_t j = 0; j < asset->header.level_count; ++j)
+            lod->level_queue[j].reserve(size_t(asset->header.base_triangle_count) << (2 * j));
         lod->patch_dirty.assign(asset->header.base_triangle_count, 1);
         lod->patch_inactive.assign(asset->header.base_triangle_count, 0);
         lod->patch_view.assign(asset->header.base_triangle_count, 0);
@@ -699,11 +695,16 @@ LodStats selectByView(Lod* lod, const Camera& camera)
     const float stay = camera.tolerance * std::clamp(camera.hysteresis, 0.01f, 1.0f);
     uint8_t* state = lod->next.data();
 
-    // Visit the faces that exist, starting from the base: each decides its three edge vertices
-    // (once per frame), and a face whose three are active queues its children. Activating a vertex
-    // activates what it needs first (coarser vertices, possibly in faces visited already); faces
-    // that this splits queue their children then, so the result does not depend on the order.
-    lod->queue.clear();
+    // Visit the faces that exist, level by level from the base: each decides its three edge
+    // vertices (once per frame), and a face whose three are active queues its children on the next
+    // level. Activating a vertex activates what it needs first (coarser vertices, possibly in faces
+    // of levels already swept); faces that this splits queue their children then, and the sweep
+    // goes back for them, so the result does not depend on the order.
+    for (uint32_t j = 0; j < levels; ++j)
+    {
+        lod->level_queue[j].clear();
+        lod->level_done[j] = 0;
+    }
     for (uint32_t f = 0; f < a.levels[0].triangleCount() && levels > 0; ++f)
     {
         // A patch whose sphere is outside the frustum has no vertex to refine: not even visited.
@@ -720,36 +721,46 @@ LodStats selectByView(Lod* lod, const Camera& camera)
         }
         lod->patch_view[f] = view;
         if (view != kOutside)
-            lod->queue.push_back(f);
+            lod->level_queue[0].push_back(f);
     }
-    while (!lod->queue.empty())
+    for (bool again = true; again;)
     {
-        const uint32_t item = lod->queue.back();
-        lod->queue.pop_back();
-        const uint32_t j = item >> kFaceBits, f = item & ((1u << kFaceBits) - 1);
-        const bool inside = lod->patch_view[f >> (2 * j)] == kInside;
-        for (int k = 0; k < 3; ++k)
+        for (uint32_t j = 0; j < levels; ++j)
         {
-            const uint32_t m = midOf(a, j, f, k);
-            if (state[m] & (kActive | kDecided))
-                continue;
-            state[m] |= kDecided;
-            lod->decided.push_back(m);
-            if (!wanted(a, frustum, m, (lod->active[m] & kActive) ? stay : camera.tolerance, inside))
-                continue;
-            // Most often both faces of m's edge exist already: m needs nothing else.
-            const Edge& e = a.levels[j].edges[m - a.levels[j + 1].first_vertex];
-            const uint32_t other = e.face[0] == f ? e.face[1] : e.face[0];
-            if (j == 0 || other == kNone || isSplit(a, state, j - 1, other >> 2))
+            const detail::Vector<uint32_t>& faces = lod->level_queue[j];
+            for (size_t& i = lod->level_done[j]; i < faces.size(); ++i)
             {
-                state[m] |= kActive;
-                lod->next_list.push_back(m);
-                queueSplitChildren(*lod, state, m, j + 1);
-                continue;
+                const uint32_t f = faces[i];
+                if (i + 8 < faces.size())
+                    prefetchFace(a, j, faces[i + 8]);
+                const bool inside = lod->patch_view[f >> (2 * j)] == kInside;
+                for (int k = 0; k < 3; ++k)
+                {
+                    const uint32_t m = midOf(a, j, f, k);
+                    if (state[m] & (kActive | kDecided))
+                        continue;
+                    state[m] |= kDecided;
+                    lod->decided.push_back(m);
+                    if (!wanted(a, frustum, m, (lod->active[m] & kActive) ? stay : camera.tolerance, inside))
+                        continue;
+                    // Most often both faces of m's edge exist already: m needs nothing else.
+                    const Edge& e = a.levels[j].edges[m - a.levels[j + 1].first_vertex];
+                    const uint32_t other = e.face[0] == f ? e.face[1] : e.face[0];
+                    if (j == 0 || other == kNone || isSplit(a, state, j - 1, other >> 2))
+                    {
+                        state[m] |= kActive;
+                        lod->next_list.push_back(m);
+                        queueSplitChildren(*lod, state, m, j + 1);
+                        continue;
+                    }
+                    gather(*lod, state, m);
+                    commit(*lod, state, true, true);
+                }
             }
-            gather(*lod, state, m);
-            commit(*lod, state, true, true);
         }
+        again = false;
+        for (uint32_t j = 0; j < levels; ++j)
+            again = again || lod->level_done[j] < lod->level_queue[j].size();
     }
     for (uint32_t v : lod->decided)
         state[v] = uint8_t(state[v] & ~kDecided);
