@@ -198,8 +198,9 @@ namespace
 constexpr uint8_t kActive = 1;
 constexpr uint8_t kPending = 2;
 constexpr uint8_t kDecided = 4;
-constexpr uint8_t kOutside = 1; // the patch sphere lies outside the view frustum
-constexpr uint8_t kInside = 2;  // ... inside it: no plane test for its vertices
+// Per patch and frame: the frustum planes its sphere straddles (bit i: plane i), the ones its
+// vertices must be tested against; kOutside when the sphere lies outside one of them.
+constexpr uint8_t kOutside = 0x80;
 
 uint32_t loadedLevels(const Lod& lod)
 {
@@ -458,17 +459,19 @@ Frustum makeFrustum(const Camera& c)
 
 // Whether vertex v should be active: its error bound, projected at the nearest point of the sphere
 // around its region (its edge's faces and the detail below them), exceeds the threshold.
-bool wanted(const Asset& a, const Frustum& f, uint32_t v, float threshold, bool inside)
+bool wanted(const Asset& a, const Frustum& f, uint32_t v, float threshold, uint8_t planes)
 {
     const float error = a.errors[v];
     if (error <= 0.0f)
         return false; // adds nothing to the surface
     const Vec3 p = a.positions[v];
     const float reach = a.radius[v] + error;
-    if (!inside)
-        for (const auto& plane : f.plane)
-            if (plane[0] * p.x + plane[1] * p.y + plane[2] * p.z + plane[3] < -reach)
-                return false;
+    for (int i = 0; planes != 0; ++i, planes >>= 1)
+    {
+        const float* plane = f.plane[i];
+        if ((planes & 1) && plane[0] * p.x + plane[1] * p.y + plane[2] * p.z + plane[3] < -reach)
+            return false;
+    }
     const float w = f.row3[0] * p.x + f.row3[1] * p.y + f.row3[2] * p.z + f.row3[3];
     const float nearest = w - reach * f.row3_length;
     if (nearest <= 0.0f)
@@ -710,17 +713,18 @@ LodStats selectByView(Lod* lod, const Camera& camera)
         // A patch whose sphere is outside the frustum has no vertex to refine: not even visited.
         const Vec3 c = a.patch_center[f];
         const float r = a.patch_radius[f];
-        uint8_t view = kInside;
-        for (const auto& plane : frustum.plane)
+        uint8_t view = 0;
+        for (int i = 0; i < 5; ++i)
         {
+            const float* plane = frustum.plane[i];
             const float d = plane[0] * c.x + plane[1] * c.y + plane[2] * c.z + plane[3];
             if (d < -r)
-                view = kOutside;
-            else if (d < r && view == kInside)
-                view = 0;
+                view |= kOutside;
+            else if (d < r)
+                view |= uint8_t(1u << i);
         }
         lod->patch_view[f] = view;
-        if (view != kOutside)
+        if (!(view & kOutside))
             lod->level_queue[0].push_back(f);
     }
     for (bool again = true; again;)
@@ -733,7 +737,7 @@ LodStats selectByView(Lod* lod, const Camera& camera)
                 const uint32_t f = faces[i];
                 if (i + 8 < faces.size())
                     prefetchFace(a, j, faces[i + 8]);
-                const bool inside = lod->patch_view[f >> (2 * j)] == kInside;
+                const uint8_t planes = lod->patch_view[f >> (2 * j)];
                 for (int k = 0; k < 3; ++k)
                 {
                     const uint32_t m = midOf(a, j, f, k);
@@ -741,7 +745,7 @@ LodStats selectByView(Lod* lod, const Camera& camera)
                         continue;
                     state[m] |= kDecided;
                     lod->decided.push_back(m);
-                    if (!wanted(a, frustum, m, (lod->active[m] & kActive) ? stay : camera.tolerance, inside))
+                    if (!wanted(a, frustum, m, (lod->active[m] & kActive) ? stay : camera.tolerance, planes))
                         continue;
                     // Most often both faces of m's edge exist already: m needs nothing else.
                     const Edge& e = a.levels[j].edges[m - a.levels[j + 1].first_vertex];
