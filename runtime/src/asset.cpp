@@ -42,13 +42,6 @@ void deallocate(void* pointer)
         ::operator delete(pointer);
 }
 
-} // namespace detail
-
-using detail::Vec3;
-
-namespace
-{
-
 Status fail(ErrorInfo* error, Status status, const char* format, ...)
 {
     if (error)
@@ -61,6 +54,14 @@ Status fail(ErrorInfo* error, Status status, const char* format, ...)
     }
     return status;
 }
+
+} // namespace detail
+
+using detail::fail;
+using detail::Vec3;
+
+namespace
+{
 
 bool finite(float x)
 {
@@ -303,32 +304,38 @@ void updateDerived(Asset& asset)
     detail::computeLodData(asset);
 }
 
-// Decodes every level whose bytes lie within `size` and are not decoded yet.
+// Decodes every level whose bytes lie within `size` and are not decoded yet. A level that fails
+// stops the run; the levels decoded before it stay, with their derived data.
 Status decodeAvailable(Asset& asset, const uint8_t* data, size_t size, ErrorInfo* error)
 {
     const uint32_t before = asset.levels_loaded;
-    for (uint32_t j = asset.levels_loaded + 1; j <= asset.header.level_count; ++j)
+    Status s = Status::ok;
+    for (uint32_t j = asset.levels_loaded + 1; j <= asset.header.level_count && s == Status::ok; ++j)
     {
         const format::SectionEntry& entry = asset.table[j];
         if (entry.offset + entry.size > size)
             break;
-        const Status s = decodeLevelSection(asset, data, j, error);
-        if (s != Status::ok)
-            return s;
+        s = decodeLevelSection(asset, data, j, error);
     }
     if (asset.levels_loaded != before || asset.errors.empty())
         updateDerived(asset);
-    return Status::ok;
+    return s;
 }
 
-// The same, keeping the bounds in step with the levels that did decode when a later one fails.
-Status decodeAvailableOrKeep(Asset& asset, const uint8_t* data, size_t size, ErrorInfo* error)
+// What AssetInfo says that the header alone knows.
+AssetInfo infoFromHeader(const format::Header& h)
 {
-    const uint32_t before = asset.levels_loaded;
-    const Status s = decodeAvailable(asset, data, size, error);
-    if (s != Status::ok && asset.levels_loaded != before)
-        updateDerived(asset);
-    return s;
+    AssetInfo info{};
+    info.level_count = h.level_count;
+    info.base_vertex_count = h.base_vertex_count;
+    info.base_triangle_count = h.base_triangle_count;
+    info.input_vertex_count = h.input_vertex_count;
+    info.input_triangle_count = h.input_triangle_count;
+    std::memcpy(info.bounds_min, h.bounds_min, sizeof(h.bounds_min));
+    std::memcpy(info.bounds_max, h.bounds_max, sizeof(h.bounds_max));
+    info.coefficient_step = h.coefficient_step;
+    info.file_size = h.file_size;
+    return info;
 }
 
 template <typename F> Status guarded(ErrorInfo* error, F&& f)
@@ -448,8 +455,8 @@ Status streamAsset(Asset* asset, const void* data, size_t size, ErrorInfo* error
         std::memcmp(static_cast<const uint8_t*>(data) + sizeof(format::Header), asset->table.data(),
                     table_end - sizeof(format::Header)) != 0)
         return fail(error, Status::invalid_argument, "the data is not the asset that was loaded");
-    return guarded(error, [&]
-                   { return decodeAvailableOrKeep(*asset, static_cast<const uint8_t*>(data), size, error); });
+    return guarded(error,
+                   [&] { return decodeAvailable(*asset, static_cast<const uint8_t*>(data), size, error); });
 }
 
 void destroyAsset(Asset* asset)
@@ -470,16 +477,7 @@ Status peekAsset(const void* data, size_t size, AssetInfo* info, ErrorInfo* erro
     const Status s = readTable(static_cast<const uint8_t*>(data), size, h, nullptr, error);
     if (s != Status::ok)
         return s;
-    *info = AssetInfo{};
-    info->level_count = h.level_count;
-    info->base_vertex_count = h.base_vertex_count;
-    info->base_triangle_count = h.base_triangle_count;
-    info->input_vertex_count = h.input_vertex_count;
-    info->input_triangle_count = h.input_triangle_count;
-    std::memcpy(info->bounds_min, h.bounds_min, sizeof(h.bounds_min));
-    std::memcpy(info->bounds_max, h.bounds_max, sizeof(h.bounds_max));
-    info->coefficient_step = h.coefficient_step;
-    info->file_size = h.file_size;
+    *info = infoFromHeader(h);
     return Status::ok;
 }
 
@@ -500,17 +498,8 @@ AssetInfo getAssetInfo(const Asset* asset)
     AssetInfo info{};
     if (!asset)
         return info;
-    const format::Header& h = asset->header;
-    info.level_count = h.level_count;
+    info = infoFromHeader(asset->header);
     info.levels_loaded = asset->levels_loaded;
-    info.base_vertex_count = h.base_vertex_count;
-    info.base_triangle_count = h.base_triangle_count;
-    info.input_vertex_count = h.input_vertex_count;
-    info.input_triangle_count = h.input_triangle_count;
-    std::memcpy(info.bounds_min, h.bounds_min, sizeof(h.bounds_min));
-    std::memcpy(info.bounds_max, h.bounds_max, sizeof(h.bounds_max));
-    info.coefficient_step = h.coefficient_step;
-    info.file_size = h.file_size;
     return info;
 }
 

@@ -40,6 +40,9 @@ struct Asset
 
 namespace detail
 {
+// Fills `error` (when given) with the status and a printf-style message; returns the status.
+Status fail(ErrorInfo* error, Status status, const char* format, ...);
+
 // Fills radius, normals, by_error and the rest from the loaded levels, within the capacity that
 // reserveLodData gave them (no allocation).
 void computeLodData(Asset& asset);

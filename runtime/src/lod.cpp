@@ -558,25 +558,16 @@ bool sameCamera(const Camera& x, const Camera& y)
 
 Status createLod(const Asset* asset, Lod** out, ErrorInfo* error)
 {
-    auto fail = [&](Status status, const char* message)
-    {
-        if (error)
-        {
-            error->status = status;
-            std::snprintf(error->message, sizeof(error->message), "%s", message);
-        }
-        return status;
-    };
     if (error)
         *error = ErrorInfo{};
     if (!out)
-        return fail(Status::invalid_argument, "no output pointer");
+        return detail::fail(error, Status::invalid_argument, "no output pointer");
     *out = nullptr;
     if (!asset)
-        return fail(Status::invalid_argument, "no asset");
+        return detail::fail(error, Status::invalid_argument, "no asset");
     void* memory = detail::allocate(sizeof(Lod));
     if (!memory)
-        return fail(Status::out_of_memory, "out of memory");
+        return detail::fail(error, Status::out_of_memory, "out of memory");
     Lod* lod = new (memory) Lod();
     try
     {
@@ -605,7 +596,7 @@ Status createLod(const Asset* asset, Lod** out, ErrorInfo* error)
     catch (...) // bad_alloc from the allocator hook, or a container that refused to grow
     {
         destroyLod(lod);
-        return fail(Status::out_of_memory, "out of memory");
+        return detail::fail(error, Status::out_of_memory, "out of memory");
     }
     *out = lod;
     return Status::ok;
