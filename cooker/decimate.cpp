@@ -4,11 +4,13 @@
 
 #include "bvh.h"
 #include "error.h"
+#include "parallel.h"
 
 #include <glm/geometric.hpp>
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <memory>
@@ -123,7 +125,8 @@ float distanceToLine(const glm::vec3& p, const glm::vec3& a, const glm::vec3& b)
 
 // A binary min-heap of vertices keyed by error, each vertex at most once, so that a new key moves
 // the vertex instead of leaving a stale copy behind. Ties go to the lower vertex index, which
-// keeps the result independent of insertion order.
+// keeps the result independent of insertion order. Keys live in the heap entries, so that sifting
+// compares without chasing a vertex array (the heap holds every vertex of a million-triangle mesh).
 class VertexHeap
 {
 public:
@@ -131,90 +134,179 @@ public:
     {
         heap_.clear();
         slot_.assign(vertex_count, kAbsent);
-        key_.assign(vertex_count, 0.0f);
     }
 
     bool empty() const { return heap_.empty(); }
-    uint32_t top() const { return heap_[0]; }
-    float topKey() const { return key_[heap_[0]]; }
+    size_t size() const { return heap_.size(); }
+    uint32_t top() const { return heap_[0].vertex; }
+    float topKey() const { return heap_[0].key; }
     bool contains(uint32_t v) const { return slot_[v] != kAbsent; }
+
+    // The i-th entry of the heap's array and its children's positions, for a best-first walk of
+    // the smallest keys (see Decimator::measureAhead).
+    uint32_t vertexAt(size_t i) const { return heap_[i].vertex; }
+    float keyAt(size_t i) const { return heap_[i].key; }
 
     void set(uint32_t v, float key)
     {
         if (slot_[v] == kAbsent)
         {
             slot_[v] = uint32_t(heap_.size());
-            heap_.push_back(v);
-            key_[v] = key;
+            heap_.push_back({key, v});
             up(slot_[v]);
             return;
         }
-        float old = key_[v];
-        key_[v] = key;
-        if (less(key, v, old, v))
-            up(slot_[v]);
+        const uint32_t i = slot_[v];
+        const Entry old = heap_[i];
+        heap_[i].key = key;
+        if (less(heap_[i], old))
+            up(i);
         else
-            down(slot_[v]);
+            down(i);
     }
 
     void erase(uint32_t v)
     {
-        uint32_t i = slot_[v];
+        const uint32_t i = slot_[v];
         if (i == kAbsent)
             return;
-        uint32_t last = heap_.back();
+        const Entry last = heap_.back();
         heap_.pop_back();
         slot_[v] = kAbsent;
         if (i == heap_.size())
             return;
         heap_[i] = last;
-        slot_[last] = i;
+        slot_[last.vertex] = i;
         up(i);
-        down(slot_[last]);
+        down(slot_[last.vertex]);
     }
 
 private:
     static constexpr uint32_t kAbsent = UINT32_MAX;
-
-    static bool less(float ka, uint32_t a, float kb, uint32_t b) { return ka != kb ? ka < kb : a < b; }
-    bool lessAt(uint32_t i, uint32_t j) const
+    struct Entry
     {
-        return less(key_[heap_[i]], heap_[i], key_[heap_[j]], heap_[j]);
+        float key;
+        uint32_t vertex;
+    };
+
+    static bool less(const Entry& a, const Entry& b)
+    {
+        return a.key != b.key ? a.key < b.key : a.vertex < b.vertex;
     }
 
-    void swapAt(uint32_t i, uint32_t j)
-    {
-        std::swap(heap_[i], heap_[j]);
-        slot_[heap_[i]] = i;
-        slot_[heap_[j]] = j;
-    }
     void up(uint32_t i)
     {
-        while (i > 0 && lessAt(i, (i - 1) / 2))
+        const Entry e = heap_[i];
+        while (i > 0)
         {
-            swapAt(i, (i - 1) / 2);
-            i = (i - 1) / 2;
+            const uint32_t parent = (i - 1) / 2;
+            if (!less(e, heap_[parent]))
+                break;
+            heap_[i] = heap_[parent];
+            slot_[heap_[i].vertex] = i;
+            i = parent;
         }
+        heap_[i] = e;
+        slot_[e.vertex] = i;
     }
     void down(uint32_t i)
     {
+        const Entry e = heap_[i];
+        const size_t n = heap_.size();
         for (;;)
         {
-            uint32_t l = 2 * i + 1, r = l + 1, m = i;
-            if (l < heap_.size() && lessAt(l, m))
-                m = l;
-            if (r < heap_.size() && lessAt(r, m))
-                m = r;
-            if (m == i)
-                return;
-            swapAt(i, m);
-            i = m;
+            size_t child = 2 * size_t(i) + 1;
+            if (child >= n)
+                break;
+            if (child + 1 < n && less(heap_[child + 1], heap_[child]))
+                ++child;
+            if (!less(heap_[child], e))
+                break;
+            heap_[i] = heap_[child];
+            slot_[heap_[i].vertex] = i;
+            i = uint32_t(child);
         }
+        heap_[i] = e;
+        slot_[e.vertex] = i;
     }
 
-    std::vector<uint32_t> heap_; // vertices
+    std::vector<Entry> heap_;
     std::vector<uint32_t> slot_; // vertex -> index in heap_, or kAbsent
-    std::vector<float> key_;     // vertex -> key
+};
+
+// A removed vertex, listed on a face of the current mesh.
+struct TrackedPoint
+{
+    glm::vec3 position;
+    uint32_t vertex;
+};
+
+// A face seen from one of its corners: (v, next, prev) in winding order.
+struct Corner
+{
+    uint32_t face, next, prev;
+};
+
+// The faces around each vertex. Most vertices keep a handful of faces all through the decimation,
+// so each has a fixed slot of kInline corners in one array (vertices are in Morton order, so a
+// fan's ring is near in memory); a vertex with more spills to a list of its own. The removal loop
+// jumps around the mesh in error order and is bound by memory latency: a list per vertex on the
+// heap costs a cache miss more per vertex visited.
+class CornerTable
+{
+public:
+    void reset(size_t vertex_count)
+    {
+        count_.assign(vertex_count, 0);
+        inline_.assign(vertex_count * kInline, Corner{});
+        spilled_.clear();
+        spill_slot_.assign(vertex_count, kNone);
+    }
+
+    uint32_t size(uint32_t v) const { return count_[v]; }
+    bool empty(uint32_t v) const { return count_[v] == 0; }
+    const Corner* begin(uint32_t v) const
+    {
+        return spill_slot_[v] == kNone ? &inline_[size_t(v) * kInline] : spilled_[spill_slot_[v]].data();
+    }
+    const Corner* end(uint32_t v) const { return begin(v) + count_[v]; }
+
+    void push(uint32_t v, const Corner& c)
+    {
+        if (spill_slot_[v] == kNone && count_[v] == kInline)
+        {
+            const Corner* first = &inline_[size_t(v) * kInline];
+            spilled_.emplace_back(first, first + kInline);
+            spill_slot_[v] = uint32_t(spilled_.size() - 1);
+        }
+        if (spill_slot_[v] != kNone)
+            spilled_[spill_slot_[v]].push_back(c);
+        else
+            inline_[size_t(v) * kInline + count_[v]] = c;
+        ++count_[v];
+    }
+
+    // Removes v's corner on `face`, keeping the others in order.
+    void erase(uint32_t v, uint32_t face)
+    {
+        Corner* first = const_cast<Corner*>(begin(v));
+        Corner* last = first + count_[v];
+        Corner* it = std::find_if(first, last, [&](const Corner& c) { return c.face == face; });
+        if (it == last)
+            return;
+        std::copy(it + 1, last, it);
+        --count_[v];
+        if (spill_slot_[v] != kNone)
+            spilled_[spill_slot_[v]].pop_back();
+    }
+
+private:
+    static constexpr uint32_t kInline = 8;
+    static constexpr uint32_t kNone = UINT32_MAX;
+    std::vector<uint32_t> count_;
+    std::vector<Corner> inline_;
+    std::vector<std::vector<Corner>> spilled_; // rare: vertices that once had more than kInline
+    std::vector<uint32_t> spill_slot_;
 };
 
 class Decimator
@@ -241,7 +333,7 @@ public:
         measured_.assign(positions_.size(), 0);
         for (uint32_t v = 0; v < positions_.size(); ++v)
         {
-            if (vertex_faces_[v].empty())
+            if (vertex_faces_.empty(v))
                 continue;
             Fan fan;
             buildFan(VertexId{v}, fan);
@@ -250,11 +342,19 @@ public:
                 queue_.set(v, estimate(VertexId{v}, fan));
         }
 
-        // Keys start as cheap estimates. The vertex on top is measured (its removal planned); if
-        // its measured error still puts it on top it goes, otherwise it is re-keyed and waits.
-        // A vertex whose fan changes keeps its key and is measured again when it comes up.
+        // Keys start as cheap estimates. When the vertex on top is not measured yet, it and the
+        // next few unmeasured vertices in key order are measured (their removals planned, on both
+        // cores) and re-keyed by the measured error; a measured vertex that comes to the top goes,
+        // with the plan made for it. A vertex whose fan changes keeps its key, loses its plan and
+        // is measured again when it comes up.
         report_.stop = StopReason::NoCandidates;
-        Plan plan;
+        plans_.init(kPlanCache, positions_.size());
+        // Both arenas at their largest (see placePoints), so that they never move or grow.
+        points_.reserve(4 * positions_.size() + (1u << 20) + kMaxRing * kMaxRing);
+        points_spare_.reserve(points_.capacity());
+        startWorker();
+        Plan fallback; // for a measured vertex whose plan was evicted from the cache
+        uint32_t batch[kBatch];
         while (!queue_.empty())
         {
             if (alive_faces_ <= target)
@@ -263,41 +363,86 @@ public:
                 break;
             }
             const uint32_t v = queue_.top();
-            if (measured_[v] && double(queue_.topKey()) > max_error)
+            if (measured_[v])
             {
-                report_.stop = StopReason::MaxError;
-                break;
-            }
-            Refusal refusal;
-            if (!plan.prepare(*this, VertexId{v}, refusal))
-            {
-                if (refusal != Refusal::NotRemovable)
+                if (double(queue_.topKey()) > max_error)
+                {
+                    report_.stop = StopReason::MaxError;
+                    break;
+                }
+                Plan* plan = plans_.find(v);
+                Refusal refusal;
+                bool ok;
+                if (plan)
+                    ok = plan->connectivityAllows(*this, refusal);
+                else
+                {
+                    // The fan is as it was when measured, so this is the same plan again (unless
+                    // the connectivity around it changed, as above).
+                    ++report_.plans;
+                    ok = fallback.prepare(*this, VertexId{v}, refusal);
+                    plan = &fallback;
+                }
+                if (!ok)
+                {
                     ++report_.refused[size_t(refusal)];
-                queue_.erase(v); // back when a neighbour's removal changes its fan
+                    queue_.erase(v); // back when a neighbour's removal changes its fan
+                    plans_.release(v);
+                    measured_[v] = 0;
+                    continue;
+                }
+                level_ = plan->error;
+                queue_.erase(v);
+                apply(*plan);
+                plans_.release(v);
+                if (options_.progress && (report_.removed_vertices & 4095) == 0)
+                    options_.progress(std::min(1.0, double(start_faces - alive_faces_) /
+                                                        double(std::max<size_t>(1, start_faces - target))));
                 continue;
             }
-            if (!measured_[v])
+
+            const int count = unmeasuredAhead(batch, kBatch);
+            Plan* slots[kBatch];
+            for (int i = 0; i < count; ++i)
+                slots[i] = plans_.acquire(batch[i]);
+            measure(batch, slots, count);
+            report_.plans += size_t(count);
+            for (int i = 0; i < count; ++i)
             {
-                measured_[v] = 1;
-                queue_.set(v, plan.error);
-                if (queue_.top() != v)
+                const uint32_t u = batch[i];
+                if (!slots[i]->prepared)
+                {
+                    if (slots[i]->why_not != Refusal::NotRemovable)
+                        ++report_.refused[size_t(slots[i]->why_not)];
+                    queue_.erase(u); // back when a neighbour's removal changes its fan
+                    plans_.release(u);
                     continue;
+                }
+                measured_[u] = 1;
+                queue_.set(u, slots[i]->error);
             }
-            level_ = plan.error;
-            queue_.erase(v);
-            apply(plan);
-            if (options_.progress && (report_.removed_vertices & 4095) == 0)
-                options_.progress(std::min(1.0, double(start_faces - alive_faces_) /
-                                                    double(std::max<size_t>(1, start_faces - target))));
         }
+        stopWorker();
         if (queue_.empty() && alive_faces_ <= target)
             report_.stop = StopReason::TargetTriangles;
         else if (queue_.empty() && report_.refused[size_t(Refusal::ErrorLimit)] > 0)
             report_.stop = StopReason::MaxError;
     }
 
-    BaseMesh extract() const;
-    void buildCoverSets(const std::vector<uint32_t>& alive, BaseMesh& base) const;
+    ~Decimator()
+    {
+        stopWorker();
+        if (input_indexer_.joinable())
+            input_indexer_.join();
+    }
+
+    // Starts indexInput() on a second thread; buildCoverSets() waits for it.
+    void startInputIndex()
+    {
+        input_indexer_ = std::thread([this] { indexInput(); });
+    }
+
+    BaseMesh extract();
 
     VertexClass classifyInput(uint32_t input_vertex) const
     {
@@ -373,10 +518,10 @@ private:
                 positions_[i] = input.positions[keyed[i].second];
             }
         }
-        vertex_faces_.assign(positions_.size(), {});
+        vertex_faces_.reset(positions_.size());
         feature_neighbours_.assign(positions_.size(), {});
+        has_features_.assign(positions_.size(), 0);
         removed_.assign(positions_.size(), 0);
-        point_next_.assign(positions_.size(), kNoPoint);
         faces_.reserve(kept.size() * 2);
         input_faces_.resize(leaf_count_);
         leaf_kept_.assign(leaf_count_, 0);
@@ -446,25 +591,36 @@ private:
         return glm::cross(positions_[v[1]] - positions_[v[0]], positions_[v[2]] - positions_[v[0]]);
     }
 
-    void addFace(const std::array<uint32_t, 3>& f, float error, uint32_t cover)
+    // Adds a face in the slot of a face killed before (the last removal's, so that a fan's faces
+    // stay near each other in memory) or at the end; returns its id.
+    uint32_t addFace(const std::array<uint32_t, 3>& f, float error, uint32_t cover)
     {
-        uint32_t id = uint32_t(faces_.size());
-        faces_.push_back(f);
-        face_data_.push_back({error, cover, kNoPoint, 1});
+        uint32_t id;
+        if (!free_faces_.empty())
+        {
+            id = free_faces_.back();
+            free_faces_.pop_back();
+            faces_[id] = f;
+            face_data_[id] = {error, cover, 0, 0, 1};
+        }
+        else
+        {
+            id = uint32_t(faces_.size());
+            faces_.push_back(f);
+            face_data_.push_back({error, cover, 0, 0, 1});
+        }
         for (int k = 0; k < 3; ++k)
-            vertex_faces_[f[k]].push_back({id, f[(k + 1) % 3], f[(k + 2) % 3]});
+            vertex_faces_.push(f[k], {id, f[(k + 1) % 3], f[(k + 2) % 3]});
         ++alive_faces_;
+        return id;
     }
 
     void killFace(FaceId f)
     {
         face_data_[f.index].alive = 0;
         for (uint32_t v : faces_[f.index])
-        {
-            auto& list = vertex_faces_[v];
-            list.erase(
-                std::find_if(list.begin(), list.end(), [&](const Corner& c) { return c.face == f.index; }));
-        }
+            vertex_faces_.erase(v, f.index);
+        free_faces_.push_back(f.index);
         --alive_faces_;
     }
 
@@ -472,6 +628,7 @@ private:
     {
         feature_neighbours_[a].push_back(b);
         feature_neighbours_[b].push_back(a);
+        has_features_[a] = has_features_[b] = 1;
     }
 
     void removeFeature(uint32_t a, uint32_t b)
@@ -484,10 +641,14 @@ private:
         };
         drop(feature_neighbours_[a], b);
         drop(feature_neighbours_[b], a);
+        has_features_[a] = !feature_neighbours_[a].empty();
+        has_features_[b] = !feature_neighbours_[b].empty();
     }
 
     bool isFeature(uint32_t a, uint32_t b) const
     {
+        if (!has_features_[a])
+            return false;
         const auto& list = feature_neighbours_[a];
         return std::find(list.begin(), list.end(), b) != list.end();
     }
@@ -495,16 +656,16 @@ private:
     // An edge (a, b) on some face other than those listed.
     bool edgeExists(uint32_t a, uint32_t b) const
     {
-        for (const Corner& c : vertex_faces_[a])
-            if (c.next == b || c.prev == b)
+        for (const Corner* c = vertex_faces_.begin(a); c != vertex_faces_.end(a); ++c)
+            if (c->next == b || c->prev == b)
                 return true;
         return false;
     }
 
     bool faceExists(uint32_t a, uint32_t b, uint32_t c) const
     {
-        for (const Corner& k : vertex_faces_[a])
-            if ((k.next == b && k.prev == c) || (k.next == c && k.prev == b))
+        for (const Corner* k = vertex_faces_.begin(a); k != vertex_faces_.end(a); ++k)
+            if ((k->next == b && k->prev == c) || (k->next == c && k->prev == b))
                 return true;
         return false;
     }
@@ -515,9 +676,9 @@ private:
     void buildFan(VertexId vid, Fan& fan) const
     {
         const uint32_t v = vid.index;
-        const auto& faces = vertex_faces_[v];
+        const Corner* faces = vertex_faces_.begin(v);
         fan = Fan();
-        const int n = int(faces.size());
+        const int n = int(vertex_faces_.size(v));
         if (n == 0 || n >= kMaxRing)
             return; // Complex: nothing to do, or too big a hole
 
@@ -653,9 +814,10 @@ private:
     // before) comes back at the current error level, to be measured soon.
     void touch(uint32_t v)
     {
-        if (removed_[v] || vertex_faces_[v].empty())
+        if (removed_[v] || vertex_faces_.empty(v))
             return;
         measured_[v] = 0;
+        plans_.release(v);
         if (!queue_.contains(v))
             queue_.set(v, level_);
     }
@@ -739,13 +901,190 @@ private:
         Fan fan;
         Triangulation tri;
         bool feature_split = false;
-        float error = 0.0f; // largest distance of the original vertices over the fan to the new patch
-        float bound = 0.0f; // conservative bound of the new triangles' distance to the input
-        std::vector<std::pair<uint32_t, uint32_t>> assignment;    // original vertex -> new triangle
-        std::vector<std::array<glm::vec3, 3>> old_fan, new_patch; // scratch
+        float error = 0.0f;    // largest distance of the original vertices over the fan to the new patch
+        float bound = 0.0f;    // conservative bound of the new triangles' distance to the input
+        bool prepared = false; // the last prepare() succeeded
+        Refusal why_not = Refusal::NotRemovable;                   // else why not
+        std::vector<std::pair<TrackedPoint, uint32_t>> assignment; // original vertex -> new triangle
+        std::vector<std::array<glm::vec3, 3>> old_fan, new_patch;  // scratch
 
         bool prepare(const Decimator& d, VertexId v, Refusal& refusal);
+        // The checks that look beyond the fan: the hole's new edges must not exist elsewhere.
+        // A removal away from the fan can change their outcome without touching the fan's
+        // vertices, so a kept plan is checked again before it is applied.
+        bool connectivityAllows(const Decimator& d, Refusal& refusal) const;
     };
+
+    // ---- measuring ahead ----
+
+    static constexpr int kBatch = 8;          // vertices measured together
+    static constexpr size_t kPlanCache = 256; // plans kept for measured vertices
+
+    // Plans of measured vertices, kept until the vertex goes or its fan changes; the oldest is
+    // evicted when all are taken (its vertex is planned again when it comes up).
+    class PlanCache
+    {
+    public:
+        void init(size_t slots, size_t vertex_count)
+        {
+            plans_.assign(slots, Plan());
+            owner_.assign(slots, kNoPoint);
+            slot_of_.assign(vertex_count, kNoPoint);
+            next_ = 0;
+        }
+        Plan* find(uint32_t v) { return slot_of_[v] == kNoPoint ? nullptr : &plans_[slot_of_[v]]; }
+        Plan* acquire(uint32_t v)
+        {
+            const uint32_t s = next_;
+            next_ = uint32_t((next_ + 1) % plans_.size());
+            if (owner_[s] != kNoPoint)
+                slot_of_[owner_[s]] = kNoPoint;
+            owner_[s] = v;
+            slot_of_[v] = s;
+            return &plans_[s];
+        }
+        void release(uint32_t v)
+        {
+            if (slot_of_.empty() || slot_of_[v] == kNoPoint)
+                return;
+            owner_[slot_of_[v]] = kNoPoint;
+            slot_of_[v] = kNoPoint;
+        }
+
+    private:
+        std::vector<Plan> plans_;
+        std::vector<uint32_t> owner_;   // slot -> vertex
+        std::vector<uint32_t> slot_of_; // vertex -> slot
+        uint32_t next_ = 0;
+    };
+
+    // Up to `limit` unmeasured vertices among the smallest keys, in key order, the top first: a
+    // best-first walk of the heap's tree that leaves the heap alone.
+    int unmeasuredAhead(uint32_t* out, int limit) const
+    {
+        struct Candidate
+        {
+            float key;
+            uint32_t vertex;
+            size_t index;
+        };
+        constexpr int kVisits = 4 * kBatch;
+        // A min-heap of the walk's frontier by (key, vertex), the heap's own order.
+        auto after = [](const Candidate& a, const Candidate& b)
+        {
+            return a.key != b.key ? a.key > b.key : a.vertex > b.vertex;
+        };
+        Candidate open[2 * kVisits + 1];
+        int open_count = 0, count = 0;
+        open[open_count++] = {queue_.keyAt(0), queue_.vertexAt(0), 0};
+        for (int visit = 0; visit < kVisits && open_count > 0 && count < limit; ++visit)
+        {
+            std::pop_heap(open, open + open_count, after);
+            const Candidate c = open[--open_count];
+            if (!measured_[c.vertex])
+                out[count++] = c.vertex;
+            for (size_t child = 2 * c.index + 1; child <= 2 * c.index + 2; ++child)
+                if (child < queue_.size())
+                {
+                    open[open_count++] = {queue_.keyAt(child), queue_.vertexAt(child), child};
+                    std::push_heap(open, open + open_count, after);
+                }
+        }
+        return count;
+    }
+
+    // Plans the removals of batch[0..count) into slots[0..count), on this thread and the measuring
+    // thread. prepare() only reads the mesh, and each plan is written by one thread, so the
+    // result does not depend on how the work was shared.
+    void measure(const uint32_t* batch, Plan* const* slots, int count)
+    {
+        if (!worker_.joinable() || count < 2)
+        {
+            for (int i = 0; i < count; ++i)
+                slots[i]->prepared = slots[i]->prepare(*this, VertexId{batch[i]}, slots[i]->why_not);
+            return;
+        }
+        std::copy(batch, batch + count, job_batch_);
+        std::copy(slots, slots + count, job_slots_);
+        done_.store(0, std::memory_order_relaxed);
+        ++job_;
+        const uint64_t job = job_;
+        job_state_.store((job << 32) | (uint64_t(count) << 16), std::memory_order_release);
+        int index;
+        while (claim(job, index))
+        {
+            measureOne(index);
+            done_.fetch_add(1, std::memory_order_release);
+        }
+        while (done_.load(std::memory_order_acquire) != count)
+            spinPause();
+    }
+
+    static void spinPause()
+    {
+#if defined(__x86_64__) || defined(__i386__)
+        __builtin_ia32_pause();
+#endif
+    }
+
+    void measureOne(int i)
+    {
+        Plan& plan = *job_slots_[i];
+        plan.prepared = plan.prepare(*this, VertexId{job_batch_[i]}, plan.why_not);
+    }
+
+    // Takes the next item of job `job`: the state packs (job, count, next) so that a claim made
+    // for a finished job fails.
+    bool claim(uint64_t job, int& index)
+    {
+        uint64_t state = job_state_.load(std::memory_order_acquire);
+        while ((state >> 32) == job && (state & 0xffff) < ((state >> 16) & 0xffff))
+            if (job_state_.compare_exchange_weak(state, state + 1, std::memory_order_acq_rel))
+            {
+                index = int(state & 0xffff);
+                return true;
+            }
+        return false;
+    }
+
+    void workerLoop()
+    {
+        uint64_t seen = 0;
+        int idle = 0;
+        while (!stop_worker_.load(std::memory_order_relaxed))
+        {
+            const uint64_t job = job_state_.load(std::memory_order_acquire) >> 32;
+            int index;
+            if (job != seen && claim(job, index))
+            {
+                do
+                {
+                    measureOne(index);
+                    done_.fetch_add(1, std::memory_order_release);
+                } while (claim(job, index));
+                seen = job;
+                idle = 0;
+                continue;
+            }
+            if (++idle < 20000)
+                spinPause();
+            else
+                std::this_thread::yield();
+        }
+    }
+
+    void startWorker()
+    {
+        if (threadCount(options_.threads, 2) > 1)
+            worker_ = std::thread([this] { workerLoop(); });
+    }
+    void stopWorker()
+    {
+        if (!worker_.joinable())
+            return;
+        stop_worker_.store(true, std::memory_order_relaxed);
+        worker_.join();
+    }
 
     void apply(const Plan& plan)
     {
@@ -762,17 +1101,13 @@ private:
                 node_children_.end())
                 node_children_.push_back(child);
         }
+        free_faces_.clear();
         for (int i = 0; i < fan.face_count; ++i)
             killFace(FaceId{fan.faces[i]});
-        const uint32_t first_new = uint32_t(faces_.size());
-        for (const auto& t : plan.tri.triangles)
-            addFace(t, plan.bound, cover);
-        for (const auto& [point, triangle] : plan.assignment)
-        {
-            uint32_t f = first_new + triangle;
-            point_next_[point] = face_data_[f].points;
-            face_data_[f].points = point;
-        }
+        uint32_t new_faces[kMaxRing];
+        for (size_t t = 0; t < plan.tri.triangles.size(); ++t)
+            new_faces[t] = addFace(plan.tri.triangles[t], plan.bound, cover);
+        placePoints(plan, new_faces);
 
         while (!feature_neighbours_[v].empty())
             removeFeature(v, feature_neighbours_[v].back());
@@ -788,6 +1123,45 @@ private:
             touch(fan.ring[i]);
     }
 
+    // Gives each new face of an applied plan its run of points (the fan's points and the removed
+    // vertex, each on the new triangle nearest to it).
+    void placePoints(const Plan& plan, const uint32_t* new_faces)
+    {
+        const size_t triangles = plan.tri.triangles.size();
+        uint32_t count[kMaxRing] = {}, next[kMaxRing];
+        for (const auto& a : plan.assignment)
+            ++count[a.second];
+        if (points_.size() + plan.assignment.size() > 4 * live_points_ + (1u << 20))
+            compactPoints();
+        uint32_t begin = uint32_t(points_.size());
+        for (size_t t = 0; t < triangles; ++t)
+        {
+            face_data_[new_faces[t]].point_begin = next[t] = begin;
+            face_data_[new_faces[t]].point_count = count[t];
+            begin += count[t];
+        }
+        points_.resize(begin);
+        for (const auto& a : plan.assignment)
+            points_[next[a.second]++] = a.first;
+        live_points_ += 1; // the fan's points moved; the removed vertex joined them
+    }
+
+    void compactPoints()
+    {
+        std::vector<TrackedPoint>& compact = points_spare_;
+        compact.clear();
+        for (FaceData& face : face_data_)
+        {
+            if (!face.alive)
+                continue;
+            const uint32_t begin = uint32_t(compact.size());
+            compact.insert(compact.end(), points_.begin() + face.point_begin,
+                           points_.begin() + face.point_begin + face.point_count);
+            face.point_begin = begin;
+        }
+        points_.swap(compact);
+    }
+
     const DecimateOptions& options_;
     DecimateReport& report_;
     double max_error_ = INFINITY;
@@ -800,23 +1174,24 @@ private:
     // What a removal reads of each fan face, packed so that one cache line holds it.
     struct FaceData
     {
-        float error;     // bound of the face's distance to the input
-        uint32_t cover;  // cover node: < leaf_count_ an input triangle, else a merge node
-        uint32_t points; // first removed vertex listed on the face, or kNoPoint
+        float error;                       // bound of the face's distance to the input
+        uint32_t cover;                    // cover node: < leaf_count_ an input triangle, else a merge node
+        uint32_t point_begin, point_count; // the face's run of points_
         uint32_t alive;
     };
     std::vector<FaceData> face_data_;
-    // A face seen from one of its corners: (v, next, prev) in winding order.
-    struct Corner
-    {
-        uint32_t face, next, prev;
-    };
-    std::vector<std::vector<Corner>> vertex_faces_;
+    std::vector<uint32_t> free_faces_; // slots of the faces the current removal killed
+    CornerTable vertex_faces_;
     std::vector<std::vector<uint32_t>> feature_neighbours_;
+    std::vector<uint8_t> has_features_; // dense: most vertices have no feature edge
     std::vector<uint8_t> removed_;
     size_t alive_faces_ = 0;
-    // Removed original vertices, each listed on the current face nearest to it.
-    std::vector<uint32_t> point_next_; // per vertex: the next vertex on the same face's list
+    // Removed original vertices, each listed on the current face nearest to it: a face's points
+    // are one run of this array, so that a plan reads them in a row (a removal hands all the
+    // fan's points to the new triangles, whose runs go at the end; the array is compacted when
+    // it holds mostly runs of dead faces).
+    std::vector<TrackedPoint> points_, points_spare_; // the spare is the compaction's target
+    size_t live_points_ = 0;
 
     uint32_t leaf_count_ = 0;
     std::vector<std::array<uint32_t, 3>> input_faces_; // per leaf (input triangle)
@@ -825,10 +1200,46 @@ private:
     std::vector<uint32_t> node_begin_;    // merge node m's children start at node_children_[node_begin_[m]]
     std::vector<uint32_t> node_children_; // ... and end where the next node's start
 
+    // The input's triangles in Morton order and their BVH, for the cover sets; built on a second
+    // thread while the removals run (they read only the cleaned input).
+    struct InputIndex
+    {
+        std::vector<uint32_t> order, position; // as CoverSets
+        std::vector<uint32_t> kept_leaf;       // BVH triangle -> input triangle
+        std::unique_ptr<TriangleBvh> bvh;
+    };
+    void indexInput();
+    void buildCoverSets(const std::vector<uint32_t>& alive, BaseMesh& base);
+    InputIndex input_index_;
+    std::thread input_indexer_;
+
+    PlanCache plans_;
+    std::thread worker_; // the measuring thread
+    std::atomic<uint64_t> job_state_{0};
+    std::atomic<int> done_{0};
+    std::atomic<bool> stop_worker_{false};
+    uint64_t job_ = 0;
+    uint32_t job_batch_[kBatch] = {};
+    Plan* job_slots_[kBatch] = {};
+
     VertexHeap queue_;
     std::vector<uint8_t> measured_; // the vertex's key is the measured error of its current fan
     float level_ = 0.0f;            // error of the latest removal
 };
+
+bool Decimator::Plan::connectivityAllows(const Decimator& d, Refusal& refusal) const
+{
+    refusal = Refusal::Topology;
+    if (!fan.closed && d.edgeExists(fan.ring[0], fan.ring[fan.k - 1]))
+        return false;
+    refusal = Refusal::DuplicateEdge;
+    for (const auto& e : tri.diagonals)
+        if (d.edgeExists(e[0], e[1]))
+            return false;
+    if (fan.closed && fan.k == 3 && d.faceExists(fan.ring[0], fan.ring[1], fan.ring[2]))
+        return false; // the last face of a tetrahedron-like closed piece
+    return true;
+}
 
 bool Decimator::Plan::prepare(const Decimator& d, VertexId v, Refusal& refusal)
 {
@@ -878,12 +1289,8 @@ bool Decimator::Plan::prepare(const Decimator& d, VertexId v, Refusal& refusal)
         if (triangleQuality(a, b, c) < float(d.options_.min_triangle_quality))
             return false;
     }
-    refusal = Refusal::DuplicateEdge;
-    for (const auto& e : tri.diagonals)
-        if (d.edgeExists(e[0], e[1]))
-            return false;
-    if (fan.closed && fan.k == 3 && d.faceExists(fan.ring[0], fan.ring[1], fan.ring[2]))
-        return false; // the last face of a tetrahedron-like closed piece
+    if (!connectivityAllows(d, refusal))
+        return false;
 
     // Each new triangle against the old triangle nearest to its centroid (the one it replaces
     // there): it may turn by at most max_normal_angle. The centroid's distance to the old fan is
@@ -937,9 +1344,9 @@ bool Decimator::Plan::prepare(const Decimator& d, VertexId v, Refusal& refusal)
     // Measured error: every original vertex removed so far over the fan, and v itself, against
     // the new patch; each goes to the new triangle nearest to it.
     error = 0.0f;
-    auto track = [&](uint32_t point)
+    auto track = [&](const TrackedPoint& point)
     {
-        const glm::vec3& p = d.positions_[point];
+        const glm::vec3& p = point.position;
         float best = INFINITY;
         uint32_t best_t = 0;
         for (uint32_t t = 0; t < new_patch.size(); ++t)
@@ -952,11 +1359,14 @@ bool Decimator::Plan::prepare(const Decimator& d, VertexId v, Refusal& refusal)
         assignment.push_back({point, best_t});
         error = std::max(error, best);
     };
-    track(v.index);
+    track({d.positions_[v.index], v.index});
     const float v_distance_sq = error;
     for (int i = 0; i < fan.face_count; ++i)
-        for (uint32_t p = d.face_data_[fan.faces[i]].points; p != kNoPoint; p = d.point_next_[p])
-            track(p);
+    {
+        const FaceData& face = d.face_data_[fan.faces[i]];
+        for (uint32_t p = face.point_begin; p < face.point_begin + face.point_count; ++p)
+            track(d.points_[p]);
+    }
     error = std::sqrt(error);
 
     // The bound: how far the new patch strays from the old fan (at v and at the new triangles'
@@ -970,51 +1380,54 @@ bool Decimator::Plan::prepare(const Decimator& d, VertexId v, Refusal& refusal)
     return true;
 }
 
-void Decimator::buildCoverSets(const std::vector<uint32_t>& alive, BaseMesh& base) const
+void Decimator::indexInput()
 {
-    CoverSets& covers = base.covers;
     const uint32_t n = leaf_count_;
-
-    const std::vector<uint8_t>& kept = leaf_kept_;
     Mesh kept_mesh;
     kept_mesh.positions = positions_;
-    std::vector<uint32_t> kept_leaf;
     for (uint32_t t = 0; t < n; ++t)
-        if (kept[t])
+        if (leaf_kept_[t])
         {
             kept_mesh.indices.insert(kept_mesh.indices.end(), input_faces_[t].begin(), input_faces_[t].end());
-            kept_leaf.push_back(t);
+            input_index_.kept_leaf.push_back(t);
         }
-    // The input's BVH (for the closure below) builds on a second thread meanwhile.
-    std::unique_ptr<TriangleBvh> input_bvh;
-    std::thread bvh_builder([&] { input_bvh = std::make_unique<TriangleBvh>(kept_mesh); });
 
     // Morton order of the kept input triangles' centroids.
     Bounds centroid_box;
     std::vector<glm::vec3> centroid(n);
     for (uint32_t t = 0; t < n; ++t)
-        if (kept[t])
+        if (leaf_kept_[t])
         {
             const auto& v = input_faces_[t];
             centroid[t] = (positions_[v[0]] + positions_[v[1]] + positions_[v[2]]) / 3.0f;
             centroid_box.extend(centroid[t]);
         }
-    glm::vec3 extent = glm::max(centroid_box.size(), glm::vec3(1e-30f));
+    const glm::vec3 extent = glm::max(centroid_box.size(), glm::vec3(1e-30f));
     std::vector<std::pair<uint32_t, uint32_t>> keyed;
     keyed.reserve(n);
     for (uint32_t t = 0; t < n; ++t)
-        if (kept[t])
-        {
+        if (leaf_kept_[t])
             keyed.push_back({mortonCode((centroid[t] - centroid_box.min) / extent), t});
-        }
     std::sort(keyed.begin(), keyed.end());
-    covers.order.resize(keyed.size());
-    covers.position.assign(n, UINT32_MAX);
+    input_index_.order.resize(keyed.size());
+    input_index_.position.assign(n, UINT32_MAX);
     for (uint32_t p = 0; p < keyed.size(); ++p)
     {
-        covers.order[p] = keyed[p].second;
-        covers.position[keyed[p].second] = p;
+        input_index_.order[p] = keyed[p].second;
+        input_index_.position[keyed[p].second] = p;
     }
+    input_index_.bvh = std::make_unique<TriangleBvh>(kept_mesh);
+}
+
+void Decimator::buildCoverSets(const std::vector<uint32_t>& alive, BaseMesh& base)
+{
+    CoverSets& covers = base.covers;
+    const uint32_t n = leaf_count_;
+    input_indexer_.join();
+    covers.order = std::move(input_index_.order);
+    covers.position = std::move(input_index_.position);
+    const std::vector<uint32_t>& kept_leaf = input_index_.kept_leaf;
+    const TriangleBvh& input_bvh = *input_index_.bvh;
 
     // Range lists bottom-up, in creation order (children are always older than their parents):
     // a merge node's list is the union of its children's, coalesced. Lists follow Morton order,
@@ -1041,7 +1454,7 @@ void Decimator::buildCoverSets(const std::vector<uint32_t>& alive, BaseMesh& bas
     {
         return node < n ? leafBounds(node) : node_bounds[node - n];
     };
-    std::vector<Range> gathered;
+    std::vector<Range> gathered, merged;
     auto coalesce = [](std::vector<Range>& ranges, std::vector<Range>& out)
     {
         std::sort(ranges.begin(), ranges.end(),
@@ -1055,29 +1468,56 @@ void Decimator::buildCoverSets(const std::vector<uint32_t>& alive, BaseMesh& bas
                 out.push_back(r);
         }
     };
+    // Appends r to a sorted, coalesced list.
+    auto append = [](std::vector<Range>& out, const Range& r)
+    {
+        if (!out.empty() && r.begin <= out.back().end)
+            out.back().end = std::max(out.back().end, r.end);
+        else
+            out.push_back(r);
+    };
+    // out = a | b, both sorted and coalesced: linear in their lengths.
+    auto unite = [&](const std::vector<Range>& a, const std::vector<Range>& b, std::vector<Range>& out)
+    {
+        out.clear();
+        out.reserve(a.size() + b.size());
+        size_t i = 0, j = 0;
+        while (i < a.size() || j < b.size())
+            append(out, j == b.size() || (i < a.size() && a[i].begin < b[j].begin) ? a[i++] : b[j++]);
+    };
+    const auto byBegin = [](const Range& a, const Range& b)
+    {
+        return a.begin < b.begin;
+    };
     for (uint32_t m = 0; m < merge_nodes; ++m)
     {
-        gathered.clear();
         const uint32_t *first, *last;
         childrenOf(m, first, last);
+        // The leaf children, sorted, are one list; each merge child's list is another. Most nodes
+        // have a handful of children, so the lists are united pairwise, each step linear.
+        gathered.clear();
+        for (const uint32_t* c = first; c != last; ++c)
+            if (*c < n)
+                gathered.push_back({covers.position[*c], covers.position[*c] + 1});
+        std::sort(gathered.begin(), gathered.end(), byBegin);
+        std::vector<Range>& list = lists[m];
+        list.clear();
+        for (const Range& r : gathered)
+            append(list, r);
         for (const uint32_t* c = first; c != last; ++c)
         {
             if (*c < n)
-            {
-                uint32_t p = covers.position[*c];
-                gathered.push_back({p, p + 1});
                 continue;
-            }
-            const std::vector<Range>& child = lists[*c - n];
-            gathered.insert(gathered.end(), child.begin(), child.end());
+            unite(list, lists[*c - n], merged);
+            list.swap(merged);
         }
+        list.shrink_to_fit();
         for (const uint32_t* c = first; c != last; ++c)
         {
             Bounds child = boundsOf(*c);
             node_bounds[m].extend(child.min);
             node_bounds[m].extend(child.max);
         }
-        coalesce(gathered, lists[m]);
         for (const uint32_t* c = first; c != last; ++c)
             if (*c >= n && --uses[*c - n] == 0)
                 std::vector<Range>().swap(lists[*c - n]);
@@ -1090,7 +1530,6 @@ void Decimator::buildCoverSets(const std::vector<uint32_t>& alive, BaseMesh& bas
     // the input triangle nearest to each grid point joins the cover.
     constexpr int kGrid = 4;
 
-    bvh_builder.join();
     std::vector<Range> own;
     covers.range_offsets.push_back(0);
     for (uint32_t f : alive)
@@ -1110,7 +1549,7 @@ void Decimator::buildCoverSets(const std::vector<uint32_t>& alive, BaseMesh& bas
             {
                 const float u = float(i) / kGrid, w = float(j) / kGrid;
                 const uint32_t leaf =
-                    kept_leaf[input_bvh->closestPoint(a * (1.0f - u - w) + b * u + c * w).triangle];
+                    kept_leaf[input_bvh.closestPoint(a * (1.0f - u - w) + b * u + c * w).triangle];
                 const uint32_t p = covers.position[leaf];
                 auto it = std::upper_bound(gathered.begin(), gathered.end(), p,
                                            [](uint32_t x, const Range& r) { return x < r.end; });
@@ -1128,7 +1567,7 @@ void Decimator::buildCoverSets(const std::vector<uint32_t>& alive, BaseMesh& bas
     }
 }
 
-BaseMesh Decimator::extract() const
+BaseMesh Decimator::extract()
 {
     BaseMesh base;
     std::vector<uint32_t> remap(positions_.size(), UINT32_MAX);
@@ -1167,9 +1606,19 @@ BaseMesh decimate(const Mesh& input, const DecimateOptions& options, DecimateRep
 {
     auto start = std::chrono::steady_clock::now();
     DecimateReport report;
+    auto since = [](std::chrono::steady_clock::time_point t)
+    {
+        return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+    };
     Decimator decimator(input, options, report);
+    decimator.startInputIndex();
+    report.setup_seconds = since(start);
+    auto stage = std::chrono::steady_clock::now();
     decimator.run();
+    report.removal_seconds = since(stage);
+    stage = std::chrono::steady_clock::now();
     BaseMesh base = decimator.extract();
+    report.cover_seconds = since(stage);
 
     report.base_vertices = base.mesh.vertexCount();
     report.base_triangles = base.mesh.triangleCount();
@@ -1177,7 +1626,7 @@ BaseMesh decimate(const Mesh& input, const DecimateOptions& options, DecimateRep
     report.cover_ranges = base.covers.ranges.size();
     for (float e : base.triangle_error)
         report.error_bound = std::max(report.error_bound, double(e));
-    report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    report.seconds = since(start);
     if (report_out)
         *report_out = report;
     return base;

@@ -51,6 +51,10 @@ struct DecimateOptions
     // 1 for an equilateral triangle, 0 for a degenerate one.
     double min_triangle_quality = 0.01;
 
+    // Threads for the removal loop (0: all hardware threads; 1: this thread only). A second
+    // thread plans removals ahead; the result is the same for any count.
+    unsigned threads = 0;
+
     // Called now and then with the fraction of the work done (0 to 1), for a progress display.
     std::function<void(double)> progress;
 };
@@ -144,7 +148,11 @@ struct DecimateReport
     size_t cover_ranges = 0;        // index ranges that store them
     size_t cover_closure_added = 0; // input triangles added by the grid closure (see CoverSets)
     StopReason stop = StopReason::NoCandidates;
-    double seconds = 0.0;
+    size_t plans = 0;             // removals worked out (measured), applied or not
+    double seconds = 0.0;         // in all, and per stage:
+    double setup_seconds = 0.0;   // clean-up, feature edges, classification
+    double removal_seconds = 0.0; // the removal loop
+    double cover_seconds = 0.0;   // the base mesh's extraction and its cover sets
 };
 
 // Decimates `input` to a base mesh. Throws Error when the input has no usable triangle (empty or

@@ -141,6 +141,28 @@ TEST_CASE("decimate: keeps the topology of the bunny, fandisk and a holed torus 
     }
 }
 
+TEST_CASE("decimate: one thread and two give the same base mesh and cover sets")
+{
+    // The second thread plans removals ahead; what it plans must not depend on when it ran.
+    const Mesh bunny = readMesh(test::bunnyPath());
+    DecimateOptions options;
+    options.target_ratio = 0.01;
+    options.threads = 1;
+    DecimateReport serial_report, parallel_report;
+    const BaseMesh serial = decimate(bunny, options, &serial_report);
+    options.threads = 2;
+    const BaseMesh parallel = decimate(bunny, options, &parallel_report);
+    CHECK(serial.mesh.positions == parallel.mesh.positions);
+    CHECK(serial.mesh.indices == parallel.mesh.indices);
+    CHECK(serial.triangle_error == parallel.triangle_error);
+    CHECK(serial.feature_edges == parallel.feature_edges);
+    CHECK(serial.covers.range_offsets == parallel.covers.range_offsets);
+    CHECK(serial.covers.total() == parallel.covers.total());
+    CHECK(serial_report.plans == parallel_report.plans);
+    for (size_t r = 0; r < kRefusalCount; ++r)
+        CHECK(serial_report.refused[r] == parallel_report.refused[r]);
+}
+
 TEST_CASE("decimate: keeps the creases of fandisk and stays within its error bound")
 {
     const Mesh input = readMesh(test::fandiskPath());

@@ -68,7 +68,11 @@ int runBase(const std::vector<std::string>& argv)
         j.field("cover_total", report.cover_total)
             .field("cover_ranges", report.cover_ranges)
             .field("stop", stopReasonName(report.stop));
-        j.field("seconds", report.seconds);
+        j.field("plans", report.plans);
+        j.field("seconds", report.seconds)
+            .field("setup_seconds", report.setup_seconds)
+            .field("removal_seconds", report.removal_seconds)
+            .field("cover_seconds", report.cover_seconds);
         j.endObject();
         std::printf("%s\n", j.str().c_str());
         return 0;
