@@ -7,6 +7,7 @@ set(WAVELOD_COOKER_SOURCES
     bvh.cpp
     distance.cpp
     decimate.cpp
+    cover_merge.cpp
     range_image.cpp
     reconstruct.cpp
     regular_mesh.cpp

@@ -3,6 +3,7 @@
 #include "decimate.h"
 
 #include "bvh.h"
+#include "cover_merge.h"
 #include "error.h"
 #include "parallel.h"
 
@@ -352,7 +353,6 @@ public:
         // Both arenas at their largest (see placePoints), so that they never move or grow.
         points_.reserve(4 * positions_.size() + (1u << 20) + kMaxRing * kMaxRing);
         points_spare_.reserve(points_.capacity());
-        startWorker();
         Plan fallback; // for a measured vertex whose plan was evicted from the cache
         uint32_t batch[kBatch];
         while (!queue_.empty())
@@ -422,24 +422,22 @@ public:
                 queue_.set(u, slots[i]->error);
             }
         }
-        stopWorker();
         if (queue_.empty() && alive_faces_ <= target)
             report_.stop = StopReason::TargetTriangles;
         else if (queue_.empty() && report_.refused[size_t(Refusal::ErrorLimit)] > 0)
             report_.stop = StopReason::MaxError;
     }
 
-    ~Decimator()
-    {
-        stopWorker();
-        if (input_indexer_.joinable())
-            input_indexer_.join();
-    }
+    ~Decimator() { stopWorker(); }
 
-    // Starts indexInput() on a second thread; buildCoverSets() waits for it.
-    void startInputIndex()
+    // Starts the second thread (when there are two): it indexes the input for the cover sets,
+    // then plans removals ahead (see measure) and merges cover sets (see CoverDag) as the removal
+    // loop makes them.
+    void startWorker()
     {
-        input_indexer_ = std::thread([this] { indexInput(); });
+        dag_.reset(leaf_count_, positions_.size(), positions_.size() * kMaxRing);
+        if (threadCount(options_.threads, 2) > 1)
+            worker_ = std::thread([this] { workerLoop(); });
     }
 
     BaseMesh extract();
@@ -1049,6 +1047,8 @@ private:
 
     void workerLoop()
     {
+        indexInput();
+        index_ready_.store(true, std::memory_order_release);
         uint64_t seen = 0;
         int idle = 0;
         while (!stop_worker_.load(std::memory_order_relaxed))
@@ -1066,6 +1066,12 @@ private:
                 idle = 0;
                 continue;
             }
+            if (dag_.hasWork())
+            {
+                dag_.mergeNext();
+                idle = 0;
+                continue;
+            }
             if (++idle < 20000)
                 spinPause();
             else
@@ -1073,11 +1079,6 @@ private:
         }
     }
 
-    void startWorker()
-    {
-        if (threadCount(options_.threads, 2) > 1)
-            worker_ = std::thread([this] { workerLoop(); });
-    }
     void stopWorker()
     {
         if (!worker_.joinable())
@@ -1092,15 +1093,23 @@ private:
         const Fan& fan = plan.fan;
 
         // The new triangles share one cover node holding the fan's covers (the paper's union rule).
-        uint32_t cover = uint32_t(leaf_count_ + node_begin_.size());
-        node_begin_.push_back(uint32_t(node_children_.size()));
+        // A child whose last face dies here is used by no later node: the merger frees its list.
+        uint32_t children[kMaxRing];
+        int child_count = 0;
         for (int i = 0; i < fan.face_count; ++i)
         {
-            uint32_t child = face_data_[fan.faces[i]].cover;
-            if (std::find(node_children_.begin() + node_begin_.back(), node_children_.end(), child) ==
-                node_children_.end())
-                node_children_.push_back(child);
+            const uint32_t child = face_data_[fan.faces[i]].cover;
+            if (child >= leaf_count_)
+                --node_faces_[child - leaf_count_];
+            if (std::find(children, children + child_count, child) == children + child_count)
+                children[child_count++] = child;
         }
+        const uint32_t cover = dag_.beginNode();
+        for (int i = 0; i < child_count; ++i)
+            dag_.addChild(children[i],
+                          children[i] >= leaf_count_ && node_faces_[children[i] - leaf_count_] == 0);
+        node_faces_.push_back(uint32_t(plan.tri.triangles.size()));
+        dag_.endNode();
         free_faces_.clear();
         for (int i = 0; i < fan.face_count; ++i)
             killFace(FaceId{fan.faces[i]});
@@ -1197,21 +1206,22 @@ private:
     std::vector<std::array<uint32_t, 3>> input_faces_; // per leaf (input triangle)
     std::vector<uint8_t> leaf_kept_;                   // survived the clean-up
 
-    std::vector<uint32_t> node_begin_;    // merge node m's children start at node_children_[node_begin_[m]]
-    std::vector<uint32_t> node_children_; // ... and end where the next node's start
+    CoverDag dag_;
+    std::vector<uint32_t> node_faces_; // per merge node: its faces still alive
 
-    // The input's triangles in Morton order and their BVH, for the cover sets; built on a second
-    // thread while the removals run (they read only the cleaned input).
+    // The input's triangles in Morton order, their boxes and their BVH, for the cover sets;
+    // built on the second thread while the removals run (they read only the cleaned input).
     struct InputIndex
     {
         std::vector<uint32_t> order, position; // as CoverSets
+        std::vector<Bounds> leaf_bounds;       // per input triangle
         std::vector<uint32_t> kept_leaf;       // BVH triangle -> input triangle
         std::unique_ptr<TriangleBvh> bvh;
     };
     void indexInput();
     void buildCoverSets(const std::vector<uint32_t>& alive, BaseMesh& base);
     InputIndex input_index_;
-    std::thread input_indexer_;
+    std::atomic<bool> index_ready_{false}; // indexInput() has finished on the second thread
 
     PlanCache plans_;
     std::thread worker_; // the measuring thread
@@ -1416,45 +1426,32 @@ void Decimator::indexInput()
         input_index_.order[p] = keyed[p].second;
         input_index_.position[keyed[p].second] = p;
     }
+    input_index_.leaf_bounds.resize(n);
+    for (uint32_t t = 0; t < n; ++t)
+        input_index_.leaf_bounds[t] = leafBounds(t);
+    dag_.startMerging(&input_index_.position, &input_index_.leaf_bounds);
     input_index_.bvh = std::make_unique<TriangleBvh>(kept_mesh);
 }
 
 void Decimator::buildCoverSets(const std::vector<uint32_t>& alive, BaseMesh& base)
 {
+    using Range = CoverSets::Range;
     CoverSets& covers = base.covers;
-    const uint32_t n = leaf_count_;
-    input_indexer_.join();
-    covers.order = std::move(input_index_.order);
-    covers.position = std::move(input_index_.position);
+    if (worker_.joinable())
+    {
+        // The second thread has merged as it went; it finishes what is left.
+        while (!index_ready_.load(std::memory_order_acquire) || !dag_.done())
+            std::this_thread::yield();
+        stopWorker();
+    }
+    else
+    {
+        indexInput();
+        dag_.mergeAll();
+    }
     const std::vector<uint32_t>& kept_leaf = input_index_.kept_leaf;
     const TriangleBvh& input_bvh = *input_index_.bvh;
-
-    // Range lists bottom-up, in creation order (children are always older than their parents):
-    // a merge node's list is the union of its children's, coalesced. Lists follow Morton order,
-    // so they stay short, and the work is proportional to ranges, not to covered triangles. A
-    // child's list is freed once its last parent has used it.
-    using Range = CoverSets::Range;
-    const uint32_t merge_nodes = uint32_t(node_begin_.size());
-    auto childrenOf = [&](uint32_t m, const uint32_t*& first, const uint32_t*& last)
-    {
-        first = node_children_.data() + node_begin_[m];
-        last = node_children_.data() + (m + 1 < merge_nodes ? node_begin_[m + 1] : node_children_.size());
-    };
-    std::vector<uint32_t> uses(merge_nodes, 0);
-    for (uint32_t c : node_children_)
-        if (c >= n)
-            ++uses[c - n];
-    for (uint32_t f : alive)
-        if (face_data_[f].cover >= n)
-            ++uses[face_data_[f].cover - n];
-
-    std::vector<std::vector<Range>> lists(merge_nodes);
-    std::vector<Bounds> node_bounds(merge_nodes);
-    auto boundsOf = [&](uint32_t node)
-    {
-        return node < n ? leafBounds(node) : node_bounds[node - n];
-    };
-    std::vector<Range> gathered, merged;
+    std::vector<Range> gathered;
     auto coalesce = [](std::vector<Range>& ranges, std::vector<Range>& out)
     {
         std::sort(ranges.begin(), ranges.end(),
@@ -1468,60 +1465,6 @@ void Decimator::buildCoverSets(const std::vector<uint32_t>& alive, BaseMesh& bas
                 out.push_back(r);
         }
     };
-    // Appends r to a sorted, coalesced list.
-    auto append = [](std::vector<Range>& out, const Range& r)
-    {
-        if (!out.empty() && r.begin <= out.back().end)
-            out.back().end = std::max(out.back().end, r.end);
-        else
-            out.push_back(r);
-    };
-    // out = a | b, both sorted and coalesced: linear in their lengths.
-    auto unite = [&](const std::vector<Range>& a, const std::vector<Range>& b, std::vector<Range>& out)
-    {
-        out.clear();
-        out.reserve(a.size() + b.size());
-        size_t i = 0, j = 0;
-        while (i < a.size() || j < b.size())
-            append(out, j == b.size() || (i < a.size() && a[i].begin < b[j].begin) ? a[i++] : b[j++]);
-    };
-    const auto byBegin = [](const Range& a, const Range& b)
-    {
-        return a.begin < b.begin;
-    };
-    for (uint32_t m = 0; m < merge_nodes; ++m)
-    {
-        const uint32_t *first, *last;
-        childrenOf(m, first, last);
-        // The leaf children, sorted, are one list; each merge child's list is another. Most nodes
-        // have a handful of children, so the lists are united pairwise, each step linear.
-        gathered.clear();
-        for (const uint32_t* c = first; c != last; ++c)
-            if (*c < n)
-                gathered.push_back({covers.position[*c], covers.position[*c] + 1});
-        std::sort(gathered.begin(), gathered.end(), byBegin);
-        std::vector<Range>& list = lists[m];
-        list.clear();
-        for (const Range& r : gathered)
-            append(list, r);
-        for (const uint32_t* c = first; c != last; ++c)
-        {
-            if (*c < n)
-                continue;
-            unite(list, lists[*c - n], merged);
-            list.swap(merged);
-        }
-        list.shrink_to_fit();
-        for (const uint32_t* c = first; c != last; ++c)
-        {
-            Bounds child = boundsOf(*c);
-            node_bounds[m].extend(child.min);
-            node_bounds[m].extend(child.max);
-        }
-        for (const uint32_t* c = first; c != last; ++c)
-            if (*c >= n && --uses[*c - n] == 0)
-                std::vector<Range>().swap(lists[*c - n]);
-    }
 
     // The union rule alone does not promise that the input surface nearest to every point of a
     // base triangle is in its cover (near concave folds it can belong to a neighbour's history).
@@ -1535,12 +1478,8 @@ void Decimator::buildCoverSets(const std::vector<uint32_t>& alive, BaseMesh& bas
     for (uint32_t f : alive)
     {
         const uint32_t node = face_data_[f].cover;
-        gathered.clear();
-        if (node < n)
-            gathered.push_back({covers.position[node], covers.position[node] + 1});
-        else
-            gathered = lists[node - n];
-        Bounds box = boundsOf(node);
+        dag_.listOf(node, gathered);
+        Bounds box = dag_.boundsOf(node);
 
         const glm::vec3 a = positions_[faces_[f][0]], b = positions_[faces_[f][1]],
                         c = positions_[faces_[f][2]];
@@ -1550,7 +1489,7 @@ void Decimator::buildCoverSets(const std::vector<uint32_t>& alive, BaseMesh& bas
                 const float u = float(i) / kGrid, w = float(j) / kGrid;
                 const uint32_t leaf =
                     kept_leaf[input_bvh.closestPoint(a * (1.0f - u - w) + b * u + c * w).triangle];
-                const uint32_t p = covers.position[leaf];
+                const uint32_t p = input_index_.position[leaf];
                 auto it = std::upper_bound(gathered.begin(), gathered.end(), p,
                                            [](uint32_t x, const Range& r) { return x < r.end; });
                 if (it != gathered.end() && it->begin <= p)
@@ -1565,6 +1504,8 @@ void Decimator::buildCoverSets(const std::vector<uint32_t>& alive, BaseMesh& bas
         covers.range_offsets.push_back(uint32_t(covers.ranges.size()));
         covers.bounds.push_back(box);
     }
+    covers.order = std::move(input_index_.order);
+    covers.position = std::move(input_index_.position);
 }
 
 BaseMesh Decimator::extract()
@@ -1611,7 +1552,7 @@ BaseMesh decimate(const Mesh& input, const DecimateOptions& options, DecimateRep
         return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
     };
     Decimator decimator(input, options, report);
-    decimator.startInputIndex();
+    decimator.startWorker();
     report.setup_seconds = since(start);
     auto stage = std::chrono::steady_clock::now();
     decimator.run();
