@@ -540,44 +540,44 @@ private:
         report_.diagonal = bounds.diagonal();
     }
 
-    // Feature edges: two-face edges whose dihedral angle exceeds the feature angle.
+    // Feature edges: two-face edges whose dihedral angle exceeds the feature angle. Each edge
+    // (a, b), a < b, is found from a's corners: its faces are those whose corner at a has b as
+    // next or previous vertex. Found in (a, b) order.
     void markFeatures()
     {
         const float cos_limit = float(std::cos(options_.feature_angle * M_PI / 180.0));
-        struct HalfEdge
+        std::vector<std::pair<uint32_t, uint32_t>> around; // (b, face) for the edges (a, b > a)
+        for (uint32_t a = 0; a < positions_.size(); ++a)
         {
-            uint32_t lo, hi, face;
-        };
-        std::vector<HalfEdge> edges;
-        edges.reserve(faces_.size() * 3);
-        for (uint32_t f = 0; f < faces_.size(); ++f)
-            for (int k = 0; k < 3; ++k)
+            around.clear();
+            for (const Corner* c = vertex_faces_.begin(a); c != vertex_faces_.end(a); ++c)
             {
-                uint32_t a = faces_[f][k], b = faces_[f][(k + 1) % 3];
-                edges.push_back({std::min(a, b), std::max(a, b), f});
+                if (c->next > a)
+                    around.push_back({c->next, c->face});
+                if (c->prev > a)
+                    around.push_back({c->prev, c->face});
             }
-        std::sort(edges.begin(), edges.end(),
-                  [](const HalfEdge& x, const HalfEdge& y) {
-                      return x.lo != y.lo ? x.lo < y.lo : x.hi != y.hi ? x.hi < y.hi : x.face < y.face;
-                  });
-        for (size_t i = 0; i < edges.size();)
-        {
-            size_t j = i;
-            while (j < edges.size() && edges[j].lo == edges[i].lo && edges[j].hi == edges[i].hi)
-                ++j;
-            if (j - i == 2)
+            std::sort(around.begin(), around.end());
+            for (size_t i = 0; i < around.size();)
             {
-                glm::vec3 n1 = faceNormal(edges[i].face), n2 = faceNormal(edges[i + 1].face);
-                float l1 = glm::length(n1), l2 = glm::length(n2);
-                if (l1 > 0.0f && l2 > 0.0f && glm::dot(n1, n2) < cos_limit * l1 * l2)
+                size_t j = i;
+                while (j < around.size() && around[j].first == around[i].first)
+                    ++j;
+                if (j - i == 2)
                 {
-                    addFeature(edges[i].lo, edges[i].hi);
-                    input_features_.insert(input_features_.end(), {internal_to_input_[edges[i].lo],
-                                                                   internal_to_input_[edges[i].hi]});
-                    ++report_.feature_edges;
+                    const glm::vec3 n1 = faceNormal(around[i].second), n2 = faceNormal(around[i + 1].second);
+                    const float l1 = glm::length(n1), l2 = glm::length(n2);
+                    if (l1 > 0.0f && l2 > 0.0f && glm::dot(n1, n2) < cos_limit * l1 * l2)
+                    {
+                        const uint32_t b = around[i].first;
+                        addFeature(a, b);
+                        input_features_.insert(input_features_.end(),
+                                               {internal_to_input_[a], internal_to_input_[b]});
+                        ++report_.feature_edges;
+                    }
                 }
+                i = j;
             }
-            i = j;
         }
     }
 
@@ -600,12 +600,14 @@ private:
             free_faces_.pop_back();
             faces_[id] = f;
             face_data_[id] = {error, cover, 0, 0, 1};
+            face_serial_[id] = next_serial_++;
         }
         else
         {
             id = uint32_t(faces_.size());
             faces_.push_back(f);
             face_data_.push_back({error, cover, 0, 0, 1});
+            face_serial_.push_back(next_serial_++);
         }
         for (int k = 0; k < 3; ++k)
             vertex_faces_.push(f[k], {id, f[(k + 1) % 3], f[(k + 2) % 3]});
@@ -1189,7 +1191,9 @@ private:
         uint32_t alive;
     };
     std::vector<FaceData> face_data_;
-    std::vector<uint32_t> free_faces_; // slots of the faces the current removal killed
+    std::vector<uint32_t> free_faces_;  // slots of the faces the current removal killed
+    std::vector<uint32_t> face_serial_; // per slot: when its face was made (the base mesh's order)
+    uint32_t next_serial_ = 0;
     CornerTable vertex_faces_;
     std::vector<std::vector<uint32_t>> feature_neighbours_;
     std::vector<uint8_t> has_features_; // dense: most vertices have no feature edge
@@ -1516,6 +1520,10 @@ BaseMesh Decimator::extract()
     for (uint32_t f = 0; f < faces_.size(); ++f)
         if (face_data_[f].alive)
             alive.push_back(f);
+    // In the order the faces were made, not the order of the slots they reuse: the cooker's
+    // later stages and the runtime measured faster on it (a removal's faces come together).
+    std::sort(alive.begin(), alive.end(),
+              [&](uint32_t a, uint32_t b) { return face_serial_[a] < face_serial_[b]; });
 
     for (uint32_t f : alive)
         for (uint32_t v : faces_[f])
