@@ -31,6 +31,14 @@ void unite(const std::vector<Range>& a, const std::vector<Range>& b, std::vector
 
 } // namespace
 
+void coalesceRanges(std::vector<Range>& ranges, std::vector<Range>& out)
+{
+    std::sort(ranges.begin(), ranges.end(), [](const Range& a, const Range& b) { return a.begin < b.begin; });
+    out.clear();
+    for (const Range& r : ranges)
+        append(out, r);
+}
+
 void CoverDag::reset(uint32_t leaf_count, size_t max_nodes, size_t max_children)
 {
     leaf_count_ = leaf_count;

@@ -49,6 +49,9 @@ private:
     size_t size_ = 0;
 };
 
+// out = the ranges, sorted by start and coalesced (ranges is sorted in place).
+void coalesceRanges(std::vector<CoverSets::Range>& ranges, std::vector<CoverSets::Range>& out);
+
 class CoverDag
 {
 public:

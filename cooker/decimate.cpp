@@ -1456,19 +1456,6 @@ void Decimator::buildCoverSets(const std::vector<uint32_t>& alive, BaseMesh& bas
     const std::vector<uint32_t>& kept_leaf = input_index_.kept_leaf;
     const TriangleBvh& input_bvh = *input_index_.bvh;
     std::vector<Range> gathered;
-    auto coalesce = [](std::vector<Range>& ranges, std::vector<Range>& out)
-    {
-        std::sort(ranges.begin(), ranges.end(),
-                  [](const Range& a, const Range& b) { return a.begin < b.begin; });
-        out.clear();
-        for (const Range& r : ranges)
-        {
-            if (!out.empty() && r.begin <= out.back().end)
-                out.back().end = std::max(out.back().end, r.end);
-            else
-                out.push_back(r);
-        }
-    };
 
     // The union rule alone does not promise that the input surface nearest to every point of a
     // base triangle is in its cover (near concave folds it can belong to a neighbour's history).
@@ -1503,7 +1490,7 @@ void Decimator::buildCoverSets(const std::vector<uint32_t>& alive, BaseMesh& bas
                     box.extend(positions_[v]);
                 ++report_.cover_closure_added;
             }
-        coalesce(gathered, own);
+        coalesceRanges(gathered, own);
         covers.ranges.insert(covers.ranges.end(), own.begin(), own.end());
         covers.range_offsets.push_back(uint32_t(covers.ranges.size()));
         covers.bounds.push_back(box);
