@@ -6,8 +6,10 @@
 
 #include "mesh.h"
 
+#include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 
+#include <algorithm>
 #include <cstdint>
 #include <limits>
 #include <vector>
@@ -21,8 +23,59 @@ bool intersectRayTriangle(const glm::vec3& origin, const glm::vec3& direction, c
                           const glm::vec3& b, const glm::vec3& c, float& t, float& u, float& v);
 
 // The point of triangle (a, b, c) closest to p (Ericson, Real-Time Collision Detection, 5.1.5).
-glm::vec3 closestPointOnTriangle(const glm::vec3& p, const glm::vec3& a, const glm::vec3& b,
-                                 const glm::vec3& c);
+// Inline: the decimation calls it about a hundred times per planned removal.
+inline glm::vec3 closestPointOnTriangle(const glm::vec3& p, const glm::vec3& a, const glm::vec3& b,
+                                        const glm::vec3& c)
+{
+    // Voronoi regions of the vertices, then of the edges, then the face.
+    const glm::vec3 ab = b - a, ac = c - a, ap = p - a;
+    const float d1 = glm::dot(ab, ap), d2 = glm::dot(ac, ap);
+    if (d1 <= 0.0f && d2 <= 0.0f)
+        return a;
+
+    const glm::vec3 bp = p - b;
+    const float d3 = glm::dot(ab, bp), d4 = glm::dot(ac, bp);
+    if (d3 >= 0.0f && d4 <= d3)
+        return b;
+
+    const float vc = d1 * d4 - d3 * d2;
+    if (vc <= 0.0f && d1 >= 0.0f && d3 <= 0.0f)
+        return a + ab * (d1 / (d1 - d3));
+
+    const glm::vec3 cp = p - c;
+    const float d5 = glm::dot(ab, cp), d6 = glm::dot(ac, cp);
+    if (d6 >= 0.0f && d5 <= d6)
+        return c;
+
+    const float vb = d5 * d2 - d1 * d6;
+    if (vb <= 0.0f && d2 >= 0.0f && d6 <= 0.0f)
+        return a + ac * (d2 / (d2 - d6));
+
+    const float va = d3 * d6 - d5 * d4;
+    if (va <= 0.0f && (d4 - d3) >= 0.0f && (d5 - d6) >= 0.0f)
+        return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
+
+    const float sum = va + vb + vc;
+    if (!(sum > 0.0f)) // a degenerate triangle that fell through: its edges hold the answer
+    {
+        glm::vec3 best = a;
+        float best_d = glm::dot(ap, ap);
+        const glm::vec3 edges[3][2] = {{a, b}, {b, c}, {c, a}};
+        for (const auto& e : edges)
+        {
+            glm::vec3 d = e[1] - e[0];
+            float len = glm::dot(d, d);
+            float t = len > 0.0f ? std::clamp(glm::dot(p - e[0], d) / len, 0.0f, 1.0f) : 0.0f;
+            glm::vec3 q = e[0] + d * t;
+            float dq = glm::dot(p - q, p - q);
+            if (dq < best_d)
+                best_d = dq, best = q;
+        }
+        return best;
+    }
+    const float denom = 1.0f / sum;
+    return a + ab * (vb * denom) + ac * (vc * denom);
+}
 
 // Restricts a query to some triangles: called with the mesh's triangle index and the context given
 // to the query; false skips the triangle.
