@@ -5,6 +5,7 @@
 #include "bvh.h"
 #include "cover_merge.h"
 #include "error.h"
+#include "huge_pages.h"
 #include "parallel.h"
 
 #include <glm/geometric.hpp>
@@ -134,6 +135,9 @@ public:
     void reset(size_t vertex_count)
     {
         heap_.clear();
+        reserveHugePages(heap_, vertex_count);
+        slot_.clear();
+        reserveHugePages(slot_, vertex_count);
         slot_.assign(vertex_count, kAbsent);
     }
 
@@ -258,7 +262,11 @@ class CornerTable
 public:
     void reset(size_t vertex_count)
     {
+        count_.clear();
+        reserveHugePages(count_, vertex_count);
         count_.assign(vertex_count, 0);
+        inline_.clear();
+        reserveHugePages(inline_, vertex_count * kInline);
         inline_.assign(vertex_count * kInline, Corner{});
         spilled_.clear();
         spill_slot_.assign(vertex_count, kNone);
@@ -351,8 +359,8 @@ public:
         report_.stop = StopReason::NoCandidates;
         plans_.init(kPlanCache, positions_.size());
         // Both arenas at their largest (see placePoints), so that they never move or grow.
-        points_.reserve(4 * positions_.size() + (1u << 20) + kMaxRing * kMaxRing);
-        points_spare_.reserve(points_.capacity());
+        reserveHugePages(points_, 4 * positions_.size() + (1u << 20) + kMaxRing * kMaxRing);
+        reserveHugePages(points_spare_, points_.capacity());
         Plan fallback; // for a measured vertex whose plan was evicted from the cache
         uint32_t batch[kBatch];
         while (!queue_.empty())
@@ -508,6 +516,7 @@ private:
             std::sort(keyed.begin(), keyed.end());
             internal_to_input_.resize(keyed.size());
             input_to_internal_.resize(keyed.size());
+            reserveHugePages(positions_, keyed.size());
             positions_.resize(keyed.size());
             for (uint32_t i = 0; i < keyed.size(); ++i)
             {
@@ -520,7 +529,10 @@ private:
         feature_neighbours_.assign(positions_.size(), {});
         has_features_.assign(positions_.size(), 0);
         removed_.assign(positions_.size(), 0);
-        faces_.reserve(kept.size() * 2);
+        // Removals reuse their faces' slots, so the face arrays never outgrow the input's count.
+        reserveHugePages(faces_, kept.size());
+        reserveHugePages(face_data_, kept.size());
+        reserveHugePages(face_serial_, kept.size());
         input_faces_.resize(leaf_count_);
         leaf_kept_.assign(leaf_count_, 0);
         for (uint32_t t = 0; t < leaf_count_; ++t)
