@@ -55,8 +55,11 @@ inline glm::vec3 closestPointOnTriangle(const glm::vec3& p, const glm::vec3& a, 
     if (va <= 0.0f && (d4 - d3) >= 0.0f && (d5 - d6) >= 0.0f)
         return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
 
+    // sum is |ab x ac|^2. A (nearly) degenerate triangle that fell through has its answer on its
+    // edges: barycentrics over a sum lost to rounding land far off the triangle (a nearly collinear
+    // one gave points up to 10 times too far).
     const float sum = va + vb + vc;
-    if (!(sum > 0.0f)) // a degenerate triangle that fell through: its edges hold the answer
+    if (!(sum > 1e-6f * glm::dot(ab, ab) * glm::dot(ac, ac)))
     {
         glm::vec3 best = a;
         float best_d = glm::dot(ap, ap);

@@ -8,6 +8,8 @@
 
 #include <glm/geometric.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <random>
 
 using namespace wavelod;
@@ -45,6 +47,31 @@ TEST_CASE("bvh: closest point on a triangle in every Voronoi region")
     // Degenerate: all three corners on a line.
     glm::vec3 q = closestPointOnTriangle({0.5f, 1, 0}, a, b, glm::vec3(2, 0, 0));
     CHECK(q == glm::vec3(0.5f, 0, 0));
+}
+
+TEST_CASE("bvh: closest point on nearly collinear triangles")
+{
+    // Corners on a line up to float rounding (c between a and b): the nearest point is on the
+    // segment. Before the degenerate case was caught by its size, rounding sent about 1 % of these
+    // probes to a point far off the triangle (up to 10 times the true distance).
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<float> unit(-1.0f, 1.0f);
+    auto point = [&]
+    {
+        return glm::vec3(unit(rng), unit(rng), unit(rng));
+    };
+    size_t off = 0;
+    for (int trial = 0; trial < 20000; ++trial)
+    {
+        const glm::vec3 a = point(), b = point(), c = a + (b - a) * 0.37f, p = point() * 2.0f;
+        const glm::vec3 q = closestPointOnTriangle(p, a, b, c);
+        const glm::dvec3 d = glm::dvec3(b) - glm::dvec3(a);
+        const double t = std::clamp(glm::dot(glm::dvec3(p) - glm::dvec3(a), d) / glm::dot(d, d), 0.0, 1.0);
+        const glm::dvec3 nearest = glm::dvec3(a) + d * t;
+        const double expected = glm::length(glm::dvec3(p) - nearest), got = glm::length(p - q);
+        off += std::fabs(got - expected) > 1e-5 * (1.0 + expected);
+    }
+    CHECK(off == 0);
 }
 
 TEST_CASE("bvh: agrees with brute force on the bunny and on a degenerate stack")
