@@ -1,5 +1,7 @@
 #include "cover_merge.h"
 
+#include "error.h"
+
 #include <algorithm>
 
 namespace wavelod
@@ -41,6 +43,9 @@ void coalesceRanges(std::vector<Range>& ranges, std::vector<Range>& out)
 
 void CoverDag::reset(uint32_t leaf_count, size_t max_nodes, size_t max_children)
 {
+    // Node ids share 32 bits with the last-use flag.
+    if (uint64_t(leaf_count) + max_nodes >= kLastUse)
+        throw Error("the mesh has too many triangles and vertices for the cover sets' node ids");
     leaf_count_ = leaf_count;
     node_starts_.reset(max_nodes);
     node_ends_.reset(max_nodes);

@@ -5,8 +5,8 @@
 // bottom-up: children are always older than their parents, so a node can be merged as soon as
 // it is written, and a list is freed when the node that used it last has been merged.
 //
-//   removal thread:  beginNode, addChild..., publish     (one writer)
-//   merge thread:    mergePublished / mergeAll           (one reader, possibly another thread)
+//   removal thread:  beginNode, addChild..., endNode     (one writer)
+//   merge thread:    mergeNext while hasWork, or mergeAll (one reader, possibly another thread)
 #pragma once
 
 #include "decimate.h"
@@ -14,6 +14,7 @@
 #include <atomic>
 #include <cstdint>
 #include <memory>
+#include <stdexcept>
 #include <vector>
 
 namespace wavelod
@@ -34,13 +35,14 @@ public:
     size_t size() const { return size_; } // the writer's view
     void push(uint32_t value)
     {
+        if (size_ / kBlock >= max_blocks_)
+            throw std::length_error("AppendOnlyArray: more elements than reserved");
         if (size_ % kBlock == 0)
             blocks_[size_ / kBlock] = std::make_unique<uint32_t[]>(kBlock);
         blocks_[size_ / kBlock][size_ % kBlock] = value;
         ++size_;
     }
     uint32_t operator[](size_t i) const { return blocks_[i / kBlock][i % kBlock]; }
-    uint32_t& at(size_t i) { return blocks_[i / kBlock][i % kBlock]; } // writer only
 
 private:
     static constexpr size_t kBlock = size_t(1) << 16;

@@ -15,7 +15,9 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <memory>
+#include <system_error>
 #include <thread>
 
 namespace wavelod
@@ -148,7 +150,7 @@ public:
     bool contains(uint32_t v) const { return slot_[v] != kAbsent; }
 
     // The i-th entry of the heap's array and its children's positions, for a best-first walk of
-    // the smallest keys (see Decimator::measureAhead).
+    // the smallest keys (see Decimator::unmeasuredAhead).
     uint32_t vertexAt(size_t i) const { return heap_[i].vertex; }
     float keyAt(size_t i) const { return heap_[i].key; }
 
@@ -445,7 +447,16 @@ public:
     {
         dag_.reset(leaf_count_, positions_.size(), positions_.size() * kMaxRing);
         if (threadCount(options_.threads, 2) > 1)
-            worker_ = std::thread([this] { workerLoop(); });
+        {
+            try
+            {
+                worker_ = std::thread([this] { workerLoop(); });
+            }
+            catch (const std::system_error&)
+            {
+                // No thread to be had: everything runs on this one.
+            }
+        }
     }
 
     BaseMesh extract();
@@ -932,8 +943,8 @@ private:
     static constexpr int kBatch = 8;          // vertices measured together
     static constexpr size_t kPlanCache = 256; // plans kept for measured vertices
 
-    // Plans of measured vertices, kept until the vertex goes or its fan changes; the oldest is
-    // evicted when all are taken (its vertex is planned again when it comes up).
+    // Plans of measured vertices, kept until the vertex goes or its fan changes. Slots are taken
+    // round robin, so the oldest plan gives way (its vertex is planned again when it comes up).
     class PlanCache
     {
     public:
@@ -947,6 +958,7 @@ private:
         Plan* find(uint32_t v) { return slot_of_[v] == kNoPoint ? nullptr : &plans_[slot_of_[v]]; }
         Plan* acquire(uint32_t v)
         {
+            release(v);
             const uint32_t s = next_;
             next_ = uint32_t((next_ + 1) % plans_.size());
             if (owner_[s] != kNoPoint)
@@ -1019,17 +1031,33 @@ private:
         std::copy(batch, batch + count, job_batch_);
         std::copy(slots, slots + count, job_slots_);
         done_.store(0, std::memory_order_relaxed);
-        ++job_;
-        const uint64_t job = job_;
-        job_state_.store((job << 32) | (uint64_t(count) << 16), std::memory_order_release);
+        const uint32_t job = ++job_;
+        job_state_.store((uint64_t(job) << 32) | (uint64_t(count) << 16), std::memory_order_release);
         int index;
         while (claim(job, index))
         {
             measureOne(index);
             done_.fetch_add(1, std::memory_order_release);
         }
-        while (done_.load(std::memory_order_acquire) != count)
-            spinPause();
+        waitForWorker([&] { return done_.load(std::memory_order_acquire) == count; });
+    }
+
+    // Waits until done() holds; rethrows here what ended the measuring thread, if anything did
+    // (it may have died holding a claimed item, so done() would never hold).
+    template <typename Done> void waitForWorker(const Done& done)
+    {
+        for (int spins = 0; !done(); ++spins)
+        {
+            if (worker_failed_.load(std::memory_order_acquire))
+            {
+                worker_.join();
+                std::rethrow_exception(worker_error_);
+            }
+            if (spins < 4096)
+                spinPause();
+            else
+                std::this_thread::yield();
+        }
     }
 
     static void spinPause()
@@ -1047,7 +1075,7 @@ private:
 
     // Takes the next item of job `job`: the state packs (job, count, next) so that a claim made
     // for a finished job fails.
-    bool claim(uint64_t job, int& index)
+    bool claim(uint32_t job, int& index)
     {
         uint64_t state = job_state_.load(std::memory_order_acquire);
         while ((state >> 32) == job && (state & 0xffff) < ((state >> 16) & 0xffff))
@@ -1061,13 +1089,26 @@ private:
 
     void workerLoop()
     {
+        try
+        {
+            work();
+        }
+        catch (...)
+        {
+            worker_error_ = std::current_exception();
+            worker_failed_.store(true, std::memory_order_release);
+        }
+    }
+
+    void work()
+    {
         indexInput();
         index_ready_.store(true, std::memory_order_release);
-        uint64_t seen = 0;
+        uint32_t seen = 0;
         int idle = 0;
         while (!stop_worker_.load(std::memory_order_relaxed))
         {
-            const uint64_t job = job_state_.load(std::memory_order_acquire) >> 32;
+            const uint32_t job = uint32_t(job_state_.load(std::memory_order_acquire) >> 32);
             int index;
             if (job != seen && claim(job, index))
             {
@@ -1086,10 +1127,14 @@ private:
                 idle = 0;
                 continue;
             }
+            // Idle: spin while jobs come every few microseconds (the removal loop), then let the
+            // core go (the main thread's serial stretches, a caller running several cooks).
             if (++idle < 20000)
                 spinPause();
-            else
+            else if (idle < 40000)
                 std::this_thread::yield();
+            else
+                std::this_thread::sleep_for(std::chrono::microseconds(50));
         }
     }
 
@@ -1244,7 +1289,9 @@ private:
     std::atomic<uint64_t> job_state_{0};
     std::atomic<int> done_{0};
     std::atomic<bool> stop_worker_{false};
-    uint64_t job_ = 0;
+    uint32_t job_ = 0; // wraps with the 32 bits job_state_ keeps
+    std::atomic<bool> worker_failed_{false};
+    std::exception_ptr worker_error_; // written before worker_failed_ is set
     uint32_t job_batch_[kBatch] = {};
     Plan* job_slots_[kBatch] = {};
 
@@ -1456,8 +1503,7 @@ void Decimator::buildCoverSets(const std::vector<uint32_t>& alive, BaseMesh& bas
     if (worker_.joinable())
     {
         // The second thread has merged as it went; it finishes what is left.
-        while (!index_ready_.load(std::memory_order_acquire) || !dag_.done())
-            std::this_thread::yield();
+        waitForWorker([&] { return index_ready_.load(std::memory_order_acquire) && dag_.done(); });
         stopWorker();
     }
     else

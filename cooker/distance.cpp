@@ -143,7 +143,7 @@ DistanceReport compareMeshes(const Mesh& reference, const Mesh& candidate, const
 
     // The two trees are independent: build them on two threads when there are two.
     std::unique_ptr<TriangleBvh> reference_bvh, candidate_bvh;
-    if (options.threads != 1 && std::thread::hardware_concurrency() > 1)
+    if (options.threads != 1 && availableThreads() > 1)
     {
         std::thread builder([&] { candidate_bvh = std::make_unique<TriangleBvh>(candidate); });
         reference_bvh = std::make_unique<TriangleBvh>(reference);

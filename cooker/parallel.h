@@ -8,13 +8,31 @@
 #include <thread>
 #include <vector>
 
+#if defined(__linux__)
+#include <sched.h>
+#endif
+
 namespace wavelod
 {
 
-// `requested` threads (0: all hardware threads), but no more than one per `grain` items.
+// The CPUs this process may run on: the hardware threads, fewer under an affinity mask (taskset,
+// a container's cpuset). More threads than that only take turns.
+inline unsigned availableThreads()
+{
+    unsigned threads = std::max(1u, std::thread::hardware_concurrency());
+#if defined(__linux__)
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    if (sched_getaffinity(0, sizeof(set), &set) == 0)
+        threads = std::min(threads, std::max(1u, unsigned(CPU_COUNT(&set))));
+#endif
+    return threads;
+}
+
+// `requested` threads (0: all available ones), but no more than one per `grain` items.
 inline unsigned threadCount(unsigned requested, size_t items, size_t grain = 1)
 {
-    unsigned threads = requested ? requested : std::max(1u, std::thread::hardware_concurrency());
+    unsigned threads = requested ? requested : availableThreads();
     return unsigned(
         std::max<size_t>(1, std::min<size_t>(threads, (items + grain - 1) / std::max<size_t>(grain, 1))));
 }

@@ -143,24 +143,46 @@ TEST_CASE("decimate: keeps the topology of the bunny, fandisk and a holed torus 
 
 TEST_CASE("decimate: one thread and two give the same base mesh and cover sets")
 {
-    // The second thread plans removals ahead; what it plans must not depend on when it ran.
-    const Mesh bunny = readMesh(test::bunnyPath());
-    DecimateOptions options;
-    options.target_ratio = 0.01;
-    options.threads = 1;
-    DecimateReport serial_report, parallel_report;
-    const BaseMesh serial = decimate(bunny, options, &serial_report);
-    options.threads = 2;
-    const BaseMesh parallel = decimate(bunny, options, &parallel_report);
-    CHECK(serial.mesh.positions == parallel.mesh.positions);
-    CHECK(serial.mesh.indices == parallel.mesh.indices);
-    CHECK(serial.triangle_error == parallel.triangle_error);
-    CHECK(serial.feature_edges == parallel.feature_edges);
-    CHECK(serial.covers.range_offsets == parallel.covers.range_offsets);
-    CHECK(serial.covers.total() == parallel.covers.total());
-    CHECK(serial_report.plans == parallel_report.plans);
-    for (size_t r = 0; r < kRefusalCount; ++r)
-        CHECK(serial_report.refused[r] == parallel_report.refused[r]);
+    // The second thread plans removals ahead and merges cover sets; what it does must not depend
+    // on when it ran. Checked on a scan, a CAD mesh with creases and a non-manifold mix.
+    const Mesh trouble = test::merged(test::merged(test::icosphere(3), test::torus(32, 16)),
+                                      test::merged(test::bowTie(), test::fin()));
+    for (const Mesh& input : {readMesh(test::bunnyPath()), readMesh(test::fandiskPath()), trouble})
+    {
+        CAPTURE(input.triangleCount());
+        DecimateOptions options;
+        options.target_ratio = 0.01;
+        options.threads = 1;
+        DecimateReport serial_report, parallel_report;
+        const BaseMesh serial = decimate(input, options, &serial_report);
+        options.threads = 2;
+        const BaseMesh parallel = decimate(input, options, &parallel_report);
+        CHECK(serial.mesh.positions == parallel.mesh.positions);
+        CHECK(serial.mesh.indices == parallel.mesh.indices);
+        CHECK(serial.source_vertex == parallel.source_vertex);
+        CHECK(serial.triangle_error == parallel.triangle_error);
+        CHECK(serial.feature_edges == parallel.feature_edges);
+        CHECK(serial.covers.order == parallel.covers.order);
+        CHECK(serial.covers.position == parallel.covers.position);
+        CHECK(serial.covers.range_offsets == parallel.covers.range_offsets);
+        REQUIRE(serial.covers.ranges.size() == parallel.covers.ranges.size());
+        bool same_ranges = true;
+        for (size_t r = 0; r < serial.covers.ranges.size(); ++r)
+            same_ranges = same_ranges && serial.covers.ranges[r].begin == parallel.covers.ranges[r].begin &&
+                          serial.covers.ranges[r].end == parallel.covers.ranges[r].end;
+        CHECK(same_ranges);
+        REQUIRE(serial.covers.bounds.size() == parallel.covers.bounds.size());
+        bool same_bounds = true;
+        for (size_t t = 0; t < serial.covers.bounds.size(); ++t)
+            same_bounds = same_bounds && serial.covers.bounds[t].min == parallel.covers.bounds[t].min &&
+                          serial.covers.bounds[t].max == parallel.covers.bounds[t].max;
+        CHECK(same_bounds);
+        CHECK(serial_report.plans == parallel_report.plans);
+        CHECK(serial_report.stop == parallel_report.stop);
+        CHECK(serial_report.cover_closure_added == parallel_report.cover_closure_added);
+        for (size_t r = 0; r < kRefusalCount; ++r)
+            CHECK(serial_report.refused[r] == parallel_report.refused[r]);
+    }
 }
 
 TEST_CASE("decimate: keeps the creases of fandisk and stays within its error bound")
