@@ -9,6 +9,10 @@
 #include <new>
 #include <unistd.h>
 
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
+
 namespace wavelod::cli
 {
 
@@ -252,5 +256,13 @@ int main(int argc, char** argv)
 
 int main(int argc, char** argv)
 {
+#if defined(__GLIBC__)
+    // A cook allocates and frees arrays of hundreds of megabytes stage after stage. glibc maps each
+    // large one on its own and unmaps it when freed, so the next stage faults the same amount of
+    // memory in again: about 0.5 s of an 8 s cook of a million triangles (the regular-mesh stage
+    // took 1.84 s instead of 1.32 s). Keeping freed memory in the heap lets the next stage reuse it.
+    mallopt(M_MMAP_THRESHOLD, 1 << 30);
+    mallopt(M_TRIM_THRESHOLD, 1 << 30);
+#endif
     return wavelod::cli::main(argc, argv);
 }
