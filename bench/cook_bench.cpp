@@ -5,6 +5,7 @@
 //   build/bin/cook_bench
 #include "bench_meshes.h"
 #include "cook.h"
+#include "heap.h"
 #include "parallel.h"
 
 #include "wavelod/wavelod.h"
@@ -16,6 +17,7 @@ using namespace wavelod;
 
 int main()
 {
+    keepFreedMemoryForReuse(); // as the wavelod CLI does
     const Mesh input = bench::subdividedBunny();
     CookReport report;
     const std::vector<uint8_t> bytes = cookAsset(input, CookOptions(), &report);

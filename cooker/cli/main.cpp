@@ -1,5 +1,6 @@
 // wavelod: the cooker's command-line tool. `wavelod help` lists the commands.
 #include "../error.h"
+#include "../heap.h"
 #include "../io/mesh_io.h"
 #include "args.h"
 #include "commands.h"
@@ -8,10 +9,6 @@
 #include <cstring>
 #include <new>
 #include <unistd.h>
-
-#if defined(__GLIBC__)
-#include <malloc.h>
-#endif
 
 namespace wavelod::cli
 {
@@ -256,13 +253,6 @@ int main(int argc, char** argv)
 
 int main(int argc, char** argv)
 {
-#if defined(__GLIBC__)
-    // A cook allocates and frees arrays of hundreds of megabytes stage after stage. glibc maps each
-    // large one on its own and unmaps it when freed, so the next stage faults the same amount of
-    // memory in again: about 0.5 s of an 8 s cook of a million triangles (the regular-mesh stage
-    // took 1.84 s instead of 1.32 s). Keeping freed memory in the heap lets the next stage reuse it.
-    mallopt(M_MMAP_THRESHOLD, 1 << 30);
-    mallopt(M_TRIM_THRESHOLD, 1 << 30);
-#endif
+    wavelod::keepFreedMemoryForReuse();
     return wavelod::cli::main(argc, argv);
 }
