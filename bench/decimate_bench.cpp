@@ -8,6 +8,7 @@
 #include "bench_report.h"
 
 #include "decimate.h"
+#include "heap.h"
 #include "distance.h"
 #include "io/mesh_io.h"
 #include "regular_mesh.h"
@@ -97,6 +98,7 @@ BENCHMARK(decimateWithCoverSets)->Apply([](auto* b) { bench::medianOfThree(b); }
 
 int main(int argc, char** argv)
 {
+    keepFreedMemoryForReuse(); // as the wavelod CLI does; the same for both sides
     benchmark::Initialize(&argc, argv);
     std::printf("input: %zu triangles, target %zu\n", millionTriangles().triangleCount(), kTarget);
     bench::MedianReporter reporter;
