@@ -5,13 +5,15 @@
 //   rewrite of the dirty patches), its median time and triangles;
 // - a still camera's frame against a full rebuild;
 // - along the same path, the triangles of the coarsest meshoptimizer LOD (meshopt_simplify at
-//   halving ratios) whose error passes the same pixel tolerance, beside the view-dependent mesh's.
+//   halving ratios) whose measured error (two-sided Hausdorff to the input) passes the same pixel
+//   tolerance, beside the view-dependent mesh's.
 //
 //   build/bin/lod_bench [google benchmark flags]
 //   WAVELOD_BENCH_BASE_RATIO=0.001 build/bin/lod_bench   (the base at 0.1 % instead of the default 1 %)
 #include "bench_meshes.h"
 #include "bench_report.h"
 #include "cook.h"
+#include "distance.h"
 
 #include "wavelod/wavelod.h"
 
@@ -161,16 +163,24 @@ void stillCameraFrame(benchmark::State& state)
 struct DiscreteLod
 {
     size_t triangles;
-    float error; // absolute, meshoptimizer's estimate
+    float estimate;  // absolute: meshoptimizer's own estimate of the level's error
+    float hausdorff; // absolute: the level's two-sided Hausdorff distance to the input, measured
 };
 
-// A meshoptimizer LOD chain: the input, then each level simplified to half of the one before.
+// A meshoptimizer LOD chain: the input, then each level simplified to half of the one before,
+// each measured against the input as every distance in the project is (docs/DESIGN.md): its
+// estimate is printed beside, but is not what a level is judged by (it comes out 1.8-5.3 times
+// below the measured distance on this input).
 std::vector<DiscreteLod> lodChain(const Mesh& m)
 {
-    std::vector<DiscreteLod> chain{{m.triangleCount(), 0.0f}};
+    std::vector<DiscreteLod> chain{{m.triangleCount(), 0.0f, 0.0f}};
     const float scale = meshopt_simplifyScale(&m.positions[0].x, m.positions.size(), sizeof(glm::vec3));
     std::vector<uint32_t> indices = m.indices, out(m.indices.size());
-    for (int level = 1; level <= 12 && indices.size() > 300; ++level)
+    Mesh level;
+    level.positions = m.positions;
+    std::printf("\nmeshoptimizer LOD chain (two-sided Hausdorff to the input, %d samples a side):\n", 200000);
+    std::printf("%10s %14s %14s\n", "triangles", "estimate", "measured");
+    for (int j = 1; j <= 12 && indices.size() > 300; ++j)
     {
         float error = 0.0f;
         out.resize(meshopt_simplify(out.data(), m.indices.data(), m.indices.size(), &m.positions[0].x,
@@ -178,7 +188,10 @@ std::vector<DiscreteLod> lodChain(const Mesh& m)
                                     0, &error));
         indices = out;
         out.resize(m.indices.size());
-        chain.push_back({indices.size() / 3, error * scale});
+        level.indices = indices;
+        const double hausdorff = compareMeshes(m, level, {200000}).hausdorff;
+        chain.push_back({indices.size() / 3, error * scale, float(hausdorff)});
+        std::printf("%10zu %14.6g %14.6g\n", indices.size() / 3, double(error * scale), hausdorff);
     }
     return chain;
 }
@@ -190,19 +203,17 @@ void flythroughTable()
     createLod(s.asset, &lod, nullptr);
     const size_t patches = levelTriangleCount(s.asset, 0);
     std::vector<uint32_t> indices(lodPatchCapacity(s.asset) * patches * 3), counts(patches);
-    const std::vector<DiscreteLod> chain = lodChain(s.input);
-    const glm::mat4 projection = glm::perspective(glm::radians(kFov), kWidth / kHeight, 0.01f, 100.0f);
-    const float pixels_per_unit = projection[1][1] * kHeight * 0.5f; // at distance 1
-    const Bounds b = computeBounds(s.input);
 
+    // The frames first, timed; the meshoptimizer chain after (its measurements would leave the
+    // caches to the frames' disadvantage).
     constexpr int kFrames = 120;
-    std::vector<double> frame_ms;
-    std::vector<size_t> frame_triangles;
-    std::printf("\nflythrough, %d frames, %gx%g, tolerance %g px (every 10th frame shown):\n", kFrames,
-                kWidth, kHeight, kTolerance);
-    std::printf("%6s %10s %12s %12s %10s %10s %14s %8s\n", "frame", "distance", "wavelod", "meshopt LOD",
-                "ratio", "update ms", "dirty patches", "changed");
-    size_t worse = 0;
+    struct Frame
+    {
+        glm::vec3 eye;
+        LodStats stats;
+        double ms;
+    };
+    std::vector<Frame> frames;
     for (int f = 0; f < kFrames; ++f)
     {
         const auto [eye, target] = flythrough(f, kFrames);
@@ -210,24 +221,57 @@ void flythroughTable()
         const auto start = std::chrono::steady_clock::now();
         const LodStats stats = selectByView(lod, camera);
         emitPatches(lod, indices.data(), counts.data(), nullptr);
-        const double ms =
-            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-        frame_ms.push_back(ms);
+        frames.push_back(
+            {eye, stats,
+             std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count()});
+    }
+    destroyLod(lod);
+
+    const std::vector<DiscreteLod> chain = lodChain(s.input);
+    {
+        // The view-dependent mesh's error bound is relative to the finest level; how far that is
+        // from the input, measured the same way as the chain.
+        const uint32_t finest = getAssetInfo(s.asset).levels_loaded;
+        const DistanceReport r = compareMeshes(s.input, levelMesh(s.asset, finest), {200000});
+        std::printf("wavelod's finest level (%zu triangles): two-sided Hausdorff %.6g to the input\n",
+                    levelTriangleCount(s.asset, finest), r.hausdorff);
+    }
+    const glm::mat4 projection = glm::perspective(glm::radians(kFov), kWidth / kHeight, 0.01f, 100.0f);
+    const float pixels_per_unit = projection[1][1] * kHeight * 0.5f; // at distance 1
+    const Bounds b = computeBounds(s.input);
+
+    std::printf("\nflythrough, %d frames, %gx%g, tolerance %g px (every 10th frame shown):\n", kFrames,
+                kWidth, kHeight, kTolerance);
+    std::printf("%6s %10s %12s %12s %10s %14s %10s %14s %8s\n", "frame", "distance", "wavelod", "meshopt LOD",
+                "ratio", "(by estimate)", "update ms", "dirty patches", "changed");
+    size_t worse = 0, worse_by_estimate = 0;
+    std::vector<double> frame_ms;
+    std::vector<size_t> frame_triangles;
+    for (int f = 0; f < kFrames; ++f)
+    {
+        const Frame& frame = frames[size_t(f)];
+        const LodStats& stats = frame.stats;
+        frame_ms.push_back(frame.ms);
         frame_triangles.push_back(stats.triangles);
         // The discrete LOD a game would pick: the coarsest whose error, seen at the nearest point of
         // the bounding box, stays under the tolerance.
-        const glm::vec3 nearest = glm::clamp(eye, b.min, b.max);
-        const float d = std::max(glm::length(eye - nearest), s.diagonal * 1e-4f);
-        size_t discrete = chain.front().triangles;
+        const glm::vec3 nearest = glm::clamp(frame.eye, b.min, b.max);
+        const float d = std::max(glm::length(frame.eye - nearest), s.diagonal * 1e-4f);
+        size_t discrete = chain.front().triangles, by_estimate = chain.front().triangles;
         for (const DiscreteLod& l : chain)
-            if (l.error * pixels_per_unit / d <= kTolerance)
+        {
+            if (l.hausdorff * pixels_per_unit / d <= kTolerance)
                 discrete = l.triangles;
+            if (l.estimate * pixels_per_unit / d <= kTolerance)
+                by_estimate = l.triangles;
+        }
         worse += stats.triangles * 2 > discrete;
+        worse_by_estimate += stats.triangles * 2 > by_estimate;
         if (f % 10 == 0 || f == kFrames - 1)
-            std::printf("%6d %10.2f %12u %12zu %10.2f %10.3f %14u %8u\n", f,
-                        glm::length(eye - s.center) / s.diagonal, stats.triangles, discrete,
-                        double(stats.triangles) / double(discrete), ms, stats.dirty_patches,
-                        stats.activated + stats.deactivated);
+            std::printf("%6d %10.2f %12u %12zu %10.2f %14zu %10.3f %14u %8u\n", f,
+                        glm::length(frame.eye - s.center) / s.diagonal, stats.triangles, discrete,
+                        double(stats.triangles) / double(discrete), by_estimate, frame.ms,
+                        stats.dirty_patches, stats.activated + stats.deactivated);
     }
     std::vector<double> sorted = frame_ms;
     std::sort(sorted.begin(), sorted.end());
@@ -235,9 +279,8 @@ void flythroughTable()
     std::sort(tris.begin(), tris.end());
     std::printf(
         "median frame update %.3f ms (max %.3f), median %zu triangles; frames where wavelod uses more than "
-        "half the discrete LOD's triangles: %zu of %d\n",
-        sorted[sorted.size() / 2], sorted.back(), tris[tris.size() / 2], worse, kFrames);
-    destroyLod(lod);
+        "half the discrete LOD's triangles: %zu of %d (%zu by meshoptimizer's estimate)\n",
+        sorted[sorted.size() / 2], sorted.back(), tris[tris.size() / 2], worse, kFrames, worse_by_estimate);
 }
 
 } // namespace
