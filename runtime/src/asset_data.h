@@ -34,6 +34,17 @@ struct Asset
     // vertex of the patch, for culling whole patches against the view frustum.
     detail::Vector<detail::Vec3> patch_center;
     detail::Vector<float> patch_radius;
+    // Per face of every level that has edge vertices (all but the finest loaded), level after level
+    // from the base (level j's faces start at base triangles * (4^j - 1) / 3): a sphere holding
+    // the region spheres of its three edge vertices and their largest error bound, so that the
+    // view-dependent traversal can tell at once that none of the three is wanted.
+    struct FaceBound
+    {
+        detail::Vec3 center;
+        float reach; // radius: every edge vertex's region sphere (radius + error) lies inside
+        float error; // the largest error bound of the three
+    };
+    detail::Vector<FaceBound> face_bounds;
     detail::Vector<detail::Vec3> morph_origin; // geomorph start: the midpoint of the vertex's edge
     detail::Vector<uint32_t> error_buckets;    // scratch of the by_error counting sort
 };

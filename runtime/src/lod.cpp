@@ -41,6 +41,11 @@ float distance(Vec3 a, Vec3 b)
 namespace detail
 {
 
+size_t faceBoundOffset(size_t base_triangles, uint32_t level)
+{
+    return base_triangles * (((size_t(1) << (2 * level)) - 1) / 3);
+}
+
 void reserveLodData(Asset& asset)
 {
     const size_t vertices = asset.total_vertex_count;
@@ -53,6 +58,7 @@ void reserveLodData(Asset& asset)
     asset.error_buckets.reserve(65537);
     asset.patch_center.reserve(patches);
     asset.patch_radius.reserve(patches);
+    asset.face_bounds.reserve(faceBoundOffset(patches, asset.header.level_count));
 }
 
 void computeLodData(Asset& asset)
@@ -141,6 +147,34 @@ void computeLodData(Asset& asset)
                         std::max(asset.patch_radius[patch], distance(asset.patch_center[patch], p[v]) +
                                                                 asset.radius[v] + asset.errors[v]);
                 }
+        }
+    }
+
+    // Face bounds. The reach is a little more than the farthest region's, so that rounding in the
+    // test can only let a face through, never turn away one with a wanted edge vertex.
+    asset.face_bounds.resize(faceBoundOffset(patches, uint32_t(asset.levels.size() - 1)));
+    for (uint32_t j = 0; j + 1 < asset.levels.size(); ++j)
+    {
+        const Level& level = asset.levels[j];
+        const uint32_t first_mid = asset.levels[j + 1].first_vertex;
+        Asset::FaceBound* bounds = asset.face_bounds.data() + faceBoundOffset(patches, j);
+        for (size_t f = 0; f < level.triangleCount(); ++f)
+        {
+            uint32_t m[3];
+            for (int k = 0; k < 3; ++k)
+                m[k] = first_mid + level.face_edges[f * 3 + size_t(k)];
+            const Vec3 c{(p[m[0]].x + p[m[1]].x + p[m[2]].x) / 3.0f,
+                         (p[m[0]].y + p[m[1]].y + p[m[2]].y) / 3.0f,
+                         (p[m[0]].z + p[m[1]].z + p[m[2]].z) / 3.0f};
+            float reach = 0.0f, error = 0.0f, magnitude = 0.0f;
+            for (uint32_t v : m)
+            {
+                reach = std::max(reach, distance(c, p[v]) + asset.radius[v] + asset.errors[v]);
+                error = std::max(error, asset.errors[v]);
+            }
+            for (float x : {c.x, c.y, c.z})
+                magnitude = std::max(magnitude, std::fabs(x));
+            bounds[f] = {c, reach * 1.0001f + magnitude * 1e-6f, error};
         }
     }
 
@@ -479,6 +513,26 @@ bool wanted(const Asset& a, const Frustum& f, uint32_t v, float threshold, uint8
     return error * f.scale > threshold * nearest;
 }
 
+// False when none of a face's three edge vertices can be wanted at `threshold` (or any larger
+// one): wanted()'s tests on the sphere that holds their regions. True may still decide none.
+bool mayWantAny(const Asset::FaceBound& b, const Frustum& f, float threshold, uint8_t planes)
+{
+    if (b.error <= 0.0f)
+        return false;
+    const Vec3 c = b.center;
+    for (int i = 0; planes != 0; ++i, planes >>= 1)
+    {
+        const float* plane = f.plane[i];
+        if ((planes & 1) && plane[0] * c.x + plane[1] * c.y + plane[2] * c.z + plane[3] < -b.reach)
+            return false;
+    }
+    const float w = f.row3[0] * c.x + f.row3[1] * c.y + f.row3[2] * c.z + f.row3[3];
+    const float nearest = w - b.reach * f.row3_length;
+    if (nearest <= 0.0f)
+        return true;
+    return b.error * f.scale > threshold * nearest * 0.9999f;
+}
+
 void emitTriangle(uint32_t*& out, uint32_t a, uint32_t b, uint32_t c)
 {
     out[0] = a;
@@ -718,17 +772,28 @@ LodStats selectByView(Lod* lod, const Camera& camera)
         if (!(view & kOutside))
             lod->level_queue[0].push_back(f);
     }
+    const float lowest = std::min(stay, camera.tolerance); // the test's threshold for any vertex
     for (bool again = true; again;)
     {
         for (uint32_t j = 0; j < levels; ++j)
         {
             const detail::Vector<uint32_t>& faces = lod->level_queue[j];
+            const Asset::FaceBound* bounds =
+                a.face_bounds.data() + detail::faceBoundOffset(a.levels[0].triangleCount(), j);
             for (size_t& i = lod->level_done[j]; i < faces.size(); ++i)
             {
                 const uint32_t f = faces[i];
                 if (i + 8 < faces.size())
                     prefetchFace(a, j, faces[i + 8]);
+#if defined(__GNUC__) || defined(__clang__)
+                if (i + 16 < faces.size())
+                    __builtin_prefetch(&bounds[faces[i + 16]]); // the list is not in memory order
+#endif
                 const uint8_t planes = lod->patch_view[f >> (2 * j)];
+                // Most faces at the edge of the selection want none of their edge vertices: one
+                // test on their bound instead of three on the vertices (the same answer).
+                if (!mayWantAny(bounds[f], frustum, lowest, planes))
+                    continue;
                 for (int k = 0; k < 3; ++k)
                 {
                     const uint32_t m = midOf(a, j, f, k);
