@@ -20,6 +20,10 @@
 
 #include <doctest/doctest.h>
 
+#include <glm/ext/matrix_clip_space.hpp>
+#include <glm/ext/matrix_transform.hpp>
+#include <glm/mat4x4.hpp>
+
 #include <algorithm>
 #include <cstring>
 #include <filesystem>
@@ -455,4 +459,40 @@ TEST_CASE("corpus: damaged assets, resealed or not, never crash the runtime's re
     for (int s = 0; s <= int(Status::invalid_argument); ++s)
         if (outcomes[s])
             MESSAGE(std::string(statusName(Status(s))) << ": " << outcomes[s]);
+}
+
+TEST_CASE("corpus: view-dependent selection under the sanitizers, cameras half looking away")
+{
+    // Cameras that see part of the model: patches outside the view are still reached when a
+    // refined neighbour needs their vertices, and their vertices are tested against every plane.
+    CookOptions options;
+    options.decimate.target_ratio = 0.02;
+    options.regular.levels = 3;
+    const std::vector<uint8_t> bytes = cookAsset(readMesh(test::fandiskPath()), options);
+    Asset* asset = nullptr;
+    REQUIRE(loadAsset(bytes.data(), bytes.size(), 0, &asset, nullptr) == Status::ok);
+    const AssetInfo info = getAssetInfo(asset);
+    const glm::vec3 lo(info.bounds_min[0], info.bounds_min[1], info.bounds_min[2]);
+    const glm::vec3 hi(info.bounds_max[0], info.bounds_max[1], info.bounds_max[2]);
+    const glm::vec3 centre = (lo + hi) * 0.5f;
+    const float diagonal = glm::length(hi - lo);
+    Lod* lod = nullptr;
+    REQUIRE(createLod(asset, &lod, nullptr) == Status::ok);
+    std::vector<uint32_t> indices(lodTriangleBound(asset) * 3);
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<float> unit(-1.0f, 1.0f);
+    for (int trial = 0; trial < 1000; ++trial)
+    {
+        const glm::vec3 eye = centre + glm::vec3(unit(rng), unit(rng), unit(rng)) * diagonal * 0.7f;
+        const glm::vec3 target = eye + glm::vec3(unit(rng), unit(rng), unit(rng)) * diagonal;
+        const glm::mat4 vp =
+            glm::perspective(glm::radians(50.0f), 4.0f / 3.0f, diagonal * 1e-3f, diagonal * 1e2f) *
+            glm::lookAt(eye, target, glm::vec3(0, 1, 0));
+        const float hysteresis = trial % 50 == 0 ? NAN : 0.5f + 0.5f * (unit(rng) + 1.0f) * 0.5f;
+        const LodStats stats =
+            selectByView(lod, makeCamera(&vp[0][0], 640, 480, 0.2f + (unit(rng) + 1.0f), hysteresis));
+        REQUIRE(emitTriangles(lod, indices.data()) == stats.triangles);
+    }
+    destroyLod(lod);
+    destroyAsset(asset);
 }

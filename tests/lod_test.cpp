@@ -179,6 +179,29 @@ TEST_CASE("lod: random cameras give closed, consistent meshes; a still camera ch
     }
 }
 
+TEST_CASE("lod: a hysteresis that is not a number means none, as 1 does")
+{
+    Loaded& b = bunny();
+    const glm::vec3 c = center(b.asset);
+    Lod *none = nullptr, *nan = nullptr;
+    REQUIRE(createLod(b.asset, &none, nullptr) == Status::ok);
+    REQUIRE(createLod(b.asset, &nan, nullptr) == Status::ok);
+    for (float distance : {6.0f, 3.0f, 1.5f, 3.0f, 6.0f})
+    {
+        Camera camera = cameraAt(c + glm::vec3(0.3f, 0.2f, distance), c, 1.0f);
+        camera.hysteresis = 1.0f;
+        const LodStats a = selectByView(none, camera);
+        camera.hysteresis = NAN;
+        const LodStats n = selectByView(nan, camera);
+        CAPTURE(distance);
+        CHECK(n.triangles == a.triangles);
+        CHECK(n.activated == a.activated);
+        CHECK(n.deactivated == a.deactivated);
+    }
+    destroyLod(none);
+    destroyLod(nan);
+}
+
 TEST_CASE("lod: detail follows the camera: nearer means more triangles, out of view means the base")
 {
     Loaded& b = bunny();

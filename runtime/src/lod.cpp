@@ -740,7 +740,10 @@ LodStats selectByView(Lod* lod, const Camera& camera)
     }
     const uint32_t levels = loadedLevels(*lod);
     const Frustum frustum = makeFrustum(camera);
-    const float stay = camera.tolerance * std::clamp(camera.hysteresis, 0.01f, 1.0f);
+    // No hysteresis for a value that is not a number.
+    const float hysteresis =
+        std::isnan(camera.hysteresis) ? 1.0f : std::clamp(camera.hysteresis, 0.01f, 1.0f);
+    const float stay = camera.tolerance * hysteresis;
     uint8_t* state = lod->next.data();
 
     // Visit the faces that exist, level by level from the base: each decides its three edge
@@ -789,7 +792,11 @@ LodStats selectByView(Lod* lod, const Camera& camera)
                 if (i + 16 < faces.size())
                     __builtin_prefetch(&bounds[faces[i + 16]]); // the list is not in memory order
 #endif
-                const uint8_t planes = lod->patch_view[f >> (2 * j)];
+                // A patch outside the view is reached only when a refined neighbour needs its
+                // vertices; they are tested against every plane (its mask holds the planes its
+                // sphere straddles, not the one it lies beyond).
+                const uint8_t view = lod->patch_view[f >> (2 * j)];
+                const uint8_t planes = (view & kOutside) ? uint8_t(0x1f) : view;
                 // Most faces at the edge of the selection want none of their edge vertices: one
                 // test on their bound instead of three on the vertices (the same answer).
                 if (!mayWantAny(bounds[f], frustum, lowest, planes))

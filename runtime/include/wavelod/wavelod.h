@@ -157,7 +157,8 @@ struct Camera
     float viewport_height;
     float tolerance;  // pixels: a vertex is refined while its error projects larger
     float hysteresis; // in (0, 1]: an active vertex stays until its error falls below
-                      // hysteresis * tolerance (0.8 is a good start)
+                      // hysteresis * tolerance (0.8 is a good start); clamped to [0.01, 1],
+                      // and NaN means 1 (none)
 };
 
 // A Camera from a view-projection matrix (column-major) and a viewport.
