@@ -273,6 +273,15 @@ void flythroughTable()
                         double(stats.triangles) / double(discrete), by_estimate, frame.ms,
                         stats.dirty_patches, stats.activated + stats.deactivated);
     }
+    // The figure: frames with about 200,000 triangles.
+    std::vector<double> near_200k;
+    for (size_t f = 0; f < frame_ms.size(); ++f)
+        if (frame_triangles[f] >= 150000 && frame_triangles[f] <= 250000)
+            near_200k.push_back(frame_ms[f]);
+    std::sort(near_200k.begin(), near_200k.end());
+    if (!near_200k.empty())
+        std::printf("frames with 150,000-250,000 triangles: %zu, median update %.3f ms\n", near_200k.size(),
+                    near_200k[near_200k.size() / 2]);
     std::vector<double> sorted = frame_ms;
     std::sort(sorted.begin(), sorted.end());
     std::vector<size_t> tris = frame_triangles;
