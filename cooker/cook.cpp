@@ -187,101 +187,129 @@ std::vector<uint8_t> cookAsset(const Mesh& input, const CookOptions& options, Co
         }
     report.seconds_base = secondsSince(start);
 
-    // Regular mesh, in a closed loop with the runtime's reconstruction.
-    progress("regular mesh", 0.0);
-    const auto regular_start = Clock::now();
-    RegularMeshOptions regular_options = options.regular;
-    regular_options.coefficient_step = step;
-    RegularMesh regular = buildRegularMesh(input, base, regular_options, &report.regular);
-    std::vector<float> bounds_per_vertex(regular.positions.size());
+    // Regular mesh, coefficients and sections for one prediction; fills the level parts of `r`.
+    auto levelsWith = [&](Prediction prediction, CookReport& r, RegularMesh& regular, const char* stage)
     {
-        detail::Vector<float> scratch;
-        detail::computeErrorBounds(regular.topology.data(), regular.topology.size(),
-                                   reinterpret_cast<const detail::Vec3*>(regular.positions.data()),
-                                   bounds_per_vertex.data(), scratch);
-    }
-    report.seconds_regular = secondsSince(regular_start);
-    progress("regular mesh", 1.0);
-
-    // Sections.
-    const auto encode_start = Clock::now();
-    const size_t levels = regular.levels.size();
-    std::vector<std::vector<uint8_t>> sections(levels + 1);
-    detail::encodeBase(grid, regular.topology[0], position_bits, sections[0]);
-    detail::CodingState state;
-    state.magnitude.assign(base.mesh.positions.size(), detail::CodingState::kUnknown);
-    for (size_t j = 1; j <= levels; ++j)
-    {
-        const RegularLevel& level = regular.levels[j - 1];
-        const detail::Level& coarse = regular.topology[j - 1];
-        std::vector<detail::QuantizedCoefficient> q(level.coefficients.size());
-        for (size_t i = 0; i < q.size(); ++i)
+        progress(stage, 0.0);
+        const auto regular_start = Clock::now();
+        RegularMeshOptions regular_options = options.regular;
+        regular_options.coefficient_step = step;
+        regular_options.prediction = prediction;
+        r.prediction = prediction;
+        regular = buildRegularMesh(input, base, regular_options, &r.regular);
+        std::vector<float> bounds_per_vertex(regular.positions.size());
         {
-            const Coefficient& c = level.coefficients[i];
-            q[i].vector = c.kind == CoefficientKind::Vector;
-            std::copy(c.quantized.begin(), c.quantized.end(), q[i].q);
+            detail::Vector<float> scratch;
+            detail::computeErrorBounds(regular.topology.data(), regular.topology.size(),
+                                       reinterpret_cast<const detail::Vec3*>(regular.positions.data()),
+                                       bounds_per_vertex.data(), scratch);
         }
-        detail::encodeLevel(coarse, q.data(), state, sections[j]);
-        progress("encode", double(j) / double(levels));
-    }
+        r.seconds_regular = secondsSince(regular_start);
+        progress(stage, 1.0);
 
-    format::Header header{};
-    std::memcpy(header.magic, format::kMagic, 4);
-    header.version_major = format::kVersionMajor;
-    header.version_minor = format::kVersionMinor;
-    header.header_size = sizeof(format::Header);
-    header.section_count = uint32_t(levels + 1);
-    for (int k = 0; k < 3; ++k)
+        // Sections.
+        const auto encode_start = Clock::now();
+        const size_t levels = regular.levels.size();
+        std::vector<std::vector<uint8_t>> sections(levels + 1);
+        detail::encodeBase(grid, regular.topology[0], position_bits, sections[0]);
+        detail::CodingState state;
+        state.magnitude.assign(base.mesh.positions.size(), detail::CodingState::kUnknown);
+        for (size_t j = 1; j <= levels; ++j)
+        {
+            const RegularLevel& level = regular.levels[j - 1];
+            const detail::Level& coarse = regular.topology[j - 1];
+            std::vector<detail::QuantizedCoefficient> q(level.coefficients.size());
+            for (size_t i = 0; i < q.size(); ++i)
+            {
+                const Coefficient& c = level.coefficients[i];
+                q[i].vector = c.kind == CoefficientKind::Vector;
+                std::copy(c.quantized.begin(), c.quantized.end(), q[i].q);
+            }
+            detail::encodeLevel(coarse, q.data(), state, sections[j]);
+            progress("encode", double(j) / double(levels));
+        }
+
+        format::Header header{};
+        std::memcpy(header.magic, format::kMagic, 4);
+        header.version_major = format::kVersionMajor;
+        header.version_minor = format::kVersionMinor;
+        header.header_size = sizeof(format::Header);
+        header.section_count = uint32_t(levels + 1);
+        for (int k = 0; k < 3; ++k)
+        {
+            header.bounds_min[k] = bounds.min[k];
+            header.bounds_max[k] = bounds.max[k];
+        }
+        header.position_step = step;
+        header.coefficient_step = step;
+        header.level_count = uint32_t(levels);
+        header.base_vertex_count = uint32_t(base.mesh.positions.size());
+        header.base_triangle_count = uint32_t(base.mesh.triangleCount());
+        header.input_vertex_count = uint32_t(std::min<size_t>(input.vertexCount(), UINT32_MAX));
+        header.input_triangle_count = uint32_t(std::min<size_t>(input.triangleCount(), UINT32_MAX));
+        header.position_bits = position_bits;
+        header.flags = regular_options.prediction == Prediction::Butterfly ? format::kFlagButterfly : 0u;
+
+        std::vector<format::SectionEntry> table(levels + 1);
+        uint64_t offset = sizeof(format::Header) + table.size() * sizeof(format::SectionEntry);
+        for (size_t s = 0; s < table.size(); ++s)
+        {
+            table[s].kind = s == 0 ? format::kSectionBase : format::kSectionLevel;
+            table[s].level = uint32_t(s);
+            table[s].offset = offset;
+            table[s].size = sections[s].size();
+            table[s].item_count =
+                s == 0 ? header.base_vertex_count : uint32_t(regular.levels[s - 1].coefficients.size());
+            table[s].crc = detail::crc32(sections[s].data(), sections[s].size());
+            offset += sections[s].size();
+        }
+        header.file_size = offset;
+        header.table_crc = detail::crc32(table.data(), table.size() * sizeof(format::SectionEntry));
+        header.header_crc = detail::crc32(&header, sizeof(header));
+
+        std::vector<uint8_t> out(offset);
+        std::memcpy(out.data(), &header, sizeof(header));
+        std::memcpy(out.data() + sizeof(header), table.data(), table.size() * sizeof(format::SectionEntry));
+        for (size_t s = 0; s < table.size(); ++s)
+            std::copy(sections[s].begin(), sections[s].end(), out.begin() + long(table[s].offset));
+        r.seconds_encode = secondsSince(encode_start);
+
+        r.base_vertices = header.base_vertex_count;
+        r.base_triangles = header.base_triangle_count;
+        r.levels = levels;
+        r.finest_triangles = regular.topology.back().triangleCount();
+        r.scalar_fraction = r.regular.scalarFraction();
+        r.error_bound = bounds_per_vertex.empty()
+                            ? 0.0
+                            : double(*std::max_element(bounds_per_vertex.begin(), bounds_per_vertex.end()));
+        r.coefficient_step = step;
+        for (const auto& s : sections)
+            r.section_bytes.push_back(s.size());
+        r.total_bytes = out.size();
+        return out;
+    };
+    RegularMesh regular;
+    std::vector<uint8_t> out;
+    if (!options.smallest_prediction)
+        out = levelsWith(options.regular.prediction, report, regular, "regular mesh");
+    else
     {
-        header.bounds_min[k] = bounds.min[k];
-        header.bounds_max[k] = bounds.max[k];
+        CookReport other_report = report;
+        RegularMesh other_regular;
+        out = levelsWith(Prediction::Butterfly, report, regular, "regular mesh (butterfly)");
+        if (!regular_out)
+            regular = RegularMesh(); // its memory, for the second
+        std::vector<uint8_t> other =
+            levelsWith(Prediction::Midpoint, other_report, other_regular, "regular mesh (midpoint)");
+        report.other_prediction_bytes = other.size();
+        other_report.other_prediction_bytes = out.size();
+        if (other.size() < out.size()) // ties keep the butterfly
+        {
+            out.swap(other);
+            report = std::move(other_report);
+            regular = std::move(other_regular);
+        }
     }
-    header.position_step = step;
-    header.coefficient_step = step;
-    header.level_count = uint32_t(levels);
-    header.base_vertex_count = uint32_t(base.mesh.positions.size());
-    header.base_triangle_count = uint32_t(base.mesh.triangleCount());
-    header.input_vertex_count = uint32_t(std::min<size_t>(input.vertexCount(), UINT32_MAX));
-    header.input_triangle_count = uint32_t(std::min<size_t>(input.triangleCount(), UINT32_MAX));
-    header.position_bits = position_bits;
-    header.flags = regular_options.prediction == Prediction::Butterfly ? format::kFlagButterfly : 0u;
-
-    std::vector<format::SectionEntry> table(levels + 1);
-    uint64_t offset = sizeof(format::Header) + table.size() * sizeof(format::SectionEntry);
-    for (size_t s = 0; s < table.size(); ++s)
-    {
-        table[s].kind = s == 0 ? format::kSectionBase : format::kSectionLevel;
-        table[s].level = uint32_t(s);
-        table[s].offset = offset;
-        table[s].size = sections[s].size();
-        table[s].item_count =
-            s == 0 ? header.base_vertex_count : uint32_t(regular.levels[s - 1].coefficients.size());
-        table[s].crc = detail::crc32(sections[s].data(), sections[s].size());
-        offset += sections[s].size();
-    }
-    header.file_size = offset;
-    header.table_crc = detail::crc32(table.data(), table.size() * sizeof(format::SectionEntry));
-    header.header_crc = detail::crc32(&header, sizeof(header));
-
-    std::vector<uint8_t> out(offset);
-    std::memcpy(out.data(), &header, sizeof(header));
-    std::memcpy(out.data() + sizeof(header), table.data(), table.size() * sizeof(format::SectionEntry));
-    for (size_t s = 0; s < table.size(); ++s)
-        std::copy(sections[s].begin(), sections[s].end(), out.begin() + long(table[s].offset));
-    report.seconds_encode = secondsSince(encode_start);
-
-    report.base_vertices = header.base_vertex_count;
-    report.base_triangles = header.base_triangle_count;
-    report.levels = levels;
-    report.finest_triangles = regular.topology.back().triangleCount();
-    report.scalar_fraction = report.regular.scalarFraction();
-    report.error_bound = bounds_per_vertex.empty()
-                             ? 0.0
-                             : double(*std::max_element(bounds_per_vertex.begin(), bounds_per_vertex.end()));
-    report.coefficient_step = step;
-    for (const auto& s : sections)
-        report.section_bytes.push_back(s.size());
-    report.total_bytes = out.size();
     report.seconds_total = secondsSince(start);
     if (report_out)
         *report_out = std::move(report);

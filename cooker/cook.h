@@ -28,6 +28,11 @@ struct CookOptions
     RegularMeshOptions regular;
     // Quantization step of base positions and coefficients, relative to the bounding-box diagonal.
     double precision = 1.0 / 4096.0;
+    // Cook the levels with both predictions (butterfly and midpoint) and keep the smaller asset,
+    // ignoring regular.prediction: the better one depends on the mesh (fandisk at a base of 2-3 %
+    // of its triangles codes smaller with midpoints, the bunny always with the butterfly). The
+    // regular mesh and its coding, most of a cook after the base mesh, then run twice.
+    bool smallest_prediction = false;
     // Called with the stage name and the fraction of it done, for a progress display.
     std::function<void(const char* stage, double fraction)> progress;
 };
@@ -43,6 +48,8 @@ struct CookReport
     double coefficient_step = 0.0; // absolute
     std::vector<uint64_t> section_bytes; // base, then level 1..L
     uint64_t total_bytes = 0;
+    Prediction prediction = Prediction::Butterfly; // the one the asset uses
+    uint64_t other_prediction_bytes = 0;           // with smallest_prediction: the other one's size
     double seconds_base = 0.0, seconds_regular = 0.0, seconds_encode = 0.0, seconds_total = 0.0;
     DecimateReport decimate;
     RegularMeshReport regular;

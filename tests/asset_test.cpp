@@ -186,6 +186,40 @@ TEST_CASE("asset: cooking is deterministic")
           }());
 }
 
+TEST_CASE("asset: the smallest prediction is whichever of the two cooks smaller, byte for byte")
+{
+    // fandisk: at a 1 % base the butterfly codes smaller, at 3 % the midpoint (docs/benchmarks.md).
+    const Mesh fandisk = readMesh(test::fandiskPath());
+    for (double ratio : {0.01, 0.03})
+    {
+        CAPTURE(ratio);
+        CookOptions options;
+        options.decimate.target_ratio = ratio;
+        options.regular.prediction = Prediction::Butterfly;
+        const std::vector<uint8_t> butterfly = cookAsset(fandisk, options);
+        options.regular.prediction = Prediction::Midpoint;
+        const std::vector<uint8_t> midpoint = cookAsset(fandisk, options);
+        options.smallest_prediction = true;
+        CookReport report;
+        RegularMesh regular;
+        const std::vector<uint8_t> smallest = cookAsset(fandisk, options, &report, &regular);
+        const bool butterfly_smaller = butterfly.size() <= midpoint.size();
+        CHECK(smallest == (butterfly_smaller ? butterfly : midpoint));
+        CHECK(report.prediction == (butterfly_smaller ? Prediction::Butterfly : Prediction::Midpoint));
+        CHECK(report.other_prediction_bytes == (butterfly_smaller ? midpoint.size() : butterfly.size()));
+        CHECK(report.total_bytes == smallest.size());
+        // The regular mesh handed back is the kept one: the runtime rebuilds it bit for bit.
+        AssetPointer asset = load(smallest, smallest.size(), 0);
+        REQUIRE(asset);
+        const uint32_t finest = getAssetInfo(asset.get()).levels_loaded;
+        REQUIRE(levelVertexCount(asset.get(), finest) == regular.positions.size());
+        CHECK(std::memcmp(assetPositions(asset.get()), regular.positions.data(),
+                          regular.positions.size() * 12) == 0);
+        MESSAGE("fandisk at " << ratio << ": butterfly " << butterfly.size() << " B, midpoint "
+                              << midpoint.size() << " B");
+    }
+}
+
 TEST_CASE("asset: every truncation is refused, and every level prefix loads as a coarser asset")
 {
     const std::vector<uint8_t>& bytes = smallAsset();

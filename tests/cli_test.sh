@@ -163,6 +163,10 @@ check "extract tolerance alone" 2 "$wavelod" extract "$tmp/fandisk.wlod" --toler
 check "extract level out of range" 2 "$wavelod" extract "$tmp/fandisk.wlod" --level 9 -o "$tmp/x.obj"
 check "cook to a non-asset name" 2 "$wavelod" cook "$fandisk" -o "$tmp/fandisk.obj"
 check "cook bad precision" 2 "$wavelod" cook "$fandisk" -o "$tmp/x.wlod" --precision 2
+check "cook bad prediction" 2 "$wavelod" cook "$fandisk" -o "$tmp/x.wlod" --prediction best
+contains "cook bad prediction message" "$tmp/err" "butterfly, midpoint or smallest"
+check "cook smallest" 0 "$wavelod" cook "$fandisk" -o "$tmp/smallest.wlod" --base-ratio 0.03 --prediction smallest --json
+contains "cook smallest json" "$tmp/out" '"prediction":"midpoint","other_prediction_bytes":'
 check "cook broken mesh" 1 "$wavelod" cook "$assimp/invalid/empty.ply" -o "$tmp/broken.wlod"
 checks=$((checks + 1))
 if [ -e "$tmp/broken.wlod" ]; then echo "FAIL: failed cook left an output file"; failures=$((failures + 1)); fi

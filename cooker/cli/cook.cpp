@@ -153,8 +153,10 @@ int runCook(const std::vector<std::string>& argv)
     const std::string prediction = args.option("prediction", "butterfly");
     if (prediction == "midpoint")
         options.regular.prediction = Prediction::Midpoint;
+    else if (prediction == "smallest")
+        options.smallest_prediction = true;
     else if (prediction != "butterfly")
-        throw UsageError("--prediction must be midpoint or butterfly, not '" + prediction + "'");
+        throw UsageError("--prediction must be butterfly, midpoint or smallest, not '" + prediction + "'");
 
     // A .conf of range images goes through marching cubes first (the paper's section 2.1, with
     // mesh-from-scans' defaults); any other input is an authored mesh.
@@ -195,6 +197,10 @@ int runCook(const std::vector<std::string>& argv)
     JsonWriter j;
     j.beginObject().field("input", in).field("output", out);
     describeAsset(j, asset.get(), false);
+    const char* used = report.prediction == Prediction::Butterfly ? "butterfly" : "midpoint";
+    j.field("prediction", used);
+    if (options.smallest_prediction)
+        j.field("other_prediction_bytes", report.other_prediction_bytes);
     j.key("seconds").beginObject().field("base_mesh", report.seconds_base);
     j.field("regular_mesh", report.seconds_regular).field("encode", report.seconds_encode);
     j.field("total", report.seconds_total).endObject();
@@ -206,6 +212,12 @@ int runCook(const std::vector<std::string>& argv)
         std::printf("%s -> %s\n", in.c_str(), out.c_str());
         JsonWriter unused;
         describeAsset(unused, asset.get(), true);
+        if (options.smallest_prediction)
+            std::printf("  prediction: %s, the smaller (%s: %llu bytes)\n", used,
+                        report.prediction == Prediction::Butterfly ? "midpoint" : "butterfly",
+                        (unsigned long long)report.other_prediction_bytes);
+        else
+            std::printf("  prediction: %s\n", used);
         std::printf("  time: base mesh %.2f s, regular mesh %.2f s, encode %.2f s, total %.2f s\n",
                     report.seconds_base, report.seconds_regular, report.seconds_encode, report.seconds_total);
     }

@@ -91,13 +91,16 @@ const Command kCommands[] = {
      runRemesh},
     {"cook", "cook a mesh into a .wlod asset (base mesh and quantized coefficients)",
      "usage: wavelod cook IN -o OUT.wlod [--base-triangles N | --base-ratio R] [--levels L]\n"
-     "                    [--precision P] [--feature-angle DEG] [--prediction butterfly|midpoint] [--json]\n"
+     "                    [--precision P] [--feature-angle DEG] [--prediction butterfly|midpoint|smallest]\n"
+     "                    [--json]\n"
      "\n"
      "Decimates IN to its base mesh (1% of its triangles by default), builds the regular mesh of L\n"
      "levels (default: until the triangle count reaches the input's) with coefficients quantized\n"
      "in a closed loop with the runtime's reconstruction, and writes the asset: base mesh first,\n"
      "then levels coarse to fine, so every level prefix is a valid coarser asset. P is the\n"
      "quantization step relative to the bounding-box diagonal (default 2^-12 = 0.000244).\n"
+     "New vertices are predicted by the butterfly stencil (default) or the edge midpoint;\n"
+     "'smallest' cooks the levels with both and keeps the smaller asset (the regular mesh twice).\n"
      "The same input and options always give the same bytes. Prints bytes per section, bits per\n"
      "input vertex, the share of scalar coefficients, the error bound and the time per stage.\n"
      "IN may be a .conf of range images: the initial mesh is then reconstructed first, as by\n"
@@ -105,7 +108,8 @@ const Command kCommands[] = {
      runCook},
     {"extract", "write a level of detail of a .wlod asset as a mesh, as the runtime rebuilds it",
      "usage: wavelod extract ASSET -o OUT [--level J|max | --ratio R | --triangles N |\n"
-     "                       --camera \"eye=X,Y,Z target=X,Y,Z up=X,Y,Z fov=DEG size=WxH\" [--tolerance PX]]\n"
+     "                       --camera \"eye=X,Y,Z target=X,Y,Z up=X,Y,Z fov=DEG size=WxH\" [--tolerance "
+     "PX]]\n"
      "                       [--json]\n"
      "\n"
      "Loads ASSET through the runtime and writes, in the format OUT's extension names (.obj, .ply,\n"
