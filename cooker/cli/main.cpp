@@ -108,8 +108,7 @@ const Command kCommands[] = {
      runCook},
     {"extract", "write a level of detail of a .wlod asset as a mesh, as the runtime rebuilds it",
      "usage: wavelod extract ASSET -o OUT [--level J|max | --ratio R | --triangles N |\n"
-     "                       --camera \"eye=X,Y,Z target=X,Y,Z up=X,Y,Z fov=DEG size=WxH\" [--tolerance "
-     "PX]]\n"
+     "                       --camera \"eye=X,Y,Z target=X,Y,Z up=X,Y,Z fov=DEG size=WxH\" [--tolerance PX]]\n"
      "                       [--json]\n"
      "\n"
      "Loads ASSET through the runtime and writes, in the format OUT's extension names (.obj, .ply,\n"

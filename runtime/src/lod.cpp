@@ -491,15 +491,13 @@ Frustum makeFrustum(const Camera& c)
     return f;
 }
 
-// Whether vertex v should be active: its error bound, projected at the nearest point of the sphere
-// around its region (its edge's faces and the detail below them), exceeds the threshold.
-bool wanted(const Asset& a, const Frustum& f, uint32_t v, float threshold, uint8_t planes)
+// Whether a region (a sphere around p reaching `reach`) with error bound `error` is wanted: the
+// bound, projected at the sphere's nearest point, exceeds the threshold; false outside one of the
+// `planes` (bit i: plane i).
+bool regionWanted(const Frustum& f, Vec3 p, float reach, float error, float threshold, uint8_t planes)
 {
-    const float error = a.errors[v];
     if (error <= 0.0f)
         return false; // adds nothing to the surface
-    const Vec3 p = a.positions[v];
-    const float reach = a.radius[v] + error;
     for (int i = 0; planes != 0; ++i, planes >>= 1)
     {
         const float* plane = f.plane[i];
@@ -509,28 +507,23 @@ bool wanted(const Asset& a, const Frustum& f, uint32_t v, float threshold, uint8
     const float w = f.row3[0] * p.x + f.row3[1] * p.y + f.row3[2] * p.z + f.row3[3];
     const float nearest = w - reach * f.row3_length;
     if (nearest <= 0.0f)
-        return true; // the camera is inside the region's sphere
+        return true; // the camera is inside the sphere
     return error * f.scale > threshold * nearest;
 }
 
+// Whether vertex v should be active: its region is the sphere around its edge's faces and the
+// detail below them (radius + error).
+bool wanted(const Asset& a, const Frustum& f, uint32_t v, float threshold, uint8_t planes)
+{
+    return regionWanted(f, a.positions[v], a.radius[v] + a.errors[v], a.errors[v], threshold, planes);
+}
+
 // False when none of a face's three edge vertices can be wanted at `threshold` (or any larger
-// one): wanted()'s tests on the sphere that holds their regions. True may still decide none.
+// one): the same test on the sphere that holds their regions, with a margin against rounding.
+// True may still decide none.
 bool mayWantAny(const Asset::FaceBound& b, const Frustum& f, float threshold, uint8_t planes)
 {
-    if (b.error <= 0.0f)
-        return false;
-    const Vec3 c = b.center;
-    for (int i = 0; planes != 0; ++i, planes >>= 1)
-    {
-        const float* plane = f.plane[i];
-        if ((planes & 1) && plane[0] * c.x + plane[1] * c.y + plane[2] * c.z + plane[3] < -b.reach)
-            return false;
-    }
-    const float w = f.row3[0] * c.x + f.row3[1] * c.y + f.row3[2] * c.z + f.row3[3];
-    const float nearest = w - b.reach * f.row3_length;
-    if (nearest <= 0.0f)
-        return true;
-    return b.error * f.scale > threshold * nearest * 0.9999f;
+    return regionWanted(f, b.center, b.reach, b.error, threshold * 0.9999f, planes);
 }
 
 void emitTriangle(uint32_t*& out, uint32_t a, uint32_t b, uint32_t c)
