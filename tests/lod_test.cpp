@@ -202,6 +202,89 @@ TEST_CASE("lod: a hysteresis that is not a number means none, as 1 does")
     destroyLod(nan);
 }
 
+// A camera path that comes close, turns away and back, and leaves: slow steps (the update keeps
+// most decisions), one jump, and frames that look past the model (patches leave and enter the view).
+std::vector<Camera> flightPath(const Asset* asset, float tolerance, float hysteresis)
+{
+    const glm::vec3 c = center(asset);
+    std::vector<Camera> path;
+    for (int f = 0; f < 90; ++f)
+    {
+        const float t = float(f) / 89.0f;
+        const float distance = f == 45 ? 0.4f : 0.25f + 2.5f * std::fabs(t - 0.35f);
+        const float angle = 2.0f * t;
+        const glm::vec3 eye = c + distance * glm::vec3(std::sin(angle), 0.2f + 0.3f * t, std::cos(angle));
+        // Looks past the model between frames 20 and 35.
+        const float away = (f >= 20 && f < 35) ? 0.9f * std::sin(float(f - 20) / 15.0f * 3.14159f) : 0.0f;
+        const glm::vec3 target =
+            c + glm::vec3(0.05f, 0.02f, 0.0f) + away * glm::vec3(std::cos(angle), 0.0f, -std::sin(angle));
+        Camera camera = cameraAt(eye, target, tolerance);
+        camera.hysteresis = hysteresis;
+        path.push_back(camera);
+    }
+    return path;
+}
+
+std::vector<uint32_t> triangles(const Asset* asset, const Lod* lod)
+{
+    std::vector<uint32_t> indices(lodTriangleBound(asset) * 3);
+    indices.resize(emitTriangles(lod, indices.data()) * 3);
+    return indices;
+}
+
+TEST_CASE("lod: the incremental view update selects what deciding every vertex again selects")
+{
+    Loaded& b = bunny();
+    SUBCASE("no hysteresis: each frame equals a fresh Lod's first frame")
+    {
+        Lod* path = nullptr;
+        REQUIRE(createLod(b.asset, &path, nullptr) == Status::ok);
+        size_t changed = 0;
+        for (const Camera& camera : flightPath(b.asset, 1.0f, 1.0f))
+        {
+            Lod* fresh = nullptr;
+            REQUIRE(createLod(b.asset, &fresh, nullptr) == Status::ok);
+            const LodStats s = selectByView(path, camera);
+            const LodStats f = selectByView(fresh, camera);
+            changed += s.activated + s.deactivated;
+            CHECK(s.triangles == f.triangles);
+            CHECK(s.active_vertices == f.active_vertices);
+            CHECK(triangles(b.asset, path) == triangles(b.asset, fresh));
+            destroyLod(fresh);
+        }
+        CHECK(changed > 1000); // the path does change the selection
+        destroyLod(path);
+    }
+    SUBCASE("hysteresis 0.8: equals a Lod told to decide everything again every frame")
+    {
+        // A tolerance one float step apart counts as other thresholds: everything is decided
+        // again (no vertex lies within a float step of its threshold on this path).
+        Lod *path = nullptr, *full = nullptr;
+        REQUIRE(createLod(b.asset, &path, nullptr) == Status::ok);
+        REQUIRE(createLod(b.asset, &full, nullptr) == Status::ok);
+        int frame = 0;
+        for (const Camera& camera : flightPath(b.asset, 1.0f, 0.8f))
+        {
+            CAPTURE(frame);
+            Camera again = camera;
+            if (frame++ % 2)
+                again.tolerance = std::nextafter(camera.tolerance, 2.0f);
+            const LodStats s = selectByView(path, camera);
+            const LodStats f = selectByView(full, again);
+            CHECK(s.triangles == f.triangles);
+            CHECK(s.activated == f.activated);
+            CHECK(s.deactivated == f.deactivated);
+            CHECK(s.dirty_patches == f.dirty_patches);
+            const std::vector<uint32_t> t = triangles(b.asset, path);
+            CHECK(t == triangles(b.asset, full));
+            Mesh m = output(b.asset, path);
+            checkWatertight(m);
+        }
+        destroyLod(path);
+        destroyLod(full);
+    }
+}
+
 TEST_CASE("lod: detail follows the camera: nearer means more triangles, out of view means the base")
 {
     Loaded& b = bunny();

@@ -81,6 +81,36 @@ void computeLodData(Asset& asset)
             asset.radius[v] = r;
         }
     }
+    // Nested regions: a vertex's region holds the regions of the vertices that need it (the error
+    // bounds already grow that way), finest first so that it carries all the way up. Then a wanted
+    // vertex's dependencies are wanted too, for any camera: the selection is the set of wanted
+    // vertices, whatever order finds them (the incremental update relies on it). The margin keeps
+    // rounding in the tests from breaking the order.
+    for (size_t j = asset.levels.size(); j-- > 2;)
+    {
+        const Level& level = asset.levels[j - 1];
+        const Level& parent = asset.levels[j - 2];
+        for (size_t e = 0; e < level.edges.size(); ++e)
+        {
+            const uint32_t v = level.vertex_count + uint32_t(e);
+            const float reach = asset.radius[v] + asset.errors[v];
+            for (uint32_t face : level.edges[e].face)
+            {
+                if (face == kNone)
+                    continue;
+                const uint32_t* mids = &parent.face_edges[size_t(face >> 2) * 3];
+                for (int k = 0; k < 3; ++k)
+                {
+                    const uint32_t d = level.first_vertex + mids[k];
+                    const float magnitude =
+                        std::max({std::fabs(p[d].x), std::fabs(p[d].y), std::fabs(p[d].z)});
+                    const float needed =
+                        (distance(p[d], p[v]) + reach) * 1.0001f + magnitude * 1e-6f - asset.errors[d];
+                    asset.radius[d] = std::max(asset.radius[d], needed);
+                }
+            }
+        }
+    }
 
     asset.normals.assign(vertices, Vec3{0.0f, 0.0f, 0.0f});
     const Level& finest = asset.levels.back();
@@ -198,7 +228,50 @@ void computeLodData(Asset& asset)
         asset.by_error[buckets[key(v)]++] = v;
 }
 
+// The view frustum of a camera, as the view-dependent selection tests it.
+struct Frustum
+{
+    float plane[5][4]; // left, right, bottom, top, in front of the eye; unit normals
+    float row3[4];     // clip w
+    float row3_length;
+    float scale; // pixels per unit of length at clip w = 1
+};
+
+inline Frustum makeFrustum(const Camera& c)
+{
+    const float* m = c.view_projection;
+    float r[4][4];
+    for (int i = 0; i < 4; ++i)
+        for (int k = 0; k < 4; ++k)
+            r[i][k] = m[k * 4 + i];
+    Frustum f{};
+    for (int k = 0; k < 4; ++k)
+    {
+        f.plane[0][k] = r[3][k] + r[0][k];
+        f.plane[1][k] = r[3][k] - r[0][k];
+        f.plane[2][k] = r[3][k] + r[1][k];
+        f.plane[3][k] = r[3][k] - r[1][k];
+        f.plane[4][k] = r[3][k]; // w > 0: the near plane of either depth convention lies beyond it
+        f.row3[k] = r[3][k];
+    }
+    for (auto& p : f.plane)
+    {
+        const float len = std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
+        if (len > 0.0f)
+            for (float& x : p)
+                x /= len;
+    }
+    f.row3_length = std::sqrt(r[3][0] * r[3][0] + r[3][1] * r[3][1] + r[3][2] * r[3][2]);
+    const float sx = std::sqrt(r[0][0] * r[0][0] + r[0][1] * r[0][1] + r[0][2] * r[0][2]);
+    const float sy = std::sqrt(r[1][0] * r[1][0] + r[1][1] * r[1][1] + r[1][2] * r[1][2]);
+    f.scale = std::max(sx * c.viewport_width, sy * c.viewport_height) * 0.5f;
+    return f;
+}
+
 } // namespace detail
+
+using detail::Frustum;
+using detail::makeFrustum;
 
 struct Lod
 {
@@ -224,6 +297,33 @@ struct Lod
     detail::Vector<float> morph;       // per vertex, the geomorph weight: 0 at the origin, 1 in place
     detail::Vector<uint32_t> morphing; // vertices whose weight is below 1
     Camera camera{};
+
+    // The incremental view-dependent update (selectByView). The camera's motion since the last
+    // reset, bounded over the asset's sphere and summed frame by frame, in three kinds (see
+    // MotionKind): how far a region's nearest depth may have come closer, how far it may have moved
+    // across a frustum plane, how far its depth may have gone away. A decision made with some
+    // slack holds until the motion of its kind has grown by that slack.
+    struct Expiry
+    {
+        float at[3]; // per kind: the decisions hold while the motion total is below this
+    };
+    struct VertexExpiry
+    {
+        float depth;  // against the motion closer or farther (vertex_kind says which)
+        float across; // against the motion across planes
+    };
+    detail::Vector<Expiry> expiry; // per face with edge vertices (face bound layout): its subtree
+    detail::Vector<VertexExpiry> vertex_expiry; // per vertex: until when its last decision holds
+    detail::Vector<uint8_t> vertex_kind;        // per vertex: kCloser or kFarther
+    detail::Vector<uint32_t> list_pos;          // per active vertex: its place in active_list
+    detail::Vector<uint32_t> candidates;        // active vertices found unwanted this frame
+    detail::Vector<float> patch_margin;         // per patch, this frame: how far inside its untested planes
+    double motion[3] = {};                      // per kind, since the last reset
+    detail::Frustum frustum{};                  // of the last view update
+    float scale_at_reset = 0.0f;
+    Vec3 sphere_center{}; // holds every vertex and every region
+    float sphere_radius = 0.0f;
+    float reach_max = 0.0f; // the largest region radius
 };
 
 namespace
@@ -232,6 +332,26 @@ namespace
 constexpr uint8_t kActive = 1;
 constexpr uint8_t kPending = 2;
 constexpr uint8_t kDecided = 4;
+constexpr uint8_t kNew = 8; // view updates: activated in this frame
+
+// What may turn a view decision: an unwanted vertex (by its error) turns wanted only if its region
+// comes closer; one outside a frustum plane, only if it moves across planes; a wanted one, if it
+// goes farther or moves across.
+enum MotionKind : uint8_t
+{
+    kCloser = 0,
+    kAcross = 1,
+    kFarther = 2,
+};
+
+// How long a view decision holds: for how much motion closer or farther (`depth_kind`), and
+// across.
+struct Slack
+{
+    float depth;
+    float across;
+    uint8_t depth_kind;
+};
 // Per patch and frame: the frustum planes its sphere straddles (bit i: plane i), the ones its
 // vertices must be tested against; kOutside when the sphere lies outside one of them.
 constexpr uint8_t kOutside = 0x80;
@@ -292,22 +412,44 @@ void countPatches(Lod& lod)
     lod.levels_seen = loadedLevels(lod);
 }
 
-// Deciding a face's edge vertices reads their error, position and radius: fetch them for a face
-// a few places ahead in its level's list. The traversal is bound by memory latency, not arithmetic
-// (measured with perf: most of its time sat on these loads).
-void prefetchFace(const Asset& a, uint32_t j, uint32_t f)
+// The view update visits faces scattered over big arrays and is bound by memory latency, not
+// arithmetic (measured with perf: most of its time sat on loads). So it fetches ahead in two
+// steps: a face's own records a few places ahead in its level's list, and the records of its edge
+// vertices (found through the first) half as far ahead.
+void prefetchFaceRecords(const Lod& lod, uint32_t j, uint32_t f)
 {
 #if defined(__GNUC__) || defined(__clang__)
+    const Asset& a = *lod.asset;
+    const size_t offset = detail::faceBoundOffset(a.levels[0].triangleCount(), j);
+    __builtin_prefetch(&a.levels[j].face_edges[size_t(f) * 3]);
+    __builtin_prefetch(&a.face_bounds[offset + f]);
+    __builtin_prefetch(&lod.expiry[offset + f]);
+    if (j + 2 <= loadedLevels(lod))
+        __builtin_prefetch(
+            &lod.expiry[detail::faceBoundOffset(a.levels[0].triangleCount(), j + 1) + size_t(f) * 4]);
+#else
+    (void)lod, (void)j, (void)f;
+#endif
+}
+
+void prefetchEdgeVertices(const Lod& lod, uint32_t j, uint32_t f)
+{
+#if defined(__GNUC__) || defined(__clang__)
+    const Asset& a = *lod.asset;
     const uint32_t* e = &a.levels[j].face_edges[size_t(f) * 3];
     const uint32_t first = a.levels[j + 1].first_vertex;
     for (int k = 0; k < 3; ++k)
     {
-        __builtin_prefetch(&a.errors[first + e[k]]);
-        __builtin_prefetch(&a.positions[first + e[k]]);
-        __builtin_prefetch(&a.radius[first + e[k]]);
+        const uint32_t v = first + e[k];
+        __builtin_prefetch(&lod.active[v]);
+        __builtin_prefetch(&lod.vertex_expiry[v]);
+        __builtin_prefetch(&lod.vertex_kind[v]);
+        __builtin_prefetch(&a.errors[v]);
+        __builtin_prefetch(&a.positions[v]);
+        __builtin_prefetch(&a.radius[v]);
     }
 #else
-    (void)a, (void)j, (void)f;
+    (void)lod, (void)j, (void)f;
 #endif
 }
 
@@ -367,26 +509,17 @@ uint32_t gather(Lod& lod, uint8_t* state, uint32_t v)
     return added;
 }
 
-// Activates (or, with keep false, drops) what gather collected. Faces that become split have their
-// children queued when `visit` is set (the view-dependent traversal).
-void commit(Lod& lod, uint8_t* state, bool keep, bool visit)
+// Activates in `next` (or, with keep false, drops) what gather collected.
+void commit(Lod& lod, uint8_t* state, bool keep)
 {
-    const Asset& a = *lod.asset;
-    if (!keep)
-    {
-        for (uint32_t v : lod.pending)
-            state[v] = uint8_t(state[v] & ~kPending);
-        lod.pending.clear();
-        return;
-    }
-    // One at a time, each followed by its faces' split test: a face is found split once, when its
-    // last edge vertex arrives, so its children are queued once (the queue's capacity counts on it).
     for (uint32_t v : lod.pending)
     {
-        state[v] = uint8_t((state[v] & ~kPending) | kActive);
-        lod.next_list.push_back(v);
-        if (visit)
-            queueSplitChildren(lod, state, v, levelOf(a, v));
+        state[v] = uint8_t(state[v] & ~kPending);
+        if (keep)
+        {
+            state[v] |= kActive;
+            lod.next_list.push_back(v);
+        }
     }
     lod.pending.clear();
 }
@@ -452,78 +585,87 @@ LodStats finish(Lod& lod)
     return stats;
 }
 
-struct Frustum
+// The per-frame constants of the view tests: the frustum, and the rounding margins of slacks
+// (depths and plane distances are sums of products of this size; 1e-5 of it is far above float
+// rounding).
+struct ViewTest
 {
-    float plane[5][4]; // left, right, bottom, top, in front of the eye; unit normals
-    float row3[4];     // clip w
-    float row3_length;
-    float scale; // pixels per unit of length at clip w = 1
+    Frustum f;
+    float depth_margin;
+    float plane_margin;
 };
-
-Frustum makeFrustum(const Camera& c)
-{
-    const float* m = c.view_projection;
-    float r[4][4];
-    for (int i = 0; i < 4; ++i)
-        for (int k = 0; k < 4; ++k)
-            r[i][k] = m[k * 4 + i];
-    Frustum f{};
-    for (int k = 0; k < 4; ++k)
-    {
-        f.plane[0][k] = r[3][k] + r[0][k];
-        f.plane[1][k] = r[3][k] - r[0][k];
-        f.plane[2][k] = r[3][k] + r[1][k];
-        f.plane[3][k] = r[3][k] - r[1][k];
-        f.plane[4][k] = r[3][k]; // w > 0: the near plane of either depth convention lies beyond it
-        f.row3[k] = r[3][k];
-    }
-    for (auto& p : f.plane)
-    {
-        const float len = std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
-        if (len > 0.0f)
-            for (float& x : p)
-                x /= len;
-    }
-    f.row3_length = std::sqrt(r[3][0] * r[3][0] + r[3][1] * r[3][1] + r[3][2] * r[3][2]);
-    const float sx = std::sqrt(r[0][0] * r[0][0] + r[0][1] * r[0][1] + r[0][2] * r[0][2]);
-    const float sy = std::sqrt(r[1][0] * r[1][0] + r[1][1] * r[1][1] + r[1][2] * r[1][2]);
-    f.scale = std::max(sx * c.viewport_width, sy * c.viewport_height) * 0.5f;
-    return f;
-}
 
 // Whether a region (a sphere around p reaching `reach`) with error bound `error` is wanted: the
 // bound, projected at the sphere's nearest point, exceeds the threshold; false outside one of the
-// `planes` (bit i: plane i).
-bool regionWanted(const Frustum& f, Vec3 p, float reach, float error, float threshold, uint8_t planes)
+// `planes` (bit i: plane i). `slack` tells how long the answer holds (`inside`: how far the region
+// lies inside the planes not tested).
+bool decideRegion(const ViewTest& t, Vec3 p, float reach, float error, float threshold, uint8_t planes,
+                  float inside, Slack& slack)
 {
+    const Frustum& f = t.f;
+    slack = {INFINITY, INFINITY, kCloser};
     if (error <= 0.0f)
-        return false; // adds nothing to the surface
+        return false; // adds nothing to the surface, for any camera
     for (int i = 0; planes != 0; ++i, planes >>= 1)
     {
+        if (!(planes & 1))
+            continue;
         const float* plane = f.plane[i];
-        if ((planes & 1) && plane[0] * p.x + plane[1] * p.y + plane[2] * p.z + plane[3] < -reach)
+        const float d = plane[0] * p.x + plane[1] * p.y + plane[2] * p.z + plane[3];
+        if (d < -reach)
+        {
+            slack.across = std::max(0.0f, -reach - d - t.plane_margin);
             return false;
+        }
+        inside = std::min(inside, d + reach);
     }
     const float w = f.row3[0] * p.x + f.row3[1] * p.y + f.row3[2] * p.z + f.row3[3];
     const float nearest = w - reach * f.row3_length;
-    if (nearest <= 0.0f)
-        return true; // the camera is inside the sphere
-    return error * f.scale > threshold * nearest;
+    // The camera inside the sphere, or the bound larger than the threshold where it is nearest.
+    const bool wanted = nearest <= 0.0f || error * f.scale > threshold * nearest;
+    // The depth at which the answer would turn (any depth, for a threshold of 0 or less).
+    const float limit = threshold > 0.0f ? error * f.scale / threshold : INFINITY;
+    const float margin = t.depth_margin + limit * 1e-5f;
+    const float depth = wanted ? limit - nearest - margin : nearest - limit - margin;
+    slack.depth = depth > 0.0f ? depth : 0.0f; // NaN, too: decide again next frame
+    if (wanted)
+    {
+        const float across = inside - t.plane_margin;
+        slack.across = across > 0.0f ? across : 0.0f;
+        slack.depth_kind = kFarther;
+    }
+    return wanted;
 }
 
-// Whether vertex v should be active: its region is the sphere around its edge's faces and the
-// detail below them (radius + error).
-bool wanted(const Asset& a, const Frustum& f, uint32_t v, float threshold, uint8_t planes)
+// The first motion total at which a decision with `slack`, made at motion total `motion`, may no
+// longer hold (rounded down).
+float expiresAt(double motion, float slack)
 {
-    return regionWanted(f, a.positions[v], a.radius[v] + a.errors[v], a.errors[v], threshold, planes);
+    const double at = motion + double(slack);
+    float x = float(at);
+    if (double(x) > at)
+        x = std::nextafter(x, -INFINITY);
+    return x;
 }
 
-// False when none of a face's three edge vertices can be wanted at `threshold` (or any larger
-// one): the same test on the sphere that holds their regions, with a margin against rounding.
-// True may still decide none.
-bool mayWantAny(const Asset::FaceBound& b, const Frustum& f, float threshold, uint8_t planes)
+bool holds(const Lod::Expiry& e, const double motion[3])
 {
-    return regionWanted(f, b.center, b.reach, b.error, threshold * 0.9999f, planes);
+    return motion[0] < double(e.at[0]) && motion[1] < double(e.at[1]) && motion[2] < double(e.at[2]);
+}
+
+// Whether vertex v's last view decision still holds.
+bool vertexHolds(const Lod& lod, uint32_t v)
+{
+    const Lod::VertexExpiry& e = lod.vertex_expiry[v];
+    return lod.motion[lod.vertex_kind[v]] < double(e.depth) && lod.motion[kAcross] < double(e.across);
+}
+
+void narrow(Lod::Expiry& e, const Lod& lod, uint32_t v)
+{
+    const Lod::VertexExpiry& x = lod.vertex_expiry[v];
+    float& depth = e.at[lod.vertex_kind[v]];
+    depth = std::min(depth, x.depth);
+    e.at[kAcross] = std::min(e.at[kAcross], x.across);
 }
 
 void emitTriangle(uint32_t*& out, uint32_t a, uint32_t b, uint32_t c)
@@ -635,6 +777,14 @@ Status createLod(const Asset* asset, Lod** out, ErrorInfo* error)
         lod->patch_view.assign(asset->header.base_triangle_count, 0);
         lod->morph.assign(vertices, 1.0f);
         lod->morphing.reserve(non_base);
+        lod->expiry.assign(
+            detail::faceBoundOffset(asset->header.base_triangle_count, asset->header.level_count),
+            Lod::Expiry{{-INFINITY, -INFINITY, -INFINITY}});
+        lod->vertex_expiry.assign(vertices, Lod::VertexExpiry{-INFINITY, -INFINITY});
+        lod->vertex_kind.assign(vertices, kCloser);
+        lod->list_pos.assign(vertices, 0);
+        lod->candidates.reserve(non_base);
+        lod->patch_margin.assign(asset->header.base_triangle_count, 0.0f);
         for (uint32_t v = 0; v < asset->header.base_vertex_count; ++v)
             lod->active[v] = lod->next[v] = kActive;
         countPatches(*lod);
@@ -710,7 +860,7 @@ LodStats selectByTriangles(Lod* lod, size_t max_triangles)
             continue;
         const uint32_t added = gather(*lod, state, v);
         const bool fits = triangles + added <= max_triangles;
-        commit(*lod, state, fits, false);
+        commit(*lod, state, fits);
         if (!fits)
             break;
         triangles += added;
@@ -718,6 +868,168 @@ LodStats selectByTriangles(Lod* lod, size_t max_triangles)
     lod->has_camera = false;
     return finish(*lod);
 }
+
+namespace
+{
+
+// The threshold an active vertex is held to (no hysteresis for a value that is not a number).
+float stayThreshold(const Camera& c)
+{
+    return c.tolerance * (std::isnan(c.hysteresis) ? 1.0f : std::clamp(c.hysteresis, 0.01f, 1.0f));
+}
+
+Lod::Expiry* expiryOf(Lod& lod, uint32_t j)
+{
+    return lod.expiry.data() + detail::faceBoundOffset(lod.asset->levels[0].triangleCount(), j);
+}
+
+// Face f of level j and every face above it: decide again next frame (a vertex of f changed
+// outside f's visit, or after it). Stops at a face already marked, whose ancestors are too.
+void expireUp(Lod& lod, uint32_t j, uint32_t f)
+{
+    for (;; --j, f >>= 2)
+    {
+        Lod::Expiry& e = expiryOf(lod, j)[f];
+        if (e.at[0] == -INFINITY && e.at[1] == -INFINITY && e.at[2] == -INFINITY)
+            return;
+        e = {{-INFINITY, -INFINITY, -INFINITY}};
+        if (j == 0)
+            return;
+    }
+}
+
+void expireFacesOf(Lod& lod, uint32_t v, uint32_t j)
+{
+    for (uint32_t f : edgeOf(*lod.asset, v, j).face)
+        if (f != kNone)
+            expireUp(lod, j - 1, f);
+}
+
+void touchPatch(Lod& lod, LodStats& stats, uint32_t p)
+{
+    if (!lod.patch_dirty[p])
+    {
+        lod.patch_dirty[p] = 1;
+        ++stats.dirty_patches;
+    }
+}
+
+// View updates change the selection in place, with the bookkeeping finish() does for the others.
+void activateInPlace(Lod& lod, LodStats& stats, uint32_t v)
+{
+    const Asset& a = *lod.asset;
+    const uint32_t j = levelOf(a, v);
+    lod.active[v] = uint8_t((lod.active[v] & ~kPending) | kActive | kNew);
+    lod.next_list.push_back(v); // this frame's activations
+    lod.list_pos[v] = uint32_t(lod.active_list.size());
+    lod.active_list.push_back(v);
+    ++stats.activated;
+    startMorph(lod, v);
+    lod.triangles += trianglesAdded(a, v, j);
+    forPatches(a, v, j,
+               [&](uint32_t p)
+               {
+                   touchPatch(lod, stats, p);
+                   --lod.patch_inactive[p];
+               });
+    expireFacesOf(lod, v, j);
+    queueSplitChildren(lod, lod.active.data(), v, j);
+}
+
+void deactivateInPlace(Lod& lod, LodStats& stats, uint32_t v)
+{
+    const Asset& a = *lod.asset;
+    const uint32_t j = levelOf(a, v);
+    lod.active[v] = uint8_t(lod.active[v] & ~kActive);
+    const uint32_t last = lod.active_list.back();
+    lod.active_list[lod.list_pos[v]] = last;
+    lod.list_pos[last] = lod.list_pos[v];
+    lod.active_list.pop_back();
+    ++stats.deactivated;
+    lod.triangles -= trianglesAdded(a, v, j);
+    forPatches(a, v, j,
+               [&](uint32_t p)
+               {
+                   touchPatch(lod, stats, p);
+                   ++lod.patch_inactive[p];
+               });
+    expireFacesOf(lod, v, j);
+}
+
+// Whether an active vertex of a face split by active vertex v of level j needs v.
+bool hasActiveDependent(const Asset& a, const uint8_t* state, uint32_t v, uint32_t j, uint32_t levels)
+{
+    if (j >= levels)
+        return false;
+    for (uint32_t f : edgeOf(a, v, j).face)
+        if (f != kNone && isSplit(a, state, j - 1, f))
+            for (uint32_t c = 0; c < 4; ++c)
+                for (int k = 0; k < 3; ++k)
+                    if (state[midOf(a, j, f * 4 + c, k)] & kActive)
+                        return true;
+    return false;
+}
+
+// Adds the camera's motion since the last view update to lod.motion: bounds, over the sphere
+// that holds every region, on how much a region's nearest depth came closer or went farther, and
+// on how much its distance to any frustum plane changed.
+void addMotion(Lod& lod, const Frustum& now)
+{
+    const Frustum& was = lod.frustum;
+    const Vec3 c = lod.sphere_center;
+    const double r = lod.sphere_radius;
+    double d[4];
+    for (int k = 0; k < 4; ++k)
+        d[k] = double(now.row3[k]) - double(was.row3[k]);
+    const double at_center = d[0] * c.x + d[1] * c.y + d[2] * c.z + d[3];
+    const double spread =
+        std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]) * r +
+        double(lod.reach_max) * std::fabs(double(now.row3_length) - double(was.row3_length));
+    double across = 0.0;
+    for (int i = 0; i < 5; ++i)
+    {
+        double n[4];
+        for (int k = 0; k < 4; ++k)
+            n[k] = double(now.plane[i][k]) - double(was.plane[i][k]);
+        across = std::max(across, std::fabs(n[0] * c.x + n[1] * c.y + n[2] * c.z + n[3]) +
+                                      std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]) * r);
+    }
+    // A little more than the bounds, against their own rounding.
+    lod.motion[kCloser] += std::max(0.0, spread - at_center) * 1.0001;
+    lod.motion[kAcross] += across * 1.0001;
+    lod.motion[kFarther] += std::max(0.0, spread + at_center) * 1.0001;
+}
+
+// Forgets what the last view updates knew: every decision is made again.
+void resetView(Lod& lod, const Frustum& now)
+{
+    const Asset& a = *lod.asset;
+    std::fill(lod.expiry.begin(), lod.expiry.end(), Lod::Expiry{{-INFINITY, -INFINITY, -INFINITY}});
+    std::fill(lod.vertex_expiry.begin(), lod.vertex_expiry.end(), Lod::VertexExpiry{-INFINITY, -INFINITY});
+    for (double& m : lod.motion)
+        m = 0.0;
+    lod.scale_at_reset = now.scale;
+    for (size_t i = 0; i < lod.active_list.size(); ++i)
+        lod.list_pos[lod.active_list[i]] = uint32_t(i);
+    // A sphere around the patch spheres (which hold every vertex and its region).
+    Vec3 lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};
+    float reach = 0.0f;
+    for (size_t p = 0; p < a.patch_center.size(); ++p)
+    {
+        const Vec3 c = a.patch_center[p];
+        lo = {std::min(lo.x, c.x), std::min(lo.y, c.y), std::min(lo.z, c.z)};
+        hi = {std::max(hi.x, c.x), std::max(hi.y, c.y), std::max(hi.z, c.z)};
+        reach = std::max(reach, a.patch_radius[p]);
+    }
+    lod.sphere_center = {(lo.x + hi.x) * 0.5f, (lo.y + hi.y) * 0.5f, (lo.z + hi.z) * 0.5f};
+    float radius = 0.0f;
+    for (size_t p = 0; p < a.patch_center.size(); ++p)
+        radius = std::max(radius, distance(lod.sphere_center, a.patch_center[p]) + a.patch_radius[p]);
+    lod.sphere_radius = radius * 1.0001f;
+    lod.reach_max = reach;
+}
+
+} // namespace
 
 LodStats selectByView(Lod* lod, const Camera& camera)
 {
@@ -732,102 +1044,204 @@ LodStats selectByView(Lod* lod, const Camera& camera)
         return stats;
     }
     const uint32_t levels = loadedLevels(*lod);
-    const Frustum frustum = makeFrustum(camera);
-    // No hysteresis for a value that is not a number.
-    const float hysteresis =
-        std::isnan(camera.hysteresis) ? 1.0f : std::clamp(camera.hysteresis, 0.01f, 1.0f);
-    const float stay = camera.tolerance * hysteresis;
-    uint8_t* state = lod->next.data();
+    const float stay = stayThreshold(camera);
+    const float lowest = std::min(stay, camera.tolerance); // the test's threshold for any vertex
 
-    // Visit the faces that exist, level by level from the base: each decides its three edge
-    // vertices (once per frame), and a face whose three are active queues its children on the next
-    // level. Activating a vertex activates what it needs first (coarser vertices, possibly in faces
-    // of levels already swept); faces that this splits queue their children then, and the sweep
-    // goes back for them, so the result does not depend on the order.
+    // The update starts from the selection in force and decides again only what the camera's
+    // motion may have changed: a face's subtree is left alone while the motion since its
+    // decisions stays below their slack (see Lod::Expiry). Anything else (other thresholds, a
+    // zoom, a selection made otherwise, new levels) decides everything again.
+    ViewTest test{makeFrustum(camera), 0.0f, 0.0f};
+    const bool same_thresholds = lod->has_camera && lod->levels_seen == levels &&
+                                 camera.tolerance == lod->camera.tolerance &&
+                                 stay == stayThreshold(lod->camera) &&
+                                 std::fabs(test.f.scale - lod->scale_at_reset) <= lod->scale_at_reset * 1e-6f;
+    if (lod->levels_seen != levels)
+        countPatches(*lod);
+    if (same_thresholds)
+        addMotion(*lod, test.f);
+    if (!same_thresholds || !(lod->motion[0] + lod->motion[1] + lod->motion[2] < 1e6 * lod->sphere_radius))
+        resetView(*lod, test.f);
+    lod->frustum = test.f;
+    {
+        const Vec3 c = lod->sphere_center;
+        const float extent =
+            std::fabs(c.x) + std::fabs(c.y) + std::fabs(c.z) + lod->sphere_radius + lod->reach_max;
+        float plane_w = 0.0f;
+        for (const auto& p : test.f.plane)
+            plane_w = std::max(plane_w, std::fabs(p[3]));
+        test.depth_margin = 1e-5f * (std::fabs(test.f.row3[3]) + extent * test.f.row3_length);
+        test.plane_margin = 1e-5f * (extent + plane_w);
+    }
+
+    LodStats stats{};
+    uint8_t* state = lod->active.data();
     for (uint32_t j = 0; j < levels; ++j)
     {
         lod->level_queue[j].clear();
         lod->level_done[j] = 0;
     }
-    for (uint32_t f = 0; f < a.levels[0].triangleCount() && levels > 0; ++f)
+    const uint32_t patches = a.levels[0].triangleCount();
+    for (uint32_t f = 0; f < patches && levels > 0; ++f)
     {
-        // A patch whose sphere is outside the frustum has no vertex to refine: not even visited.
+        // Which planes the patch's sphere straddles (its vertices are tested against those), and
+        // how far inside the others it lies.
         const Vec3 c = a.patch_center[f];
         const float r = a.patch_radius[f];
         uint8_t view = 0;
+        float inside = INFINITY;
         for (int i = 0; i < 5; ++i)
         {
-            const float* plane = frustum.plane[i];
+            const float* plane = test.f.plane[i];
             const float d = plane[0] * c.x + plane[1] * c.y + plane[2] * c.z + plane[3];
             if (d < -r)
                 view |= kOutside;
             else if (d < r)
                 view |= uint8_t(1u << i);
+            else
+                inside = std::min(inside, d - r);
         }
         lod->patch_view[f] = view;
-        if (!(view & kOutside))
+        lod->patch_margin[f] = inside;
+        if (!holds(expiryOf(*lod, 0)[f], lod->motion))
             lod->level_queue[0].push_back(f);
     }
-    const float lowest = std::min(stay, camera.tolerance); // the test's threshold for any vertex
+
+    // Visit the faces whose decisions may have changed, level by level from the base: each
+    // decides its three edge vertices (once per frame), activates the wanted ones, notes the
+    // unwanted active ones, and sends on to the next level those of its children (if split) whose
+    // own decisions may have changed. Activating a vertex activates what it needs first; faces
+    // that this splits queue all their children, and the sweep goes back for them.
     for (bool again = true; again;)
     {
         for (uint32_t j = 0; j < levels; ++j)
         {
             const detail::Vector<uint32_t>& faces = lod->level_queue[j];
-            const Asset::FaceBound* bounds =
-                a.face_bounds.data() + detail::faceBoundOffset(a.levels[0].triangleCount(), j);
+            const Asset::FaceBound* bounds = a.face_bounds.data() + detail::faceBoundOffset(patches, j);
+            Lod::Expiry* expiry = expiryOf(*lod, j);
+            const Lod::Expiry* child_expiry = j + 1 < levels ? expiryOf(*lod, j + 1) : nullptr;
             for (size_t& i = lod->level_done[j]; i < faces.size(); ++i)
             {
                 const uint32_t f = faces[i];
-                if (i + 8 < faces.size())
-                    prefetchFace(a, j, faces[i + 8]);
-#if defined(__GNUC__) || defined(__clang__)
                 if (i + 16 < faces.size())
-                    __builtin_prefetch(&bounds[faces[i + 16]]); // the list is not in memory order
-#endif
-                // A patch outside the view is reached only when a refined neighbour needs its
-                // vertices; they are tested against every plane (its mask holds the planes its
-                // sphere straddles, not the one it lies beyond).
-                const uint8_t view = lod->patch_view[f >> (2 * j)];
+                    prefetchFaceRecords(*lod, j, faces[i + 16]);
+                if (i + 8 < faces.size())
+                    prefetchEdgeVertices(*lod, j, faces[i + 8]);
+                // A patch outside the view is visited for the vertices it has active, or when a
+                // refined neighbour needs its vertices; they are tested against every plane (its
+                // mask holds the planes its sphere straddles, not the one it lies beyond).
+                const uint32_t patch = f >> (2 * j);
+                const uint8_t view = lod->patch_view[patch];
                 const uint8_t planes = (view & kOutside) ? uint8_t(0x1f) : view;
-                // Most faces at the edge of the selection want none of their edge vertices: one
-                // test on their bound instead of three on the vertices (the same answer).
-                if (!mayWantAny(bounds[f], frustum, lowest, planes))
-                    continue;
+                const float inside = (view & kOutside) ? INFINITY : lod->patch_margin[patch];
+                const uint32_t m[3] = {midOf(a, j, f, 0), midOf(a, j, f, 1), midOf(a, j, f, 2)};
+                // Split before this frame's activations: its children are the ones to look at.
+                const bool was_split = (state[m[0]] & state[m[1]] & state[m[2]] & kActive) &&
+                                       !((state[m[0]] | state[m[1]] | state[m[2]]) & kNew);
+                // Decide again the edge vertices whose last decision may no longer hold. Most
+                // faces at the edge of the selection want none of theirs: one test on their bound
+                // instead of three on the vertices (the same answer).
+                bool bound_tested = false, any = false;
+                Slack bound_slack{};
                 for (int k = 0; k < 3; ++k)
                 {
-                    const uint32_t m = midOf(a, j, f, k);
-                    if (state[m] & (kActive | kDecided))
+                    const uint32_t v = m[k];
+                    if ((state[v] & kDecided) || vertexHolds(*lod, v))
                         continue;
-                    state[m] |= kDecided;
-                    lod->decided.push_back(m);
-                    if (!wanted(a, frustum, m, (lod->active[m] & kActive) ? stay : camera.tolerance, planes))
+                    if (!bound_tested)
+                    {
+                        const Asset::FaceBound& b = bounds[f];
+                        any = decideRegion(test, b.center, b.reach, b.error, lowest * 0.9999f, planes, inside,
+                                           bound_slack);
+                        bound_tested = true;
+                    }
+                    state[v] |= kDecided;
+                    lod->decided.push_back(v);
+                    const bool is_active = state[v] & kActive;
+                    Slack s = bound_slack;
+                    const bool want =
+                        any && decideRegion(test, a.positions[v], a.radius[v] + a.errors[v], a.errors[v],
+                                            is_active ? stay : camera.tolerance, planes, inside, s);
+                    if (is_active && !want)
+                    {
+                        lod->candidates.push_back(v); // deactivated below, if nothing needs it,
+                        s = {0.0f, 0.0f, kCloser};    // and decided again next frame
+                    }
+                    lod->vertex_kind[v] = s.depth_kind;
+                    lod->vertex_expiry[v] = {expiresAt(lod->motion[s.depth_kind], s.depth),
+                                             expiresAt(lod->motion[kAcross], s.across)};
+                    if (!want || is_active)
                         continue;
-                    // Most often both faces of m's edge exist already: m needs nothing else.
-                    const Edge& e = a.levels[j].edges[m - a.levels[j + 1].first_vertex];
+                    // Most often both faces of v's edge exist already: v needs nothing else.
+                    const Edge& e = a.levels[j].edges[v - a.levels[j + 1].first_vertex];
                     const uint32_t other = e.face[0] == f ? e.face[1] : e.face[0];
                     if (j == 0 || other == kNone || isSplit(a, state, j - 1, other >> 2))
                     {
-                        state[m] |= kActive;
-                        lod->next_list.push_back(m);
-                        queueSplitChildren(*lod, state, m, j + 1);
+                        activateInPlace(*lod, stats, v);
                         continue;
                     }
-                    gather(*lod, state, m);
-                    commit(*lod, state, true, true);
+                    gather(*lod, state, v);
+                    for (uint32_t x : lod->pending)
+                    {
+                        if (x != v)
+                            lod->vertex_expiry[x] = {-INFINITY, -INFINITY}; // active, never decided so
+                        activateInPlace(*lod, stats, x);
+                    }
+                    lod->pending.clear();
                 }
+                Lod::Expiry own{{INFINITY, INFINITY, INFINITY}};
+                for (uint32_t v : m)
+                    narrow(own, *lod, v);
+                expiry[f] = own;
+                if (was_split && child_expiry)
+                    for (uint32_t c = 0; c < 4; ++c)
+                        if (!holds(child_expiry[f * 4 + c], lod->motion))
+                            lod->level_queue[j + 1].push_back(f * 4 + c);
             }
         }
         again = false;
         for (uint32_t j = 0; j < levels; ++j)
             again = again || lod->level_done[j] < lod->level_queue[j].size();
     }
+
+    // Unwanted active vertices go, finest first, unless an active vertex still needs them (one
+    // that is wanted: then they were found wanted too, as regions nest).
+    for (uint32_t j = levels; j >= 1; --j)
+        for (uint32_t v : lod->candidates)
+            if (levelOf(a, v) == j && (state[v] & kActive) && !hasActiveDependent(a, state, v, j, levels))
+                deactivateInPlace(*lod, stats, v);
+    lod->candidates.clear();
+
+    // A visited face's decisions hold while its own and those of its children's subtrees hold.
+    for (uint32_t j = levels - 1; levels > 0 && j-- > 0;)
+    {
+        Lod::Expiry* expiry = expiryOf(*lod, j);
+        const Lod::Expiry* child_expiry = expiryOf(*lod, j + 1);
+        for (uint32_t f : lod->level_queue[j])
+        {
+            if (!isSplit(a, state, j, f))
+                continue;
+            Lod::Expiry& e = expiry[f];
+            for (uint32_t c = 0; c < 4; ++c)
+            {
+                const Lod::Expiry& x = child_expiry[f * 4 + c];
+                for (int k = 0; k < 3; ++k)
+                    e.at[k] = std::min(e.at[k], x.at[k]);
+            }
+        }
+    }
+
     for (uint32_t v : lod->decided)
         state[v] = uint8_t(state[v] & ~kDecided);
     lod->decided.clear();
+    for (uint32_t v : lod->next_list)
+        state[v] = uint8_t(state[v] & ~kNew);
+    lod->next_list.clear();
     lod->camera = camera;
     lod->has_camera = true;
-    return finish(*lod);
+    stats.active_vertices = uint32_t(lod->active_list.size());
+    stats.triangles = lod->triangles;
+    return stats;
 }
 
 size_t lodTriangleBound(const Asset* asset)

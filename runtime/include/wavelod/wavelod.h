@@ -177,8 +177,11 @@ inline Camera makeCamera(const float view_projection[16], float viewport_width, 
 
 // View-dependent LOD: a vertex is active when its error bound, projected at the nearest point of
 // its region to the camera, exceeds the tolerance; regions outside the view frustum stay coarse.
-// The work is proportional to the faces of the result, and a camera equal to the last call's (with
-// no level streamed in since) returns at once.
+// Incremental: each call starts from the last one's selection and decides again only the vertices
+// whose answer the camera's motion since may have changed (bounded conservatively, so the result
+// is the same as deciding every vertex again); a camera equal to the last call's returns at once.
+// Another tolerance or hysteresis, a zoom, another kind of select call in between, or a level
+// streamed in since decide everything again.
 LodStats selectByView(Lod* lod, const Camera& camera);
 
 // Triangles of the current selection, at most lodTriangleBound(asset) of them.
