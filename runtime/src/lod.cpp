@@ -317,7 +317,6 @@ struct Lod
     detail::Vector<uint8_t> vertex_kind;        // per vertex: kCloser or kFarther
     detail::Vector<uint32_t> list_pos;          // per active vertex: its place in active_list
     detail::Vector<uint32_t> candidates;        // active vertices found unwanted this frame
-    detail::Vector<float> patch_margin;         // per patch, this frame: how far inside its untested planes
     double motion[3] = {};                      // per kind, since the last reset
     detail::Frustum frustum{};                  // of the last view update
     float scale_at_reset = 0.0f;
@@ -597,10 +596,9 @@ struct ViewTest
 
 // Whether a region (a sphere around p reaching `reach`) with error bound `error` is wanted: the
 // bound, projected at the sphere's nearest point, exceeds the threshold; false outside one of the
-// `planes` (bit i: plane i). `slack` tells how long the answer holds (`inside`: how far the region
-// lies inside the planes not tested).
+// `planes` (bit i: plane i). `slack` tells how long the answer holds.
 bool decideRegion(const ViewTest& t, Vec3 p, float reach, float error, float threshold, uint8_t planes,
-                  float inside, Slack& slack)
+                  Slack& slack)
 {
     const Frustum& f = t.f;
     slack = {INFINITY, INFINITY, kCloser};
@@ -617,7 +615,6 @@ bool decideRegion(const ViewTest& t, Vec3 p, float reach, float error, float thr
             slack.across = std::max(0.0f, -reach - d - t.plane_margin);
             return false;
         }
-        inside = std::min(inside, d + reach);
     }
     const float w = f.row3[0] * p.x + f.row3[1] * p.y + f.row3[2] * p.z + f.row3[3];
     const float nearest = w - reach * f.row3_length;
@@ -630,8 +627,13 @@ bool decideRegion(const ViewTest& t, Vec3 p, float reach, float error, float thr
     slack.depth = depth > 0.0f ? depth : 0.0f; // NaN, too: decide again next frame
     if (wanted)
     {
-        const float across = inside - t.plane_margin;
-        slack.across = across > 0.0f ? across : 0.0f;
+        // How far inside every plane, the untested ones too: a plane the patch lies inside now
+        // may be tested later.
+        float inside = INFINITY;
+        for (const float* plane : f.plane)
+            inside = std::min(inside, plane[0] * p.x + plane[1] * p.y + plane[2] * p.z + plane[3] + reach);
+        inside -= t.plane_margin;
+        slack.across = inside > 0.0f ? inside : 0.0f;
         slack.depth_kind = kFarther;
     }
     return wanted;
@@ -784,7 +786,6 @@ Status createLod(const Asset* asset, Lod** out, ErrorInfo* error)
         lod->vertex_kind.assign(vertices, kCloser);
         lod->list_pos.assign(vertices, 0);
         lod->candidates.reserve(non_base);
-        lod->patch_margin.assign(asset->header.base_triangle_count, 0.0f);
         for (uint32_t v = 0; v < asset->header.base_vertex_count; ++v)
             lod->active[v] = lod->next[v] = kActive;
         countPatches(*lod);
@@ -1084,12 +1085,10 @@ LodStats selectByView(Lod* lod, const Camera& camera)
     const uint32_t patches = a.levels[0].triangleCount();
     for (uint32_t f = 0; f < patches && levels > 0; ++f)
     {
-        // Which planes the patch's sphere straddles (its vertices are tested against those), and
-        // how far inside the others it lies.
+        // Which planes the patch's sphere straddles (its vertices are tested against those).
         const Vec3 c = a.patch_center[f];
         const float r = a.patch_radius[f];
         uint8_t view = 0;
-        float inside = INFINITY;
         for (int i = 0; i < 5; ++i)
         {
             const float* plane = test.f.plane[i];
@@ -1098,11 +1097,8 @@ LodStats selectByView(Lod* lod, const Camera& camera)
                 view |= kOutside;
             else if (d < r)
                 view |= uint8_t(1u << i);
-            else
-                inside = std::min(inside, d - r);
         }
         lod->patch_view[f] = view;
-        lod->patch_margin[f] = inside;
         if (!holds(expiryOf(*lod, 0)[f], lod->motion))
             lod->level_queue[0].push_back(f);
     }
@@ -1133,7 +1129,6 @@ LodStats selectByView(Lod* lod, const Camera& camera)
                 const uint32_t patch = f >> (2 * j);
                 const uint8_t view = lod->patch_view[patch];
                 const uint8_t planes = (view & kOutside) ? uint8_t(0x1f) : view;
-                const float inside = (view & kOutside) ? INFINITY : lod->patch_margin[patch];
                 const uint32_t m[3] = {midOf(a, j, f, 0), midOf(a, j, f, 1), midOf(a, j, f, 2)};
                 // Split before this frame's activations: its children are the ones to look at.
                 const bool was_split = (state[m[0]] & state[m[1]] & state[m[2]] & kActive) &&
@@ -1151,7 +1146,7 @@ LodStats selectByView(Lod* lod, const Camera& camera)
                     if (!bound_tested)
                     {
                         const Asset::FaceBound& b = bounds[f];
-                        any = decideRegion(test, b.center, b.reach, b.error, lowest * 0.9999f, planes, inside,
+                        any = decideRegion(test, b.center, b.reach, b.error, lowest * 0.9999f, planes,
                                            bound_slack);
                         bound_tested = true;
                     }
@@ -1161,7 +1156,7 @@ LodStats selectByView(Lod* lod, const Camera& camera)
                     Slack s = bound_slack;
                     const bool want =
                         any && decideRegion(test, a.positions[v], a.radius[v] + a.errors[v], a.errors[v],
-                                            is_active ? stay : camera.tolerance, planes, inside, s);
+                                            is_active ? stay : camera.tolerance, planes, s);
                     if (is_active && !want)
                     {
                         lod->candidates.push_back(v); // deactivated below, if nothing needs it,
