@@ -29,6 +29,7 @@
 #include <chrono>
 #include <cstdlib>
 #include <cstring>
+#include <tuple>
 
 using namespace wavelod;
 
@@ -196,28 +197,31 @@ std::vector<DiscreteLod> lodChain(const Mesh& m)
     return chain;
 }
 
-void flythroughTable()
+struct Frame
+{
+    glm::vec3 eye;
+    LodStats stats;
+    double ms;
+};
+
+// The flythrough in `count` frames, each timed: the view-dependent update and the rewrite of the
+// dirty patches. With `decide_all`, every frame decides every vertex again (its tolerance differs
+// from the last frame's by a float step, which the update takes for other thresholds): the
+// baseline the incremental update is measured against, with the same selections.
+std::vector<Frame> timeFlythrough(int count, bool decide_all)
 {
     Scene& s = scene();
     Lod* lod = nullptr;
     createLod(s.asset, &lod, nullptr);
     const size_t patches = levelTriangleCount(s.asset, 0);
     std::vector<uint32_t> indices(lodPatchCapacity(s.asset) * patches * 3), counts(patches);
-
-    // The frames first, timed; the meshoptimizer chain after (its measurements would leave the
-    // caches to the frames' disadvantage).
-    constexpr int kFrames = 120;
-    struct Frame
-    {
-        glm::vec3 eye;
-        LodStats stats;
-        double ms;
-    };
     std::vector<Frame> frames;
-    for (int f = 0; f < kFrames; ++f)
+    for (int f = 0; f < count; ++f)
     {
-        const auto [eye, target] = flythrough(f, kFrames);
-        const Camera camera = cameraAt(eye, target);
+        const auto [eye, target] = flythrough(f, count);
+        Camera camera = cameraAt(eye, target);
+        if (decide_all && f % 2)
+            camera.tolerance = std::nextafter(camera.tolerance, 2.0f * camera.tolerance);
         const auto start = std::chrono::steady_clock::now();
         const LodStats stats = selectByView(lod, camera);
         emitPatches(lod, indices.data(), counts.data(), nullptr);
@@ -226,6 +230,35 @@ void flythroughTable()
              std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count()});
     }
     destroyLod(lod);
+    return frames;
+}
+
+// The figure: the median update of the frames with about 200,000 triangles.
+double medianNear200k(const std::vector<Frame>& frames, size_t* count = nullptr)
+{
+    std::vector<double> ms;
+    for (const Frame& f : frames)
+        if (f.stats.triangles >= 150000 && f.stats.triangles <= 250000)
+            ms.push_back(f.ms);
+    if (count)
+        *count = ms.size();
+    if (ms.empty())
+        return 0.0;
+    std::sort(ms.begin(), ms.end());
+    return ms[ms.size() / 2];
+}
+
+void flythroughTable()
+{
+    Scene& s = scene();
+    // The frames first, timed; the meshoptimizer chain after (its measurements would leave the
+    // caches to the frames' disadvantage). The same path at five times the frame rate too: the
+    // incremental update's cost follows the camera's motion per frame.
+    constexpr int kFrames = 120;
+    const std::vector<Frame> frames = timeFlythrough(kFrames, false);
+    const std::vector<Frame> frames_all = timeFlythrough(kFrames, true);
+    const std::vector<Frame> slow = timeFlythrough(5 * kFrames, false);
+    const std::vector<Frame> slow_all = timeFlythrough(5 * kFrames, true);
 
     const std::vector<DiscreteLod> chain = lodChain(s.input);
     {
@@ -273,15 +306,16 @@ void flythroughTable()
                         double(stats.triangles) / double(discrete), by_estimate, frame.ms,
                         stats.dirty_patches, stats.activated + stats.deactivated);
     }
-    // The figure: frames with about 200,000 triangles.
-    std::vector<double> near_200k;
-    for (size_t f = 0; f < frame_ms.size(); ++f)
-        if (frame_triangles[f] >= 150000 && frame_triangles[f] <= 250000)
-            near_200k.push_back(frame_ms[f]);
-    std::sort(near_200k.begin(), near_200k.end());
-    if (!near_200k.empty())
-        std::printf("frames with 150,000-250,000 triangles: %zu, median update %.3f ms\n", near_200k.size(),
-                    near_200k[near_200k.size() / 2]);
+    // The figure: frames with about 200,000 triangles, against deciding everything again.
+    for (const auto& [run, all, label] : {std::tuple(&frames, &frames_all, "120 frames (2 s at 60 Hz)"),
+                                          std::tuple(&slow, &slow_all, "600 frames (10 s at 60 Hz)")})
+    {
+        size_t count = 0;
+        const double incremental = medianNear200k(*run, &count), full = medianNear200k(*all);
+        std::printf("%s: %zu frames with 150,000-250,000 triangles, median update %.3f ms; deciding every "
+                    "vertex again %.3f ms (ratio %.2f)\n",
+                    label, count, incremental, full, incremental / full);
+    }
     std::vector<double> sorted = frame_ms;
     std::sort(sorted.begin(), sorted.end());
     std::vector<size_t> tris = frame_triangles;

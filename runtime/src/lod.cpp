@@ -314,11 +314,14 @@ struct Lod
     };
     detail::Vector<Expiry> expiry; // per face with edge vertices (face bound layout): its subtree
     detail::Vector<VertexExpiry> vertex_expiry; // per vertex: until when its last decision holds
-    detail::Vector<uint8_t> vertex_kind;        // per vertex: kCloser or kFarther
-    detail::Vector<uint32_t> list_pos;          // per active vertex: its place in active_list
-    detail::Vector<uint32_t> candidates;        // active vertices found unwanted this frame
-    double motion[3] = {};                      // per kind, since the last reset
-    detail::Frustum frustum{};                  // of the last view update
+    // Per vertex: kCloser or kFarther in the low 2 bits, and the generation (counting resets) the
+    // decision belongs to above them: a reset makes every decision stale without touching them.
+    detail::Vector<uint8_t> vertex_kind;
+    uint8_t generation = 0;              // 0 to kGenerations - 1
+    detail::Vector<uint32_t> list_pos;   // per active vertex: its place in active_list
+    detail::Vector<uint32_t> candidates; // active vertices found unwanted this frame
+    double motion[3] = {};               // per kind, since the last reset
+    detail::Frustum frustum{};           // of the last view update
     float scale_at_reset = 0.0f;
     Vec3 sphere_center{}; // holds every vertex and every region
     float sphere_radius = 0.0f;
@@ -342,6 +345,9 @@ enum MotionKind : uint8_t
     kAcross = 1,
     kFarther = 2,
 };
+
+// Generations of view decisions (6 bits); the last one marks none.
+constexpr uint8_t kStaleGeneration = 63;
 
 // How long a view decision holds: for how much motion closer or farther (`depth_kind`), and
 // across.
@@ -659,13 +665,15 @@ bool holds(const Lod::Expiry& e, const double motion[3])
 bool vertexHolds(const Lod& lod, uint32_t v)
 {
     const Lod::VertexExpiry& e = lod.vertex_expiry[v];
-    return lod.motion[lod.vertex_kind[v]] < double(e.depth) && lod.motion[kAcross] < double(e.across);
+    const uint8_t kind = lod.vertex_kind[v];
+    return (kind >> 2) == lod.generation && lod.motion[kind & 3] < double(e.depth) &&
+           lod.motion[kAcross] < double(e.across);
 }
 
 void narrow(Lod::Expiry& e, const Lod& lod, uint32_t v)
 {
     const Lod::VertexExpiry& x = lod.vertex_expiry[v];
-    float& depth = e.at[lod.vertex_kind[v]];
+    float& depth = e.at[lod.vertex_kind[v] & 3];
     depth = std::min(depth, x.depth);
     e.at[kAcross] = std::min(e.at[kAcross], x.across);
 }
@@ -783,7 +791,7 @@ Status createLod(const Asset* asset, Lod** out, ErrorInfo* error)
             detail::faceBoundOffset(asset->header.base_triangle_count, asset->header.level_count),
             Lod::Expiry{{-INFINITY, -INFINITY, -INFINITY}});
         lod->vertex_expiry.assign(vertices, Lod::VertexExpiry{-INFINITY, -INFINITY});
-        lod->vertex_kind.assign(vertices, kCloser);
+        lod->vertex_kind.assign(vertices, uint8_t(kStaleGeneration << 2));
         lod->list_pos.assign(vertices, 0);
         lod->candidates.reserve(non_base);
         for (uint32_t v = 0; v < asset->header.base_vertex_count; ++v)
@@ -1005,8 +1013,14 @@ void addMotion(Lod& lod, const Frustum& now)
 void resetView(Lod& lod, const Frustum& now)
 {
     const Asset& a = *lod.asset;
-    std::fill(lod.expiry.begin(), lod.expiry.end(), Lod::Expiry{{-INFINITY, -INFINITY, -INFINITY}});
-    std::fill(lod.vertex_expiry.begin(), lod.vertex_expiry.end(), Lod::VertexExpiry{-INFINITY, -INFINITY});
+    // The faces need nothing: this frame visits every face that exists, and a face that comes to
+    // exist later is visited then. Vertices that no face decides this frame keep their old
+    // decisions, stale now by their generation.
+    if (++lod.generation == kStaleGeneration)
+    {
+        lod.generation = 0;
+        std::fill(lod.vertex_kind.begin(), lod.vertex_kind.end(), uint8_t(kStaleGeneration << 2));
+    }
     for (double& m : lod.motion)
         m = 0.0;
     lod.scale_at_reset = now.scale;
@@ -1061,7 +1075,10 @@ LodStats selectByView(Lod* lod, const Camera& camera)
         countPatches(*lod);
     if (same_thresholds)
         addMotion(*lod, test.f);
-    if (!same_thresholds || !(lod->motion[0] + lod->motion[1] + lod->motion[2] < 1e6 * lod->sphere_radius))
+    // Everything decided again: every face that exists is visited, every edge vertex decided.
+    const bool everything =
+        !same_thresholds || !(lod->motion[0] + lod->motion[1] + lod->motion[2] < 1e6 * lod->sphere_radius);
+    if (everything)
         resetView(*lod, test.f);
     lod->frustum = test.f;
     {
@@ -1099,7 +1116,7 @@ LodStats selectByView(Lod* lod, const Camera& camera)
                 view |= uint8_t(1u << i);
         }
         lod->patch_view[f] = view;
-        if (!holds(expiryOf(*lod, 0)[f], lod->motion))
+        if (everything || !holds(expiryOf(*lod, 0)[f], lod->motion))
             lod->level_queue[0].push_back(f);
     }
 
@@ -1141,7 +1158,7 @@ LodStats selectByView(Lod* lod, const Camera& camera)
                 for (int k = 0; k < 3; ++k)
                 {
                     const uint32_t v = m[k];
-                    if ((state[v] & kDecided) || vertexHolds(*lod, v))
+                    if ((state[v] & kDecided) || (!everything && vertexHolds(*lod, v)))
                         continue;
                     if (!bound_tested)
                     {
@@ -1162,7 +1179,7 @@ LodStats selectByView(Lod* lod, const Camera& camera)
                         lod->candidates.push_back(v); // deactivated below, if nothing needs it,
                         s = {0.0f, 0.0f, kCloser};    // and decided again next frame
                     }
-                    lod->vertex_kind[v] = s.depth_kind;
+                    lod->vertex_kind[v] = uint8_t(s.depth_kind | (lod->generation << 2));
                     lod->vertex_expiry[v] = {expiresAt(lod->motion[s.depth_kind], s.depth),
                                              expiresAt(lod->motion[kAcross], s.across)};
                     if (!want || is_active)
@@ -1190,7 +1207,7 @@ LodStats selectByView(Lod* lod, const Camera& camera)
                 expiry[f] = own;
                 if (was_split && child_expiry)
                     for (uint32_t c = 0; c < 4; ++c)
-                        if (!holds(child_expiry[f * 4 + c], lod->motion))
+                        if (everything || !holds(child_expiry[f * 4 + c], lod->motion))
                             lod->level_queue[j + 1].push_back(f * 4 + c);
             }
         }
