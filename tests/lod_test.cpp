@@ -285,6 +285,47 @@ TEST_CASE("lod: the incremental view update selects what deciding every vertex a
     }
 }
 
+TEST_CASE("lod: a camera that is not a number leaves a consistent mesh, and the next camera recovers")
+{
+    Loaded& b = bunny();
+    const glm::vec3 c = center(b.asset);
+    Lod* lod = nullptr;
+    REQUIRE(createLod(b.asset, &lod, nullptr) == Status::ok);
+    const Camera good = [&]
+    {
+        Camera camera = cameraAt(c + glm::vec3(0.2f, 0.1f, 1.2f), c, 1.0f);
+        camera.hysteresis = 1.0f;
+        return camera;
+    }();
+    for (float bad : {NAN, INFINITY, -INFINITY, 1e38f})
+    {
+        CAPTURE(bad);
+        selectByView(lod, good);
+        Camera broken = good;
+        broken.view_projection[5] = bad;
+        broken.view_projection[14] = bad;
+        selectByView(lod, broken);
+        checkWatertight(output(b.asset, lod));
+        Camera zero = good;
+        zero.viewport_width = bad;
+        selectByView(lod, zero);
+        checkWatertight(output(b.asset, lod));
+        Camera depth = good; // the clip w row, which the depth tests read
+        depth.view_projection[11] = bad;
+        selectByView(lod, depth);
+        checkWatertight(output(b.asset, lod));
+        // Back to a real camera: the selection is the one a fresh Lod makes.
+        Lod* fresh = nullptr;
+        REQUIRE(createLod(b.asset, &fresh, nullptr) == Status::ok);
+        const LodStats s = selectByView(lod, good);
+        const LodStats f = selectByView(fresh, good);
+        CHECK(s.triangles == f.triangles);
+        CHECK(triangles(b.asset, lod) == triangles(b.asset, fresh));
+        destroyLod(fresh);
+    }
+    destroyLod(lod);
+}
+
 TEST_CASE("lod: detail follows the camera: nearer means more triangles, out of view means the base")
 {
     Loaded& b = bunny();

@@ -1069,7 +1069,8 @@ LodStats selectByView(Lod* lod, const Camera& camera)
     ViewTest test{makeFrustum(camera), 0.0f, 0.0f};
     const bool same_thresholds = lod->has_camera && lod->levels_seen == levels &&
                                  camera.tolerance == lod->camera.tolerance &&
-                                 stay == stayThreshold(lod->camera) &&
+                                 stay == stayThreshold(lod->camera) && std::isfinite(test.f.scale) &&
+                                 std::isfinite(lod->scale_at_reset) &&
                                  std::fabs(test.f.scale - lod->scale_at_reset) <= lod->scale_at_reset * 1e-6f;
     if (lod->levels_seen != levels)
         countPatches(*lod);
