@@ -1153,20 +1153,34 @@ LodStats selectByView(Lod* lod, const Camera& camera)
                                        !((state[m[0]] | state[m[1]] | state[m[2]]) & kNew);
                 // Decide again the edge vertices whose last decision may no longer hold. Most
                 // faces at the edge of the selection want none of theirs: one test on their bound
-                // instead of three on the vertices (the same answer).
+                // instead of three on the vertices (the same answer), and an inactive vertex it
+                // turns away keeps no decision of its own (the face keeps the bound's slack).
+                Lod::Expiry own{{INFINITY, INFINITY, INFINITY}};
                 bool bound_tested = false, any = false;
                 Slack bound_slack{};
                 for (int k = 0; k < 3; ++k)
                 {
                     const uint32_t v = m[k];
                     if ((state[v] & kDecided) || (!everything && vertexHolds(*lod, v)))
+                    {
+                        narrow(own, *lod, v);
                         continue;
+                    }
                     if (!bound_tested)
                     {
                         const Asset::FaceBound& b = bounds[f];
                         any = decideRegion(test, b.center, b.reach, b.error, lowest * 0.9999f, planes,
                                            bound_slack);
                         bound_tested = true;
+                    }
+                    if (!any && !(state[v] & kActive))
+                    {
+                        float& depth = own.at[bound_slack.depth_kind];
+                        depth = std::min(depth,
+                                         expiresAt(lod->motion[bound_slack.depth_kind], bound_slack.depth));
+                        own.at[kAcross] =
+                            std::min(own.at[kAcross], expiresAt(lod->motion[kAcross], bound_slack.across));
+                        continue;
                     }
                     state[v] |= kDecided;
                     lod->decided.push_back(v);
@@ -1183,6 +1197,7 @@ LodStats selectByView(Lod* lod, const Camera& camera)
                     lod->vertex_kind[v] = uint8_t(s.depth_kind | (lod->generation << 2));
                     lod->vertex_expiry[v] = {expiresAt(lod->motion[s.depth_kind], s.depth),
                                              expiresAt(lod->motion[kAcross], s.across)};
+                    narrow(own, *lod, v);
                     if (!want || is_active)
                         continue;
                     // Most often both faces of v's edge exist already: v needs nothing else.
@@ -1202,9 +1217,6 @@ LodStats selectByView(Lod* lod, const Camera& camera)
                     }
                     lod->pending.clear();
                 }
-                Lod::Expiry own{{INFINITY, INFINITY, INFINITY}};
-                for (uint32_t v : m)
-                    narrow(own, *lod, v);
                 expiry[f] = own;
                 if (was_split && child_expiry)
                     for (uint32_t c = 0; c < 4; ++c)
