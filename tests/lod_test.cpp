@@ -6,6 +6,7 @@
 #include "cook.h"
 #include "distance.h"
 #include "io/mesh_io.h"
+#include "lod_internal.h"
 #include "mesh_report.h"
 #include "wavelod/wavelod.h"
 
@@ -257,20 +258,16 @@ TEST_CASE("lod: the incremental view update selects what deciding every vertex a
     }
     SUBCASE("hysteresis 0.8: equals a Lod told to decide everything again every frame")
     {
-        // A tolerance one float step apart counts as other thresholds: everything is decided
-        // again (no vertex lies within a float step of its threshold on this path).
         Lod *path = nullptr, *full = nullptr;
         REQUIRE(createLod(b.asset, &path, nullptr) == Status::ok);
         REQUIRE(createLod(b.asset, &full, nullptr) == Status::ok);
+        detail::setDecideEverything(full, true);
         int frame = 0;
         for (const Camera& camera : flightPath(b.asset, 1.0f, 0.8f))
         {
-            CAPTURE(frame);
-            Camera again = camera;
-            if (frame++ % 2)
-                again.tolerance = std::nextafter(camera.tolerance, 2.0f);
+            CAPTURE(frame++);
             const LodStats s = selectByView(path, camera);
-            const LodStats f = selectByView(full, again);
+            const LodStats f = selectByView(full, camera);
             CHECK(s.triangles == f.triangles);
             CHECK(s.activated == f.activated);
             CHECK(s.deactivated == f.deactivated);

@@ -45,6 +45,9 @@ struct Asset
         float error; // the largest error bound of the three
     };
     detail::Vector<FaceBound> face_bounds;
+    float reach_max = 0.0f;       // the largest reach of any patch sphere, vertex region or face bound
+    detail::Vec3 sphere_center{}; // a sphere around the patch spheres
+    float sphere_radius = 0.0f;
     detail::Vector<detail::Vec3> morph_origin; // geomorph start: the midpoint of the vertex's edge
     detail::Vector<uint32_t> error_buckets;    // scratch of the by_error counting sort
 };

@@ -12,9 +12,11 @@
 //
 // Every edge vertex is seen the same way by both of its faces, so neighbours always agree.
 #include "asset_data.h"
+#include "lod_internal.h"
 
 #include <algorithm>
 #include <cassert>
+#include <cfloat>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -207,6 +209,24 @@ void computeLodData(Asset& asset)
             bounds[f] = {c, reach * 1.0001f + magnitude * 1e-6f, error};
         }
     }
+    asset.reach_max = 0.0f;
+    for (float r : asset.patch_radius)
+        asset.reach_max = std::max(asset.reach_max, r);
+    for (const Asset::FaceBound& b : asset.face_bounds)
+        asset.reach_max = std::max(asset.reach_max, b.reach);
+    // A sphere around the patch spheres (which hold every vertex and its region).
+    Vec3 lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};
+    for (const Vec3& c : asset.patch_center)
+    {
+        lo = {std::min(lo.x, c.x), std::min(lo.y, c.y), std::min(lo.z, c.z)};
+        hi = {std::max(hi.x, c.x), std::max(hi.y, c.y), std::max(hi.z, c.z)};
+    }
+    asset.sphere_center = {(lo.x + hi.x) * 0.5f, (lo.y + hi.y) * 0.5f, (lo.z + hi.z) * 0.5f};
+    float radius = 0.0f;
+    for (size_t f = 0; f < patches; ++f)
+        radius =
+            std::max(radius, distance(asset.sphere_center, asset.patch_center[f]) + asset.patch_radius[f]);
+    asset.sphere_radius = radius * 1.0001f;
 
     // Largest error first, ties by vertex id (coarser first): a counting sort on the top 16 bits of
     // the (non-negative) float bounds, 1/128 of an octave apart.
@@ -325,7 +345,8 @@ struct Lod
     float scale_at_reset = 0.0f;
     Vec3 sphere_center{}; // holds every vertex and every region
     float sphere_radius = 0.0f;
-    float reach_max = 0.0f; // the largest region radius
+    float reach_max = 0.0f;         // the largest region radius
+    bool decide_everything = false; // tests: every view update decides everything
 };
 
 namespace
@@ -650,6 +671,8 @@ bool decideRegion(const ViewTest& t, Vec3 p, float reach, float error, float thr
 float expiresAt(double motion, float slack)
 {
     const double at = motion + double(slack);
+    if (at >= double(FLT_MAX))
+        return at == INFINITY ? INFINITY : FLT_MAX;
     float x = float(at);
     if (double(x) > at)
         x = std::nextafter(x, -INFINITY);
@@ -893,7 +916,9 @@ Lod::Expiry* expiryOf(Lod& lod, uint32_t j)
 }
 
 // Face f of level j and every face above it: decide again next frame (a vertex of f changed
-// outside f's visit, or after it). Stops at a face already marked, whose ancestors are too.
+// outside f's visit, or after it). Stops at a face already marked: its ancestors were marked
+// with it or, visited since, take the minimum over their split children in the reverse pass, so
+// the mark reaches them either way.
 void expireUp(Lod& lod, uint32_t j, uint32_t f)
 {
     for (;; --j, f >>= 2)
@@ -1026,22 +1051,9 @@ void resetView(Lod& lod, const Frustum& now)
     lod.scale_at_reset = now.scale;
     for (size_t i = 0; i < lod.active_list.size(); ++i)
         lod.list_pos[lod.active_list[i]] = uint32_t(i);
-    // A sphere around the patch spheres (which hold every vertex and its region).
-    Vec3 lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};
-    float reach = 0.0f;
-    for (size_t p = 0; p < a.patch_center.size(); ++p)
-    {
-        const Vec3 c = a.patch_center[p];
-        lo = {std::min(lo.x, c.x), std::min(lo.y, c.y), std::min(lo.z, c.z)};
-        hi = {std::max(hi.x, c.x), std::max(hi.y, c.y), std::max(hi.z, c.z)};
-        reach = std::max(reach, a.patch_radius[p]);
-    }
-    lod.sphere_center = {(lo.x + hi.x) * 0.5f, (lo.y + hi.y) * 0.5f, (lo.z + hi.z) * 0.5f};
-    float radius = 0.0f;
-    for (size_t p = 0; p < a.patch_center.size(); ++p)
-        radius = std::max(radius, distance(lod.sphere_center, a.patch_center[p]) + a.patch_radius[p]);
-    lod.sphere_radius = radius * 1.0001f;
-    lod.reach_max = reach;
+    lod.sphere_center = a.sphere_center;
+    lod.sphere_radius = a.sphere_radius;
+    lod.reach_max = a.reach_max;
 }
 
 } // namespace
@@ -1077,8 +1089,8 @@ LodStats selectByView(Lod* lod, const Camera& camera)
     if (same_thresholds)
         addMotion(*lod, test.f);
     // Everything decided again: every face that exists is visited, every edge vertex decided.
-    const bool everything =
-        !same_thresholds || !(lod->motion[0] + lod->motion[1] + lod->motion[2] < 1e6 * lod->sphere_radius);
+    const bool everything = lod->decide_everything || !same_thresholds ||
+                            !(lod->motion[0] + lod->motion[1] + lod->motion[2] < 1e6 * lod->sphere_radius);
     if (everything)
         resetView(*lod, test.f);
     lod->frustum = test.f;
@@ -1103,9 +1115,11 @@ LodStats selectByView(Lod* lod, const Camera& camera)
     const uint32_t patches = a.levels[0].triangleCount();
     for (uint32_t f = 0; f < patches && levels > 0; ++f)
     {
-        // Which planes the patch's sphere straddles (its vertices are tested against those).
+        // Which planes the patch's sphere straddles (its vertices are tested against those),
+        // with a margin: rounding leaves a region up to ~1e-7 outside its patch's sphere, and a
+        // vertex must be decided the same way through either of its patches.
         const Vec3 c = a.patch_center[f];
-        const float r = a.patch_radius[f];
+        const float r = a.patch_radius[f] * 1.00001f + test.plane_margin;
         uint8_t view = 0;
         for (int i = 0; i < 5; ++i)
         {
@@ -1267,6 +1281,11 @@ LodStats selectByView(Lod* lod, const Camera& camera)
     stats.active_vertices = uint32_t(lod->active_list.size());
     stats.triangles = lod->triangles;
     return stats;
+}
+
+void detail::setDecideEverything(Lod* lod, bool on)
+{
+    lod->decide_everything = on;
 }
 
 size_t lodTriangleBound(const Asset* asset)
