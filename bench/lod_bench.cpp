@@ -14,6 +14,7 @@
 #include "bench_report.h"
 #include "cook.h"
 #include "distance.h"
+#include "lod_internal.h"
 
 #include "wavelod/wavelod.h"
 
@@ -205,23 +206,21 @@ struct Frame
 };
 
 // The flythrough in `count` frames, each timed: the view-dependent update and the rewrite of the
-// dirty patches. With `decide_all`, every frame decides every vertex again (its tolerance differs
-// from the last frame's by a float step, which the update takes for other thresholds): the
-// baseline the incremental update is measured against, with the same selections.
+// dirty patches. With `decide_all`, every frame decides every vertex again (as after a camera
+// cut): the baseline the incremental update is measured against, with the same selections.
 std::vector<Frame> timeFlythrough(int count, bool decide_all)
 {
     Scene& s = scene();
     Lod* lod = nullptr;
     createLod(s.asset, &lod, nullptr);
+    detail::setDecideEverything(lod, decide_all);
     const size_t patches = levelTriangleCount(s.asset, 0);
     std::vector<uint32_t> indices(lodPatchCapacity(s.asset) * patches * 3), counts(patches);
     std::vector<Frame> frames;
     for (int f = 0; f < count; ++f)
     {
         const auto [eye, target] = flythrough(f, count);
-        Camera camera = cameraAt(eye, target);
-        if (decide_all && f % 2)
-            camera.tolerance = std::nextafter(camera.tolerance, 2.0f * camera.tolerance);
+        const Camera camera = cameraAt(eye, target);
         const auto start = std::chrono::steady_clock::now();
         const LodStats stats = selectByView(lod, camera);
         emitPatches(lod, indices.data(), counts.data(), nullptr);

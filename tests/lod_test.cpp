@@ -83,10 +83,10 @@ void checkWatertight(const Mesh& m)
 }
 
 Camera cameraAt(const glm::vec3& eye, const glm::vec3& target, float tolerance, float width = 1280.0f,
-                float height = 720.0f)
+                float height = 720.0f, float fov = 60.0f)
 {
     const glm::mat4 view = glm::lookAt(eye, target, glm::vec3(0, 1, 0));
-    const glm::mat4 projection = glm::perspective(glm::radians(60.0f), width / height, 0.01f, 100.0f);
+    const glm::mat4 projection = glm::perspective(glm::radians(fov), width / height, 0.01f, 100.0f);
     const glm::mat4 vp = projection * view;
     return makeCamera(&vp[0][0], width, height, tolerance);
 }
@@ -205,7 +205,8 @@ TEST_CASE("lod: a hysteresis that is not a number means none, as 1 does")
 
 // A camera path that comes close, turns away and back, and leaves: slow steps (the update keeps
 // most decisions), one jump, and frames that look past the model (patches leave and enter the view).
-std::vector<Camera> flightPath(const Asset* asset, float tolerance, float hysteresis)
+// With `zoom`, the field of view and the tolerance change along it too.
+std::vector<Camera> flightPath(const Asset* asset, float tolerance, float hysteresis, bool zoom = false)
 {
     const glm::vec3 c = center(asset);
     std::vector<Camera> path;
@@ -219,7 +220,9 @@ std::vector<Camera> flightPath(const Asset* asset, float tolerance, float hyster
         const float away = (f >= 20 && f < 35) ? 0.9f * std::sin(float(f - 20) / 15.0f * 3.14159f) : 0.0f;
         const glm::vec3 target =
             c + glm::vec3(0.05f, 0.02f, 0.0f) + away * glm::vec3(std::cos(angle), 0.0f, -std::sin(angle));
-        Camera camera = cameraAt(eye, target, tolerance);
+        const float fov = zoom ? 60.0f - 40.0f * std::sin(t * 3.14159f) : 60.0f;
+        Camera camera =
+            cameraAt(eye, target, zoom ? tolerance * (1.0f + 2.0f * t * t) : tolerance, 1280.0f, 720.0f, fov);
         camera.hysteresis = hysteresis;
         path.push_back(camera);
     }
@@ -258,27 +261,29 @@ TEST_CASE("lod: the incremental view update selects what deciding every vertex a
     }
     SUBCASE("hysteresis 0.8: equals a Lod told to decide everything again every frame")
     {
-        Lod *path = nullptr, *full = nullptr;
-        REQUIRE(createLod(b.asset, &path, nullptr) == Status::ok);
-        REQUIRE(createLod(b.asset, &full, nullptr) == Status::ok);
-        detail::setDecideEverything(full, true);
-        int frame = 0;
-        for (const Camera& camera : flightPath(b.asset, 1.0f, 0.8f))
+        for (bool zoom : {false, true}) // a zoom and a new tolerance are motion too
         {
-            CAPTURE(frame++);
-            const LodStats s = selectByView(path, camera);
-            const LodStats f = selectByView(full, camera);
-            CHECK(s.triangles == f.triangles);
-            CHECK(s.activated == f.activated);
-            CHECK(s.deactivated == f.deactivated);
-            CHECK(s.dirty_patches == f.dirty_patches);
-            const std::vector<uint32_t> t = triangles(b.asset, path);
-            CHECK(t == triangles(b.asset, full));
-            Mesh m = output(b.asset, path);
-            checkWatertight(m);
+            CAPTURE(zoom);
+            Lod *path = nullptr, *full = nullptr;
+            REQUIRE(createLod(b.asset, &path, nullptr) == Status::ok);
+            REQUIRE(createLod(b.asset, &full, nullptr) == Status::ok);
+            detail::setDecideEverything(full, true);
+            int frame = 0;
+            for (const Camera& camera : flightPath(b.asset, 1.0f, 0.8f, zoom))
+            {
+                CAPTURE(frame++);
+                const LodStats s = selectByView(path, camera);
+                const LodStats f = selectByView(full, camera);
+                CHECK(s.triangles == f.triangles);
+                CHECK(s.activated == f.activated);
+                CHECK(s.deactivated == f.deactivated);
+                CHECK(s.dirty_patches == f.dirty_patches);
+                CHECK(triangles(b.asset, path) == triangles(b.asset, full));
+                checkWatertight(output(b.asset, path));
+            }
+            destroyLod(path);
+            destroyLod(full);
         }
-        destroyLod(path);
-        destroyLod(full);
     }
 }
 

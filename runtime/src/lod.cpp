@@ -322,7 +322,9 @@ struct Lod
     // reset, bounded over the asset's sphere and summed frame by frame, in three kinds (see
     // MotionKind): how far a region's nearest depth may have come closer, how far it may have moved
     // across a frustum plane, how far its depth may have gone away. A decision made with some
-    // slack holds until the motion of its kind has grown by that slack.
+    // slack holds until the motion of its kind has grown by that slack. Depths are in units of
+    // tolerance / projection scale, in which a vertex's error bound is its threshold: so a new
+    // tolerance or a zoom is motion too.
     struct Expiry
     {
         float at[3]; // per kind: the decisions hold while the motion total is below this
@@ -342,8 +344,8 @@ struct Lod
     detail::Vector<uint32_t> candidates; // active vertices found unwanted this frame
     double motion[3] = {};               // per kind, since the last reset
     detail::Frustum frustum{};           // of the last view update
-    float scale_at_reset = 0.0f;
-    Vec3 sphere_center{}; // holds every vertex and every region
+    float depth_unit = 0.0f;             // tolerance / projection scale of the last view update
+    Vec3 sphere_center{};                // holds every vertex and every region
     float sphere_radius = 0.0f;
     float reach_max = 0.0f;         // the largest region radius
     bool decide_everything = false; // tests: every view update decides everything
@@ -617,6 +619,8 @@ LodStats finish(Lod& lod)
 struct ViewTest
 {
     Frustum f;
+    float tolerance;
+    float depth_unit; // tolerance / scale: a depth in these units is compared with the error bound
     float depth_margin;
     float plane_margin;
 };
@@ -647,10 +651,12 @@ bool decideRegion(const ViewTest& t, Vec3 p, float reach, float error, float thr
     const float nearest = w - reach * f.row3_length;
     // The camera inside the sphere, or the bound larger than the threshold where it is nearest.
     const bool wanted = nearest <= 0.0f || error * f.scale > threshold * nearest;
-    // The depth at which the answer would turn (any depth, for a threshold of 0 or less).
-    const float limit = threshold > 0.0f ? error * f.scale / threshold : INFINITY;
-    const float margin = t.depth_margin + limit * 1e-5f;
-    const float depth = wanted ? limit - nearest - margin : nearest - limit - margin;
+    // In depth units: the depth at which the answer would turn is the error bound for the
+    // tolerance, error / hysteresis for the threshold an active vertex stays at.
+    const float at = nearest * t.depth_unit;
+    const float limit = error * (t.tolerance / threshold);
+    const float margin = t.depth_margin + std::fabs(limit) * 1e-5f;
+    const float depth = wanted ? limit - at - margin : at - limit - margin;
     slack.depth = depth > 0.0f ? depth : 0.0f; // NaN, too: decide again next frame
     if (wanted)
     {
@@ -1007,7 +1013,7 @@ bool hasActiveDependent(const Asset& a, const uint8_t* state, uint32_t v, uint32
 // Adds the camera's motion since the last view update to lod.motion: bounds, over the sphere
 // that holds every region, on how much a region's nearest depth came closer or went farther, and
 // on how much its distance to any frustum plane changed.
-void addMotion(Lod& lod, const Frustum& now)
+void addMotion(Lod& lod, const Frustum& now, float depth_unit)
 {
     const Frustum& was = lod.frustum;
     const Vec3 c = lod.sphere_center;
@@ -1028,14 +1034,24 @@ void addMotion(Lod& lod, const Frustum& now)
         across = std::max(across, std::fabs(n[0] * c.x + n[1] * c.y + n[2] * c.z + n[3]) +
                                       std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]) * r);
     }
+    // In depth units, where a new unit moves every depth too: a depth d (in world units, as the
+    // last frame saw it) becomes d' u' from d u, that is (d' - d) u' + d (u' - u), with d within
+    // what the sphere allows at the last frame.
+    const double u = lod.depth_unit, du = double(depth_unit) - u;
+    const double w = double(was.row3[0]) * c.x + double(was.row3[1]) * c.y + double(was.row3[2]) * c.z +
+                     double(was.row3[3]);
+    const double len = was.row3_length;
+    const double highest = w + r * len, lowest = w - r * len - double(lod.reach_max) * len;
+    const double rises = du > 0.0 ? highest * du : lowest * du;
+    const double falls = du > 0.0 ? -lowest * du : -highest * du;
     // A little more than the bounds, against their own rounding.
-    lod.motion[kCloser] += std::max(0.0, spread - at_center) * 1.0001;
+    lod.motion[kCloser] += (std::max(0.0, spread - at_center) * depth_unit + std::max(0.0, falls)) * 1.0001;
     lod.motion[kAcross] += across * 1.0001;
-    lod.motion[kFarther] += std::max(0.0, spread + at_center) * 1.0001;
+    lod.motion[kFarther] += (std::max(0.0, spread + at_center) * depth_unit + std::max(0.0, rises)) * 1.0001;
 }
 
 // Forgets what the last view updates knew: every decision is made again.
-void resetView(Lod& lod, const Frustum& now)
+void resetView(Lod& lod)
 {
     const Asset& a = *lod.asset;
     // The faces need nothing: this frame visits every face that exists, and a face that comes to
@@ -1048,7 +1064,6 @@ void resetView(Lod& lod, const Frustum& now)
     }
     for (double& m : lod.motion)
         m = 0.0;
-    lod.scale_at_reset = now.scale;
     for (size_t i = 0; i < lod.active_list.size(); ++i)
         lod.list_pos[lod.active_list[i]] = uint32_t(i);
     lod.sphere_center = a.sphere_center;
@@ -1076,24 +1091,29 @@ LodStats selectByView(Lod* lod, const Camera& camera)
 
     // The update starts from the selection in force and decides again only what the camera's
     // motion may have changed: a face's subtree is left alone while the motion since its
-    // decisions stays below their slack (see Lod::Expiry). Anything else (other thresholds, a
-    // zoom, a selection made otherwise, new levels) decides everything again.
-    ViewTest test{makeFrustum(camera), 0.0f, 0.0f};
-    const bool same_thresholds = lod->has_camera && lod->levels_seen == levels &&
-                                 camera.tolerance == lod->camera.tolerance &&
-                                 stay == stayThreshold(lod->camera) && std::isfinite(test.f.scale) &&
-                                 std::isfinite(lod->scale_at_reset) &&
-                                 std::fabs(test.f.scale - lod->scale_at_reset) <= lod->scale_at_reset * 1e-6f;
+    // decisions stays below their slack (see Lod::Expiry). Another hysteresis, a selection made
+    // otherwise, new levels, or a tolerance or scale that is not a positive number decide
+    // everything again.
+    ViewTest test{makeFrustum(camera), camera.tolerance, 0.0f, 0.0f, 0.0f};
+    test.depth_unit = camera.tolerance / test.f.scale;
+    const bool unit_usable = std::isfinite(test.depth_unit) && test.depth_unit > 0.0f;
+    const bool same_thresholds =
+        lod->has_camera && lod->levels_seen == levels && unit_usable &&
+        stay / camera.tolerance == stayThreshold(lod->camera) / lod->camera.tolerance &&
+        std::isfinite(lod->depth_unit) && lod->depth_unit > 0.0f;
     if (lod->levels_seen != levels)
         countPatches(*lod);
     if (same_thresholds)
-        addMotion(*lod, test.f);
+        addMotion(*lod, test.f, test.depth_unit);
     // Everything decided again: every face that exists is visited, every edge vertex decided.
+    const double depth_limit = 1e6 * double(lod->sphere_radius) * double(test.depth_unit);
     const bool everything = lod->decide_everything || !same_thresholds ||
-                            !(lod->motion[0] + lod->motion[1] + lod->motion[2] < 1e6 * lod->sphere_radius);
+                            !(std::max(lod->motion[kCloser], lod->motion[kFarther]) < depth_limit &&
+                              lod->motion[kAcross] < 1e6 * double(lod->sphere_radius));
     if (everything)
-        resetView(*lod, test.f);
+        resetView(*lod);
     lod->frustum = test.f;
+    lod->depth_unit = unit_usable ? test.depth_unit : 0.0f;
     {
         const Vec3 c = lod->sphere_center;
         const float extent =
@@ -1101,7 +1121,8 @@ LodStats selectByView(Lod* lod, const Camera& camera)
         float plane_w = 0.0f;
         for (const auto& p : test.f.plane)
             plane_w = std::max(plane_w, std::fabs(p[3]));
-        test.depth_margin = 1e-5f * (std::fabs(test.f.row3[3]) + extent * test.f.row3_length);
+        const float depth_extent = std::fabs(test.f.row3[3]) + extent * test.f.row3_length;
+        test.depth_margin = 1e-5f * depth_extent * (unit_usable ? test.depth_unit : 0.0f);
         test.plane_margin = 1e-5f * (extent + plane_w);
     }
 

@@ -180,8 +180,8 @@ inline Camera makeCamera(const float view_projection[16], float viewport_width, 
 // Incremental: each call starts from the last one's selection and decides again only the vertices
 // whose answer the camera's motion since may have changed (bounded conservatively, so the result
 // is the same as deciding every vertex again); a camera equal to the last call's returns at once.
-// Another tolerance or hysteresis, a zoom, another kind of select call in between, or a level
-// streamed in since decide everything again.
+// A new tolerance or a zoom counts as motion; another hysteresis, another kind of select call in
+// between, or a level streamed in since decide everything again.
 LodStats selectByView(Lod* lod, const Camera& camera);
 
 // Triangles of the current selection, at most lodTriangleBound(asset) of them.
