@@ -297,8 +297,9 @@ struct Lod
 {
     const Asset* asset = nullptr;
     // Per vertex of the whole asset (base vertices always kActive). `active` is the selection in
-    // force, `next` the one being built; each has the list of its non-base active vertices, so that
-    // a frame costs what it touches, not what the asset holds.
+    // force, `next` the one a budget or level selection builds (the view update changes `active`
+    // in place, and lists its activations in `next_list`); each has the list of its non-base
+    // active vertices, so that a frame costs what it touches, not what the asset holds.
     detail::Vector<uint8_t> active, next;
     detail::Vector<uint32_t> active_list, next_list;
     detail::Vector<uint32_t> decided; // vertices evaluated in this frame (their kDecided bit is set)
