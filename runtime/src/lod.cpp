@@ -340,16 +340,13 @@ struct Lod
     // Per vertex: kCloser or kFarther in the low 2 bits, and the generation (counting resets) the
     // decision belongs to above them: a reset makes every decision stale without touching them.
     detail::Vector<uint8_t> vertex_kind;
-    uint8_t generation = 0;              // 0 to kGenerations - 1
+    uint8_t generation = 0;              // 0 to kStaleGeneration - 1
     detail::Vector<uint32_t> list_pos;   // per active vertex: its place in active_list
     detail::Vector<uint32_t> candidates; // active vertices found unwanted this frame
     double motion[3] = {};               // per kind, since the last reset
     detail::Frustum frustum{};           // of the last view update
     float depth_unit = 0.0f;             // tolerance / projection scale of the last view update
-    Vec3 sphere_center{};                // holds every vertex and every region
-    float sphere_radius = 0.0f;
-    float reach_max = 0.0f;         // the largest region radius
-    bool decide_everything = false; // tests: every view update decides everything
+    bool decide_everything = false;      // tests: every view update decides everything
 };
 
 namespace
@@ -561,6 +558,16 @@ void startMorph(Lod& lod, uint32_t v)
     lod.morph[v] = 0.0f;
 }
 
+// Marks patch p changed since the last emitPatches.
+void touchPatch(Lod& lod, LodStats& stats, uint32_t p)
+{
+    if (!lod.patch_dirty[p])
+    {
+        lod.patch_dirty[p] = 1;
+        ++stats.dirty_patches;
+    }
+}
+
 // Makes `next` the selection in force: what changed, the patches it touches, the triangle count.
 LodStats finish(Lod& lod)
 {
@@ -568,14 +575,6 @@ LodStats finish(Lod& lod)
     if (lod.levels_seen != loadedLevels(lod))
         countPatches(lod);
     LodStats stats{};
-    auto touch = [&](uint32_t p)
-    {
-        if (!lod.patch_dirty[p])
-        {
-            lod.patch_dirty[p] = 1;
-            ++stats.dirty_patches;
-        }
-    };
     for (uint32_t v : lod.active_list)
         if (!(lod.next[v] & kActive))
         {
@@ -583,7 +582,7 @@ LodStats finish(Lod& lod)
             forPatches(a, v, levelOf(a, v),
                        [&](uint32_t p)
                        {
-                           touch(p);
+                           touchPatch(lod, stats, p);
                            ++lod.patch_inactive[p];
                        });
         }
@@ -599,7 +598,7 @@ LodStats finish(Lod& lod)
             forPatches(a, v, j,
                        [&](uint32_t p)
                        {
-                           touch(p);
+                           touchPatch(lod, stats, p);
                            --lod.patch_inactive[p];
                        });
         }
@@ -946,15 +945,6 @@ void expireFacesOf(Lod& lod, uint32_t v, uint32_t j)
             expireUp(lod, j - 1, f);
 }
 
-void touchPatch(Lod& lod, LodStats& stats, uint32_t p)
-{
-    if (!lod.patch_dirty[p])
-    {
-        lod.patch_dirty[p] = 1;
-        ++stats.dirty_patches;
-    }
-}
-
 // View updates change the selection in place, with the bookkeeping finish() does for the others.
 void activateInPlace(Lod& lod, LodStats& stats, uint32_t v)
 {
@@ -1017,15 +1007,15 @@ bool hasActiveDependent(const Asset& a, const uint8_t* state, uint32_t v, uint32
 void addMotion(Lod& lod, const Frustum& now, float depth_unit)
 {
     const Frustum& was = lod.frustum;
-    const Vec3 c = lod.sphere_center;
-    const double r = lod.sphere_radius;
+    const Asset& a = *lod.asset;
+    const Vec3 c = a.sphere_center;
+    const double r = a.sphere_radius;
     double d[4];
     for (int k = 0; k < 4; ++k)
         d[k] = double(now.row3[k]) - double(was.row3[k]);
     const double at_center = d[0] * c.x + d[1] * c.y + d[2] * c.z + d[3];
-    const double spread =
-        std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]) * r +
-        double(lod.reach_max) * std::fabs(double(now.row3_length) - double(was.row3_length));
+    const double spread = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]) * r +
+                          double(a.reach_max) * std::fabs(double(now.row3_length) - double(was.row3_length));
     double across = 0.0;
     for (int i = 0; i < 5; ++i)
     {
@@ -1042,7 +1032,7 @@ void addMotion(Lod& lod, const Frustum& now, float depth_unit)
     const double w = double(was.row3[0]) * c.x + double(was.row3[1]) * c.y + double(was.row3[2]) * c.z +
                      double(was.row3[3]);
     const double len = was.row3_length;
-    const double highest = w + r * len, lowest = w - r * len - double(lod.reach_max) * len;
+    const double highest = w + r * len, lowest = w - r * len - double(a.reach_max) * len;
     const double rises = du > 0.0 ? highest * du : lowest * du;
     const double falls = du > 0.0 ? -lowest * du : -highest * du;
     // A little more than the bounds, against their own rounding.
@@ -1054,7 +1044,6 @@ void addMotion(Lod& lod, const Frustum& now, float depth_unit)
 // Forgets what the last view updates knew: every decision is made again.
 void resetView(Lod& lod)
 {
-    const Asset& a = *lod.asset;
     // The faces need nothing: this frame visits every face that exists, and a face that comes to
     // exist later is visited then. Vertices that no face decides this frame keep their old
     // decisions, stale now by their generation.
@@ -1067,9 +1056,6 @@ void resetView(Lod& lod)
         m = 0.0;
     for (size_t i = 0; i < lod.active_list.size(); ++i)
         lod.list_pos[lod.active_list[i]] = uint32_t(i);
-    lod.sphere_center = a.sphere_center;
-    lod.sphere_radius = a.sphere_radius;
-    lod.reach_max = a.reach_max;
 }
 
 } // namespace
@@ -1107,18 +1093,17 @@ LodStats selectByView(Lod* lod, const Camera& camera)
     if (same_thresholds)
         addMotion(*lod, test.f, test.depth_unit);
     // Everything decided again: every face that exists is visited, every edge vertex decided.
-    const double depth_limit = 1e6 * double(lod->sphere_radius) * double(test.depth_unit);
+    const double depth_limit = 1e6 * double(a.sphere_radius) * double(test.depth_unit);
     const bool everything = lod->decide_everything || !same_thresholds ||
                             !(std::max(lod->motion[kCloser], lod->motion[kFarther]) < depth_limit &&
-                              lod->motion[kAcross] < 1e6 * double(lod->sphere_radius));
+                              lod->motion[kAcross] < 1e6 * double(a.sphere_radius));
     if (everything)
         resetView(*lod);
     lod->frustum = test.f;
     lod->depth_unit = unit_usable ? test.depth_unit : 0.0f;
     {
-        const Vec3 c = lod->sphere_center;
-        const float extent =
-            std::fabs(c.x) + std::fabs(c.y) + std::fabs(c.z) + lod->sphere_radius + lod->reach_max;
+        const Vec3 c = a.sphere_center;
+        const float extent = std::fabs(c.x) + std::fabs(c.y) + std::fabs(c.z) + a.sphere_radius + a.reach_max;
         float plane_w = 0.0f;
         for (const auto& p : test.f.plane)
             plane_w = std::max(plane_w, std::fabs(p[3]));
