@@ -699,12 +699,24 @@ bool vertexHolds(const Lod& lod, uint32_t v)
            lod.motion[kAcross] < double(e.across);
 }
 
-void narrow(Lod::Expiry& e, const Lod& lod, uint32_t v)
+// Until when a decision with slack `s` made now holds.
+Lod::VertexExpiry expiryFrom(const Lod& lod, const Slack& s)
 {
-    const Lod::VertexExpiry& x = lod.vertex_expiry[v];
-    float& depth = e.at[lod.vertex_kind[v] & 3];
+    return {expiresAt(lod.motion[s.depth_kind], s.depth), expiresAt(lod.motion[kAcross], s.across)};
+}
+
+// Narrows a face's expiry by one decision's.
+void narrow(Lod::Expiry& e, uint8_t depth_kind, const Lod::VertexExpiry& x)
+{
+    float& depth = e.at[depth_kind & 3];
     depth = std::min(depth, x.depth);
     e.at[kAcross] = std::min(e.at[kAcross], x.across);
+}
+
+// Narrows a face's expiry by vertex v's last decision.
+void narrow(Lod::Expiry& e, const Lod& lod, uint32_t v)
+{
+    narrow(e, lod.vertex_kind[v], lod.vertex_expiry[v]);
 }
 
 void emitTriangle(uint32_t*& out, uint32_t a, uint32_t b, uint32_t c)
@@ -1196,11 +1208,7 @@ LodStats selectByView(Lod* lod, const Camera& camera)
                     }
                     if (!any && !(state[v] & kActive))
                     {
-                        float& depth = own.at[bound_slack.depth_kind];
-                        depth = std::min(depth,
-                                         expiresAt(lod->motion[bound_slack.depth_kind], bound_slack.depth));
-                        own.at[kAcross] =
-                            std::min(own.at[kAcross], expiresAt(lod->motion[kAcross], bound_slack.across));
+                        narrow(own, bound_slack.depth_kind, expiryFrom(*lod, bound_slack));
                         continue;
                     }
                     state[v] |= kDecided;
@@ -1216,8 +1224,7 @@ LodStats selectByView(Lod* lod, const Camera& camera)
                         s = {0.0f, 0.0f, kCloser};    // and decided again next frame
                     }
                     lod->vertex_kind[v] = uint8_t(s.depth_kind | (lod->generation << 2));
-                    lod->vertex_expiry[v] = {expiresAt(lod->motion[s.depth_kind], s.depth),
-                                             expiresAt(lod->motion[kAcross], s.across)};
+                    lod->vertex_expiry[v] = expiryFrom(*lod, s);
                     narrow(own, *lod, v);
                     if (!want || is_active)
                         continue;
