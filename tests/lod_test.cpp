@@ -226,6 +226,20 @@ std::vector<Camera> flightPath(const Asset* asset, float tolerance, float hyster
         camera.hysteresis = hysteresis;
         path.push_back(camera);
     }
+    // Then a pan from a standing eye, the view sweeping across the model and past it, and a slide
+    // sideways back across it: planes move inwards on one side and outwards on the other. In the
+    // slide every point's distance to a plane changes by the same amount, which the motion bound
+    // then equals: a bound on either direction that is too small shows.
+    for (int f = 0; f < 50; ++f)
+    {
+        const float s = f < 20 ? -0.5f + float(f) / 19.0f : 0.4f - 0.8f * float(f - 20) / 29.0f;
+        const glm::vec3 eye = c + glm::vec3(f < 20 ? 0.1f : s, 0.05f, 0.45f);
+        const glm::vec3 target =
+            f < 20 ? c + glm::vec3(s, 0.1f * s, 0.0f) : eye - glm::vec3(0.0f, 0.05f, 0.45f);
+        Camera camera = cameraAt(eye, target, tolerance, 1280.0f, 720.0f, zoom ? 35.0f : 60.0f);
+        camera.hysteresis = hysteresis;
+        path.push_back(camera);
+    }
     return path;
 }
 
