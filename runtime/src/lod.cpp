@@ -320,30 +320,31 @@ struct Lod
     Camera camera{};
 
     // The incremental view-dependent update (selectByView). The camera's motion since the last
-    // reset, bounded over the asset's sphere and summed frame by frame, in three kinds (see
-    // MotionKind): how far a region's nearest depth may have come closer, how far it may have moved
-    // across a frustum plane, how far its depth may have gone away. A decision made with some
-    // slack holds until the motion of its kind has grown by that slack. Depths are in units of
+    // reset, bounded over the asset's sphere and summed frame by frame, in four kinds (see
+    // MotionKind): how far a region's nearest depth may have come closer or gone away, and how far
+    // its distance to a frustum plane may have grown or shrunk. A decision made with some slack
+    // holds until the motion of its kinds has grown by that slack. Depths are in units of
     // tolerance / projection scale, in which a vertex's error bound is its threshold: so a new
     // tolerance or a zoom is motion too.
     struct Expiry
     {
-        float at[3]; // per kind: the decisions hold while the motion total is below this
+        float at[4]; // per kind: the decisions hold while the motion total is below this
     };
     struct VertexExpiry
     {
         float depth;  // against the motion closer or farther (vertex_kind says which)
-        float across; // against the motion across planes
+        float across; // against plane distances growing or shrinking (vertex_kind says which)
     };
     detail::Vector<Expiry> expiry; // per face with edge vertices (face bound layout): its subtree
     detail::Vector<VertexExpiry> vertex_expiry; // per vertex: until when its last decision holds
-    // Per vertex: kCloser or kFarther in the low 2 bits, and the generation (counting resets) the
-    // decision belongs to above them: a reset makes every decision stale without touching them.
+    // Per vertex: the kinds of its decision's two slacks in the low 2 bits (kindsOf), and the
+    // generation (counting resets) the decision belongs to above them: a reset makes every decision
+    // stale without touching them.
     detail::Vector<uint8_t> vertex_kind;
     uint8_t generation = 0;              // 0 to kStaleGeneration - 1
     detail::Vector<uint32_t> list_pos;   // per active vertex: its place in active_list
     detail::Vector<uint32_t> candidates; // active vertices found unwanted this frame
-    double motion[3] = {};               // per kind, since the last reset
+    double motion[4] = {};               // per kind, since the last reset
     detail::Frustum frustum{};           // of the last view update
     float depth_unit = 0.0f;             // tolerance / projection scale of the last view update
     bool decide_everything = false;      // tests: every view update decides everything
@@ -358,26 +359,44 @@ constexpr uint8_t kDecided = 4;
 constexpr uint8_t kNew = 8; // view updates: activated in this frame
 
 // What may turn a view decision: an unwanted vertex (by its error) turns wanted only if its region
-// comes closer; one outside a frustum plane, only if it moves across planes; a wanted one, if it
-// goes farther or moves across.
+// comes closer; one outside a frustum plane, only if its distance to that plane grows; a wanted
+// one, if it goes farther or its distance to a plane shrinks. A camera that backs away moves every
+// plane outwards, one that comes closer moves them inwards: each kind of decision waits only for
+// the motion that can turn it.
 enum MotionKind : uint8_t
 {
     kCloser = 0,
-    kAcross = 1,
-    kFarther = 2,
+    kFarther = 1,
+    kPlaneRise = 2,
+    kPlaneFall = 3,
 };
 
 // Generations of view decisions (6 bits); the last one marks none.
 constexpr uint8_t kStaleGeneration = 63;
 
-// How long a view decision holds: for how much motion closer or farther (`depth_kind`), and
-// across.
+// How long a view decision holds: for how much motion closer or farther (`depth_kind`), and of
+// plane distances growing or shrinking (`across_kind`).
 struct Slack
 {
     float depth;
     float across;
     uint8_t depth_kind;
+    uint8_t across_kind;
 };
+
+// A decision's two kinds in the 2 bits Lod::vertex_kind keeps them in, and back.
+uint8_t kindBits(const Slack& s)
+{
+    return uint8_t((s.depth_kind == kFarther ? 1 : 0) | (s.across_kind == kPlaneFall ? 2 : 0));
+}
+MotionKind depthKindOf(uint8_t bits)
+{
+    return (bits & 1) ? kFarther : kCloser;
+}
+MotionKind acrossKindOf(uint8_t bits)
+{
+    return (bits & 2) ? kPlaneFall : kPlaneRise;
+}
 // Per patch and frame: the frustum planes its sphere straddles (bit i: plane i), the ones its
 // vertices must be tested against; kOutside when the sphere lies outside one of them.
 constexpr uint8_t kOutside = 0x80;
@@ -632,7 +651,7 @@ bool decideRegion(const ViewTest& t, Vec3 p, float reach, float error, float thr
                   Slack& slack)
 {
     const Frustum& f = t.f;
-    slack = {INFINITY, INFINITY, kCloser};
+    slack = {INFINITY, INFINITY, kCloser, kPlaneRise};
     if (error <= 0.0f)
         return false; // adds nothing to the surface, for any camera
     for (int i = 0; planes != 0; ++i, planes >>= 1)
@@ -643,7 +662,7 @@ bool decideRegion(const ViewTest& t, Vec3 p, float reach, float error, float thr
         const float d = plane[0] * p.x + plane[1] * p.y + plane[2] * p.z + plane[3];
         if (d < -reach)
         {
-            slack.across = std::max(0.0f, -reach - d - t.plane_margin);
+            slack.across = std::max(0.0f, -reach - d - t.plane_margin); // until this plane's distance grows
             return false;
         }
     }
@@ -666,8 +685,9 @@ bool decideRegion(const ViewTest& t, Vec3 p, float reach, float error, float thr
         for (const float* plane : f.plane)
             inside = std::min(inside, plane[0] * p.x + plane[1] * p.y + plane[2] * p.z + plane[3] + reach);
         inside -= t.plane_margin;
-        slack.across = inside > 0.0f ? inside : 0.0f;
+        slack.across = inside > 0.0f ? inside : 0.0f; // until a plane's distance shrinks
         slack.depth_kind = kFarther;
+        slack.across_kind = kPlaneFall;
     }
     return wanted;
 }
@@ -685,9 +705,10 @@ float expiresAt(double motion, float slack)
     return x;
 }
 
-bool holds(const Lod::Expiry& e, const double motion[3])
+bool holds(const Lod::Expiry& e, const double motion[4])
 {
-    return motion[0] < double(e.at[0]) && motion[1] < double(e.at[1]) && motion[2] < double(e.at[2]);
+    return motion[0] < double(e.at[0]) && motion[1] < double(e.at[1]) && motion[2] < double(e.at[2]) &&
+           motion[3] < double(e.at[3]);
 }
 
 // Whether vertex v's last view decision still holds.
@@ -695,22 +716,23 @@ bool vertexHolds(const Lod& lod, uint32_t v)
 {
     const Lod::VertexExpiry& e = lod.vertex_expiry[v];
     const uint8_t kind = lod.vertex_kind[v];
-    return (kind >> 2) == lod.generation && lod.motion[kind & 3] < double(e.depth) &&
-           lod.motion[kAcross] < double(e.across);
+    return (kind >> 2) == lod.generation && lod.motion[depthKindOf(kind)] < double(e.depth) &&
+           lod.motion[acrossKindOf(kind)] < double(e.across);
 }
 
 // Until when a decision with slack `s` made now holds.
 Lod::VertexExpiry expiryFrom(const Lod& lod, const Slack& s)
 {
-    return {expiresAt(lod.motion[s.depth_kind], s.depth), expiresAt(lod.motion[kAcross], s.across)};
+    return {expiresAt(lod.motion[s.depth_kind], s.depth), expiresAt(lod.motion[s.across_kind], s.across)};
 }
 
 // Narrows a face's expiry by one decision's.
-void narrow(Lod::Expiry& e, uint8_t depth_kind, const Lod::VertexExpiry& x)
+void narrow(Lod::Expiry& e, uint8_t kind_bits, const Lod::VertexExpiry& x)
 {
-    float& depth = e.at[depth_kind & 3];
+    float& depth = e.at[depthKindOf(kind_bits)];
     depth = std::min(depth, x.depth);
-    e.at[kAcross] = std::min(e.at[kAcross], x.across);
+    float& across = e.at[acrossKindOf(kind_bits)];
+    across = std::min(across, x.across);
 }
 
 // Narrows a face's expiry by vertex v's last decision.
@@ -830,7 +852,7 @@ Status createLod(const Asset* asset, Lod** out, ErrorInfo* error)
         lod->morphing.reserve(non_base);
         lod->expiry.assign(
             detail::faceBoundOffset(asset->header.base_triangle_count, asset->header.level_count),
-            Lod::Expiry{{-INFINITY, -INFINITY, -INFINITY}});
+            Lod::Expiry{{-INFINITY, -INFINITY, -INFINITY, -INFINITY}});
         lod->vertex_expiry.assign(vertices, Lod::VertexExpiry{-INFINITY, -INFINITY});
         lod->vertex_kind.assign(vertices, uint8_t(kStaleGeneration << 2));
         lod->list_pos.assign(vertices, 0);
@@ -942,9 +964,9 @@ void expireUp(Lod& lod, uint32_t j, uint32_t f)
     for (;; --j, f >>= 2)
     {
         Lod::Expiry& e = expiryOf(lod, j)[f];
-        if (e.at[0] == -INFINITY && e.at[1] == -INFINITY && e.at[2] == -INFINITY)
+        if (e.at[0] == -INFINITY && e.at[1] == -INFINITY && e.at[2] == -INFINITY && e.at[3] == -INFINITY)
             return;
-        e = {{-INFINITY, -INFINITY, -INFINITY}};
+        e = {{-INFINITY, -INFINITY, -INFINITY, -INFINITY}};
         if (j == 0)
             return;
     }
@@ -1015,7 +1037,7 @@ bool hasActiveDependent(const Asset& a, const uint8_t* state, uint32_t v, uint32
 
 // Adds the camera's motion since the last view update to lod.motion: bounds, over the sphere
 // that holds every region, on how much a region's nearest depth came closer or went farther, and
-// on how much its distance to any frustum plane changed.
+// on how much its distance to any frustum plane grew or shrank.
 void addMotion(Lod& lod, const Frustum& now, float depth_unit)
 {
     const Frustum& was = lod.frustum;
@@ -1028,14 +1050,18 @@ void addMotion(Lod& lod, const Frustum& now, float depth_unit)
     const double at_center = d[0] * c.x + d[1] * c.y + d[2] * c.z + d[3];
     const double spread = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]) * r +
                           double(a.reach_max) * std::fabs(double(now.row3_length) - double(was.row3_length));
-    double across = 0.0;
+    // A plane's distance changes by (n' - n).p + (w' - w): that at the centre, plus or minus the
+    // length of n' - n times the radius.
+    double rise = 0.0, fall = 0.0;
     for (int i = 0; i < 5; ++i)
     {
         double n[4];
         for (int k = 0; k < 4; ++k)
             n[k] = double(now.plane[i][k]) - double(was.plane[i][k]);
-        across = std::max(across, std::fabs(n[0] * c.x + n[1] * c.y + n[2] * c.z + n[3]) +
-                                      std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]) * r);
+        const double change = n[0] * c.x + n[1] * c.y + n[2] * c.z + n[3];
+        const double swing = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]) * r;
+        rise = std::max(rise, change + swing);
+        fall = std::max(fall, swing - change);
     }
     // In depth units, where a new unit moves every depth too: a depth d (in world units, as the
     // last frame saw it) becomes d' u' from d u, that is (d' - d) u' + d (u' - u), with d within
@@ -1049,7 +1075,8 @@ void addMotion(Lod& lod, const Frustum& now, float depth_unit)
     const double falls = du > 0.0 ? -lowest * du : -highest * du;
     // A little more than the bounds, against their own rounding.
     lod.motion[kCloser] += (std::max(0.0, spread - at_center) * depth_unit + std::max(0.0, falls)) * 1.0001;
-    lod.motion[kAcross] += across * 1.0001;
+    lod.motion[kPlaneRise] += rise * 1.0001;
+    lod.motion[kPlaneFall] += fall * 1.0001;
     lod.motion[kFarther] += (std::max(0.0, spread + at_center) * depth_unit + std::max(0.0, rises)) * 1.0001;
 }
 
@@ -1106,9 +1133,10 @@ LodStats selectByView(Lod* lod, const Camera& camera)
         addMotion(*lod, test.f, test.depth_unit);
     // Everything decided again: every face that exists is visited, every edge vertex decided.
     const double depth_limit = 1e6 * double(a.sphere_radius) * double(test.depth_unit);
-    const bool everything = lod->decide_everything || !same_thresholds ||
-                            !(std::max(lod->motion[kCloser], lod->motion[kFarther]) < depth_limit &&
-                              lod->motion[kAcross] < 1e6 * double(a.sphere_radius));
+    const bool everything =
+        lod->decide_everything || !same_thresholds ||
+        !(std::max(lod->motion[kCloser], lod->motion[kFarther]) < depth_limit &&
+          std::max(lod->motion[kPlaneRise], lod->motion[kPlaneFall]) < 1e6 * double(a.sphere_radius));
     if (everything)
         resetView(*lod);
     lod->frustum = test.f;
@@ -1188,7 +1216,7 @@ LodStats selectByView(Lod* lod, const Camera& camera)
                 // faces at the edge of the selection want none of theirs: one test on their bound
                 // instead of three on the vertices (the same answer), and an inactive vertex it
                 // turns away keeps no decision of its own (the face keeps the bound's slack).
-                Lod::Expiry own{{INFINITY, INFINITY, INFINITY}};
+                Lod::Expiry own{{INFINITY, INFINITY, INFINITY, INFINITY}};
                 bool bound_tested = false, any = false;
                 Slack bound_slack{};
                 for (int k = 0; k < 3; ++k)
@@ -1208,7 +1236,7 @@ LodStats selectByView(Lod* lod, const Camera& camera)
                     }
                     if (!any && !(state[v] & kActive))
                     {
-                        narrow(own, bound_slack.depth_kind, expiryFrom(*lod, bound_slack));
+                        narrow(own, kindBits(bound_slack), expiryFrom(*lod, bound_slack));
                         continue;
                     }
                     state[v] |= kDecided;
@@ -1220,10 +1248,10 @@ LodStats selectByView(Lod* lod, const Camera& camera)
                                             is_active ? stay : camera.tolerance, planes, s);
                     if (is_active && !want)
                     {
-                        lod->candidates.push_back(v); // deactivated below, if nothing needs it,
-                        s = {0.0f, 0.0f, kCloser};    // and decided again next frame
+                        lod->candidates.push_back(v);          // deactivated below, if nothing needs it,
+                        s = {0.0f, 0.0f, kCloser, kPlaneRise}; // and decided again next frame
                     }
-                    lod->vertex_kind[v] = uint8_t(s.depth_kind | (lod->generation << 2));
+                    lod->vertex_kind[v] = uint8_t(kindBits(s) | (lod->generation << 2));
                     lod->vertex_expiry[v] = expiryFrom(*lod, s);
                     narrow(own, *lod, v);
                     if (!want || is_active)
@@ -1278,7 +1306,7 @@ LodStats selectByView(Lod* lod, const Camera& camera)
             for (uint32_t c = 0; c < 4; ++c)
             {
                 const Lod::Expiry& x = child_expiry[f * 4 + c];
-                for (int k = 0; k < 3; ++k)
+                for (int k = 0; k < 4; ++k)
                     e.at[k] = std::min(e.at[k], x.at[k]);
             }
         }
