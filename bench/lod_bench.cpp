@@ -2,7 +2,8 @@
 // - rebuilding the full finest level (selection + emission) against memcpy of the same output
 //   bytes, in the same run;
 // - a flythrough from close to far: per frame the view-dependent update (selection and the
-//   rewrite of the dirty patches), its median time and triangles;
+//   rewrite of the dirty patches), its median time and triangles; the same path at five times the
+//   frame rate, and from far to close;
 // - a still camera's frame against a full rebuild;
 // - along the same path, the triangles of the coarsest meshoptimizer LOD (meshopt_simplify at
 //   halving ratios) whose measured error (two-sided Hausdorff to the input) passes the same pixel
@@ -79,11 +80,12 @@ Camera cameraAt(const glm::vec3& eye, const glm::vec3& target)
 }
 
 // Frame f of n: from 0.35 diagonals in front of the model (close, off-centre) out to 12 diagonals,
-// circling a little, always looking near the centre.
-std::pair<glm::vec3, glm::vec3> flythrough(int f, int n)
+// circling a little, always looking near the centre; with `approach`, the same path from far to
+// close.
+std::pair<glm::vec3, glm::vec3> flythrough(int f, int n, bool approach = false)
 {
     const Scene& s = scene();
-    const float t = float(f) / float(n - 1);
+    const float t = approach ? 1.0f - float(f) / float(n - 1) : float(f) / float(n - 1);
     const float distance = s.diagonal * (0.35f * std::pow(12.0f / 0.35f, t));
     const float angle = 0.6f * t + 0.3f;
     const glm::vec3 eye = s.center + distance * glm::vec3(std::sin(angle), 0.15f, std::cos(angle));
@@ -208,7 +210,7 @@ struct Frame
 // The flythrough in `count` frames, each timed: the view-dependent update and the rewrite of the
 // dirty patches. With `decide_all`, every frame decides every vertex again (as after a camera
 // cut): the baseline the incremental update is measured against, with the same selections.
-std::vector<Frame> timeFlythrough(int count, bool decide_all)
+std::vector<Frame> timeFlythrough(int count, bool decide_all, bool approach = false)
 {
     Scene& s = scene();
     Lod* lod = nullptr;
@@ -219,7 +221,7 @@ std::vector<Frame> timeFlythrough(int count, bool decide_all)
     std::vector<Frame> frames;
     for (int f = 0; f < count; ++f)
     {
-        const auto [eye, target] = flythrough(f, count);
+        const auto [eye, target] = flythrough(f, count, approach);
         const Camera camera = cameraAt(eye, target);
         const auto start = std::chrono::steady_clock::now();
         const LodStats stats = selectByView(lod, camera);
@@ -251,13 +253,16 @@ void flythroughTable()
 {
     Scene& s = scene();
     // The frames first, timed; the meshoptimizer chain after (its measurements would leave the
-    // caches to the frames' disadvantage). The same path at five times the frame rate too: the
-    // incremental update's cost follows the camera's motion per frame.
+    // caches to the frames' disadvantage). The same path at five times the frame rate too (the
+    // incremental update's cost follows the camera's motion per frame), and from far to close
+    // (activations instead of removals, frustum planes closing in instead of moving out).
     constexpr int kFrames = 120;
     const std::vector<Frame> frames = timeFlythrough(kFrames, false);
     const std::vector<Frame> frames_all = timeFlythrough(kFrames, true);
     const std::vector<Frame> slow = timeFlythrough(5 * kFrames, false);
     const std::vector<Frame> slow_all = timeFlythrough(5 * kFrames, true);
+    const std::vector<Frame> closer = timeFlythrough(kFrames, false, true);
+    const std::vector<Frame> closer_all = timeFlythrough(kFrames, true, true);
 
     const std::vector<DiscreteLod> chain = lodChain(s.input);
     {
@@ -307,7 +312,8 @@ void flythroughTable()
     }
     // The figure: frames with about 200,000 triangles, against deciding everything again.
     for (const auto& [run, all, label] : {std::tuple(&frames, &frames_all, "120 frames (2 s at 60 Hz)"),
-                                          std::tuple(&slow, &slow_all, "600 frames (10 s at 60 Hz)")})
+                                          std::tuple(&slow, &slow_all, "600 frames (10 s at 60 Hz)"),
+                                          std::tuple(&closer, &closer_all, "120 frames, far to close")})
     {
         size_t count = 0;
         const double incremental = medianNear200k(*run, &count), full = medianNear200k(*all);
