@@ -29,8 +29,6 @@
 #include <filesystem>
 #include <random>
 
-#include <unistd.h>
-
 using namespace wavelod;
 
 namespace
@@ -120,8 +118,7 @@ TEST_CASE("corpus: truncated and corrupted copies of the loadable models never c
     REQUIRE(sources.size() >= 40);
 
     // The copies sit next to their source so that relative glTF buffer URIs still resolve.
-    const std::string scratch =
-        std::filesystem::temp_directory_path() / ("wavelod-corpus-" + std::to_string(getpid()));
+    const std::string scratch = test::scratchDirectory("corpus");
     std::mt19937_64 rng(12345);
     size_t attempts = 0, refused = 0;
     for (const std::string& source : sources)
@@ -166,7 +163,6 @@ TEST_CASE("corpus: truncated and corrupted copies of the loadable models never c
             ++attempts;
         }
     }
-    std::filesystem::remove_all(scratch);
     MESSAGE(attempts << " damaged files, " << refused << " refused, the rest loaded");
     CHECK(refused > attempts / 4);
 }
@@ -213,9 +209,7 @@ TEST_CASE("corpus: damaged range grids and .conf files are refused, never crash"
     options.width = 24;
     options.height = 16;
     ScanSet scans = scanMesh(sphere, paperViews(), options);
-    const std::string dir =
-        std::filesystem::temp_directory_path() / ("wavelod-range-corpus-" + std::to_string(getpid()));
-    std::filesystem::create_directories(dir);
+    const std::string dir = test::scratchDirectory("range-corpus");
     const std::string conf = writeScanSet(dir, "bunny", scans);
     std::mt19937_64 rng(99);
     size_t refused = 0, attempts = 0;
@@ -265,7 +259,6 @@ TEST_CASE("corpus: damaged range grids and .conf files are refused, never crash"
             CHECK(std::string(e.what()).find("cut.conf") != std::string::npos);
         }
     }
-    std::filesystem::remove_all(dir);
     MESSAGE(attempts << " damaged range files, " << refused << " refused");
     CHECK(refused > attempts / 2);
 }

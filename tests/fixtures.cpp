@@ -3,10 +3,14 @@
 #include <glm/geometric.hpp>
 #include <glm/gtc/constants.hpp>
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <map>
 #include <utility>
+#include <vector>
 
 namespace wavelod::test
 {
@@ -151,6 +155,32 @@ std::string fandiskPath()
 std::string assimpModelsDir()
 {
     return WAVELOD_ASSIMP_MODELS_DIR;
+}
+
+std::string scratchDirectory(const std::string& name)
+{
+    // Removed by a static's destructor: at the end of main, also after a failed REQUIRE.
+    struct Made
+    {
+        std::vector<std::filesystem::path> dirs;
+        ~Made()
+        {
+            for (const auto& d : dirs)
+            {
+                std::error_code ignored;
+                std::filesystem::remove_all(d, ignored);
+            }
+        }
+    };
+    static Made made;
+    const std::filesystem::path dir =
+        std::filesystem::temp_directory_path() / ("wavelod-" + name + "-" + std::to_string(getpid()));
+    if (std::find(made.dirs.begin(), made.dirs.end(), dir) == made.dirs.end())
+    {
+        std::filesystem::create_directories(dir);
+        made.dirs.push_back(dir);
+    }
+    return dir.string();
 }
 
 } // namespace wavelod::test

@@ -38,4 +38,8 @@ std::string bunnyPath();       // glmark2-data: the Stanford bunny, OBJ
 std::string fandiskPath();     // libcgal-demo data.tar.gz, extracted at configure time: fandisk.off
 std::string assimpModelsDir(); // assimp-testmodels
 
+// A directory of this test process's own under the system's temporary directory (`name` and the
+// process id), created on the first call and removed with everything in it when the process exits.
+std::string scratchDirectory(const std::string& name);
+
 } // namespace wavelod::test

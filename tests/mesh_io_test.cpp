@@ -9,7 +9,6 @@
 #include <doctest/doctest.h>
 
 #include <glm/geometric.hpp>
-#include <unistd.h>
 
 #include <cstdio>
 #include <cstring>
@@ -23,14 +22,7 @@ namespace
 
 std::string tempDir()
 {
-    static std::string dir = []
-    {
-        std::filesystem::path p =
-            std::filesystem::temp_directory_path() / ("wavelod-io-test-" + std::to_string(getpid()));
-        std::filesystem::create_directories(p);
-        return p.string();
-    }();
-    return dir;
+    return test::scratchDirectory("io-test");
 }
 
 std::string writeTemp(const std::string& name, const std::string& contents)

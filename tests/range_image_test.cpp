@@ -13,10 +13,7 @@
 #include <glm/geometric.hpp>
 
 #include <cmath>
-#include <filesystem>
 #include <random>
-
-#include <unistd.h>
 
 using namespace wavelod;
 
@@ -25,13 +22,7 @@ namespace
 
 std::string scratch()
 {
-    static std::string dir = []
-    {
-        auto p = std::filesystem::temp_directory_path() / ("wavelod-range-test-" + std::to_string(getpid()));
-        std::filesystem::create_directories(p);
-        return p.string();
-    }();
-    return dir;
+    return test::scratchDirectory("range-test");
 }
 
 RangeImage smallImage(bool confidence)
