@@ -301,6 +301,39 @@ TEST_CASE("lod: the incremental view update selects what deciding every vertex a
     }
 }
 
+TEST_CASE("lod: a NaN anywhere in the camera's matrix selects what deciding everything selects, and so does "
+          "the next camera")
+{
+    // The motion bounds take maxima, which drop a NaN: a camera with one must not be taken for a
+    // still one, nor the frame after it be measured from it.
+    Loaded& b = bunny();
+    const glm::vec3 c = center(b.asset);
+    Camera first = cameraAt(c + glm::vec3(0.2f, 0.1f, 1.2f), c, 1.0f);
+    Camera next = cameraAt(c + glm::vec3(0.25f, 0.12f, 1.0f), c + glm::vec3(0.02f, 0.0f, 0.0f), 1.0f);
+    for (Camera* camera : {&first, &next})
+        camera->hysteresis = 1.0f;
+    for (int i = 0; i < 16; ++i)
+    {
+        CAPTURE(i);
+        Lod *lod = nullptr, *full = nullptr;
+        REQUIRE(createLod(b.asset, &lod, nullptr) == Status::ok);
+        REQUIRE(createLod(b.asset, &full, nullptr) == Status::ok);
+        detail::setDecideEverything(full, true);
+        Camera broken = first;
+        broken.view_projection[i] = NAN;
+        for (const Camera& camera : {first, broken, next, first})
+        {
+            const LodStats s = selectByView(lod, camera);
+            const LodStats f = selectByView(full, camera);
+            CHECK(s.triangles == f.triangles);
+            CHECK(s.active_vertices == f.active_vertices);
+            CHECK(triangles(b.asset, lod) == triangles(b.asset, full));
+        }
+        destroyLod(lod);
+        destroyLod(full);
+    }
+}
+
 TEST_CASE("lod: a camera that is not a number leaves a consistent mesh, and the next camera recovers")
 {
     Loaded& b = bunny();

@@ -257,6 +257,17 @@ struct Frustum
     float scale; // pixels per unit of length at clip w = 1
 };
 
+inline bool isFinite(const Frustum& f)
+{
+    bool finite = std::isfinite(f.row3_length) && std::isfinite(f.scale);
+    for (const auto& p : f.plane)
+        for (float x : p)
+            finite = finite && std::isfinite(x);
+    for (float x : f.row3)
+        finite = finite && std::isfinite(x);
+    return finite;
+}
+
 inline Frustum makeFrustum(const Camera& c)
 {
     const float* m = c.view_projection;
@@ -291,6 +302,7 @@ inline Frustum makeFrustum(const Camera& c)
 } // namespace detail
 
 using detail::Frustum;
+using detail::isFinite;
 using detail::makeFrustum;
 
 struct Lod
@@ -1122,7 +1134,9 @@ LodStats selectByView(Lod* lod, const Camera& camera)
     // everything again.
     ViewTest test{makeFrustum(camera), camera.tolerance, 0.0f, 0.0f, 0.0f};
     test.depth_unit = camera.tolerance / test.f.scale;
-    const bool unit_usable = std::isfinite(test.depth_unit) && test.depth_unit > 0.0f;
+    // Motion is measured only between cameras whose planes and depth unit are numbers: the bounds'
+    // maxima would drop a NaN (std::max keeps its other argument) and keep stale decisions.
+    const bool unit_usable = std::isfinite(test.depth_unit) && test.depth_unit > 0.0f && isFinite(test.f);
     const bool same_thresholds =
         lod->has_camera && lod->levels_seen == levels && unit_usable &&
         stay / camera.tolerance == stayThreshold(lod->camera) / lod->camera.tolerance &&
