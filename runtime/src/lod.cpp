@@ -349,7 +349,7 @@ struct Lod
     };
     detail::Vector<Expiry> expiry; // per face with edge vertices (face bound layout): its subtree
     detail::Vector<VertexExpiry> vertex_expiry; // per vertex: until when its last decision holds
-    // Per vertex: the kinds of its decision's two slacks in the low 2 bits (kindsOf), and the
+    // Per vertex: the kinds of its decision's two slacks in the low 2 bits (kindBits), and the
     // generation (counting resets) the decision belongs to above them: a reset makes every decision
     // stale without touching them.
     detail::Vector<uint8_t> vertex_kind;
@@ -372,9 +372,9 @@ constexpr uint8_t kNew = 8; // view updates: activated in this frame
 
 // What may turn a view decision: an unwanted vertex (by its error) turns wanted only if its region
 // comes closer; one outside a frustum plane, only if its distance to that plane grows; a wanted
-// one, if it goes farther or its distance to a plane shrinks. A camera that backs away moves every
-// plane outwards, one that comes closer moves them inwards: each kind of decision waits only for
-// the motion that can turn it.
+// one, if it goes farther or its distance to a plane shrinks. A camera that backs straight away
+// moves every plane outwards, one that comes straight closer moves them inwards: each kind of
+// decision waits only for the motion that can turn it.
 enum MotionKind : uint8_t
 {
     kCloser = 0,
