@@ -329,7 +329,58 @@ TEST_CASE("asset: counts the bytes cannot back are refused before anything is al
             items = 2 * items + 3 * (uint64_t(h.base_triangle_count) << (2 * (j - 1)));
         }
         resealTable(b);
-        CHECK(loadStatus(b, levelPrefixBytes(b.data(), b.size(), 0), kLoadPrefix) == Status::malformed);
+        CHECK(loadStatus(b, levelPrefixBytes(bytes.data(), bytes.size(), 0), kLoadPrefix) ==
+              Status::malformed);
+    }
+    SUBCASE("made-up levels of a few bytes each after a real level 1")
+    {
+        // Every count follows from the real base and level 1, every checksum is right: only the
+        // section sizes give the levels away, and they must do so before the levels' counts size
+        // the asset (gigabytes at 10 levels). An allocator that refuses anything over 64 MB tells.
+        const format::Header real = headerOf(bytes);
+        constexpr uint32_t kLevels = 10;
+        const uint8_t fake[5] = {};
+        std::vector<format::SectionEntry> table;
+        uint64_t offset = sizeof(format::Header) + (kLevels + 1) * sizeof(format::SectionEntry);
+        uint64_t items = 0;
+        for (uint32_t j = 0; j <= kLevels; ++j)
+        {
+            format::SectionEntry e = j <= 1 ? sectionOf(bytes, j) : format::SectionEntry{};
+            if (j >= 2)
+            {
+                e.kind = format::kSectionLevel;
+                e.level = j;
+                e.size = sizeof(fake);
+                e.item_count =
+                    uint32_t(2 * items + 3 * (uint64_t(real.base_triangle_count) << (2 * (j - 2))));
+                e.crc = detail::crc32(fake, sizeof(fake));
+            }
+            items = e.item_count;
+            e.offset = offset;
+            offset += e.size;
+            table.push_back(e);
+        }
+        format::Header h = real;
+        h.level_count = kLevels;
+        h.section_count = kLevels + 1;
+        h.file_size = offset;
+        std::vector<uint8_t> b(sizeof(h) + table.size() * sizeof(format::SectionEntry));
+        std::memcpy(b.data() + sizeof(h), table.data(), table.size() * sizeof(format::SectionEntry));
+        for (uint32_t j = 0; j <= kLevels; ++j)
+        {
+            const format::SectionEntry e = sectionOf(bytes, std::min(j, 1u));
+            if (j <= 1)
+                b.insert(b.end(), bytes.begin() + long(e.offset), bytes.begin() + long(e.offset + e.size));
+            else
+                b.insert(b.end(), fake, fake + sizeof(fake));
+        }
+        resealHeader(b, h);
+        setAllocator([](size_t n) { return n > (size_t(64) << 20) ? nullptr : std::malloc(n); }, std::free);
+        const Status whole = loadStatus(b, b.size());
+        const Status base_only = loadStatus(b, size_t(table[0].offset + table[0].size), kLoadPrefix);
+        setAllocator(nullptr, nullptr);
+        CHECK(whole == Status::malformed);
+        CHECK(base_only == Status::malformed);
     }
     SUBCASE("more levels than the format allows")
     {

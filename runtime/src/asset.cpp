@@ -68,6 +68,14 @@ bool finite(float x)
     return std::isfinite(x);
 }
 
+// The coded streams cannot describe more than this many items per byte: an item takes at least
+// two binary decisions (a level's zero scalar: the kind bit and the zero flag), and a decision costs
+// at least -log2(4081/4096) = 0.0053 bits (the most skewed probability the models reach), so at
+// most 756 items fit in a byte. A first, cheap check of every section's declared counts against the
+// bytes that back them, made with the table, before anything is sized by them; format::kMaxTriangles caps the
+// rest.
+constexpr uint64_t kMaxItemsPerByte = 1024;
+
 // The header and table, checked: everything a reader may rely on afterwards.
 Status readTable(const uint8_t* data, size_t size, format::Header& header,
                  detail::Vector<format::SectionEntry>* table, ErrorInfo* error)
@@ -145,6 +153,11 @@ Status readTable(const uint8_t* data, size_t size, format::Header& header,
         if (s == 0 && entry.item_count != header.base_vertex_count)
             return fail(error, Status::malformed, "base section: %u vertices, the header says %u",
                         entry.item_count, header.base_vertex_count);
+        const uint64_t items = s == 0 ? header.base_triangle_count : entry.item_count;
+        if (items > entry.size * kMaxItemsPerByte)
+            return fail(error, Status::malformed, "section %u: %llu %s cannot fit in %llu bytes", s,
+                        (unsigned long long)items, s == 0 ? "triangles" : "vertices",
+                        (unsigned long long)entry.size);
         // Level j+1 splits every edge of level j, and E_j = 2 E_j-1 + 3 F_j-1 (subdivision.h): from
         // level 2 on, the counts follow from level 1's and the base's triangles.
         if (s >= 2 &&
@@ -163,13 +176,6 @@ Status readTable(const uint8_t* data, size_t size, format::Header& header,
                     (unsigned long long)end, (unsigned long long)header.file_size);
     return Status::ok;
 }
-
-// The coded streams cannot describe more than this many items per byte: an item takes at least
-// two binary decisions (a level's zero scalar: the kind bit and the zero flag), and a decision costs
-// at least -log2(4081/4096) = 0.0053 bits (the most skewed probability the models reach), so at
-// most 756 items fit in a byte. A first, cheap check of the declared counts against the bytes that
-// back them, before anything is allocated; format::kMaxTriangles caps the rest.
-constexpr uint64_t kMaxItemsPerByte = 1024;
 
 // Everything that grows as levels arrive is given its final capacity once, with the base: a level
 // that streams in later then allocates only its own decoding, before it changes anything, and the
@@ -194,9 +200,6 @@ Status decodeBaseSection(Asset& asset, const uint8_t* data, ErrorInfo* error)
     const uint8_t* bytes = data + entry.offset;
     if (detail::crc32(bytes, size_t(entry.size)) != entry.crc)
         return fail(error, Status::checksum_mismatch, "base section: checksum mismatch");
-    if (h.base_triangle_count > entry.size * kMaxItemsPerByte)
-        return fail(error, Status::malformed, "base section: %u triangles cannot fit in %llu bytes",
-                    h.base_triangle_count, (unsigned long long)entry.size);
     detail::BaseGrid grid;
     detail::Level level;
     const char* message = "";
@@ -245,9 +248,6 @@ Status decodeLevelSection(Asset& asset, const uint8_t* data, uint32_t j, ErrorIn
         return fail(error, Status::malformed,
                     "level %u section: %u vertices, the mesh has %zu edges to split", j, entry.item_count,
                     count);
-    if (count > entry.size * kMaxItemsPerByte)
-        return fail(error, Status::malformed, "level %u section: %zu vertices cannot fit in %llu bytes", j,
-                    count, (unsigned long long)entry.size);
 
     detail::Vector<detail::QuantizedCoefficient> coefficients(count);
     const char* message = "";
