@@ -27,8 +27,15 @@ namespace
 {
 
 // An accessor without a buffer view is all zeros unless sparse values override some: this caps
-// the zeros a file can ask for without holding data for them.
-constexpr size_t kMaxDatalessAccessorCount = size_t(1) << 24;
+// the zeros a file can ask for without holding data for them, over all the accessors it reads and
+// all the times it reads them (any number of primitives and nodes may name the same accessor).
+// Only positions and indices are read, and neither is sensibly all zeros: a million is plenty.
+constexpr size_t kMaxDatalessElements = size_t(1) << 20;
+
+// Elements read from accessors in all, each time an accessor is read (a mesh instanced by many
+// nodes is read for each): a bound on what a small file can make the reader hold, far above any
+// mesh the cooker works on (the runtime's finest level has at most 2^27 triangles).
+constexpr size_t kMaxElementsRead = size_t(1) << 29;
 
 bool fsFileExists(const std::string& path, void*)
 {
@@ -293,7 +300,7 @@ private:
     }
 
     // Reads an accessor into count * components doubles (dense part, then sparse substitution).
-    std::vector<double> readAccessor(int index, int expected_components, const char* what) const
+    std::vector<double> readAccessor(int index, int expected_components, const char* what)
     {
         if (index < 0 || size_t(index) >= model_.accessors.size())
             error(std::string(what) + " refers to accessor " + std::to_string(index) + " of " +
@@ -307,14 +314,21 @@ private:
         if (component_size == 0)
             error(name + " has an unsupported component type " + std::to_string(accessor.componentType));
         const size_t element_size = component_size * size_t(components);
+        if (accessor.count > kMaxElementsRead - elements_read_)
+            error(name + ": more than " + std::to_string(kMaxElementsRead) +
+                  " elements read from accessors in all (each instance of a mesh reads them again)");
+        elements_read_ += accessor.count;
 
         std::vector<double> values;
         if (accessor.bufferView < 0)
         {
             if (!accessor.sparse.isSparse)
                 error(name + " has neither a buffer view nor sparse values");
-            if (accessor.count > kMaxDatalessAccessorCount)
-                error(name + " asks for " + std::to_string(accessor.count) + " elements without data");
+            if (accessor.count > kMaxDatalessElements - dataless_read_)
+                error(name + " asks for " + std::to_string(accessor.count) +
+                      " elements without data (at most " + std::to_string(kMaxDatalessElements) +
+                      " in all the accessors read)");
+            dataless_read_ += accessor.count;
             values.assign(accessor.count * size_t(components), 0.0);
         }
         else
@@ -500,6 +514,7 @@ private:
     const std::string& path_;
     ImportReport& report_;
     std::vector<bool> visited_;
+    size_t elements_read_ = 0, dataless_read_ = 0; // against kMaxElementsRead, kMaxDatalessElements
 };
 
 std::string directoryOf(const std::string& path)

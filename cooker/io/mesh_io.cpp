@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <new>
 
 namespace wavelod
 {
@@ -81,23 +82,31 @@ Mesh readMesh(const std::string& path, ImportReport* report_out)
     ImportReport report;
     report.format = format;
     Mesh mesh;
-    switch (format)
+    try
     {
-    case MeshFormat::Obj:
-        mesh = parseObj(data, path, report);
-        break;
-    case MeshFormat::Off:
-        mesh = parseOff(data, path, report);
-        break;
-    case MeshFormat::Ply:
-        mesh = parsePlyMesh(data, path, report);
-        break;
-    case MeshFormat::Gltf:
-    case MeshFormat::Glb:
-        mesh = parseGltf(data, path, report);
-        break;
-    case MeshFormat::Unknown:
-        fail(path, "unsupported file format (expected .gltf, .glb, .obj, .ply or .off)");
+        switch (format)
+        {
+        case MeshFormat::Obj:
+            mesh = parseObj(data, path, report);
+            break;
+        case MeshFormat::Off:
+            mesh = parseOff(data, path, report);
+            break;
+        case MeshFormat::Ply:
+            mesh = parsePlyMesh(data, path, report);
+            break;
+        case MeshFormat::Gltf:
+        case MeshFormat::Glb:
+            mesh = parseGltf(data, path, report);
+            break;
+        case MeshFormat::Unknown:
+            fail(path, "unsupported file format (expected .gltf, .glb, .obj, .ply or .off)");
+        }
+    }
+    catch (const std::bad_alloc&)
+    {
+        mesh = Mesh(); // what it held, back for the message
+        fail(path, "out of memory while reading the mesh");
     }
 
     for (const glm::vec3& p : mesh.positions)
