@@ -291,6 +291,8 @@ PlyFile parsePly(std::string_view data, const std::string& path)
         for (PlyElement& element : file.elements)
         {
             prepareStorage(element);
+            if (element.properties.empty())
+                continue; // its rows hold nothing, however many the header announces
             for (size_t r = 0; r < element.count; ++r)
                 for (PlyProperty& p : element.properties)
                 {
@@ -330,6 +332,8 @@ PlyFile parsePly(std::string_view data, const std::string& path)
     for (PlyElement& element : file.elements)
     {
         prepareStorage(element);
+        if (element.properties.empty())
+            continue; // its rows hold nothing, however many the header announces
         for (size_t r = 0; r < element.count; ++r)
             for (PlyProperty& p : element.properties)
             {
