@@ -158,6 +158,32 @@ TEST_CASE("ply: ascii with mixed property types and extra elements")
     CHECK(report.warnings.size() == 1); // the edge element
 }
 
+TEST_CASE("ply: an element without properties is skipped, whatever count it announces")
+{
+    // Its rows hold nothing: none is read (reading 2^64 - 1 empty rows would never end).
+    for (const char* format : {"ascii", "binary_little_endian"})
+    {
+        CAPTURE(format);
+        std::string body = std::string("ply\nformat ") + format +
+                           " 1.0\nelement nothing 18446744073709551615\nelement vertex 3\nproperty float x\n"
+                           "property float y\nproperty float z\nelement face 1\nproperty list uchar int "
+                           "vertex_indices\nend_header\n";
+        if (std::string(format) == "ascii")
+            body += "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+        else
+        {
+            for (float v : {0.0f, 0.0f, 0.0f, 1.0f, 0.0f, 0.0f, 0.0f, 1.0f, 0.0f})
+                body.append(reinterpret_cast<const char*>(&v), sizeof(v));
+            body += char(3);
+            for (int32_t i : {0, 1, 2})
+                body.append(reinterpret_cast<const char*>(&i), sizeof(i));
+        }
+        const Mesh m = parse("nothing.ply", body);
+        CHECK(m.positions.size() == 3);
+        CHECK(m.triangleCount() == 1);
+    }
+}
+
 TEST_CASE("ply: binary little and big endian read the same mesh")
 {
     Mesh le = parse("le.ply", binaryPly(false));
@@ -299,6 +325,26 @@ TEST_CASE("gltf: refuses out-of-range references with the file named")
     requireRefused("devzero.gltf",
                    R"({"asset":{"version":"2.0"},"buffers":[{"byteLength":12,"uri":"/dev/zero"}]})", "");
     requireRefused("empty.gltf", "", "");
+}
+
+TEST_CASE("gltf: zeros without data are capped over the whole file, however often an accessor is named")
+{
+    // An accessor without a buffer view is zeros but for its sparse values: a few hundred bytes can
+    // name one of 600,000 elements from any number of primitives. One reading is taken, the second
+    // goes past the file's allowance (2^20 such elements in all).
+    const std::string accessor =
+        R"({"asset":{"version":"2.0"},"buffers":[{"byteLength":12,"uri":"data:application/octet-stream;base64,AAAAAAAAAAAAAAAA"}],
+           "bufferViews":[{"buffer":0,"byteLength":12},{"buffer":0,"byteLength":4}],
+           "accessors":[{"componentType":5126,"count":600000,"type":"VEC3",
+                         "sparse":{"count":1,"indices":{"bufferView":1,"componentType":5125},"values":{"bufferView":0}}}],)";
+    const Mesh once =
+        parse("zeros_once.gltf", accessor + R"("meshes":[{"primitives":[{"attributes":{"POSITION":0}}]}]})");
+    CHECK(once.triangleCount() == 200000);
+    requireRefused(
+        "zeros_twice.gltf",
+        accessor +
+            R"("meshes":[{"primitives":[{"attributes":{"POSITION":0}},{"attributes":{"POSITION":0}}]}]})",
+        "elements without data");
 }
 
 TEST_CASE("mesh io: the bunny round-trips through every format exactly")
