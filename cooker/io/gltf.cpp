@@ -33,9 +33,9 @@ namespace
 constexpr size_t kMaxDatalessElements = size_t(1) << 20;
 
 // Elements read from accessors in all, each time an accessor is read (a mesh instanced by many
-// nodes is read for each): a bound on what a small file can make the reader hold, far above any
-// mesh the cooker works on (the runtime's finest level has at most 2^27 triangles).
-constexpr size_t kMaxElementsRead = size_t(1) << 29;
+// nodes is read for each): a bound on what a small file can make the reader hold. 2^28 positions
+// and indices allow about 80 million triangles, more than the cooker can work on.
+constexpr size_t kMaxElementsRead = size_t(1) << 28;
 
 bool fsFileExists(const std::string& path, void*)
 {
