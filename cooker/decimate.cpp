@@ -320,6 +320,8 @@ private:
     std::vector<uint32_t> spill_slot_;
 };
 
+constexpr float kMaxCoordinate = 1e18f;
+
 class Decimator
 {
 public:
@@ -481,6 +483,18 @@ private:
         report_.input_vertices = input.positions.size();
         report_.input_triangles = input.triangleCount();
         leaf_count_ = uint32_t(input.triangleCount());
+        // Squared distances (and the squared areas of the quality test) must stay within float:
+        // past 1e18 they overflow and every comparison of them fails.
+        for (size_t v = 0; v < input.positions.size(); ++v)
+        {
+            const glm::vec3& p = input.positions[v];
+            for (int k = 0; k < 3; ++k)
+                if (!(std::fabs(p[k]) <= kMaxCoordinate))
+                    throw Error("vertex " + std::to_string(v) + " lies at " +
+                                (std::isfinite(p[k]) ? "a coordinate beyond 1e18"
+                                                     : "a coordinate that is not a finite number") +
+                                " (the decimation measures squared distances in float)");
+        }
 
         // Drop repeated-corner triangles and every repeat of a triangle on the same three vertices.
         std::vector<std::pair<std::array<uint32_t, 3>, uint32_t>> sorted;
@@ -1393,7 +1407,16 @@ bool Decimator::Plan::prepare(const Decimator& d, VertexId v, Refusal& refusal)
             return false;
         centroid_gap = std::max(centroid_gap, nearest);
     }
-    // Edges of the ring lie on the old fan; only the new diagonals can stray from it.
+    // Edges of the ring lie on the old fan; only the new diagonals can stray from it, and, on a
+    // boundary, the new edge that closes the hole: the strip between it and the old boundary path
+    // (ring[k-1], v, ring[0]) lies within v's distance to the line through the two ends (every
+    // point of the new edge has a point of the path straight across, no farther than v).
+    if (!fan.closed)
+    {
+        const float h = distanceToLine(d.positions_[v.index], d.positions_[fan.ring[0]],
+                                       d.positions_[fan.ring[fan.k - 1]]);
+        centroid_gap = std::max(centroid_gap, h * h);
+    }
     for (const auto& e : tri.diagonals)
     {
         const glm::vec3 mid = (d.positions_[e[0]] + d.positions_[e[1]]) * 0.5f;

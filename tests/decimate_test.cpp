@@ -456,6 +456,43 @@ TEST_CASE("decimate: survives non-manifold, degenerate and duplicated input")
     flat.positions = {{0, 0, 0}, {1, 0, 0}};
     flat.indices = {0, 0, 1, 1, 1, 0};
     CHECK_THROWS_AS(decimate(flat, options), Error);
+
+    // Coordinates whose squares leave float are refused, not decimated into garbage or a crash.
+    for (float bad : {NAN, INFINITY, -INFINITY, 1e20f})
+    {
+        CAPTURE(bad);
+        Mesh sphere = test::icosphere(1);
+        sphere.positions[3].z = bad;
+        CHECK_THROWS_WITH_AS(decimate(sphere, options), doctest::Contains("vertex 3"), Error);
+    }
+    Mesh large = test::icosphere(1);
+    for (glm::vec3& p : large.positions)
+        p *= 1e17f;
+    CHECK_NOTHROW(decimate(large, options));
+}
+
+TEST_CASE("decimate: the bound covers the new edge that closes a boundary vertex's hole")
+{
+    // Four triangles of a flat strip whose middle bottom vertex is dented inwards: removing it
+    // closes the hole with a straight edge across the dent, new surface 0.3 from the input (the
+    // removed vertex itself lies on the new triangles, so its own distance is 0).
+    for (float dent : {0.3f, -0.3f})
+    {
+        CAPTURE(dent);
+        Mesh m;
+        m.positions = {{0, 0, 0}, {1, dent, 0}, {2, 0, 0}, {0, 1, 0}, {1, 1, 0}, {2, 1, 0}};
+        m.indices = {0, 1, 4, 0, 4, 3, 1, 2, 5, 1, 5, 4};
+        DecimateOptions options;
+        options.target_triangles = 2;
+        DecimateReport report;
+        const BaseMesh base = decimate(m, options, &report);
+        REQUIRE(base.mesh.triangleCount() == 2);
+        DistanceOptions d;
+        d.samples = 100000;
+        const DistanceReport r = compareMeshes(m, base.mesh, d);
+        CHECK(r.hausdorff > 0.25);
+        CHECK(r.hausdorff <= report.error_bound);
+    }
 }
 
 TEST_CASE("decimate: takes a marching-cubes initial mesh of the bunny to 1%")
