@@ -9,7 +9,8 @@
 //   error(v)  =  the measured error of removing v: the largest distance from the new patch of
 //                the input vertices removed so far over v's fan (and v), and from the new
 //                triangles to the old fan; vertices leave the queue in this order
-//   bound     =  per triangle, accumulated over removals: a conservative distance to the input
+//   bound     =  per triangle, accumulated over removals: a bound of its distance to the input
+//                (sampled, not proven: docs/decimation.md)
 //   remove v  =  delete its fan, fill the hole by recursive loop splitting (along the feature
 //                line first for an interior-edge vertex, so creases survive as base edges)
 //
