@@ -40,8 +40,11 @@ struct ErrorInfo
     char message[200] = {}; // one line, e.g. "level 3 section: checksum mismatch"
 };
 
-// Routes every allocation of the library (loading and streaming only) through the given functions.
-// Call before loading any asset; passing nulls restores operator new and delete.
+// Routes every allocation of the library (loading, streaming and createLod; frames allocate
+// nothing) through the given functions; passing nulls restores operator new and delete. The hook
+// is global and unsynchronized: set it while no other thread uses the library, before loading any
+// asset, and keep it until every Asset and Lod made under it is destroyed (they are freed through
+// whichever hook is set at that moment).
 void setAllocator(void* (*allocate)(size_t), void (*deallocate)(void*));
 
 struct Asset; // opaque; many renderer instances may share one
