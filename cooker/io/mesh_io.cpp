@@ -105,7 +105,7 @@ Mesh readMesh(const std::string& path, ImportReport* report_out)
     }
     catch (const std::bad_alloc&)
     {
-        mesh = Mesh(); // what it held, back for the message
+        std::string().swap(data); // the file's bytes, back for the message
         fail(path, "out of memory while reading the mesh");
     }
 

@@ -71,9 +71,9 @@ bool finite(float x)
 // The coded streams cannot describe more than this many items per byte: an item takes at least
 // two binary decisions (a level's zero scalar: the kind bit and the zero flag), and a decision costs
 // at least -log2(4081/4096) = 0.0053 bits (the most skewed probability the models reach), so at
-// most 756 items fit in a byte. A first, cheap check of every section's declared counts against the
-// bytes that back them, made with the table, before anything is sized by them; format::kMaxTriangles caps the
-// rest.
+// most 756 items fit in a byte. A first, cheap check of every section's declared counts against
+// the bytes that back them, made with the table, before anything is sized by them;
+// format::kMaxTriangles caps the rest.
 constexpr uint64_t kMaxItemsPerByte = 1024;
 
 // The header and table, checked: everything a reader may rely on afterwards.
