@@ -326,7 +326,7 @@ class Decimator
 {
 public:
     Decimator(const Mesh& input, const DecimateOptions& options, DecimateReport& report)
-        : options_(options), report_(report)
+        : options_(options), report_(report), input_positions_(input.positions)
     {
         cleanInput(input);
         markFeatures();
@@ -334,7 +334,7 @@ public:
 
     void run()
     {
-        const double diagonal = report_.diagonal;
+        const double diagonal = diagonal_;
         size_t target = options_.target_triangles;
         if (options_.target_ratio > 0.0)
             target = std::max(target, size_t(std::ceil(options_.target_ratio * double(alive_faces_))));
@@ -535,6 +535,17 @@ private:
             for (const glm::vec3& p : input.positions)
                 box.extend(p);
             const glm::vec3 extent = glm::max(box.size(), glm::vec3(1e-30f));
+            // A mesh far larger or smaller than a unit is worked on scaled by a power of two (the
+            // tests of the removals have tolerances and squared terms that a diagonal of 1e10 or
+            // 1e-10 overflows or underflows; scaling by 2^k changes no other rounding). Meshes
+            // within 2^-8 to 2^8 are left as they are, and the output is in the input's units.
+            const double size = glm::length(glm::dvec3(box.size()));
+            if (size > 0.0 && std::isfinite(size))
+            {
+                const int k = std::ilogb(size);
+                if (k > 8 || k < -8)
+                    scale_ = std::ldexp(1.0f, -k);
+            }
             std::vector<std::pair<uint32_t, uint32_t>> keyed(input.positions.size());
             for (uint32_t v = 0; v < input.positions.size(); ++v)
                 keyed[v] = {mortonCode((input.positions[v] - box.min) / extent), v};
@@ -547,7 +558,7 @@ private:
             {
                 internal_to_input_[i] = keyed[i].second;
                 input_to_internal_[keyed[i].second] = i;
-                positions_[i] = input.positions[keyed[i].second];
+                positions_[i] = input.positions[keyed[i].second] * scale_;
             }
         }
         vertex_faces_.reset(positions_.size());
@@ -574,7 +585,8 @@ private:
         for (const auto& f : faces_)
             for (uint32_t v : f)
                 bounds.extend(positions_[v]);
-        report_.diagonal = bounds.diagonal();
+        diagonal_ = bounds.diagonal();
+        report_.diagonal = diagonal_ / double(scale_);
     }
 
     // Feature edges: two-face edges whose dihedral angle exceeds the feature angle. Each edge
@@ -1246,9 +1258,12 @@ private:
 
     const DecimateOptions& options_;
     DecimateReport& report_;
-    double max_error_ = INFINITY;
+    const std::vector<glm::vec3>& input_positions_; // the output's positions are copies of these
+    double max_error_ = INFINITY;                   // internal units
+    float scale_ = 1.0f;    // internal units per input unit: a power of two (see cleanInput)
+    double diagonal_ = 0.0; // of the cleaned input, internal units
 
-    std::vector<glm::vec3> positions_;        // internal vertex order
+    std::vector<glm::vec3> positions_;        // internal vertex order, input positions * scale_
     std::vector<uint32_t> internal_to_input_; // vertex renumbering (Morton order)
     std::vector<uint32_t> input_features_;    // the input's feature edges, pairs of input vertices
     std::vector<uint32_t> input_to_internal_;
@@ -1599,7 +1614,7 @@ BaseMesh Decimator::extract()
             if (remap[v] == UINT32_MAX)
             {
                 remap[v] = uint32_t(base.mesh.positions.size());
-                base.mesh.positions.push_back(positions_[v]);
+                base.mesh.positions.push_back(input_positions_[internal_to_input_[v]]);
                 base.source_vertex.push_back(internal_to_input_[v]);
             }
             base.mesh.indices.push_back(remap[v]);
@@ -1612,8 +1627,12 @@ BaseMesh Decimator::extract()
     base.input_feature_edges = input_features_;
 
     buildCoverSets(alive, base);
+    // Back to the input's units (exactly: scale_ is a power of two).
     for (uint32_t f : alive)
-        base.triangle_error.push_back(face_data_[f].error);
+        base.triangle_error.push_back(face_data_[f].error / scale_);
+    if (scale_ != 1.0f)
+        for (Bounds& b : base.covers.bounds)
+            b = {b.min / scale_, b.max / scale_, b.empty};
     return base;
 }
 

@@ -471,6 +471,39 @@ TEST_CASE("decimate: survives non-manifold, degenerate and duplicated input")
     CHECK_NOTHROW(decimate(large, options));
 }
 
+TEST_CASE("decimate: a mesh of any size is decimated as if it were of unit size")
+{
+    // Far from a unit, the removal tests' tolerances and squared terms overflowed or underflowed:
+    // at 1e10 or 1e-15 nothing was removed. Scaled by a power of two inside, a mesh 2^40 times
+    // larger and one 2^40 times smaller give the same base mesh, exactly 2^80 apart.
+    DecimateOptions options;
+    options.target_triangles = 40;
+    auto decimatedAt = [&](float scale)
+    {
+        Mesh m = test::icosphere(3);
+        for (glm::vec3& p : m.positions)
+            p *= scale;
+        DecimateReport report;
+        BaseMesh base = decimate(m, options, &report);
+        CHECK(base.mesh.triangleCount() == 40);
+        CHECK(std::isfinite(report.error_bound));
+        CHECK(report.error_bound > 0.0);
+        return base;
+    };
+    const BaseMesh large = decimatedAt(std::ldexp(1.0f, 40)), small = decimatedAt(std::ldexp(1.0f, -40));
+    REQUIRE(large.mesh.positions.size() == small.mesh.positions.size());
+    CHECK(large.mesh.indices == small.mesh.indices);
+    for (size_t v = 0; v < large.mesh.positions.size(); ++v)
+        CHECK(large.mesh.positions[v] == small.mesh.positions[v] * std::ldexp(1.0f, 80));
+    for (size_t t = 0; t < large.triangle_error.size(); ++t)
+        CHECK(large.triangle_error[t] == small.triangle_error[t] * std::ldexp(1.0f, 80));
+    for (float scale : {1e10f, 1e-15f})
+    {
+        CAPTURE(scale);
+        decimatedAt(scale);
+    }
+}
+
 TEST_CASE("decimate: the bound covers the new edge that closes a boundary vertex's hole")
 {
     // Four triangles of a flat strip whose middle bottom vertex is dented inwards: removing it
