@@ -15,6 +15,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <exception>
 #include <memory>
 #include <system_error>
@@ -545,6 +546,15 @@ private:
                 const int k = std::ilogb(size);
                 if (k > 8 || k < -8)
                     scale_ = std::ldexp(1.0f, -k);
+            }
+            // Scaled up, a tiny mesh far from the origin could leave the range checked above.
+            const float farthest = std::max(glm::length(box.min), glm::length(box.max));
+            if (!(farthest * scale_ <= kMaxCoordinate))
+            {
+                char what[96];
+                std::snprintf(what, sizeof(what), " (%.3g across, %.3g from the origin)", size,
+                              double(farthest));
+                throw Error(std::string("the mesh is too small for how far it lies from the origin") + what);
             }
             std::vector<std::pair<uint32_t, uint32_t>> keyed(input.positions.size());
             for (uint32_t v = 0; v < input.positions.size(); ++v)

@@ -502,6 +502,11 @@ TEST_CASE("decimate: a mesh of any size is decimated as if it were of unit size"
         CAPTURE(scale);
         decimatedAt(scale);
     }
+    // Scaled up, a tiny mesh far from the origin would leave float's range: refused instead.
+    Mesh far = test::icosphere(1);
+    for (glm::vec3& p : far.positions)
+        p = p * 1e-6f + glm::vec3(1e17f, 0.0f, 0.0f);
+    CHECK_THROWS_WITH_AS(decimate(far, options), doctest::Contains("too small for how far"), Error);
 }
 
 TEST_CASE("decimate: the bound covers the new edge that closes a boundary vertex's hole")
