@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <array>
 #include <atomic>
+#include <cfloat>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -132,6 +133,7 @@ float distanceToLine(const glm::vec3& p, const glm::vec3& a, const glm::vec3& b)
 // the vertex instead of leaving a stale copy behind. Ties go to the lower vertex index, which
 // keeps the result independent of insertion order. Keys live in the heap entries, so that sifting
 // compares without chasing a vertex array (the heap holds every vertex of a million-triangle mesh).
+// The order may also put the keys below a threshold first, region by region (setRegions).
 class VertexHeap
 {
 public:
@@ -154,6 +156,24 @@ public:
     // the smallest keys (see Decimator::unmeasuredAhead).
     uint32_t vertexAt(size_t i) const { return heap_[i].vertex; }
     float keyAt(size_t i) const { return heap_[i].key; }
+
+    // Whether (key a, vertex va) comes before (key b, vertex b) in the heap's order.
+    bool before(float a, uint32_t va, float b, uint32_t vb) const { return less({a, va}, {b, vb}); }
+
+    // Keys below `threshold` first, region by region (vertex index >> shift: vertices are in
+    // Morton order, so a run of indices is a patch of the mesh), each region in key order; the
+    // other keys after them in key order. -INFINITY: key order alone. Rebuilds the heap.
+    void setRegions(float threshold, uint32_t shift)
+    {
+        threshold_ = threshold;
+        shift_ = shift;
+        std::make_heap(heap_.begin(), heap_.end(),
+                       [this](const Entry& a, const Entry& b) { return less(b, a); });
+        for (uint32_t i = 0; i < heap_.size(); ++i)
+            slot_[heap_[i].vertex] = i;
+    }
+    bool topInRegions() const { return !heap_.empty() && heap_[0].key < threshold_; }
+    float threshold() const { return threshold_; }
 
     void set(uint32_t v, float key)
     {
@@ -197,8 +217,12 @@ private:
         uint32_t vertex;
     };
 
-    static bool less(const Entry& a, const Entry& b)
+    bool less(const Entry& a, const Entry& b) const
     {
+        const uint32_t ra = a.key < threshold_ ? a.vertex >> shift_ : UINT32_MAX;
+        const uint32_t rb = b.key < threshold_ ? b.vertex >> shift_ : UINT32_MAX;
+        if (ra != rb)
+            return ra < rb;
         return a.key != b.key ? a.key < b.key : a.vertex < b.vertex;
     }
 
@@ -239,7 +263,9 @@ private:
     }
 
     std::vector<Entry> heap_;
-    std::vector<uint32_t> slot_; // vertex -> index in heap_, or kAbsent
+    std::vector<uint32_t> slot_;  // vertex -> index in heap_, or kAbsent
+    float threshold_ = -INFINITY; // see setRegions
+    uint32_t shift_ = 0;
 };
 
 // A removed vertex, listed on a face of the current mesh.
@@ -368,12 +394,44 @@ public:
         reserveHugePages(points_spare_, points_.capacity());
         Plan fallback; // for a measured vertex whose plan was evicted from the cache
         uint32_t batch[kBatch];
+        // Region by region while the errors are small (see DecimateOptions::regional_min_vertices):
+        // the first threshold is the lower quartile of the seed keys.
+        bool regional = positions_.size() >= options_.regional_min_vertices && !queue_.empty();
+        const size_t regional_end =
+            std::max(target > SIZE_MAX / kRegionalEndFactor ? SIZE_MAX : target * kRegionalEndFactor,
+                     start_faces / 32);
+        if (regional)
+        {
+            std::vector<float> keys(queue_.size());
+            for (size_t i = 0; i < keys.size(); ++i)
+                keys[i] = queue_.keyAt(i);
+            std::nth_element(keys.begin(), keys.begin() + long(keys.size() / 4), keys.end());
+            const float first = keys[keys.size() / 4];
+            queue_.setRegions(first > 0.0f ? first : FLT_MIN, kRegionShift);
+            report_.regional_rounds = 1;
+        }
         while (!queue_.empty())
         {
             if (alive_faces_ <= target)
             {
                 report_.stop = StopReason::TargetTriangles;
                 break;
+            }
+            if (regional && (alive_faces_ <= regional_end || !queue_.topInRegions()))
+            {
+                // The round is over: every key left is above the threshold.
+                const double next = std::max(double(queue_.threshold()), double(queue_.topKey())) * M_SQRT2;
+                if (alive_faces_ <= regional_end || !(next < max_error) || !(next < double(FLT_MAX)))
+                {
+                    regional = false;
+                    report_.regional_removed = report_.removed_vertices;
+                    queue_.setRegions(-INFINITY, 0);
+                }
+                else
+                {
+                    ++report_.regional_rounds;
+                    queue_.setRegions(float(next), kRegionShift);
+                }
             }
             const uint32_t v = queue_.top();
             if (measured_[v])
@@ -435,6 +493,8 @@ public:
                 queue_.set(u, slots[i]->error);
             }
         }
+        if (regional)
+            report_.regional_removed = report_.removed_vertices;
         if (queue_.empty() && alive_faces_ <= target)
             report_.stop = StopReason::TargetTriangles;
         else if (queue_.empty() && report_.refused[size_t(Refusal::ErrorLimit)] > 0)
@@ -976,8 +1036,10 @@ private:
 
     // ---- measuring ahead ----
 
-    static constexpr int kBatch = 8;          // vertices measured together
-    static constexpr size_t kPlanCache = 256; // plans kept for measured vertices
+    static constexpr int kBatch = 8;                 // vertices measured together
+    static constexpr uint32_t kRegionShift = 10;     // regions of 1,024 vertices (regional_min_vertices)
+    static constexpr size_t kRegionalEndFactor = 16; // regional removal down to 16 times the target
+    static constexpr size_t kPlanCache = 256;        // plans kept for measured vertices
 
     // Plans of measured vertices, kept until the vertex goes or its fan changes. Slots are taken
     // round robin, so the oldest plan gives way (its vertex is planned again when it comes up).
@@ -1030,9 +1092,9 @@ private:
         };
         constexpr int kVisits = 4 * kBatch;
         // A min-heap of the walk's frontier by (key, vertex), the heap's own order.
-        auto after = [](const Candidate& a, const Candidate& b)
+        auto after = [this](const Candidate& a, const Candidate& b)
         {
-            return a.key != b.key ? a.key > b.key : a.vertex > b.vertex;
+            return queue_.before(b.key, b.vertex, a.key, a.vertex);
         };
         Candidate open[2 * kVisits + 1];
         int open_count = 0, count = 0;

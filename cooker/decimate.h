@@ -56,6 +56,14 @@ struct DecimateOptions
     // thread plans removals ahead; the result is the same for any count.
     unsigned threads = 0;
 
+    // Meshes with at least this many vertices remove their small errors region by region, for the
+    // caches (docs/decimation.md, "Speed"): while the mesh has more than 16 times the target's
+    // triangles (and 1/32 of the input's), the queue takes the keys below a rising threshold
+    // block by block of 1,024 vertices in Morton order, in key order within a block, and the
+    // threshold grows by sqrt(2) each round. After that, and on smaller meshes, removals follow
+    // the key alone. 0: always; SIZE_MAX: never.
+    size_t regional_min_vertices = size_t(1) << 18;
+
     // Called now and then with the fraction of the work done (0 to 1), for a progress display.
     std::function<void(double)> progress;
 };
@@ -150,6 +158,8 @@ struct DecimateReport
     size_t cover_closure_added = 0; // input triangles added by the grid closure (see CoverSets)
     StopReason stop = StopReason::NoCandidates;
     size_t plans = 0;             // removals worked out (measured), applied or not
+    size_t regional_rounds = 0;   // rounds of region-by-region removal (see regional_min_vertices)
+    size_t regional_removed = 0;  // vertices removed in them
     double seconds = 0.0;         // in all, and per stage:
     double setup_seconds = 0.0;   // clean-up, feature edges, classification
     double removal_seconds = 0.0; // the removal loop

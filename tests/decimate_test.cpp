@@ -148,41 +148,46 @@ TEST_CASE("decimate: one thread and two give the same base mesh and cover sets")
     const Mesh trouble = test::merged(test::merged(test::icosphere(3), test::torus(32, 16)),
                                       test::merged(test::bowTie(), test::fin()));
     for (const Mesh& input : {readMesh(test::bunnyPath()), readMesh(test::fandiskPath()), trouble})
-    {
-        CAPTURE(input.triangleCount());
-        DecimateOptions options;
-        options.target_ratio = 0.01;
-        options.threads = 1;
-        DecimateReport serial_report, parallel_report;
-        const BaseMesh serial = decimate(input, options, &serial_report);
-        options.threads = 2;
-        const BaseMesh parallel = decimate(input, options, &parallel_report);
-        CHECK(serial.mesh.positions == parallel.mesh.positions);
-        CHECK(serial.mesh.indices == parallel.mesh.indices);
-        CHECK(serial.source_vertex == parallel.source_vertex);
-        CHECK(serial.triangle_error == parallel.triangle_error);
-        CHECK(serial.feature_edges == parallel.feature_edges);
-        CHECK(serial.covers.order == parallel.covers.order);
-        CHECK(serial.covers.position == parallel.covers.position);
-        CHECK(serial.covers.range_offsets == parallel.covers.range_offsets);
-        REQUIRE(serial.covers.ranges.size() == parallel.covers.ranges.size());
-        bool same_ranges = true;
-        for (size_t r = 0; r < serial.covers.ranges.size(); ++r)
-            same_ranges = same_ranges && serial.covers.ranges[r].begin == parallel.covers.ranges[r].begin &&
-                          serial.covers.ranges[r].end == parallel.covers.ranges[r].end;
-        CHECK(same_ranges);
-        REQUIRE(serial.covers.bounds.size() == parallel.covers.bounds.size());
-        bool same_bounds = true;
-        for (size_t t = 0; t < serial.covers.bounds.size(); ++t)
-            same_bounds = same_bounds && serial.covers.bounds[t].min == parallel.covers.bounds[t].min &&
-                          serial.covers.bounds[t].max == parallel.covers.bounds[t].max;
-        CHECK(same_bounds);
-        CHECK(serial_report.plans == parallel_report.plans);
-        CHECK(serial_report.stop == parallel_report.stop);
-        CHECK(serial_report.cover_closure_added == parallel_report.cover_closure_added);
-        for (size_t r = 0; r < kRefusalCount; ++r)
-            CHECK(serial_report.refused[r] == parallel_report.refused[r]);
-    }
+        for (size_t regional : {size_t(0), SIZE_MAX}) // region by region first, or key order throughout
+        {
+            CAPTURE(input.triangleCount());
+            CAPTURE(regional);
+            DecimateOptions options;
+            options.target_ratio = 0.01;
+            options.regional_min_vertices = regional;
+            options.threads = 1;
+            DecimateReport serial_report, parallel_report;
+            const BaseMesh serial = decimate(input, options, &serial_report);
+            options.threads = 2;
+            const BaseMesh parallel = decimate(input, options, &parallel_report);
+            CHECK(serial.mesh.positions == parallel.mesh.positions);
+            CHECK(serial.mesh.indices == parallel.mesh.indices);
+            CHECK(serial.source_vertex == parallel.source_vertex);
+            CHECK(serial.triangle_error == parallel.triangle_error);
+            CHECK(serial.feature_edges == parallel.feature_edges);
+            CHECK(serial.covers.order == parallel.covers.order);
+            CHECK(serial.covers.position == parallel.covers.position);
+            CHECK(serial.covers.range_offsets == parallel.covers.range_offsets);
+            REQUIRE(serial.covers.ranges.size() == parallel.covers.ranges.size());
+            bool same_ranges = true;
+            for (size_t r = 0; r < serial.covers.ranges.size(); ++r)
+                same_ranges = same_ranges &&
+                              serial.covers.ranges[r].begin == parallel.covers.ranges[r].begin &&
+                              serial.covers.ranges[r].end == parallel.covers.ranges[r].end;
+            CHECK(same_ranges);
+            REQUIRE(serial.covers.bounds.size() == parallel.covers.bounds.size());
+            bool same_bounds = true;
+            for (size_t t = 0; t < serial.covers.bounds.size(); ++t)
+                same_bounds = same_bounds && serial.covers.bounds[t].min == parallel.covers.bounds[t].min &&
+                              serial.covers.bounds[t].max == parallel.covers.bounds[t].max;
+            CHECK(same_bounds);
+            CHECK(serial_report.plans == parallel_report.plans);
+            CHECK(serial_report.regional_rounds == parallel_report.regional_rounds);
+            CHECK(serial_report.stop == parallel_report.stop);
+            CHECK(serial_report.cover_closure_added == parallel_report.cover_closure_added);
+            for (size_t r = 0; r < kRefusalCount; ++r)
+                CHECK(serial_report.refused[r] == parallel_report.refused[r]);
+        }
 }
 
 TEST_CASE("decimate: keeps the creases of fandisk and stays within its error bound")
@@ -318,6 +323,51 @@ TEST_CASE("decimate: the error bound holds on the bunny at several sizes")
                   base.triangle_error[t] + 1e-6f * float(report.diagonal)); // float rounding of the centroid
         }
     }
+}
+
+TEST_CASE("decimate: removing region by region keeps the topology, the bound and the quality")
+{
+    // Large meshes take their small errors region by region (for the caches); forced on here for
+    // meshes of a size the tests can afford. The bunny at 2,000 triangles: within its bound, and
+    // still closer to the input than meshopt_simplify at the same count (0.73 of its distance when
+    // this was written, 0.64 in key order).
+    const Mesh bunny = readMesh(test::bunnyPath());
+    DecimateOptions options;
+    options.regional_min_vertices = 0;
+    options.target_triangles = 2000;
+    DecimateReport report;
+    BaseMesh base = decimate(bunny, options, &report);
+    CHECK(report.regional_rounds > 1);
+    CHECK(report.regional_removed > bunny.vertexCount() / 4);
+    CHECK(report.regional_removed < report.removed_vertices);
+    CHECK(base.mesh.triangleCount() == 2000);
+    requireSameTopology(bunny, base);
+    DistanceOptions d;
+    d.samples = 200000;
+    const DistanceReport ours = compareMeshes(bunny, base.mesh, d);
+    CHECK(ours.hausdorff <= report.error_bound);
+    Mesh simplified;
+    REQUIRE(meshoptTriangles(bunny, 2000, simplified) == 2000);
+    const DistanceReport theirs = compareMeshes(bunny, simplified, d);
+    CHECK(ours.hausdorff < theirs.hausdorff);
+
+    // A holed torus keeps its genus and boundaries; fandisk stops at its maximum error, which the
+    // rising threshold never passes.
+    const Mesh torus = holedTorus();
+    options.target_triangles = 0;
+    options.target_ratio = 0.01;
+    base = decimate(torus, options, &report);
+    CHECK(report.regional_rounds > 1);
+    requireSameTopology(torus, base);
+    options.target_ratio = 0.0;
+    options.max_error = 0.002;
+    const Mesh fandisk = readMesh(test::fandiskPath());
+    base = decimate(fandisk, options, &report);
+    CHECK(report.regional_rounds > 1);
+    CHECK(report.stop == StopReason::MaxError);
+    CHECK(report.error_bound <= 0.002 * report.diagonal);
+    const DistanceReport r = compareMeshes(fandisk, base.mesh, d);
+    CHECK(r.relative(r.hausdorff) <= 0.002);
 }
 
 TEST_CASE("decimate: stops at the maximum error and says why")

@@ -68,7 +68,9 @@ int runBase(const std::vector<std::string>& argv)
         j.field("cover_total", report.cover_total)
             .field("cover_ranges", report.cover_ranges)
             .field("stop", stopReasonName(report.stop));
-        j.field("plans", report.plans);
+        j.field("plans", report.plans)
+            .field("regional_rounds", report.regional_rounds)
+            .field("regional_removed", report.regional_removed);
         j.field("seconds", report.seconds)
             .field("setup_seconds", report.setup_seconds)
             .field("removal_seconds", report.removal_seconds)
