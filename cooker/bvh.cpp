@@ -8,6 +8,38 @@
 namespace wavelod
 {
 
+glm::vec3 closestPointOnThinTriangle(const glm::vec3& p, const glm::vec3& a, const glm::vec3& b,
+                                     const glm::vec3& c)
+{
+    const glm::dvec3 P(p), A(a), B(b), C(c);
+    glm::dvec3 best = A;
+    double best_d = glm::dot(P - A, P - A);
+    const glm::dvec3 ends[3][2] = {{A, B}, {B, C}, {C, A}};
+    for (const auto& e : ends)
+    {
+        const glm::dvec3 d = e[1] - e[0];
+        const double len = glm::dot(d, d);
+        const double t = len > 0.0 ? std::clamp(glm::dot(P - e[0], d) / len, 0.0, 1.0) : 0.0;
+        const glm::dvec3 q = e[0] + d * t;
+        const double dq = glm::dot(P - q, P - q);
+        if (dq < best_d)
+            best_d = dq, best = q;
+    }
+    // The plane's point, if it lies inside: a sample on a needle is on the needle, not on its edge.
+    const glm::dvec3 n = glm::cross(B - A, C - A);
+    const double nn = glm::dot(n, n);
+    if (nn > 0.0 && std::isfinite(nn))
+    {
+        const glm::dvec3 q = P - n * (glm::dot(n, P - A) / nn);
+        const double u = glm::dot(n, glm::cross(B - q, C - q)), v = glm::dot(n, glm::cross(C - q, A - q)),
+                     w = glm::dot(n, glm::cross(A - q, B - q));
+        const double dq = glm::dot(P - q, P - q);
+        if (u >= 0.0 && v >= 0.0 && w >= 0.0 && dq < best_d)
+            best = q;
+    }
+    return glm::vec3(best);
+}
+
 bool intersectRayTriangle(const glm::vec3& origin, const glm::vec3& direction, const glm::vec3& a,
                           const glm::vec3& b, const glm::vec3& c, float& t, float& u, float& v)
 {
@@ -191,6 +223,18 @@ TriangleBvh::TriangleBvh(const Mesh& mesh)
         const uint32_t* v = &mesh.indices[size_t(ids_[i]) * 3];
         triangles_[i] = {mesh.positions[v[0]], mesh.positions[v[1]], mesh.positions[v[2]]};
     }
+    // Thin triangles: the smallest height under 1/1000 of the longest edge, where the float
+    // routine's region tests cancel (identical needle meshes measured 8e-5 of their diagonal
+    // apart). In double, so that tiny scales do not underflow.
+    thin_.assign(count, 0);
+    for (size_t i = 0; i < count; ++i)
+    {
+        const glm::dvec3 a(triangles_[i].a), b(triangles_[i].b), c(triangles_[i].c);
+        const glm::dvec3 n = glm::cross(b - a, c - a);
+        const double longest =
+            std::max({glm::dot(b - a, b - a), glm::dot(c - b, c - b), glm::dot(a - c, a - c)});
+        thin_[i] = glm::dot(n, n) <= 1e-6 * longest * longest;
+    }
 }
 
 TriangleBvh::Closest TriangleBvh::closestPoint(const glm::vec3& p, float max_distance_sq,
@@ -223,7 +267,8 @@ TriangleBvh::Closest TriangleBvh::closestPoint(const glm::vec3& p, float max_dis
                 if (filter && !filter(ids_[i], context))
                     continue;
                 const Triangle& t = triangles_[i];
-                glm::vec3 q = closestPointOnTriangle(p, t.a, t.b, t.c);
+                glm::vec3 q = thin_[i] ? closestPointOnThinTriangle(p, t.a, t.b, t.c)
+                                       : closestPointOnTriangle(p, t.a, t.b, t.c);
                 glm::vec3 d = q - p;
                 float dist = glm::dot(d, d);
                 if (dist < best.distance_sq)

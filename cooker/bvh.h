@@ -22,6 +22,12 @@ namespace wavelod
 bool intersectRayTriangle(const glm::vec3& origin, const glm::vec3& direction, const glm::vec3& a,
                           const glm::vec3& b, const glm::vec3& c, float& t, float& u, float& v);
 
+// closestPointOnTriangle for a (nearly) degenerate triangle, whose float barycentrics are lost to
+// rounding: in double, the nearest of the projection onto its plane (when it falls inside) and
+// the nearest points of its three edges.
+glm::vec3 closestPointOnThinTriangle(const glm::vec3& p, const glm::vec3& a, const glm::vec3& b,
+                                     const glm::vec3& c);
+
 // The point of triangle (a, b, c) closest to p (Ericson, Real-Time Collision Detection, 5.1.5).
 // Inline: the decimation calls it about a hundred times per planned removal.
 inline glm::vec3 closestPointOnTriangle(const glm::vec3& p, const glm::vec3& a, const glm::vec3& b,
@@ -55,27 +61,12 @@ inline glm::vec3 closestPointOnTriangle(const glm::vec3& p, const glm::vec3& a, 
     if (va <= 0.0f && (d4 - d3) >= 0.0f && (d5 - d6) >= 0.0f)
         return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
 
-    // sum is |ab x ac|^2. A (nearly) degenerate triangle that fell through has its answer on its
-    // edges: barycentrics over a sum lost to rounding land far off the triangle (a nearly collinear
-    // one gave points up to 10 times too far).
+    // sum is |ab x ac|^2. A (nearly) degenerate triangle that fell through is solved apart:
+    // barycentrics over a sum lost to rounding land far off the triangle (a nearly collinear one
+    // gave points up to 10 times too far).
     const float sum = va + vb + vc;
     if (!(sum > 1e-6f * glm::dot(ab, ab) * glm::dot(ac, ac)))
-    {
-        glm::vec3 best = a;
-        float best_d = glm::dot(ap, ap);
-        const glm::vec3 edges[3][2] = {{a, b}, {b, c}, {c, a}};
-        for (const auto& e : edges)
-        {
-            glm::vec3 d = e[1] - e[0];
-            float len = glm::dot(d, d);
-            float t = len > 0.0f ? std::clamp(glm::dot(p - e[0], d) / len, 0.0f, 1.0f) : 0.0f;
-            glm::vec3 q = e[0] + d * t;
-            float dq = glm::dot(p - q, p - q);
-            if (dq < best_d)
-                best_d = dq, best = q;
-        }
-        return best;
-    }
+        return closestPointOnThinTriangle(p, a, b, c);
     const float denom = 1.0f / sum;
     return a + ab * (vb * denom) + ac * (vc * denom);
 }
@@ -135,6 +126,7 @@ private:
     std::vector<Node> nodes_;
     std::vector<Triangle> triangles_; // leaf order
     std::vector<uint32_t> ids_;       // leaf order -> mesh triangle index
+    std::vector<uint8_t> thin_;       // leaf order: solved by closestPointOnThinTriangle
 };
 
 } // namespace wavelod

@@ -8,6 +8,7 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <random>
 
 using namespace wavelod;
 
@@ -50,6 +51,36 @@ TEST_CASE("distance: a mesh against itself is zero")
     // Zero up to float rounding of the sample points (about 1e-7 of the diagonal).
     CHECK(r.relative(r.hausdorff) < 1e-6);
     CHECK(r.relative(r.rms) < 1e-7);
+}
+
+TEST_CASE("distance: a mesh of needles against itself is zero, at any scale")
+{
+    // Thin triangles (height 1e-6 to 3e-4 of their length) defeat the float closest-point
+    // routine's region tests: this mesh measured 8e-5 of its diagonal away from itself.
+    Mesh needles;
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<float> place(-1.0f, 1.0f), thinness(-6.0f, -3.5f);
+    for (uint32_t i = 0; i < 200; ++i)
+    {
+        const float x = place(rng), z = place(rng);
+        const float w = std::pow(10.0f, thinness(rng));
+        needles.positions.push_back({x, 0.0f, z});
+        needles.positions.push_back({x + 1.0f, 0.3f, z + w});
+        needles.positions.push_back({x + 1.0f, 0.3f, z - w});
+        needles.indices.insert(needles.indices.end(), {3 * i, 3 * i + 1, 3 * i + 2});
+    }
+    for (float scale : {1.0f, 1e-20f, 1e20f})
+    {
+        CAPTURE(scale);
+        Mesh m = needles;
+        for (glm::vec3& p : m.positions)
+            p *= scale;
+        DistanceOptions options;
+        options.samples = 100000;
+        DistanceReport r = compareMeshes(m, m, options);
+        CHECK(r.relative(r.hausdorff) < 1e-6);
+        CHECK(r.relative(r.rms) < 1e-7);
+    }
 }
 
 TEST_CASE("distance: one-sided distances see a missing part, and the result ignores thread count")
