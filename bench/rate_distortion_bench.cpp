@@ -192,8 +192,14 @@ int main(int argc, char** argv)
     }
     if (meshes.empty())
         meshes = {WAVELOD_BUNNY_PATH, WAVELOD_FANDISK_PATH};
-    const std::filesystem::path dir = std::filesystem::temp_directory_path() / "wavelod_rd_bench";
-    std::filesystem::create_directories(dir);
+    // A directory of this run's own, so that two runs at once do not share Draco's files.
+    std::string dir_template = (std::filesystem::temp_directory_path() / "wavelod_rd_bench.XXXXXX").string();
+    if (!mkdtemp(dir_template.data()))
+    {
+        std::fprintf(stderr, "rate_distortion_bench: cannot make a directory like %s\n", dir_template.c_str());
+        return 1;
+    }
+    const std::filesystem::path dir = dir_template;
     try
     {
         for (const std::string& path : meshes)
@@ -225,6 +231,7 @@ int main(int argc, char** argv)
     catch (const std::exception& e)
     {
         std::fprintf(stderr, "rate_distortion_bench: %s\n", e.what());
+        std::filesystem::remove_all(dir);
         return 1;
     }
     std::filesystem::remove_all(dir);
