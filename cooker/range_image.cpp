@@ -211,7 +211,15 @@ ScanSet readScanConf(const std::string& path)
             if (file.empty())
                 fail(where, "bmesh needs a file name");
             Pose pose = parsePose(line, where);
-            RangeImage image = readRangeGrid(file.front() == '/' ? file : dir + "/" + file);
+            RangeImage image;
+            try
+            {
+                image = readRangeGrid(file.front() == '/' ? file : dir + "/" + file);
+            }
+            catch (const Error& e)
+            {
+                throw Error(where + ": " + e.what()); // which line of the .conf named it
+            }
             image.pose = pose;
             scans.files.push_back(file);
             scans.images.push_back(std::move(image));

@@ -138,6 +138,11 @@ TEST_CASE("range image: the pose convention is world = R(q) local + t")
     CHECK_THROWS_WITH_AS(readScanConf(dir + "/zero.conf"), doctest::Contains("quaternion is zero"), Error);
     writeFileAtomic(dir + "/missing.conf", "bmesh none.ply 0 0 0 0 0 0 1\n");
     CHECK_THROWS_WITH_AS(readScanConf(dir + "/missing.conf"), doctest::Contains("none.ply"), Error);
+    // A range image that cannot be read is named with the .conf line that lists it.
+    CHECK_THROWS_WITH_AS(readScanConf(dir + "/missing.conf"), doctest::Contains("missing.conf:1: "), Error);
+    writeFileAtomic(dir + "/device.conf", "# a device, not a file\nbmesh /dev/zero 0 0 0 0 0 0 1\n");
+    CHECK_THROWS_WITH_AS(readScanConf(dir + "/device.conf"),
+                         doctest::Contains("device.conf:2: /dev/zero: not a regular file"), Error);
     writeFileAtomic(dir + "/empty.conf", "# nothing\n");
     CHECK_THROWS_WITH_AS(readScanConf(dir + "/empty.conf"), doctest::Contains("no range images"), Error);
     writeFileAtomic(dir + "/odd.conf", "mesh x.ply 0 0 0 0 0 0 1\n");
