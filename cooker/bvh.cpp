@@ -103,19 +103,30 @@ inline float boxDistanceSq(const glm::vec3& p, const glm::vec3& min, const glm::
 
 TriangleBvh::TriangleBvh(const Mesh& mesh)
 {
-    const size_t count = mesh.triangleCount();
+    std::vector<uint32_t> all(mesh.triangleCount());
+    for (size_t t = 0; t < all.size(); ++t)
+        all[t] = uint32_t(t);
+    build(mesh, std::move(all));
+}
+
+TriangleBvh::TriangleBvh(const Mesh& mesh, std::vector<uint32_t> triangles)
+{
+    build(mesh, std::move(triangles));
+}
+
+void TriangleBvh::build(const Mesh& mesh, std::vector<uint32_t> order)
+{
+    const size_t count = order.size();
     if (count == 0)
         return;
 
-    std::vector<Box> boxes(count);
-    std::vector<glm::vec3> centroids(count);
-    std::vector<uint32_t> order(count);
-    for (size_t t = 0; t < count; ++t)
+    std::vector<Box> boxes(mesh.triangleCount());
+    std::vector<glm::vec3> centroids(mesh.triangleCount());
+    for (uint32_t t : order)
     {
         for (int k = 0; k < 3; ++k)
-            boxes[t].extend(mesh.positions[mesh.indices[t * 3 + k]]);
+            boxes[t].extend(mesh.positions[mesh.indices[size_t(t) * 3 + k]]);
         centroids[t] = (boxes[t].min + boxes[t].max) * 0.5f;
-        order[t] = uint32_t(t);
     }
 
     nodes_.reserve(2 * count / kMaxLeafSize + 1);

@@ -80,6 +80,8 @@ class TriangleBvh
 public:
     // Degenerate triangles are kept (their closest points are still exact).
     explicit TriangleBvh(const Mesh& mesh);
+    // Over the listed triangles of `mesh` only (indices into its triangles; answers name them).
+    TriangleBvh(const Mesh& mesh, std::vector<uint32_t> triangles);
 
     struct Closest
     {
@@ -109,6 +111,8 @@ public:
     size_t nodeCount() const { return nodes_.size(); }
 
 private:
+    void build(const Mesh& mesh, std::vector<uint32_t> order);
+
     struct Node
     {
         glm::vec3 min;

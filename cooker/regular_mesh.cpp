@@ -89,8 +89,10 @@ RegularMesh buildRegularMesh(const Mesh& initial, const BaseMesh& base, const Re
     if (levels <= 0)
     {
         levels = 0;
+        // Against the input's triangles that the decimation kept (not its degenerate ones, nor
+        // repeats: 10,000 copies of one triangle are one triangle).
         for (size_t t = base.mesh.triangleCount();
-             t < initial.triangleCount() && levels < int(format::kMaxLevels); t *= 4)
+             t < base.covers.order.size() && levels < int(format::kMaxLevels); t *= 4)
             ++levels;
     }
     auto trianglesAt = [&](int level)
@@ -113,7 +115,9 @@ RegularMesh buildRegularMesh(const Mesh& initial, const BaseMesh& base, const Re
         float len = glm::length(n);
         initial_normals[t] = len > 0.0f ? n / len : glm::vec3(0.0f);
     }
-    const TriangleBvh bvh(initial);
+    // Over the kept triangles only: a stack of repeated triangles would make every search visit
+    // all of them (300,000 copies of one triangle took the cook past two minutes).
+    const TriangleBvh bvh(initial, base.covers.order);
     // The input's creases as degenerate triangles (a, b, b): a closest-point query on them is a
     // query on the crease segments.
     Mesh crease_segments;

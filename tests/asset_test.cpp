@@ -574,6 +574,32 @@ TEST_CASE("asset: a flat plane, whose coefficients are all zero, packs densely a
     CHECK(levelTriangleCount(asset.get(), 8) == 131072);
 }
 
+TEST_CASE("asset: repeated triangles cook as the mesh without the repeats")
+{
+    // Each triangle of a sphere 30 times over. The repeats are dropped before decimation; the
+    // levels are counted, and the surface searched, over what is left: one copy of each. (Before,
+    // the levels came from the raw count and every search visited every copy: 300,000 copies of
+    // one triangle ran past two minutes.)
+    const Mesh sphere = test::icosphere(3);
+    Mesh repeated = sphere;
+    repeated.indices.clear();
+    for (size_t t = 0; t < sphere.triangleCount(); ++t)
+        for (int copy = 0; copy < 30; ++copy)
+            repeated.indices.insert(repeated.indices.end(), sphere.indices.begin() + long(t * 3),
+                                    sphere.indices.begin() + long(t * 3 + 3));
+    CookOptions options;
+    options.decimate.target_triangles = 40;
+    options.decimate.target_ratio = 0.0;
+    RegularMesh once, thirty;
+    CookReport once_report, thirty_report;
+    cookAsset(sphere, options, &once_report, &once);
+    cookAsset(repeated, options, &thirty_report, &thirty);
+    CHECK(thirty_report.decimate.dropped_duplicate == 29 * sphere.triangleCount());
+    CHECK(thirty_report.levels == once_report.levels);
+    CHECK(thirty.positions == once.positions);
+    CHECK(thirty.mesh(thirty.levels.size()).indices == once.mesh(once.levels.size()).indices);
+}
+
 TEST_CASE("asset: a stream that fails on a later level keeps the levels before it consistent")
 {
     std::vector<uint8_t> bytes = smallAsset();
