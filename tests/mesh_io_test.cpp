@@ -327,6 +327,41 @@ TEST_CASE("gltf: refuses out-of-range references with the file named")
     requireRefused("empty.gltf", "", "");
 }
 
+TEST_CASE("gltf: buffers are read from the file's folder and below, and messages stay short")
+{
+    // A buffer beside the folder the glTF is in, named through "..": refused, not read.
+    const std::string dir = tempDir();
+    std::filesystem::create_directories(dir + "/inner");
+    writeFileAtomic(dir + "/outside.bin", std::string(12, '\0'));
+    writeFileAtomic(dir + "/inner/inside.bin", std::string(12, '\0'));
+    const std::string rest = R"(,"bufferViews":[{"buffer":0,"byteLength":12}],
+        "accessors":[{"bufferView":0,"componentType":5126,"count":1,"type":"VEC3"}],
+        "meshes":[{"primitives":[{"attributes":{"POSITION":0},"mode":0}]}]})";
+    requireRefused("inner/dotdot.gltf",
+                   R"({"asset":{"version":"2.0"},"buffers":[{"byteLength":12,"uri":"../outside.bin"}])" +
+                       rest,
+                   "outside the glTF's folder");
+    writeFileAtomic(dir + "/inner/ok.gltf",
+                    R"({"asset":{"version":"2.0"},"buffers":[{"byteLength":12,"uri":"inside.bin"}])" + rest);
+    CHECK_NOTHROW(readMesh(dir + "/inner/ok.gltf"));
+
+    // A data URI one byte short of its byteLength: the parser's message quotes the URI, here
+    // 40,000 characters of it; the message is cut.
+    const std::string data(40000, 'A');
+    const std::string text = R"({"asset":{"version":"2.0"},"buffers":[{"byteLength":30001,)"
+                             R"("uri":"data:application/octet-stream;base64,)" +
+                             data + R"("}]})";
+    try
+    {
+        readMesh(writeTemp("long.gltf", text));
+        FAIL("accepted a buffer shorter than its byteLength");
+    }
+    catch (const Error& e)
+    {
+        CHECK(std::string(e.what()).size() < 600);
+    }
+}
+
 TEST_CASE("gltf: zeros without data are capped over the whole file, however often an accessor is named")
 {
     // An accessor without a buffer view is zeros but for its sparse values: a few hundred bytes can

@@ -2,6 +2,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 
 namespace wavelod::cli
 {
@@ -83,7 +84,21 @@ size_t Args::sizeOption(const std::string& name, size_t fallback, size_t min, si
     return size_t(value);
 }
 
-double Args::doubleOption(const std::string& name, double fallback, double min, double max) const
+namespace
+{
+
+// A bound as a person writes it: 0.5, 1e-07, 1e+30 (not 0.000000 or 1000000000000000019884624838656).
+std::string formatBound(double x)
+{
+    char buffer[32];
+    std::snprintf(buffer, sizeof(buffer), "%g", x);
+    return buffer;
+}
+
+} // namespace
+
+double Args::doubleOption(const std::string& name, double fallback, double min, double max,
+                          bool above_min) const
 {
     auto it = options_.find(name);
     if (it == options_.end())
@@ -91,10 +106,11 @@ double Args::doubleOption(const std::string& name, double fallback, double min, 
     const std::string& s = it->second;
     double value = 0;
     auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), value);
-    if (ec != std::errc() || ptr != s.data() + s.size() || !std::isfinite(value) || value < min ||
-        value > max)
-        throw UsageError("--" + name + " must be a number from " + std::to_string(min) + " to " +
-                         std::to_string(max) + ", not '" + s + "'");
+    const bool low = above_min ? !(value > min) : value < min;
+    if (ec != std::errc() || ptr != s.data() + s.size() || !std::isfinite(value) || low || value > max)
+        throw UsageError("--" + name + " must be a number " + (above_min ? "above " : "from ") +
+                         formatBound(min) + (above_min ? " and at most " : " to ") + formatBound(max) +
+                         ", not '" + s + "'");
     return value;
 }
 

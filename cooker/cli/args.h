@@ -30,7 +30,10 @@ public:
     bool has(const std::string& name) const { return options_.count(name) != 0; }
     std::string option(const std::string& name, const std::string& fallback = "") const;
     size_t sizeOption(const std::string& name, size_t fallback, size_t min, size_t max) const;
-    double doubleOption(const std::string& name, double fallback, double min, double max) const;
+    // A number in [min, max], or in (min, max] when above_min (for options where 0 would mean
+    // "no limit" to the library but a person writing 0 means "none at all").
+    double doubleOption(const std::string& name, double fallback, double min, double max,
+                        bool above_min = false) const;
 
     void expectPositional(size_t count, const char* what) const;
 

@@ -21,8 +21,8 @@ int runBase(const std::vector<std::string>& argv)
 
     DecimateOptions options;
     options.target_triangles = args.sizeOption("triangles", 0, 1, UINT32_MAX);
-    options.target_ratio = args.doubleOption("ratio", 0.0, 0.0, 1.0);
-    options.max_error = args.doubleOption("max-error", 0.0, 0.0, 1.0);
+    options.target_ratio = args.doubleOption("ratio", 0.0, 0.0, 1.0, true);
+    options.max_error = args.doubleOption("max-error", 0.0, 0.0, 1.0, true);
     options.feature_angle = args.doubleOption("feature-angle", options.feature_angle, 0.0, 180.0);
     options.max_normal_angle = args.doubleOption("normal-angle", options.max_normal_angle, 0.0, 180.0);
     options.min_triangle_quality = args.doubleOption("min-quality", options.min_triangle_quality, 0.0, 1.0);

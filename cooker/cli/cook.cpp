@@ -145,7 +145,7 @@ int runCook(const std::vector<std::string>& argv)
     CookOptions options;
     options.decimate.target_triangles = args.sizeOption("base-triangles", 0, 1, format::kMaxBaseTriangles);
     options.decimate.target_ratio =
-        args.doubleOption("base-ratio", args.has("base-triangles") ? 0.0 : 0.01, 0.0, 1.0);
+        args.doubleOption("base-ratio", args.has("base-triangles") ? 0.0 : 0.01, 0.0, 1.0, true);
     options.decimate.feature_angle =
         args.doubleOption("feature-angle", options.decimate.feature_angle, 0.0, 180.0);
     options.regular.levels = int(args.sizeOption("levels", 0, 0, format::kMaxLevels));
@@ -191,6 +191,9 @@ int runCook(const std::vector<std::string>& argv)
         bytes = withContext(in, [&] { return cookAsset(mesh, options, &report); });
     }
     writeFileAtomic(out, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+    if (options.regular.levels > 0 && report.levels < size_t(options.regular.levels))
+        std::fprintf(stderr, "note: %zu levels made of the %d asked for: the next would pass %zu triangles\n",
+                     report.levels, options.regular.levels, options.regular.max_triangles);
 
     // The summary comes from the asset as written, read back by the runtime.
     const AssetPointer asset = loadAssetFile(out);

@@ -83,8 +83,9 @@ const Command kCommands[] = {
      "usage: wavelod remesh IN -o OUT [--levels L] [--base-triangles N | --base-ratio R]\n"
      "                      [--feature-angle DEG] [--prediction butterfly|midpoint] [--measure] [--json]\n"
      "\n"
-     "Decimates IN to its base mesh (1% by default), splits it 1->4 L times (default: until the\n"
-     "triangle count reaches the input's) moving each new vertex along its edge's mean normal onto\n"
+     "Decimates IN to its base mesh (1% by default), splits it 1->4 L times (default, or 0: until\n"
+     "the triangle count reaches the input's; fewer where the finest level would pass 2^24\n"
+     "triangles), moving each new vertex along its edge's mean normal onto\n"
      "the input through the cover sets, and writes the finest regular mesh. Prints per level the\n"
      "triangles and the share of scalar coefficients; --measure adds the distance to the input.\n"
      "New vertices are predicted by the butterfly stencil (default) or the edge midpoint.\n",
@@ -95,7 +96,8 @@ const Command kCommands[] = {
      "                    [--json]\n"
      "\n"
      "Decimates IN to its base mesh (1% of its triangles by default), builds the regular mesh of L\n"
-     "levels (default: until the triangle count reaches the input's) with coefficients quantized\n"
+     "levels (default, or 0: until the triangle count reaches the input's; fewer where the finest\n"
+     "level would pass 2^24 triangles, with a note) with coefficients quantized\n"
      "in a closed loop with the runtime's reconstruction, and writes the asset: base mesh first,\n"
      "then levels coarse to fine, so every level prefix is a valid coarser asset. P is the\n"
      "quantization step relative to the bounding-box diagonal (default 2^-12 = 0.000244).\n"
@@ -108,7 +110,8 @@ const Command kCommands[] = {
      runCook},
     {"extract", "write a level of detail of a .wlod asset as a mesh, as the runtime rebuilds it",
      "usage: wavelod extract ASSET -o OUT [--level J|max | --ratio R | --triangles N |\n"
-     "                       --camera \"eye=X,Y,Z target=X,Y,Z up=X,Y,Z fov=DEG size=WxH\" [--tolerance PX]]\n"
+     "                       --camera \"eye=X,Y,Z target=X,Y,Z up=X,Y,Z fov=DEG size=WxH\" [--tolerance "
+     "PX]]\n"
      "                       [--json]\n"
      "\n"
      "Loads ASSET through the runtime and writes, in the format OUT's extension names (.obj, .ply,\n"

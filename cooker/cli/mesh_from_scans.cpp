@@ -18,7 +18,7 @@ int runMeshFromScans(const std::vector<std::string>& argv)
     const std::string& conf = args.positional()[0];
     const std::string out = meshOutputPath(args);
     ReconstructOptions options;
-    options.voxel = float(args.doubleOption("voxel", 0.0, 0.0, 1e30));
+    options.voxel = float(args.doubleOption("voxel", 0.0, 0.0, 1e30, true));
     options.band = float(args.doubleOption("band", options.band, 0.5, 64.0));
     options.min_weight = float(args.doubleOption("min-weight", options.min_weight, 0.0, 1e30));
 

@@ -23,7 +23,7 @@ int runRemesh(const std::vector<std::string>& argv)
     DecimateOptions decimate_options;
     decimate_options.target_triangles = args.sizeOption("base-triangles", 0, 1, UINT32_MAX);
     decimate_options.target_ratio =
-        args.doubleOption("base-ratio", args.has("base-triangles") ? 0.0 : 0.01, 0.0, 1.0);
+        args.doubleOption("base-ratio", args.has("base-triangles") ? 0.0 : 0.01, 0.0, 1.0, true);
     decimate_options.feature_angle =
         args.doubleOption("feature-angle", decimate_options.feature_angle, 0.0, 180.0);
     RegularMeshOptions options;
@@ -50,6 +50,9 @@ int runRemesh(const std::vector<std::string>& argv)
     const RegularMesh regular =
         withContext(in, [&] { return buildRegularMesh(mesh, base, options, &report); });
     writeMesh(out, regular.mesh(report.levels));
+    if (options.levels > 0 && report.levels < size_t(options.levels))
+        std::fprintf(stderr, "note: %zu levels made of the %d asked for: the next would pass %zu triangles\n",
+                     report.levels, options.levels, options.max_triangles);
 
     // Per level: triangles, scalar coefficients and, with --measure, the distance to the input of
     // the level as drawn (interpolating: coarse vertices on the surface) and of the lifted

@@ -17,6 +17,7 @@
 #include <climits>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <set>
 #include <sstream>
 
@@ -48,8 +49,31 @@ std::string fsExpandFilePath(const std::string& path, void*)
     return path;
 }
 
-bool fsReadWholeFile(std::vector<unsigned char>* out, std::string* err, const std::string& path, void*)
+// Whether `path` lies in the folder `base` or below it (symbolic links followed): a glTF names
+// its buffers, and a hostile one could name /etc/passwd or ../../secret.
+bool insideFolder(const std::string& path, const std::string& base)
 {
+    try
+    {
+        const std::filesystem::path folder = std::filesystem::weakly_canonical(base.empty() ? "." : base);
+        const std::filesystem::path file = std::filesystem::weakly_canonical(path);
+        const std::filesystem::path relative = file.lexically_relative(folder);
+        return !relative.empty() && *relative.begin() != "..";
+    }
+    catch (const std::exception&)
+    {
+        return false;
+    }
+}
+
+bool fsReadWholeFile(std::vector<unsigned char>* out, std::string* err, const std::string& path, void* base)
+{
+    if (base && !insideFolder(path, *static_cast<const std::string*>(base)))
+    {
+        if (err)
+            *err += path + " lies outside the glTF's folder (its buffers are read from there and below)";
+        return false;
+    }
     try
     {
         std::string bytes = readFile(path);
@@ -523,8 +547,13 @@ std::string directoryOf(const std::string& path)
     return slash == std::string::npos ? std::string(".") : path.substr(0, slash);
 }
 
+// The parser's message on one line, and short: it may quote the file, a data URI of megabytes
+// included.
 std::string oneLine(std::string text)
 {
+    constexpr size_t kLongest = 300;
+    if (text.size() > kLongest)
+        text = text.substr(0, kLongest) + "... (cut)";
     for (char& c : text)
         if (c == '\n' || c == '\r')
             c = ' ';
@@ -542,13 +571,14 @@ Mesh parseGltf(std::string_view data, const std::string& path, ImportReport& rep
 
     tinygltf::TinyGLTF loader;
     loader.SetImageLoader(skipImage, nullptr);
-    tinygltf::FsCallbacks fs = {fsFileExists, fsExpandFilePath, fsReadWholeFile, fsWriteWholeFile, nullptr};
+    const std::string base = directoryOf(path);
+    tinygltf::FsCallbacks fs = {fsFileExists, fsExpandFilePath, fsReadWholeFile, fsWriteWholeFile,
+                                const_cast<std::string*>(&base)};
     loader.SetFsCallbacks(fs);
 
     tinygltf::Model model;
     std::string err, warn;
     bool ok;
-    const std::string base = directoryOf(path);
     if (data.size() >= 4 && std::memcmp(data.data(), "glTF", 4) == 0)
         ok = loader.LoadBinaryFromMemory(&model, &err, &warn,
                                          reinterpret_cast<const unsigned char*>(data.data()),
