@@ -235,16 +235,20 @@ ScanSet readScanConf(const std::string& path)
 
 std::string writeScanSet(const std::string& dir, const std::string& name, const ScanSet& scans)
 {
+    // All the files or none: a failure half way (a full disk) must not leave new scans beside an
+    // old .conf that lists them with old poses.
     std::string conf;
     if (scans.has_camera)
         conf += "camera " + formatPose(scans.camera) + "\n";
+    std::vector<std::pair<std::string, std::string>> files;
     for (size_t i = 0; i < scans.images.size(); ++i)
     {
-        writeFileAtomic(dir + "/" + scans.files[i], encodeRangeGrid(scans.images[i], true));
+        files.push_back({dir + "/" + scans.files[i], encodeRangeGrid(scans.images[i], true)});
         conf += "bmesh " + scans.files[i] + " " + formatPose(scans.images[i].pose) + "\n";
     }
     const std::string path = dir + "/" + name + ".conf";
-    writeFileAtomic(path, conf);
+    files.push_back({path, conf});
+    writeFilesAtomic(files);
     return path;
 }
 

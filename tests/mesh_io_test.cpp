@@ -429,6 +429,25 @@ TEST_CASE("mesh io: a failed write leaves no file behind")
     CHECK(files == 0);
     CHECK(computeBounds(readMesh(path)).max == glm::vec3(2, 2, 2));
     CHECK_THROWS_AS(writeMesh(tempDir() + "/cube.xyz", test::cube()), Error);
+
+    // Several files at once: all or none. The last cannot be written, so the first two, new and
+    // old, stay as they were.
+    const std::string set = tempDir() + "/set";
+    std::filesystem::create_directories(set);
+    writeFileAtomic(set + "/old.txt", "old");
+    CHECK_THROWS_WITH_AS(
+        writeFilesAtomic(
+            {{set + "/new.txt", "new"}, {set + "/old.txt", "replaced"}, {set + "/none/x.txt", "x"}}),
+        doctest::Contains("none/x.txt"), Error);
+    CHECK(!std::filesystem::exists(set + "/new.txt"));
+    CHECK(readFile(set + "/old.txt") == "old");
+    size_t left = 0;
+    for (const auto& entry : std::filesystem::directory_iterator(set))
+        left += entry.is_regular_file() ? 1 : 0;
+    CHECK(left == 1);
+    writeFilesAtomic({{set + "/new.txt", "new"}, {set + "/old.txt", "replaced"}});
+    CHECK(readFile(set + "/new.txt") == "new");
+    CHECK(readFile(set + "/old.txt") == "replaced");
 }
 
 TEST_CASE("mesh io: unknown extensions are sniffed, directories refused")

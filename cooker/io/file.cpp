@@ -35,7 +35,12 @@ std::string readFile(const std::string& path)
     return data;
 }
 
-void writeFileAtomic(const std::string& path, std::string_view bytes)
+namespace
+{
+
+// Writes bytes to a temporary file beside `path`, returning its name; on failure removes it and
+// throws naming `path`.
+std::string writeTemporary(const std::string& path, std::string_view bytes)
 {
     std::string temp = path + ".tmp" + std::to_string(getpid());
     FILE* file = std::fopen(temp.c_str(), "wb");
@@ -44,18 +49,51 @@ void writeFileAtomic(const std::string& path, std::string_view bytes)
 
     bool ok = bytes.empty() || std::fwrite(bytes.data(), 1, bytes.size(), file) == bytes.size();
     ok = std::fflush(file) == 0 && ok;
-    int saved_errno = errno;
+    const int saved_errno = errno;
     ok = std::fclose(file) == 0 && ok;
-    if (ok && std::rename(temp.c_str(), path.c_str()) != 0)
-    {
-        saved_errno = errno;
-        ok = false;
-    }
     if (!ok)
     {
         std::remove(temp.c_str());
         fail(path, std::string("write failed: ") + std::strerror(saved_errno));
     }
+    return temp;
+}
+
+} // namespace
+
+void writeFileAtomic(const std::string& path, std::string_view bytes)
+{
+    const std::string temp = writeTemporary(path, bytes);
+    if (std::rename(temp.c_str(), path.c_str()) != 0)
+    {
+        const int saved_errno = errno;
+        std::remove(temp.c_str());
+        fail(path, std::string("write failed: ") + std::strerror(saved_errno));
+    }
+}
+
+void writeFilesAtomic(const std::vector<std::pair<std::string, std::string>>& files)
+{
+    std::vector<std::string> temps;
+    try
+    {
+        for (const auto& [path, bytes] : files)
+            temps.push_back(writeTemporary(path, bytes));
+    }
+    catch (...)
+    {
+        for (const std::string& t : temps)
+            std::remove(t.c_str());
+        throw;
+    }
+    for (size_t i = 0; i < files.size(); ++i)
+        if (std::rename(temps[i].c_str(), files[i].first.c_str()) != 0)
+        {
+            const int saved_errno = errno;
+            for (size_t k = i; k < temps.size(); ++k)
+                std::remove(temps[k].c_str());
+            fail(files[i].first, std::string("write failed: ") + std::strerror(saved_errno));
+        }
 }
 
 std::string fileExtension(const std::string& path)

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace wavelod
@@ -21,6 +22,10 @@ std::string readFile(const std::string& path);
 // Writes bytes to a temporary file next to path and renames it over path once everything was
 // written, so a failure leaves no partial file. Throws Error naming the path.
 void writeFileAtomic(const std::string& path, std::string_view bytes);
+// Several files, all or none: every one is written in full beside its path first, and only then
+// are they renamed into place (a rename that fails after others succeeded is the only way to
+// get part of them).
+void writeFilesAtomic(const std::vector<std::pair<std::string, std::string>>& files);
 
 // "dir/name.ext" -> ".ext" in lower case ("" when there is none).
 std::string fileExtension(const std::string& path);
