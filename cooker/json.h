@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <string>
 #include <string_view>
@@ -107,27 +108,78 @@ private:
             first_.back() = false;
         }
     }
+    // JSON text is Unicode: bytes that are not UTF-8 (a file name in Latin-1) become U+FFFD, one
+    // per byte, so the document always parses.
     void string(std::string_view s)
     {
         out_ += '"';
-        for (char c : s)
+        for (size_t i = 0; i < s.size();)
         {
-            unsigned char u = static_cast<unsigned char>(c);
-            if (c == '"' || c == '\\')
+            const unsigned char u = static_cast<unsigned char>(s[i]);
+            if (u == '"' || u == '\\')
             {
                 out_ += '\\';
-                out_ += c;
+                out_ += char(u);
+                ++i;
             }
             else if (u < 0x20)
             {
                 char buffer[8];
                 std::snprintf(buffer, sizeof(buffer), "\\u%04x", u);
                 out_ += buffer;
+                ++i;
+            }
+            else if (u < 0x80)
+            {
+                out_ += char(u);
+                ++i;
             }
             else
-                out_ += c;
+            {
+                const size_t length = utf8Length(s.substr(i));
+                if (length == 0)
+                {
+                    out_ += "\xef\xbf\xbd"; // U+FFFD
+                    ++i;
+                }
+                else
+                {
+                    out_.append(s.substr(i, length));
+                    i += length;
+                }
+            }
         }
         out_ += '"';
+    }
+
+    // The length of the well-formed UTF-8 sequence s starts with (its first byte 0x80 or above),
+    // or 0 when it is not one: no overlong forms, surrogates or code points past U+10FFFF.
+    static size_t utf8Length(std::string_view s)
+    {
+        const unsigned char b0 = static_cast<unsigned char>(s[0]);
+        size_t n;
+        uint32_t low; // the smallest code point of that length
+        uint32_t cp;
+        if (b0 >= 0xC2 && b0 <= 0xDF)
+            n = 2, low = 0x80, cp = b0 & 0x1F;
+        else if (b0 >= 0xE0 && b0 <= 0xEF)
+            n = 3, low = 0x800, cp = b0 & 0x0F;
+        else if (b0 >= 0xF0 && b0 <= 0xF4)
+            n = 4, low = 0x10000, cp = b0 & 0x07;
+        else
+            return 0;
+        if (s.size() < n)
+            return 0;
+        for (size_t k = 1; k < n; ++k)
+        {
+            const unsigned char b = static_cast<unsigned char>(s[k]);
+            if ((b & 0xC0) != 0x80)
+                return 0;
+            cp = (cp << 6) | (b & 0x3F);
+        }
+        if (cp < low || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF))
+            return 0;
+        return n;
     }
 
     std::string out_;

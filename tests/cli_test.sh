@@ -197,5 +197,22 @@ check "missing file" 1 "$wavelod" info "$tmp/nothing.obj"
 check "unwritable output" 1 "$wavelod" convert "$bunny" "$tmp/no/such/dir/out.ply"
 check "unknown output format" 2 "$wavelod" convert "$bunny" "$tmp/out.xyz"
 
+# Results with nothing in them are failures, not empty files; a limit of 0 is not "no limit"
+printf 'v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n' >"$tmp/flat.obj"
+printf '# nothing\n' >"$tmp/nothing.obj"
+check "convert a file without triangles" 1 "$wavelod" convert "$tmp/nothing.obj" "$tmp/nothing.ply"
+contains "convert says why" "$tmp/err" "no triangles"
+checks=$((checks + 1))
+if [ -e "$tmp/nothing.ply" ]; then echo "FAIL: convert wrote an empty mesh"; failures=$((failures + 1)); fi
+check "compare against a mesh without area" 1 "$wavelod" compare "$tmp/flat.obj" "$bunny"
+contains "compare says why" "$tmp/err" "no area"
+check "mesh-from-scans that keeps nothing" 1 "$wavelod" mesh-from-scans "$tmp/ring/fandisk.conf" -o "$tmp/none.ply" --min-weight 1e9
+contains "mesh-from-scans says why" "$tmp/err" "no triangles"
+checks=$((checks + 1))
+if [ -e "$tmp/none.ply" ]; then echo "FAIL: mesh-from-scans wrote an empty mesh"; failures=$((failures + 1)); fi
+check "base --max-error 0" 2 "$wavelod" base "$fandisk" -o "$tmp/zero.obj" --max-error 0
+contains "base --max-error 0 message" "$tmp/err" "above 0"
+check "cook --base-ratio 0" 2 "$wavelod" cook "$fandisk" -o "$tmp/zero.wlod" --base-ratio 0
+
 echo "$((checks - failures)) passed, $failures failed"
 [ "$failures" -eq 0 ]

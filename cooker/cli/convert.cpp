@@ -1,3 +1,4 @@
+#include "../error.h"
 #include "../io/mesh_io.h"
 #include "../json.h"
 #include "args.h"
@@ -20,6 +21,8 @@ int runConvert(const std::vector<std::string>& argv)
 
     ImportReport import;
     Mesh mesh = readMesh(in, &import);
+    if (mesh.triangleCount() == 0)
+        throw Error(in + ": no triangles to convert");
     writeMesh(out, mesh);
 
     if (args.flag("json"))

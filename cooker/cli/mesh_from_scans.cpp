@@ -25,6 +25,14 @@ int runMeshFromScans(const std::vector<std::string>& argv)
     ScanSet scans = readScanConf(conf);
     ReconstructReport report;
     Mesh mesh = withContext(conf, [&] { return reconstructFromScans(scans, options, &report); });
+    if (mesh.triangleCount() == 0)
+    {
+        char weight[32];
+        std::snprintf(weight, sizeof(weight), "%g", double(options.min_weight));
+        throw Error(conf +
+                    ": the reconstruction has no triangles (no part of the scans reached --min-weight " +
+                    weight + ")");
+    }
     writeMesh(out, mesh);
     if (args.flag("json"))
     {
