@@ -1631,6 +1631,7 @@ void Decimator::buildCoverSets(const std::vector<uint32_t>& alive, BaseMesh& bas
     // is closed over its barycentric grid of step 1/4 (the vertices of two 1->4 subdivisions):
     // the input triangle nearest to each grid point joins the cover.
     constexpr int kGrid = 4;
+    constexpr size_t kSmallCover = 16;
 
     std::vector<Range> own;
     covers.range_offsets.push_back(0);
@@ -1642,12 +1643,40 @@ void Decimator::buildCoverSets(const std::vector<uint32_t>& alive, BaseMesh& bas
 
         const glm::vec3 a = positions_[faces_[f][0]], b = positions_[faces_[f][1]],
                         c = positions_[faces_[f][2]];
+        // A grid point on a triangle of a small cover (a base triangle that is still an input
+        // triangle, or nearly) has its nearest input surface there already: no search. Near a
+        // vertex of high valence the search visits every triangle around it (a 20,000-gon fan
+        // took 40 s).
+        size_t cover_size = 0;
+        for (const Range& r : gathered)
+            cover_size += r.end - r.begin;
+        const float on_cover = 1e-10f * (glm::dot(b - a, b - a) + glm::dot(c - a, c - a));
+        auto onOwnCover = [&](const glm::vec3& q)
+        {
+            if (cover_size > kSmallCover)
+                return false;
+            for (const Range& r : gathered)
+                for (uint32_t p = r.begin; p < r.end; ++p)
+                {
+                    const auto& t = input_faces_[input_index_.order[p]];
+                    // In double: a small cover near a high-valence vertex is made of slivers,
+                    // which the float routine gets wrong.
+                    const glm::vec3 x =
+                        closestPointOnThinTriangle(q, positions_[t[0]], positions_[t[1]], positions_[t[2]]);
+                    if (glm::dot(x - q, x - q) <= on_cover)
+                        return true;
+                }
+            return false;
+        };
         for (int i = 0; i <= kGrid; ++i)
             for (int j = 0; i + j <= kGrid; ++j)
             {
                 const float u = float(i) / kGrid, w = float(j) / kGrid;
-                const uint32_t leaf =
-                    kept_leaf[input_bvh.closestPoint(a * (1.0f - u - w) + b * u + c * w).triangle];
+                const glm::vec3 q = a * (1.0f - u - w) + b * u + c * w;
+                if (onOwnCover(q))
+                    continue;
+                ++report_.cover_searches;
+                const uint32_t leaf = kept_leaf[input_bvh.closestPoint(q).triangle];
                 const uint32_t p = input_index_.position[leaf];
                 auto it = std::upper_bound(gathered.begin(), gathered.end(), p,
                                            [](uint32_t x, const Range& r) { return x < r.end; });

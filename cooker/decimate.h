@@ -156,6 +156,7 @@ struct DecimateReport
     size_t cover_total = 0;         // sum of the cover set sizes
     size_t cover_ranges = 0;        // index ranges that store them
     size_t cover_closure_added = 0; // input triangles added by the grid closure (see CoverSets)
+    size_t cover_searches = 0;      // grid points of the closure searched for (the others lie on their cover)
     StopReason stop = StopReason::NoCandidates;
     size_t plans = 0;             // removals worked out (measured), applied or not
     size_t regional_rounds = 0;   // rounds of region-by-region removal (see regional_min_vertices)

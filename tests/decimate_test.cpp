@@ -478,6 +478,38 @@ TEST_CASE("decimate: cover sets are complete and hold each base triangle's regio
     }
 }
 
+TEST_CASE("decimate: a vertex of very high valence keeps the cover closure to what it needs")
+{
+    // A 2,000-gon as a fan from one corner (as an OBJ polygon line is read): every removal makes a
+    // sliver and is refused, so the base triangles are the input's. Their grid points lie on
+    // their own covers and need no search; a search from near the fan's corner visits every
+    // triangle around it (a 20,000-gon took 40 s, a 200,000-gon over 100 s).
+    Mesh fan;
+    const uint32_t n = 2000;
+    for (uint32_t i = 0; i < n; ++i)
+    {
+        const float angle = 2.0f * float(M_PI) * float(i) / float(n);
+        fan.positions.push_back({std::cos(angle), std::sin(angle), 0.0f});
+    }
+    for (uint32_t i = 1; i + 1 < n; ++i)
+        fan.indices.insert(fan.indices.end(), {0, i, i + 1});
+    DecimateOptions options;
+    options.target_ratio = 0.01;
+    DecimateReport report;
+    const BaseMesh base = decimate(fan, options, &report);
+    CHECK(base.mesh.triangleCount() == fan.triangleCount());
+    CHECK(report.cover_searches == 0);
+    requireSameTopology(fan, base);
+    for (size_t t = 0; t < base.mesh.triangleCount(); ++t)
+        CHECK(base.covers.size(t) >= 1);
+
+    // Where the base is not on the input the grid points are searched (the closure's outcome is
+    // checked by "cover sets are complete" below): the bunny at 1 % searches 9,930 of its 10,440.
+    const Mesh bunny = readMesh(test::bunnyPath());
+    const BaseMesh bunny_base = decimate(bunny, options, &report);
+    CHECK(report.cover_searches > 9 * 15 * bunny_base.mesh.triangleCount() / 10);
+}
+
 TEST_CASE("decimate: survives non-manifold, degenerate and duplicated input")
 {
     // A bunch of trouble in one mesh: a bow tie, a fin, a duplicated and a degenerate triangle,

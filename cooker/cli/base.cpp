@@ -67,6 +67,7 @@ int runBase(const std::vector<std::string>& argv)
         j.field("error_bound_relative", report.diagonal > 0 ? report.error_bound / report.diagonal : 0.0);
         j.field("cover_total", report.cover_total)
             .field("cover_ranges", report.cover_ranges)
+            .field("cover_searches", report.cover_searches)
             .field("stop", stopReasonName(report.stop));
         j.field("plans", report.plans)
             .field("regional_rounds", report.regional_rounds)
