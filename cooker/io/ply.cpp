@@ -306,9 +306,13 @@ PlyFile parsePly(std::string_view data, const std::string& path)
                     if (reader.remaining() < plyTypeSize(p.count_type))
                         fail(path, "file ends inside element '" + element.name + "'");
                     double n = reader.read(p.count_type);
-                    if (n < 0 || n * double(plyTypeSize(p.type)) > double(reader.remaining()))
+                    if (n < 0)
                         fail(path, "list '" + p.name + "' of element '" + element.name + "' row " +
-                                       std::to_string(r) + " has a bad length");
+                                       std::to_string(r) + " has a negative length");
+                    if (n * double(plyTypeSize(p.type)) > double(reader.remaining()))
+                        fail(path, "file ends inside list '" + p.name + "' of element '" + element.name +
+                                       "' row " + std::to_string(r) + " (" + std::to_string(size_t(n)) +
+                                       " entries announced)");
                     for (size_t k = 0; k < size_t(n); ++k)
                         p.values.push_back(reader.read(p.type));
                     p.offsets.push_back(p.values.size());

@@ -104,9 +104,11 @@ Status readTable(const uint8_t* data, size_t size, format::Header& header,
     if (header.header_size != sizeof(Header))
         return fail(error, Status::malformed, "header size %u, expected %zu", header.header_size,
                     sizeof(Header));
-    if (header.level_count > kMaxLevels || header.section_count != header.level_count + 1)
-        return fail(error, Status::malformed, "%u levels in %u sections (at most %u levels)",
-                    header.level_count, header.section_count, kMaxLevels);
+    if (header.level_count > kMaxLevels)
+        return fail(error, Status::malformed, "%u levels, at most %u", header.level_count, kMaxLevels);
+    if (header.section_count != header.level_count + 1)
+        return fail(error, Status::malformed, "%u sections for %u levels, expected %u", header.section_count,
+                    header.level_count, header.level_count + 1);
     if (header.base_triangle_count == 0 || header.base_triangle_count > kMaxBaseTriangles ||
         header.base_vertex_count < 3 || header.base_vertex_count > 3 * header.base_triangle_count)
         return fail(error, Status::malformed, "base mesh of %u vertices and %u triangles",
@@ -145,10 +147,16 @@ Status readTable(const uint8_t* data, size_t size, format::Header& header,
         SectionEntry entry;
         std::memcpy(&entry, data + sizeof(Header) + size_t(s) * sizeof(SectionEntry), sizeof(entry));
         const uint32_t kind = s == 0 ? kSectionBase : kSectionLevel;
-        if (entry.kind != kind || entry.level != s || entry.offset != end || entry.size < 5 ||
-            entry.size > (uint64_t(1) << 40))
-            return fail(error, Status::malformed, "section %u: kind %u, level %u at %llu, %llu bytes", s,
-                        entry.kind, entry.level, (unsigned long long)entry.offset,
+        if (entry.kind != kind)
+            return fail(error, Status::malformed, "section %u: kind %u, expected %u", s, entry.kind, kind);
+        if (entry.level != s)
+            return fail(error, Status::malformed, "section %u: names level %u", s, entry.level);
+        if (entry.offset != end)
+            return fail(error, Status::malformed,
+                        "section %u: starts at %llu, expected %llu (sections follow each other)", s,
+                        (unsigned long long)entry.offset, (unsigned long long)end);
+        if (entry.size < 5 || entry.size > (uint64_t(1) << 40))
+            return fail(error, Status::malformed, "section %u: %llu bytes, outside 5 to 2^40", s,
                         (unsigned long long)entry.size);
         if (s == 0 && entry.item_count != header.base_vertex_count)
             return fail(error, Status::malformed, "base section: %u vertices, the header says %u",
