@@ -278,7 +278,10 @@ std::vector<ScanView> parseViews(const std::string& list)
         std::string name = list.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
         start = comma == std::string::npos ? list.size() + 1 : comma + 1;
         if (name.empty())
-            continue;
+            throw Error("an empty view name in '" + list.substr(0, 64) + "'");
+        for (const ScanView& v : views)
+            if (v.name == name)
+                throw Error("view '" + name + "' is listed twice (its scan would count twice)");
         auto angle = [&](const char* prefix, float& out)
         {
             size_t n = std::strlen(prefix);

@@ -213,6 +213,8 @@ if [ -e "$tmp/none.ply" ]; then echo "FAIL: mesh-from-scans wrote an empty mesh"
 check "base --max-error 0" 2 "$wavelod" base "$fandisk" -o "$tmp/zero.obj" --max-error 0
 contains "base --max-error 0 message" "$tmp/err" "above 0"
 check "cook --base-ratio 0" 2 "$wavelod" cook "$fandisk" -o "$tmp/zero.wlod" --base-ratio 0
+check "an option given twice" 2 "$wavelod" base "$fandisk" -o "$tmp/a.obj" --output "$tmp/b.obj"
+contains "an option given twice says so" "$tmp/err" "given twice"
 
 echo "$((checks - failures)) passed, $failures failed"
 [ "$failures" -eq 0 ]

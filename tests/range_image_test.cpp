@@ -229,6 +229,9 @@ TEST_CASE("range image: views parse, and a ring sees the whole bunny")
     CHECK(views[3].elevation == 30.0f);
     CHECK_THROWS_AS(parseViews("sideways"), Error);
     CHECK_THROWS_AS(parseViews(""), Error);
+    // A view twice would count its scan twice; an empty name is a typo.
+    CHECK_THROWS_WITH_AS(parseViews("front,left90,front"), doctest::Contains("listed twice"), Error);
+    CHECK_THROWS_WITH_AS(parseViews("front,,left90"), doctest::Contains("empty view name"), Error);
 
     // With 8 ring views nearly every part of the bunny's surface has a sample nearby.
     Mesh bunny = readMesh(test::bunnyPath());

@@ -20,7 +20,7 @@ Args::Args(const std::vector<std::string>& argv, const std::set<std::string>& fl
         {
             if (i + 1 >= argv.size())
                 throw UsageError(arg + " needs a value");
-            options_[arg.substr(1)] = argv[++i];
+            set(arg.substr(1), argv[++i]);
             continue;
         }
         if (only_positional || arg.size() < 2 || arg.compare(0, 2, "--") != 0)
@@ -57,11 +57,21 @@ Args::Args(const std::vector<std::string>& argv, const std::set<std::string>& fl
                     throw UsageError("--" + name + " needs a value");
                 value = argv[++i];
             }
-            options_[name] = value;
+            set(name, value);
         }
         else
             throw UsageError("unknown option '--" + name + "'");
     }
+}
+
+// An option given twice is a mistake, not an override ("-o a.obj -o b.obj"); -o and --output
+// are one option.
+void Args::set(const std::string& name, const std::string& value)
+{
+    const bool output = name == "o" || name == "output";
+    if (options_.count(name) || (output && (options_.count("o") || options_.count("output"))))
+        throw UsageError("--" + name + " is given twice");
+    options_[name] = value;
 }
 
 std::string Args::option(const std::string& name, const std::string& fallback) const

@@ -38,6 +38,8 @@ public:
     void expectPositional(size_t count, const char* what) const;
 
 private:
+    void set(const std::string& name, const std::string& value);
+
     std::vector<std::string> positional_;
     std::set<std::string> flags_;
     std::map<std::string, std::string> options_;
