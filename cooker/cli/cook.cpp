@@ -21,6 +21,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <set>
 
 #include <cstdio>
 #include <memory>
@@ -250,6 +251,7 @@ Camera parseCamera(const std::string& text, const AssetInfo& info, float toleran
     float fov = 60.0f, width = 1280.0f, height = 720.0f;
     bool has_eye = false;
     size_t at = 0;
+    std::set<std::string> seen;
     while (at < text.size())
     {
         const size_t space = text.find(' ', at);
@@ -262,6 +264,8 @@ Camera parseCamera(const std::string& text, const AssetInfo& info, float toleran
         if (equals == std::string::npos)
             throw UsageError("--camera: '" + token + "' is not KEY=VALUE");
         const std::string key = token.substr(0, equals), value = token.substr(equals + 1);
+        if (!seen.insert(key).second)
+            throw UsageError("--camera: '" + key + "' is given twice");
         if (key == "eye")
             eye = parseVector(key, value), has_eye = true;
         else if (key == "target")
