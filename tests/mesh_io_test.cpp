@@ -362,6 +362,19 @@ TEST_CASE("gltf: buffers are read from the file's folder and below, and messages
     }
 }
 
+TEST_CASE("gltf: a GLB container of another version is refused")
+{
+    const std::string path = tempDir() + "/cube.glb";
+    writeMesh(path, test::cube());
+    std::string bytes = readFile(path);
+    CHECK_NOTHROW(readMesh(path));
+    for (char version : {'\1', '\3'})
+    {
+        bytes[4] = version;
+        requireRefused("version.glb", bytes, "GLB container version " + std::to_string(int(version)));
+    }
+}
+
 TEST_CASE("gltf: zeros without data are capped over the whole file, however often an accessor is named")
 {
     // An accessor without a buffer view is zeros but for its sparse values: a few hundred bytes can

@@ -579,7 +579,15 @@ Mesh parseGltf(std::string_view data, const std::string& path, ImportReport& rep
     tinygltf::Model model;
     std::string err, warn;
     bool ok;
-    if (data.size() >= 4 && std::memcmp(data.data(), "glTF", 4) == 0)
+    const bool binary = data.size() >= 4 && std::memcmp(data.data(), "glTF", 4) == 0;
+    if (binary && data.size() >= 8)
+    {
+        uint32_t version;
+        std::memcpy(&version, data.data() + 4, 4); // little-endian, as the file
+        if (version != 2)
+            fail(path, "GLB container version " + std::to_string(version) + " is not supported (only 2)");
+    }
+    if (binary)
         ok = loader.LoadBinaryFromMemory(&model, &err, &warn,
                                          reinterpret_cast<const unsigned char*>(data.data()),
                                          unsigned(data.size()), base);
