@@ -22,7 +22,7 @@
 //
 // Corners and complex (non-manifold) vertices are never removed; a removal is refused when it
 // would change the topology, create a non-manifold or duplicate edge or face, turn a new
-// triangle too far from the fan's plane, or make a sliver.
+// triangle too far from the old triangle it replaces, or make a sliver.
 #pragma once
 
 #include "mesh.h"
@@ -46,7 +46,8 @@ struct DecimateOptions
     // An edge whose dihedral angle exceeds this (degrees) is a feature edge and survives as a
     // chain of base edges.
     double feature_angle = 30.0;
-    // A new triangle may turn at most this far (degrees) from the removed fan's average plane.
+    // A new triangle may turn at most this far (degrees) from the old triangle nearest its centroid
+    // (the one it replaces there; the fan's average plane would refuse every removal along a crease).
     double max_normal_angle = 80.0;
     // Smallest allowed new-triangle quality, 4 sqrt(3) area / (sum of squared edge lengths):
     // 1 for an equilateral triangle, 0 for a degenerate one.
@@ -81,7 +82,8 @@ enum class Refusal : uint8_t
 {
     Topology,      // the hole is too small to fill without changing topology
     DuplicateEdge, // a new edge (or face) already exists elsewhere: it would be non-manifold
-    NormalFlip,    // a new triangle turns more than max_normal_angle from the fan's plane
+    NormalFlip,    // a new triangle faces away from the fan, or turns more than max_normal_angle from the old
+                   // triangle nearest its centroid
     Quality,       // a new triangle is below min_triangle_quality
     NoSplit,       // no split plane divides the hole's loop cleanly
     ErrorLimit,    // the removal's error bound exceeds max_error

@@ -50,8 +50,8 @@ const Command kCommands[] = {
      "ratio R of the input's triangles, or when every further removal would exceed the error bound\n"
      "E (relative to the bounding-box diagonal), whichever comes first; by default at 1%.\n"
      "Edges sharper than the feature angle (default 30) survive as base edges. A removal is refused\n"
-     "when a new triangle would turn more than --normal-angle (default 80) from the removed fan's\n"
-     "plane or have a quality below --min-quality (default 0.01).\n"
+     "when a new triangle would turn more than --normal-angle (default 80) from the old triangle\n"
+     "nearest its centroid, or have a quality below --min-quality (default 0.01).\n"
      "--json reports counts, refusals by reason, the error bound, cover-set size and the stop reason.\n",
      runBase},
     {"scan", "make range images of a mesh with a virtual range scanner",
