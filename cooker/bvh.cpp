@@ -234,9 +234,11 @@ void TriangleBvh::build(const Mesh& mesh, std::vector<uint32_t> order)
         const uint32_t* v = &mesh.indices[size_t(ids_[i]) * 3];
         triangles_[i] = {mesh.positions[v[0]], mesh.positions[v[1]], mesh.positions[v[2]]};
     }
-    // Thin triangles: the smallest height under 1/1000 of the longest edge, where the float
-    // routine's region tests cancel (identical needle meshes measured 8e-5 of their diagonal
-    // apart). In double, so that tiny scales do not underflow.
+    // Thin triangles: the smallest height under 1/10 of the longest edge, where the float
+    // routine's region tests cancel (identical meshes of needles measured 8e-5 of their diagonal
+    // apart, a cylinder of heights 1/100 to 1/10 of their triangles' length 4e-5). In double, so
+    // that tiny scales do not underflow. Comparing two bunnies took no longer (4.0-4.1 s, one
+    // thread, 1M samples a side, against a marching-cubes bunny).
     thin_.assign(count, 0);
     for (size_t i = 0; i < count; ++i)
     {
@@ -244,7 +246,9 @@ void TriangleBvh::build(const Mesh& mesh, std::vector<uint32_t> order)
         const glm::dvec3 n = glm::cross(b - a, c - a);
         const double longest =
             std::max({glm::dot(b - a, b - a), glm::dot(c - b, c - b), glm::dot(a - c, a - c)});
-        thin_[i] = glm::dot(n, n) <= 1e-6 * longest * longest;
+        // The float routine's terms go as the fourth power of the edges: out of float's range
+        // (edges under 1e-8 or over 1e8) they underflow or overflow, and it is solved in double too.
+        thin_[i] = glm::dot(n, n) <= 1e-2 * longest * longest || !(longest >= 1e-16 && longest <= 1e16);
     }
 }
 

@@ -130,7 +130,7 @@ private:
     std::vector<Node> nodes_;
     std::vector<Triangle> triangles_; // leaf order
     std::vector<uint32_t> ids_;       // leaf order -> mesh triangle index
-    std::vector<uint8_t> thin_;       // leaf order: solved by closestPointOnThinTriangle
+    std::vector<uint8_t> thin_;       // leaf order: solved in double (thin, or too small or large for float)
 };
 
 } // namespace wavelod

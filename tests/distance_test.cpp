@@ -55,11 +55,11 @@ TEST_CASE("distance: a mesh against itself is zero")
 
 TEST_CASE("distance: a mesh of needles against itself is zero, at any scale")
 {
-    // Thin triangles (height 1e-6 to 3e-4 of their length) defeat the float closest-point
-    // routine's region tests: this mesh measured 8e-5 of its diagonal away from itself.
+    // Thin triangles (height 1e-6 to 1/16 of their length) defeat the float closest-point
+    // routine's region tests: such a mesh measured 8e-5 of its diagonal away from itself.
     Mesh needles;
     std::mt19937 rng(7);
-    std::uniform_real_distribution<float> place(-1.0f, 1.0f), thinness(-6.0f, -3.5f);
+    std::uniform_real_distribution<float> place(-1.0f, 1.0f), thinness(-6.0f, -1.2f);
     for (uint32_t i = 0; i < 200; ++i)
     {
         const float x = place(rng), z = place(rng);
