@@ -20,7 +20,8 @@ endforeach()
 function(wavelod_test_data target)
   target_compile_definitions(${target} PRIVATE WAVELOD_BUNNY_PATH="${WAVELOD_BUNNY}"
                              WAVELOD_FANDISK_PATH="${WAVELOD_FANDISK}"
-                             WAVELOD_ASSIMP_MODELS_DIR="${WAVELOD_ASSIMP_MODELS}")
+                             WAVELOD_ASSIMP_MODELS_DIR="${WAVELOD_ASSIMP_MODELS}"
+                             WAVELOD_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 endfunction()
 
 add_executable(wavelod_tests test_main.cpp fixtures.cpp mesh_io_test.cpp mesh_report_test.cpp bvh_test.cpp

@@ -156,6 +156,10 @@ std::string assimpModelsDir()
 {
     return WAVELOD_ASSIMP_MODELS_DIR;
 }
+std::string testDataPath(const std::string& name)
+{
+    return std::string(WAVELOD_TEST_DATA_DIR) + "/" + name;
+}
 
 std::string scratchDirectory(const std::string& name)
 {

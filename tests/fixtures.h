@@ -34,9 +34,10 @@ Mesh fin();
 Mesh merged(const Mesh& a, const Mesh& b);
 
 // Real data from Debian packages (see scripts/setup); the tests fail if they are missing.
-std::string bunnyPath();       // glmark2-data: the Stanford bunny, OBJ
-std::string fandiskPath();     // libcgal-demo data.tar.gz, extracted at configure time: fandisk.off
-std::string assimpModelsDir(); // assimp-testmodels
+std::string bunnyPath();   // glmark2-data: the Stanford bunny, OBJ
+std::string fandiskPath(); // libcgal-demo data.tar.gz, extracted at configure time: fandisk.off
+std::string testDataPath(const std::string& name); // tests/data: small meshes that found defects
+std::string assimpModelsDir();                     // assimp-testmodels
 
 // A directory of this test process's own under the system's temporary directory (`name` and the
 // process id), created on the first call and removed with everything in it when the process exits.

@@ -123,6 +123,59 @@ TEST_CASE("lod: every triangle budget gives a closed, consistent mesh, nested in
     }
 }
 
+TEST_CASE(
+    "lod: a budget's mesh is within the largest bound of the vertices it leaves out, crack fix included")
+{
+    // A flattened torus whose saddles push an edge's midpoint up and the other two of a face down:
+    // drawn through the one that is up (the crack fix), the face strayed from the finest level by
+    // up to 1.43 times the largest bound left out (a fuzz of cook and runtime), when the bound
+    // counted only the displacements.
+    CookOptions options;
+    options.decimate.target_ratio = 0.0;
+    options.decimate.max_error = 0.00013683395577653818;
+    options.decimate.feature_angle = 179.0;
+    options.decimate.max_normal_angle = 34.712423967402017;
+    options.decimate.min_triangle_quality = 0.05;
+    options.regular.levels = 1;
+    options.precision = 0.042476536804242841;
+    const std::vector<uint8_t> bytes =
+        cookAsset(readMesh(test::testDataPath("flat_torus_saddles.obj")), options);
+    Asset* asset = nullptr;
+    Lod* lod = nullptr;
+    REQUIRE(loadAsset(bytes.data(), bytes.size(), 0, &asset, nullptr) == Status::ok);
+    REQUIRE(createLod(asset, &lod, nullptr) == Status::ok);
+    const uint32_t levels = getAssetInfo(asset).level_count;
+    REQUIRE(levels == 1);
+    selectLevel(lod, levels);
+    const Mesh finest = output(asset, lod);
+    const float* bound = vertexErrorBounds(asset);
+    const size_t vertices = levelVertexCount(asset, levels);
+    double worst_ratio = 0.0;
+    for (size_t budget = levelTriangleCount(asset, 0); budget <= finest.triangleCount(); budget += 3)
+    {
+        selectByTriangles(lod, budget);
+        const Mesh m = output(asset, lod);
+        std::vector<uint8_t> used(vertices, 0);
+        for (uint32_t v : m.indices)
+            used[v] = 1;
+        float left_out = 0.0f;
+        for (size_t v = 0; v < vertices; ++v)
+            if (!used[v])
+                left_out = std::max(left_out, bound[v]);
+        DistanceOptions d;
+        d.samples = 20000;
+        const DistanceReport r = compareMeshes(finest, m, d);
+        CAPTURE(budget);
+        CHECK(r.hausdorff <= double(left_out) * 1.0001 + 1e-6 * r.diagonal);
+        if (left_out > 0.0f)
+            worst_ratio = std::max(worst_ratio, r.hausdorff / double(left_out));
+    }
+    MESSAGE("flat torus: worst distance to the finest level " << worst_ratio
+                                                              << " of the largest bound left out");
+    destroyLod(lod);
+    destroyAsset(asset);
+}
+
 TEST_CASE("lod: the RMS error falls monotonically with the triangle ratio (Fig. 7: 0, 20, 40, 60, 100%)")
 {
     Loaded& b = bunny();

@@ -226,30 +226,44 @@ void computeErrorBounds(const Level* levels, size_t count, const Vec3* p, float*
     {
         const Level& coarse = levels[j];
         const uint32_t first = coarse.vertex_count;
+        for (size_t e = 0; e < coarse.edges.size(); ++e)
+            bounds[first + e] = 0.0f;
         for (size_t f = 0; f < coarse.triangleCount(); ++f)
         {
             const uint32_t* e = &coarse.face_edges[f * 3];
+            Vec3 d[3]; // m_k - the midpoint of its side
             float largest = 0.0f;
             for (int k = 0; k < 3; ++k)
             {
                 const Edge& edge = coarse.edges[e[k]];
                 const Vec3 a = p[edge.a], b = p[edge.b], m = p[first + e[k]];
-                const Vec3 d{m.x - (a.x + b.x) * 0.5f, m.y - (a.y + b.y) * 0.5f, m.z - (a.z + b.z) * 0.5f};
-                largest = std::max(largest, length(d));
+                d[k] = {m.x - (a.x + b.x) * 0.5f, m.y - (a.y + b.y) * 0.5f, m.z - (a.z + b.z) * 0.5f};
+                largest = std::max(largest, length(d[k]));
             }
             float below = 0.0f;
             if (j + 2 < count)
                 for (size_t c = 0; c < 4; ++c)
                     below = std::max(below, finer[f * 4 + c]);
             here[f] = largest + below;
-        }
-        for (size_t e = 0; e < coarse.edges.size(); ++e)
-        {
-            const Edge& edge = coarse.edges[e];
-            float b = here[edge.face[0]];
-            if (edge.face[1] != kNone)
-                b = std::max(b, here[edge.face[1]]);
-            bounds[first + e] = b;
+            // Partly refined, the face is drawn through its active edge vertices (the crack fix):
+            // with m_k active alone, as (v_k, m_k, v_k+2) and (m_k, v_k+1, v_k+2). Against the
+            // face split in four, both piecewise linear over the same parameters, the two differ
+            // most at a vertex of their overlay: an inactive m (by |d|), or where the new edge
+            // m_k v_k+2 crosses m_k+1 m_k+2, by |d_k - d_k+1 - d_k+2| / 2. With two active, the
+            // quad's diagonal crosses the same segments at the same points, whichever diagonal.
+            // The four-way split is within `below` of the finest surface, so the face's inactive
+            // vertices take the larger: equal displacements (a smooth surface) add nothing, and
+            // it is at most 1.5 times the largest (a helper's fuzz found selections 1.04-1.43
+            // times the bound of what they left out, on fix triangles).
+            float fix = largest;
+            for (int k = 0; k < 3; ++k)
+            {
+                const Vec3 &a = d[k], &b = d[(k + 1) % 3], &c = d[(k + 2) % 3];
+                fix = std::max(fix, 0.5f * length(Vec3{a.x - b.x - c.x, a.y - b.y - c.y, a.z - b.z - c.z}));
+            }
+            const float partial = fix + below;
+            for (int k = 0; k < 3; ++k)
+                bounds[first + e[k]] = std::max(bounds[first + e[k]], partial);
         }
         std::swap(finer, here);
     }

@@ -91,7 +91,9 @@ inline Vec3 applyVector(Vec3 prediction, const int32_t q[3], float step)
 // triangle f (the surfaces share a parametrization, so the distance is largest at finer vertices):
 //   B_finest(f) = 0,   B_j(f) = max over f's three new vertices m of |m - midpoint of m's edge|
 //                               + max over f's four children c of B_j+1(c);
-// a vertex on edge e of level j takes the larger B_j of e's faces, and then at least the bound of
+// a vertex on edge e of level j takes, over e's faces, the larger of B_j and of the same with the
+// crack fix's deviation from the four-way split in place of the first term (docs/format.md, "Error
+// bounds": a face drawn through one or two of its edge vertices), and then at least the bound of
 // every vertex that needs it (a vertex is active only when the faces of its edge exist, that is
 // when the three edge vertices of each face's parent are active), so bounds never grow from a
 // vertex to the vertices that depend on it. `scratch` holds two floats per face
