@@ -8,8 +8,8 @@
 namespace wavelod
 {
 
-glm::vec3 closestPointOnThinTriangle(const glm::vec3& p, const glm::vec3& a, const glm::vec3& b,
-                                     const glm::vec3& c)
+glm::vec3 closestPointOnTriangleInDouble(const glm::vec3& p, const glm::vec3& a, const glm::vec3& b,
+                                         const glm::vec3& c)
 {
     const glm::dvec3 P(p), A(a), B(b), C(c);
     glm::dvec3 best = A;
@@ -239,7 +239,7 @@ void TriangleBvh::build(const Mesh& mesh, std::vector<uint32_t> order)
     // apart, a cylinder of heights 1/100 to 1/10 of their triangles' length 4e-5). In double, so
     // that tiny scales do not underflow. Comparing two bunnies took no longer (4.0-4.1 s, one
     // thread, 1M samples a side, against a marching-cubes bunny).
-    thin_.assign(count, 0);
+    in_double_.assign(count, 0);
     for (size_t i = 0; i < count; ++i)
     {
         const glm::dvec3 a(triangles_[i].a), b(triangles_[i].b), c(triangles_[i].c);
@@ -248,7 +248,7 @@ void TriangleBvh::build(const Mesh& mesh, std::vector<uint32_t> order)
             std::max({glm::dot(b - a, b - a), glm::dot(c - b, c - b), glm::dot(a - c, a - c)});
         // The float routine's terms go as the fourth power of the edges: out of float's range
         // (edges under 1e-8 or over 1e8) they underflow or overflow, and it is solved in double too.
-        thin_[i] = glm::dot(n, n) <= 1e-2 * longest * longest || !(longest >= 1e-16 && longest <= 1e16);
+        in_double_[i] = glm::dot(n, n) <= 1e-2 * longest * longest || !(longest >= 1e-16 && longest <= 1e16);
     }
 }
 
@@ -282,8 +282,8 @@ TriangleBvh::Closest TriangleBvh::closestPoint(const glm::vec3& p, float max_dis
                 if (filter && !filter(ids_[i], context))
                     continue;
                 const Triangle& t = triangles_[i];
-                glm::vec3 q = thin_[i] ? closestPointOnThinTriangle(p, t.a, t.b, t.c)
-                                       : closestPointOnTriangle(p, t.a, t.b, t.c);
+                glm::vec3 q = in_double_[i] ? closestPointOnTriangleInDouble(p, t.a, t.b, t.c)
+                                            : closestPointOnTriangle(p, t.a, t.b, t.c);
                 glm::vec3 d = q - p;
                 float dist = glm::dot(d, d);
                 if (dist < best.distance_sq)

@@ -22,11 +22,12 @@ namespace wavelod
 bool intersectRayTriangle(const glm::vec3& origin, const glm::vec3& direction, const glm::vec3& a,
                           const glm::vec3& b, const glm::vec3& c, float& t, float& u, float& v);
 
-// closestPointOnTriangle for a (nearly) degenerate triangle, whose float barycentrics are lost to
-// rounding: in double, the nearest of the projection onto its plane (when it falls inside) and
-// the nearest points of its three edges.
-glm::vec3 closestPointOnThinTriangle(const glm::vec3& p, const glm::vec3& a, const glm::vec3& b,
-                                     const glm::vec3& c);
+// The point of triangle (a, b, c) closest to p, in double: the nearest of the projection onto its
+// plane (when it falls inside) and the nearest points of its three edges. Right for any triangle,
+// slower than closestPointOnTriangle; for those the float routine gets wrong: thin ones, whose
+// float region tests cancel, and ones too small or too large for its fourth powers.
+glm::vec3 closestPointOnTriangleInDouble(const glm::vec3& p, const glm::vec3& a, const glm::vec3& b,
+                                         const glm::vec3& c);
 
 // The point of triangle (a, b, c) closest to p (Ericson, Real-Time Collision Detection, 5.1.5).
 // Inline: the decimation calls it about a hundred times per planned removal.
@@ -66,7 +67,7 @@ inline glm::vec3 closestPointOnTriangle(const glm::vec3& p, const glm::vec3& a, 
     // gave points up to 10 times too far).
     const float sum = va + vb + vc;
     if (!(sum > 1e-6f * glm::dot(ab, ab) * glm::dot(ac, ac)))
-        return closestPointOnThinTriangle(p, a, b, c);
+        return closestPointOnTriangleInDouble(p, a, b, c);
     const float denom = 1.0f / sum;
     return a + ab * (vb * denom) + ac * (vc * denom);
 }
@@ -130,7 +131,7 @@ private:
     std::vector<Node> nodes_;
     std::vector<Triangle> triangles_; // leaf order
     std::vector<uint32_t> ids_;       // leaf order -> mesh triangle index
-    std::vector<uint8_t> thin_;       // leaf order: solved in double (thin, or too small or large for float)
+    std::vector<uint8_t> in_double_;  // leaf order: solved in double (thin, or too small or large for float)
 };
 
 } // namespace wavelod

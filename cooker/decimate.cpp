@@ -1661,8 +1661,8 @@ void Decimator::buildCoverSets(const std::vector<uint32_t>& alive, BaseMesh& bas
                     const auto& t = input_faces_[input_index_.order[p]];
                     // In double: a small cover near a high-valence vertex is made of slivers,
                     // which the float routine gets wrong.
-                    const glm::vec3 x =
-                        closestPointOnThinTriangle(q, positions_[t[0]], positions_[t[1]], positions_[t[2]]);
+                    const glm::vec3 x = closestPointOnTriangleInDouble(q, positions_[t[0]], positions_[t[1]],
+                                                                       positions_[t[2]]);
                     if (glm::dot(x - q, x - q) <= on_cover)
                         return true;
                 }
