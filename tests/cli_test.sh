@@ -157,12 +157,15 @@ check "extract camera closed" 0 "$wavelod" info "$tmp/fandisk-view.obj" --json
 contains "extract camera is closed" "$tmp/out" '"boundary_edges":0'
 check "extract camera without eye" 2 "$wavelod" extract "$tmp/fandisk.wlod" --camera "fov=50" -o "$tmp/x.obj"
 check "extract camera bad key" 2 "$wavelod" extract "$tmp/fandisk.wlod" --camera "eye=0,0,3 zoom=2" -o "$tmp/x.obj"
+check "extract camera key twice" 2 "$wavelod" extract "$tmp/fandisk.wlod" --camera "eye=0,0,3 eye=1,1,1" -o "$tmp/x.obj"
+contains "extract camera key twice message" "$tmp/err" "'eye' is given twice"
 check "extract camera bad vector" 2 "$wavelod" extract "$tmp/fandisk.wlod" --camera "eye=0,0" -o "$tmp/x.obj"
 check "extract two modes" 2 "$wavelod" extract "$tmp/fandisk.wlod" --ratio 0.5 --level 1 -o "$tmp/x.obj"
 check "extract tolerance alone" 2 "$wavelod" extract "$tmp/fandisk.wlod" --tolerance 2 -o "$tmp/x.obj"
 check "extract level out of range" 2 "$wavelod" extract "$tmp/fandisk.wlod" --level 9 -o "$tmp/x.obj"
 check "cook to a non-asset name" 2 "$wavelod" cook "$fandisk" -o "$tmp/fandisk.obj"
 check "cook bad precision" 2 "$wavelod" cook "$fandisk" -o "$tmp/x.wlod" --precision 2
+contains "a range reads as people write numbers" "$tmp/err" "from 1e-07 to 0.5, not '2'"
 check "cook bad prediction" 2 "$wavelod" cook "$fandisk" -o "$tmp/x.wlod" --prediction best
 contains "cook bad prediction message" "$tmp/err" "butterfly, midpoint or smallest"
 check "cook smallest" 0 "$wavelod" cook "$fandisk" -o "$tmp/smallest.wlod" --base-ratio 0.03 --prediction smallest --json
