@@ -200,10 +200,18 @@ ScanSet readScanConf(const std::string& path)
         std::string_view keyword = takeToken(line);
         if (keyword.empty() || keyword.front() == '#')
             continue;
+        // Nothing may follow a pose: a line with more numbers is not the line its writer meant.
+        auto expectEnd = [&](std::string_view rest)
+        {
+            const std::string_view extra = takeToken(rest);
+            if (!extra.empty() && extra.front() != '#')
+                fail(where, "unexpected '" + std::string(extra.substr(0, 32)) + "' after the pose");
+        };
         if (keyword == "camera")
         {
             scans.camera = parsePose(line, where);
             scans.has_camera = true;
+            expectEnd(line);
         }
         else if (keyword == "bmesh")
         {
@@ -211,6 +219,7 @@ ScanSet readScanConf(const std::string& path)
             if (file.empty())
                 fail(where, "bmesh needs a file name");
             Pose pose = parsePose(line, where);
+            expectEnd(line);
             RangeImage image;
             try
             {

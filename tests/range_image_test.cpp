@@ -143,6 +143,9 @@ TEST_CASE("range image: the pose convention is world = R(q) local + t")
     writeFileAtomic(dir + "/device.conf", "# a device, not a file\nbmesh /dev/zero 0 0 0 0 0 0 1\n");
     CHECK_THROWS_WITH_AS(readScanConf(dir + "/device.conf"),
                          doctest::Contains("device.conf:2: /dev/zero: not a regular file"), Error);
+    writeFileAtomic(dir + "/extra.conf", "bmesh one.ply 0 0 0 0 0 0 1 0.5\n");
+    CHECK_THROWS_WITH_AS(readScanConf(dir + "/extra.conf"),
+                         doctest::Contains("unexpected '0.5' after the pose"), Error);
     writeFileAtomic(dir + "/empty.conf", "# nothing\n");
     CHECK_THROWS_WITH_AS(readScanConf(dir + "/empty.conf"), doctest::Contains("no range images"), Error);
     writeFileAtomic(dir + "/odd.conf", "mesh x.ply 0 0 0 0 0 0 1\n");
