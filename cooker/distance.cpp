@@ -138,20 +138,9 @@ DistanceReport compareMeshes(const Mesh& reference, const Mesh& candidate, const
     if (candidate.triangleCount() == 0)
         throw Error("the candidate mesh has no triangles");
     // Samples are spread by area: a mesh of only degenerate triangles has none to give.
-    auto area = [](const Mesh& m)
-    {
-        double sum = 0.0;
-        for (size_t t = 0; t < m.triangleCount(); ++t)
-        {
-            const glm::dvec3 a(m.positions[m.indices[t * 3]]), b(m.positions[m.indices[t * 3 + 1]]),
-                c(m.positions[m.indices[t * 3 + 2]]);
-            sum += glm::length(glm::cross(b - a, c - a));
-        }
-        return sum;
-    };
-    if (!(area(reference) > 0.0))
+    if (!(surfaceArea(reference) > 0.0))
         throw Error("the reference mesh has no area (every triangle is degenerate)");
-    if (!(area(candidate) > 0.0))
+    if (!(surfaceArea(candidate) > 0.0))
         throw Error("the candidate mesh has no area (every triangle is degenerate)");
 
     DistanceReport report;

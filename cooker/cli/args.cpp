@@ -1,4 +1,5 @@
 #include "args.h"
+#include "commands.h"
 
 #include <charconv>
 #include <cmath>
@@ -94,19 +95,6 @@ size_t Args::sizeOption(const std::string& name, size_t fallback, size_t min, si
     return size_t(value);
 }
 
-namespace
-{
-
-// A bound as a person writes it: 0.5, 1e-07, 1e+30 (not 0.000000 or 1000000000000000019884624838656).
-std::string formatBound(double x)
-{
-    char buffer[32];
-    std::snprintf(buffer, sizeof(buffer), "%g", x);
-    return buffer;
-}
-
-} // namespace
-
 double Args::doubleOption(const std::string& name, double fallback, double min, double max,
                           bool above_min) const
 {
@@ -119,7 +107,7 @@ double Args::doubleOption(const std::string& name, double fallback, double min, 
     const bool low = above_min ? !(value > min) : value < min;
     if (ec != std::errc() || ptr != s.data() + s.size() || !std::isfinite(value) || low || value > max)
         throw UsageError("--" + name + " must be a number " + (above_min ? "above " : "from ") +
-                         formatBound(min) + (above_min ? " and at most " : " to ") + formatBound(max) +
+                         formatNumber(min) + (above_min ? " and at most " : " to ") + formatNumber(max) +
                          ", not '" + s + "'");
     return value;
 }

@@ -36,6 +36,13 @@ extern const size_t kCommandCount;
 // Prints an import's warnings to stderr, one line each.
 void printWarnings(const std::vector<std::string>& warnings);
 
+// A number as a person writes it: 0.5, 1e-07, 1e+30 (%g).
+std::string formatNumber(double x);
+
+// Says on stderr when fewer levels than `asked` were made (the cap on the finest level's
+// triangles cut them); 0 asked for means automatic.
+void noteLevelsCut(size_t made, int asked, size_t max_triangles);
+
 // A one-line progress display on stderr ("base: 42%"), shown only when stderr is a terminal.
 class Progress
 {

@@ -192,9 +192,7 @@ int runCook(const std::vector<std::string>& argv)
         bytes = withContext(in, [&] { return cookAsset(mesh, options, &report); });
     }
     writeFileAtomic(out, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
-    if (options.regular.levels > 0 && report.levels < size_t(options.regular.levels))
-        std::fprintf(stderr, "note: %zu levels made of the %d asked for: the next would pass %zu triangles\n",
-                     report.levels, options.regular.levels, options.regular.max_triangles);
+    noteLevelsCut(report.levels, options.regular.levels, options.regular.max_triangles);
 
     // The summary comes from the asset as written, read back by the runtime.
     const AssetPointer asset = loadAssetFile(out);

@@ -134,6 +134,20 @@ void printWarnings(const std::vector<std::string>& warnings)
         std::fprintf(stderr, "warning: %s\n", w.c_str());
 }
 
+std::string formatNumber(double x)
+{
+    char buffer[32];
+    std::snprintf(buffer, sizeof(buffer), "%g", x);
+    return buffer;
+}
+
+void noteLevelsCut(size_t made, int asked, size_t max_triangles)
+{
+    if (asked > 0 && made < size_t(asked))
+        std::fprintf(stderr, "note: %zu levels made of the %d asked for: the next would pass %zu triangles\n",
+                     made, asked, max_triangles);
+}
+
 Progress::Progress(const char* stage) : stage_(stage), terminal_(isatty(2) != 0) {}
 
 Progress::~Progress()

@@ -26,13 +26,9 @@ int runMeshFromScans(const std::vector<std::string>& argv)
     ReconstructReport report;
     Mesh mesh = withContext(conf, [&] { return reconstructFromScans(scans, options, &report); });
     if (mesh.triangleCount() == 0)
-    {
-        char weight[32];
-        std::snprintf(weight, sizeof(weight), "%g", double(options.min_weight));
         throw Error(conf +
                     ": the reconstruction has no triangles (no part of the scans reached --min-weight " +
-                    weight + ")");
-    }
+                    formatNumber(options.min_weight) + ")");
     writeMesh(out, mesh);
     if (args.flag("json"))
     {

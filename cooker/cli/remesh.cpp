@@ -50,9 +50,7 @@ int runRemesh(const std::vector<std::string>& argv)
     const RegularMesh regular =
         withContext(in, [&] { return buildRegularMesh(mesh, base, options, &report); });
     writeMesh(out, regular.mesh(report.levels));
-    if (options.levels > 0 && report.levels < size_t(options.levels))
-        std::fprintf(stderr, "note: %zu levels made of the %d asked for: the next would pass %zu triangles\n",
-                     report.levels, options.levels, options.max_triangles);
+    noteLevelsCut(report.levels, options.levels, options.max_triangles);
 
     // Per level: triangles, scalar coefficients and, with --measure, the distance to the input of
     // the level as drawn (interpolating: coarse vertices on the surface) and of the lifted
