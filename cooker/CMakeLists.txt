@@ -8,6 +8,7 @@ set(WAVELOD_COOKER_SOURCES
     distance.cpp
     decimate.cpp
     cover_merge.cpp
+    patch_gap.cpp
     range_image.cpp
     reconstruct.cpp
     regular_mesh.cpp

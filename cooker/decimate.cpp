@@ -7,6 +7,7 @@
 #include "error.h"
 #include "huge_pages.h"
 #include "parallel.h"
+#include "patch_gap.h"
 
 #include <glm/geometric.hpp>
 
@@ -41,6 +42,8 @@ const char* refusalName(Refusal refusal)
         return "no_split";
     case Refusal::ErrorLimit:
         return "error_limit";
+    case Refusal::Fold:
+        return "fold";
     case Refusal::NotRemovable:
         return "not_removable";
     }
@@ -1004,6 +1007,84 @@ private:
 
     // ---- removal ----
 
+    // A proven bound of how far the new triangles stray from the fan they replace, both ways
+    // (patch_gap.h); negative when the fan or the new triangles fold. A crease vertex's fan is
+    // measured side by side: each side is an open piece closed by the new crease edge.
+    double removalGap(VertexId v, const Fan& fan, const Triangulation& tri) const
+    {
+        const int k = fan.k;
+        int ring_of_new[kMaxRing][3]; // the new triangles' corners as ring positions
+        const int triangle_count = int(tri.triangles.size());
+        auto ringIndex = [&](uint32_t id)
+        {
+            for (int i = 0; i < k; ++i)
+                if (fan.ring[i] == id)
+                    return i;
+            return -1;
+        };
+        for (int t = 0; t < triangle_count; ++t)
+            for (int c = 0; c < 3; ++c)
+                ring_of_new[t][c] = ringIndex(tri.triangles[t][c]);
+
+        // The piece of ring positions first, first + 1, ... (around the ring), count of them.
+        auto piece = [&](int first, int count, bool closed)
+        {
+            int local[kMaxRing];
+            std::fill(local, local + k, -1);
+            glm::vec3 chain[kMaxRing];
+            for (int j = 0; j < count; ++j)
+            {
+                local[(first + j) % k] = j;
+                chain[j] = positions_[fan.ring[(first + j) % k]];
+            }
+            std::array<uint8_t, 3> triangles[kMaxRing];
+            std::array<uint8_t, 2> edges[kMaxRing];
+            FanPiece fp;
+            fp.centre = positions_[v.index];
+            fp.chain = chain;
+            fp.count = count;
+            fp.closed = closed;
+            fp.triangles = triangles;
+            fp.edges = edges;
+            for (int t = 0; t < triangle_count; ++t)
+            {
+                const int a = ring_of_new[t][0], b = ring_of_new[t][1], c = ring_of_new[t][2];
+                if (a >= 0 && b >= 0 && c >= 0 && local[a] >= 0 && local[b] >= 0 && local[c] >= 0)
+                    triangles[fp.triangle_count++] = {uint8_t(local[a]), uint8_t(local[b]),
+                                                      uint8_t(local[c])};
+            }
+            for (const auto& e : tri.diagonals)
+            {
+                const int a = ringIndex(e[0]), b = ringIndex(e[1]);
+                if (a < 0 || b < 0 || local[a] < 0 || local[b] < 0)
+                    continue;
+                const int la = local[a], lb = local[b];
+                if (!closed && std::min(la, lb) == 0 && std::max(la, lb) == count - 1)
+                    continue; // the closing edge
+                edges[fp.edge_count++] = {uint8_t(la), uint8_t(lb)};
+            }
+            return patchGap(fp);
+        };
+
+        const double whole = piece(0, k, fan.closed);
+        if (fan.type != VertexClass::InteriorEdge)
+            return whole;
+        // A crease sharp enough to fold over the fan's plane: side by side. Both are bounds, so
+        // the smaller one holds (the whole fan has no closing strip to pay).
+        const int lo = std::min(fan.line_a, fan.line_b), hi = std::max(fan.line_a, fan.line_b);
+        double a, b;
+        if (hi == lo + 1) // one old triangle on one side
+            a = piece(lo, 2, false), b = piece(hi, k, false);
+        else if (lo == 0 && hi == k - 1)
+            a = piece(k - 1, 2, false), b = piece(0, k, false);
+        else
+            a = piece(lo, hi - lo + 1, false), b = piece(hi, k - hi + lo + 1, false);
+        const double sides = a >= 0.0 && b >= 0.0 ? std::max(a, b) : -1.0;
+        if (whole >= 0.0 && sides >= 0.0)
+            return std::min(whole, sides);
+        return std::max(whole, sides);
+    }
+
     Bounds leafBounds(uint32_t leaf) const
     {
         Bounds box;
@@ -1468,7 +1549,7 @@ bool Decimator::Plan::prepare(const Decimator& d, VertexId v, Refusal& refusal)
 
     // Each new triangle against the old triangle nearest to its centroid (the one it replaces
     // there): it may turn by at most max_normal_angle. The centroid's distance to the old fan is
-    // part of the error bound below.
+    // part of the removal's key below.
     old_fan.clear();
     for (int i = 0; i < fan.face_count; ++i)
         old_fan.push_back(
@@ -1494,10 +1575,9 @@ bool Decimator::Plan::prepare(const Decimator& d, VertexId v, Refusal& refusal)
             return false;
         centroid_gap = std::max(centroid_gap, nearest);
     }
-    // Edges of the ring lie on the old fan; only the new diagonals can stray from it, and, on a
-    // boundary, the new edge that closes the hole: the strip between it and the old boundary path
-    // (ring[k-1], v, ring[0]) lies within v's distance to the line through the two ends (every
-    // point of the new edge has a point of the path straight across, no farther than v).
+    // The key also samples how far the patch strays from the old fan: at the new diagonals'
+    // midpoints (edges of the ring lie on the old fan) and, on a boundary, by v's distance to the
+    // line through the ends of the new boundary edge. The bound takes the exact gap instead.
     if (!fan.closed)
     {
         const float h = distanceToLine(d.positions_[v.index], d.positions_[fan.ring[0]],
@@ -1516,6 +1596,16 @@ bool Decimator::Plan::prepare(const Decimator& d, VertexId v, Refusal& refusal)
         centroid_gap = std::max(centroid_gap, nearest);
     }
     centroid_gap = std::sqrt(centroid_gap);
+    // The bound's gap, proven; a fan that folds has none and stays (rare: 60 of 556,000 removals
+    // on the benchmark's bunny).
+    const double proven_gap = d.removalGap(v, fan, tri);
+    refusal = Refusal::Fold;
+    if (!(proven_gap >= 0.0))
+        return false;
+    // Rounded up: the bound must not lose to float rounding.
+    float gap = float(proven_gap);
+    if (double(gap) < proven_gap)
+        gap = std::nextafter(gap, INFINITY);
 
     new_patch.clear();
     float carried = 0.0f;
@@ -1552,10 +1642,16 @@ bool Decimator::Plan::prepare(const Decimator& d, VertexId v, Refusal& refusal)
     }
     error = std::sqrt(error);
 
-    // The bound: how far the new patch strays from the old fan (at v and at the new triangles'
-    // centroids), plus what the fan already carried.
+    // The bound: what the fan carried plus how far the new patch can stray from it, both ways, so
+    // that every new triangle is within it of the input and the input under the fan within it of
+    // the new patch (by induction from the input's triangles, which carry 0). The key: the
+    // measured error, and the sampled gap, which orders removals better than the proven one (on
+    // fandisk at 130 triangles, Hausdorff 0.0146 against 0.0187).
     const float local = std::max(std::sqrt(v_distance_sq), centroid_gap);
-    bound = std::max(carried + local, error);
+    float sum = carried + gap;
+    if (sum - gap < carried)
+        sum = std::nextafter(sum, INFINITY);
+    bound = std::max(sum, error);
     error = std::max(error, local);
     refusal = Refusal::ErrorLimit;
     if (double(bound) > d.max_error_)

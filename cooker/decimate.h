@@ -22,7 +22,8 @@
 //
 // Corners and complex (non-manifold) vertices are never removed; a removal is refused when it
 // would change the topology, create a non-manifold or duplicate edge or face, turn a new
-// triangle too far from the old triangle it replaces, or make a sliver.
+// triangle too far from the old triangle it replaces, make a sliver, or fold the surface so that
+// no bound of its distance can be proven (patch_gap.h).
 #pragma once
 
 #include "mesh.h"
@@ -87,9 +88,10 @@ enum class Refusal : uint8_t
     Quality,       // a new triangle is below min_triangle_quality
     NoSplit,       // no split plane divides the hole's loop cleanly
     ErrorLimit,    // the removal's error bound exceeds max_error
+    Fold,          // the old fan or the new triangles fold over every plane tried: no proven bound
     NotRemovable,  // (internal) a corner or complex vertex; never counted
 };
-constexpr size_t kRefusalCount = 6;
+constexpr size_t kRefusalCount = 7;
 const char* refusalName(Refusal refusal);
 
 enum class StopReason : uint8_t
@@ -153,7 +155,8 @@ struct DecimateReport
     size_t refused[kRefusalCount] = {};
     size_t vertex_classes[5] = {};  // of the cleaned input, indexed by VertexClass
     size_t feature_edges = 0;       // in the input
-    double error_bound = 0.0;       // largest base triangle error bound (absolute)
+    double error_bound = 0.0;       // largest base triangle error bound (absolute): the base mesh's
+                                    // two-sided Hausdorff distance to the input is at most this
     double diagonal = 0.0;          // of the input
     size_t cover_total = 0;         // sum of the cover set sizes
     size_t cover_ranges = 0;        // index ranges that store them
