@@ -76,17 +76,21 @@ double patchGap(const FanPiece& piece)
     }
 
     // Both surfaces are graphs: every old triangle and every new one faces the normal, and the
-    // old ones turn once around the removed vertex (less than a turn for an open piece).
-    double turn = 0.0;
+    // old ones turn once around the removed vertex (less than a turn for an open piece). Each old
+    // triangle turns by less than half a turn, so a step from below the line of the first spoke
+    // to on or above it passes the first spoke's direction: the steps that do count the turns.
+    int turns = 0;
+    double side = 0.0; // of the current spoke, against the first one's line
     for (int i = 0; i < old_count; ++i)
     {
         const glm::dvec2 a = x[i], b = x[(i + 1) % n];
-        const double c = cross2(a, b);
-        if (!(c > 0.0))
+        if (!(cross2(a, b) > 0.0))
             return -1.0;
-        turn += std::atan2(c, glm::dot(a, b));
+        const double next = cross2(x[0], b);
+        turns += side < 0.0 && next >= 0.0;
+        side = next;
     }
-    if (!(turn < (piece.closed ? 3.0 : 2.0) * M_PI))
+    if (turns != (piece.closed ? 1 : 0))
         return -1.0;
     for (int t = 0; t < piece.triangle_count; ++t)
     {
@@ -107,7 +111,7 @@ double patchGap(const FanPiece& piece)
     if (!piece.closed)
     {
         const glm::dvec3 a = p[n - 1], b = p[0];
-        if (turn > M_PI)
+        if (side < 0.0) // more than half a turn from the first spoke to the last
         {
             centre_inside = true;
             const glm::dvec3 d = b - a;
