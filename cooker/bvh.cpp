@@ -114,9 +114,31 @@ TriangleBvh::TriangleBvh(const Mesh& mesh, std::vector<uint32_t> triangles)
     build(mesh, std::move(triangles));
 }
 
-void TriangleBvh::build(const Mesh& mesh, std::vector<uint32_t> order)
+TriangleBvh::TriangleBvh(const Mesh& mesh, std::vector<uint32_t> triangles,
+                         const std::vector<uint32_t>& group_of)
+{
+    // Counting sort by group, keeping the listed order within a group.
+    uint32_t groups = 0;
+    for (uint32_t t : triangles)
+        groups = std::max(groups, group_of[t] + 1);
+    std::vector<uint32_t> begin(size_t(groups) + 1, 0);
+    for (uint32_t t : triangles)
+        ++begin[group_of[t] + 1];
+    for (uint32_t g = 0; g < groups; ++g)
+        begin[g + 1] += begin[g];
+    std::vector<uint32_t> sorted(triangles.size());
+    std::vector<uint32_t> next(begin.begin(), begin.end() - 1);
+    for (uint32_t t : triangles)
+        sorted[next[group_of[t]]++] = t;
+    build(mesh, std::move(sorted), begin);
+}
+
+void TriangleBvh::build(const Mesh& mesh, std::vector<uint32_t> order, std::vector<uint32_t> group_begin)
 {
     const size_t count = order.size();
+    if (group_begin.empty())
+        group_begin = {0, uint32_t(count)};
+    group_roots_.assign(group_begin.size() - 1, kNoRoot);
     if (count == 0)
         return;
 
@@ -129,13 +151,20 @@ void TriangleBvh::build(const Mesh& mesh, std::vector<uint32_t> order)
         centroids[t] = (boxes[t].min + boxes[t].max) * 0.5f;
     }
 
-    nodes_.reserve(2 * count / kMaxLeafSize + 1);
-    nodes_.push_back({});
+    nodes_.reserve(2 * count / kMaxLeafSize + group_roots_.size());
     struct Task
     {
         uint32_t node, begin, end, depth;
     };
-    std::vector<Task> stack{{0, 0, uint32_t(count), 0}};
+    std::vector<Task> stack;
+    // Each group is a tree of its own (the first non-empty one's root is node 0).
+    for (size_t g = 0; g < group_roots_.size(); ++g)
+        if (group_begin[g + 1] > group_begin[g])
+        {
+            group_roots_[g] = uint32_t(nodes_.size());
+            nodes_.push_back({});
+            stack.push_back({group_roots_[g], group_begin[g], group_begin[g + 1], 0});
+        }
 
     while (!stack.empty())
     {
@@ -253,11 +282,13 @@ void TriangleBvh::build(const Mesh& mesh, std::vector<uint32_t> order)
 }
 
 TriangleBvh::Closest TriangleBvh::closestPoint(const glm::vec3& p, float max_distance_sq,
-                                               TriangleFilter filter, const void* context) const
+                                               TriangleFilter filter, const void* context,
+                                               uint32_t group) const
 {
     Closest best;
     best.distance_sq = max_distance_sq;
-    if (nodes_.empty())
+    const uint32_t root = group < group_roots_.size() ? group_roots_[group] : kNoRoot;
+    if (root == kNoRoot)
         return best;
 
     struct Entry
@@ -267,7 +298,7 @@ TriangleBvh::Closest TriangleBvh::closestPoint(const glm::vec3& p, float max_dis
     };
     Entry stack[kStackSize];
     int top = 0;
-    stack[top++] = {0, boxDistanceSq(p, nodes_[0].min, nodes_[0].max)};
+    stack[top++] = {root, boxDistanceSq(p, nodes_[root].min, nodes_[root].max)};
 
     while (top > 0)
     {
@@ -319,11 +350,13 @@ namespace wavelod
 // raycast and closestPoint walk the tree the same way, written out twice on purpose: one
 // traversal template shared through lambdas measured 15-20% slower on distance_bench's queries.
 TriangleBvh::RayHit TriangleBvh::raycast(const glm::vec3& origin, const glm::vec3& direction, float t_min,
-                                         float t_max, TriangleFilter filter, const void* context) const
+                                         float t_max, TriangleFilter filter, const void* context,
+                                         uint32_t group) const
 {
     RayHit best;
     best.t = t_max;
-    if (nodes_.empty())
+    const uint32_t root = group < group_roots_.size() ? group_roots_[group] : kNoRoot;
+    if (root == kNoRoot)
         return best;
     // Slab test; a zero direction component gives +-inf, which the min/max handle.
     const glm::vec3 inv = 1.0f / direction;
@@ -342,10 +375,10 @@ TriangleBvh::RayHit TriangleBvh::raycast(const glm::vec3& origin, const glm::vec
     };
     Entry stack[kStackSize];
     int top = 0;
-    float t_root = enter(nodes_[0]);
+    float t_root = enter(nodes_[root]);
     if (t_root == std::numeric_limits<float>::infinity())
         return best;
-    stack[top++] = {0, t_root};
+    stack[top++] = {root, t_root};
     while (top > 0)
     {
         Entry entry = stack[--top];

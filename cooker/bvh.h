@@ -83,6 +83,9 @@ public:
     explicit TriangleBvh(const Mesh& mesh);
     // Over the listed triangles of `mesh` only (indices into its triangles; answers name them).
     TriangleBvh(const Mesh& mesh, std::vector<uint32_t> triangles);
+    // The same in groups (group_of: per mesh triangle), each a tree of its own: a query names the
+    // group it searches, and triangles of other groups cost it nothing, however they overlap.
+    TriangleBvh(const Mesh& mesh, std::vector<uint32_t> triangles, const std::vector<uint32_t>& group_of);
 
     struct Closest
     {
@@ -91,9 +94,11 @@ public:
         uint32_t triangle = UINT32_MAX; // index into the mesh's triangles; UINT32_MAX when none is in range
     };
 
-    // Exact closest point of the mesh to p among points closer than sqrt(max_distance_sq).
+    // Exact closest point of the mesh to p among points closer than sqrt(max_distance_sq), within
+    // `group` (0 for a tree built without groups; a group without triangles finds nothing).
     Closest closestPoint(const glm::vec3& p, float max_distance_sq = std::numeric_limits<float>::infinity(),
-                         TriangleFilter filter = nullptr, const void* context = nullptr) const;
+                         TriangleFilter filter = nullptr, const void* context = nullptr,
+                         uint32_t group = 0) const;
 
     struct RayHit
     {
@@ -103,16 +108,18 @@ public:
     };
 
     // Nearest intersection of the ray origin + t * direction, t in (t_min, t_max), with either
-    // side of any triangle (Moller-Trumbore). `direction` need not be normalised.
+    // side of any triangle (Moller-Trumbore), within `group`. `direction` need not be normalised.
     RayHit raycast(const glm::vec3& origin, const glm::vec3& direction, float t_min = 0.0f,
                    float t_max = std::numeric_limits<float>::infinity(), TriangleFilter filter = nullptr,
-                   const void* context = nullptr) const;
+                   const void* context = nullptr, uint32_t group = 0) const;
 
     bool empty() const { return triangles_.empty(); }
     size_t nodeCount() const { return nodes_.size(); }
 
 private:
-    void build(const Mesh& mesh, std::vector<uint32_t> order);
+    // Groups: order[group_begin[g], group_begin[g + 1]) is group g (empty: one group of all).
+    void build(const Mesh& mesh, std::vector<uint32_t> order, std::vector<uint32_t> group_begin = {});
+    static constexpr uint32_t kNoRoot = UINT32_MAX;
 
     struct Node
     {
@@ -132,6 +139,7 @@ private:
     std::vector<Triangle> triangles_; // leaf order
     std::vector<uint32_t> ids_;       // leaf order -> mesh triangle index
     std::vector<uint8_t> in_double_;  // leaf order: solved in double (thin, or too small or large for float)
+    std::vector<uint32_t> group_roots_; // per group, its tree's root node (kNoRoot when empty)
 };
 
 } // namespace wavelod

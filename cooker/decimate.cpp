@@ -6,6 +6,7 @@
 #include "cover_merge.h"
 #include "error.h"
 #include "huge_pages.h"
+#include "mesh_report.h"
 #include "parallel.h"
 #include "patch_gap.h"
 
@@ -1459,7 +1460,8 @@ private:
         std::vector<uint32_t> order, position; // as CoverSets
         std::vector<Bounds> leaf_bounds;       // per input triangle
         std::vector<uint32_t> kept_leaf;       // BVH triangle -> input triangle
-        std::unique_ptr<TriangleBvh> bvh;
+        std::vector<uint32_t> component;       // per input triangle: its connected component
+        std::unique_ptr<TriangleBvh> bvh;      // a tree per component (the BVH's groups)
     };
     void indexInput();
     void buildCoverSets(const std::vector<uint32_t>& alive, BaseMesh& base);
@@ -1699,7 +1701,18 @@ void Decimator::indexInput()
     for (uint32_t t = 0; t < n; ++t)
         input_index_.leaf_bounds[t] = leafBounds(t);
     dag_.startMerging(&input_index_.position, &input_index_.leaf_bounds);
-    input_index_.bvh = std::make_unique<TriangleBvh>(kept_mesh);
+    // A base triangle's cover closes over its own component: overlapping sheets (400 copies of
+    // one grid) would otherwise make every search visit every copy, and pull covers across
+    // separate parts that come close.
+    const std::vector<uint32_t> kept_component = triangleComponents(kept_mesh);
+    input_index_.component.assign(n, 0);
+    std::vector<uint32_t> kept(kept_component.size());
+    for (uint32_t i = 0; i < kept.size(); ++i)
+    {
+        kept[i] = i;
+        input_index_.component[input_index_.kept_leaf[i]] = kept_component[i];
+    }
+    input_index_.bvh = std::make_unique<TriangleBvh>(kept_mesh, std::move(kept), kept_component);
 }
 
 void Decimator::buildCoverSets(const std::vector<uint32_t>& alive, BaseMesh& base)
@@ -1736,6 +1749,8 @@ void Decimator::buildCoverSets(const std::vector<uint32_t>& alive, BaseMesh& bas
         const uint32_t node = face_data_[f].cover;
         dag_.listOf(node, gathered);
         Bounds box = dag_.boundsOf(node);
+        const uint32_t group =
+            gathered.empty() ? 0 : input_index_.component[input_index_.order[gathered.front().begin]];
 
         const glm::vec3 a = positions_[faces_[f][0]], b = positions_[faces_[f][1]],
                         c = positions_[faces_[f][2]];
@@ -1772,7 +1787,8 @@ void Decimator::buildCoverSets(const std::vector<uint32_t>& alive, BaseMesh& bas
                 if (onOwnCover(q))
                     continue;
                 ++report_.cover_searches;
-                const uint32_t leaf = kept_leaf[input_bvh.closestPoint(q).triangle];
+                const uint32_t leaf =
+                    kept_leaf[input_bvh.closestPoint(q, INFINITY, nullptr, nullptr, group).triangle];
                 const uint32_t p = input_index_.position[leaf];
                 auto it = std::upper_bound(gathered.begin(), gathered.end(), p,
                                            [](uint32_t x, const Range& r) { return x < r.end; });

@@ -180,4 +180,25 @@ MeshReport analyzeMesh(const Mesh& mesh)
     return r;
 }
 
+std::vector<uint32_t> triangleComponents(const Mesh& mesh)
+{
+    DisjointSets sets(mesh.positions.size());
+    const size_t triangles = mesh.triangleCount();
+    for (size_t t = 0; t < triangles; ++t)
+    {
+        sets.unite(mesh.indices[t * 3], mesh.indices[t * 3 + 1]);
+        sets.unite(mesh.indices[t * 3], mesh.indices[t * 3 + 2]);
+    }
+    std::vector<uint32_t> number(mesh.positions.size(), UINT32_MAX), component(triangles);
+    uint32_t count = 0;
+    for (size_t t = 0; t < triangles; ++t)
+    {
+        uint32_t& n = number[sets.find(mesh.indices[t * 3])];
+        if (n == UINT32_MAX)
+            n = count++;
+        component[t] = n;
+    }
+    return component;
+}
+
 } // namespace wavelod

@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <vector>
 
 namespace wavelod
 {
@@ -35,5 +36,9 @@ struct MeshReport
 };
 
 MeshReport analyzeMesh(const Mesh& mesh);
+
+// Per triangle, its connected component (triangles sharing a vertex are connected), numbered 0, 1,
+// ... in the order of each component's first triangle. Indices must be in range.
+std::vector<uint32_t> triangleComponents(const Mesh& mesh);
 
 } // namespace wavelod

@@ -2,6 +2,7 @@
 
 #include "bvh.h"
 #include "error.h"
+#include "mesh_report.h"
 #include "parallel.h"
 
 #include "codec.h"
@@ -116,17 +117,36 @@ RegularMesh buildRegularMesh(const Mesh& initial, const BaseMesh& base, const Re
         initial_normals[t] = len > 0.0f ? n / len : glm::vec3(0.0f);
     }
     // Over the kept triangles only: a stack of repeated triangles would make every search visit
-    // all of them (300,000 copies of one triangle took the cook past two minutes).
-    const TriangleBvh bvh(initial, base.covers.order);
+    // all of them (300,000 copies of one triangle took the cook past two minutes). And a tree per
+    // connected component, searched by the base triangles of that component only (their covers
+    // lie in it): sheets that overlap, like 400 copies of one grid, would make each search visit
+    // every copy (the cook took 72 s on 720,000 triangles, against 5.7 s on 100 copies).
+    const std::vector<uint32_t> component = triangleComponents(initial);
+    const TriangleBvh bvh(initial, base.covers.order, component);
+    std::vector<uint32_t> base_component(base.mesh.triangleCount(), 0);
+    for (size_t t = 0; t < base_component.size(); ++t)
+        if (base.covers.range_offsets[t] < base.covers.range_offsets[t + 1])
+            base_component[t] =
+                component[base.covers.order[base.covers.ranges[base.covers.range_offsets[t]].begin]];
     // The input's creases as degenerate triangles (a, b, b): a closest-point query on them is a
-    // query on the crease segments.
+    // query on the crease segments. Grouped by component as well.
     Mesh crease_segments;
     crease_segments.positions = initial.positions;
+    std::vector<uint32_t> vertex_component(initial.positions.size(), 0), crease_component;
+    for (size_t t = 0; t < component.size(); ++t)
+        for (int k = 0; k < 3; ++k)
+            vertex_component[initial.indices[t * 3 + size_t(k)]] = component[t];
     for (size_t i = 0; i + 1 < base.input_feature_edges.size(); i += 2)
+    {
         crease_segments.indices.insert(
             crease_segments.indices.end(),
             {base.input_feature_edges[i], base.input_feature_edges[i + 1], base.input_feature_edges[i + 1]});
-    const TriangleBvh crease_bvh(crease_segments);
+        crease_component.push_back(vertex_component[base.input_feature_edges[i]]);
+    }
+    std::vector<uint32_t> all_segments(crease_component.size());
+    for (size_t i = 0; i < all_segments.size(); ++i)
+        all_segments[i] = uint32_t(i);
+    const TriangleBvh crease_bvh(crease_segments, std::move(all_segments), crease_component);
     const float scale = float(computeBounds(initial).diagonal());
 
     // The connectivity is the runtime's (subdivision.h): the same edge order, the same crease flags.
@@ -172,6 +192,7 @@ RegularMesh buildRegularMesh(const Mesh& initial, const BaseMesh& base, const Re
                 const uint32_t owner_b =
                     edge.face[1] == detail::kNone ? owner_a : edge.face[1] >> owner_shift;
                 CoverFilter filter{&base.covers, &initial_normals, owner_a, owner_b, n};
+                const uint32_t group = base_component[owner_a]; // owner_b's too: they share an edge
                 // Plausible hits lie within the edge's length, and within twice the base triangles'
                 // error bound (the input is that close to the base surface) plus what quantization
                 // moved the vertices (up to half a step per axis, on the base and on every level).
@@ -185,7 +206,8 @@ RegularMesh buildRegularMesh(const Mesh& initial, const BaseMesh& base, const Re
                 {
                     // A vertex on a crease edge stays on the input's crease: the closest point of
                     // the crease segments, as a vector coefficient.
-                    TriangleBvh::Closest snap = crease_bvh.closestPoint(prediction, limit * limit);
+                    TriangleBvh::Closest snap =
+                        crease_bvh.closestPoint(prediction, limit * limit, nullptr, nullptr, group);
                     if (snap.triangle != UINT32_MAX)
                     {
                         c.kind = CoefficientKind::Vector;
@@ -196,9 +218,9 @@ RegularMesh buildRegularMesh(const Mesh& initial, const BaseMesh& base, const Re
                 if (!found && n != glm::vec3(0.0f))
                 {
                     TriangleBvh::RayHit ahead =
-                        bvh.raycast(prediction, n, 0.0f, limit, CoverFilter::accept, &filter);
+                        bvh.raycast(prediction, n, 0.0f, limit, CoverFilter::accept, &filter, group);
                     TriangleBvh::RayHit behind = bvh.raycast(prediction, -n, 0.0f, std::min(limit, ahead.t),
-                                                             CoverFilter::accept, &filter);
+                                                             CoverFilter::accept, &filter, group);
                     if (behind.triangle != UINT32_MAX && behind.t < ahead.t)
                         c.scalar = -behind.t, found = true;
                     else if (ahead.triangle != UINT32_MAX)
@@ -209,7 +231,7 @@ RegularMesh buildRegularMesh(const Mesh& initial, const BaseMesh& base, const Re
                 {
                     filter.facing = glm::vec3(0.0f);
                     TriangleBvh::Closest closest =
-                        bvh.closestPoint(prediction, INFINITY, CoverFilter::accept, &filter);
+                        bvh.closestPoint(prediction, INFINITY, CoverFilter::accept, &filter, group);
                     c.kind = CoefficientKind::Vector;
                     target = closest.triangle == UINT32_MAX ? prediction : closest.point;
                 }

@@ -108,3 +108,46 @@ TEST_CASE("bvh: the search radius limits the answer")
     CHECK(bvh.closestPoint({0.5f, 0.5f, 2}, 1.0f).triangle == UINT32_MAX);
     CHECK(bvh.closestPoint({0.5f, 0.5f, 2}, 5.0f).distance_sq == doctest::Approx(4.0f));
 }
+
+TEST_CASE("bvh: a grouped tree answers within the group asked, by closest point and by ray")
+{
+    // The bunny's triangles dealt into three groups by index: each query must agree with brute
+    // force over its own group alone, and name a triangle of it.
+    const Mesh bunny = readMesh(test::bunnyPath());
+    std::vector<uint32_t> group_of(bunny.triangleCount()), listed;
+    Mesh part[3];
+    for (auto& m : part)
+        m.positions = bunny.positions;
+    for (uint32_t t = 0; t < bunny.triangleCount(); ++t)
+    {
+        group_of[t] = t % 3;
+        if (t % 7 != 0) // and a few left out of the tree altogether
+        {
+            listed.push_back(t);
+            part[t % 3].indices.insert(part[t % 3].indices.end(), &bunny.indices[size_t(t) * 3],
+                                       &bunny.indices[size_t(t) * 3 + 3]);
+        }
+    }
+    const TriangleBvh bvh(bunny, listed, group_of);
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<float> u(-1.5f, 1.5f);
+    for (int i = 0; i < 150; ++i)
+    {
+        const glm::vec3 p(u(rng), u(rng), u(rng));
+        const uint32_t g = uint32_t(i % 3);
+        const TriangleBvh::Closest c = bvh.closestPoint(p, INFINITY, nullptr, nullptr, g);
+        REQUIRE(c.triangle < bunny.triangleCount());
+        CHECK(group_of[c.triangle] == g);
+        CHECK(c.triangle % 7 != 0);
+        CHECK(c.distance_sq == doctest::Approx(bruteForce(part[g], p)).epsilon(1e-5));
+        // A ray from p towards the bunny's centre hits what the group's own tree hits.
+        const glm::vec3 d = glm::vec3(0.0f, 0.1f, 0.0f) - p;
+        const TriangleBvh::RayHit hit = bvh.raycast(p, d, 0.0f, INFINITY, nullptr, nullptr, g);
+        const TriangleBvh::RayHit alone = TriangleBvh(part[g]).raycast(p, d);
+        CHECK(hit.t == alone.t);
+        if (hit.triangle != UINT32_MAX)
+            CHECK(group_of[hit.triangle] == g);
+    }
+    // A group that holds nothing finds nothing.
+    CHECK(bvh.closestPoint({0, 0, 0}, INFINITY, nullptr, nullptr, 7).triangle == UINT32_MAX);
+}

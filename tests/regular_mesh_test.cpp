@@ -155,3 +155,56 @@ TEST_CASE("regular mesh: the lifted variant lowers the L2 error of every truncat
         CHECK(lifted[report.levels] == regular.positions);
     }
 }
+
+TEST_CASE("regular mesh: each part is remeshed onto itself, however close another part comes")
+{
+    // Two wavy sheets, the second the first raised by far less than the base mesh's error: a
+    // search over both would find the other sheet about as often as its own.
+    constexpr int kGrid = 40;
+    constexpr float kGap = 0.002f;
+    Mesh input, sheets[2];
+    for (int s = 0; s < 2; ++s)
+    {
+        const uint32_t first = uint32_t(input.positions.size());
+        for (int i = 0; i <= kGrid; ++i)
+            for (int j = 0; j <= kGrid; ++j)
+            {
+                const float x = float(i) / kGrid, y = float(j) / kGrid;
+                input.positions.push_back(
+                    {x, y, 0.05f * std::sin(9.0f * x) * std::cos(7.0f * y) + kGap * float(s)});
+            }
+        for (int i = 0; i < kGrid; ++i)
+            for (int j = 0; j < kGrid; ++j)
+            {
+                const uint32_t a = first + uint32_t(i * (kGrid + 1) + j), b = a + kGrid + 1;
+                input.indices.insert(input.indices.end(), {a, b, b + 1, a, b + 1, a + 1});
+            }
+        sheets[s].positions = input.positions;
+        sheets[s].indices.assign(input.indices.end() - kGrid * kGrid * 6, input.indices.end());
+    }
+    const uint32_t sheet_vertices = (kGrid + 1) * (kGrid + 1);
+    DecimateOptions options;
+    options.target_triangles = 120;
+    const BaseMesh base = decimate(input, options);
+    REQUIRE(base.mesh.triangleCount() <= 130);
+    RegularMeshOptions ro;
+    ro.levels = 3;
+    const RegularMesh regular = buildRegularMesh(input, base, ro);
+    const TriangleBvh on[2] = {TriangleBvh(sheets[0]), TriangleBvh(sheets[1])};
+
+    const Mesh finest = regular.mesh(3);
+    size_t off_own = 0, checked = 0;
+    for (size_t f = 0; f < finest.triangleCount(); ++f)
+    {
+        const size_t owner = f >> 6; // the base triangle it lies in (three 1->4 splits)
+        const int sheet = base.source_vertex[base.mesh.indices[owner * 3]] < sheet_vertices ? 0 : 1;
+        for (int k = 0; k < 3; ++k)
+        {
+            const glm::vec3 p = finest.positions[finest.indices[f * 3 + size_t(k)]];
+            ++checked;
+            off_own += on[sheet].closestPoint(p).distance_sq > 1e-5f * 1e-5f;
+        }
+    }
+    INFO(off_own << " of " << checked << " corners off their own sheet");
+    CHECK(off_own == 0);
+}
