@@ -302,6 +302,7 @@ void updateDerived(Asset& asset)
     asset.errors.resize(vertices);
     detail::computeErrorBounds(asset.levels.data(), asset.levels.size(), asset.positions.data(),
                                asset.errors.data(), asset.bounds_scratch);
+    detail::markUnused(asset);
     for (uint32_t j = 1; j < asset.levels.size(); ++j)
     {
         float largest = 0.0f;

@@ -30,6 +30,10 @@ struct Asset
     detail::Vector<detail::Vec3> normals; // unit, area-weighted over the finest loaded level
     detail::Vector<uint32_t> by_error;    // non-base vertices, largest error bound first
     detail::Vector<uint8_t> vertex_level; // 0 for the base, j for the vertices level j adds
+    // 1 for a vertex the selection never takes: on a shared base edge (subdivision.h), or needing
+    // one that is; its error bound is 0 (the surface the selection can reach never has it).
+    detail::Vector<uint8_t> unused;
+    uint32_t unused_count = 0;
     // Per base triangle (patch): a sphere holding the region spheres (radius + error) of every
     // vertex of the patch, for culling whole patches against the view frustum.
     detail::Vector<detail::Vec3> patch_center;
@@ -60,6 +64,8 @@ Status fail(ErrorInfo* error, Status status, const char* format, ...);
 // Fills radius, normals, by_error and the rest from the loaded levels, within the capacity that
 // reserveLodData gave them (no allocation).
 void computeLodData(Asset& asset);
+// Marks the unused vertices and sets their error bounds to 0 (after computeErrorBounds).
+void markUnused(Asset& asset);
 void reserveLodData(Asset& asset);
 } // namespace detail
 

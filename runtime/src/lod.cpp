@@ -56,11 +56,43 @@ void reserveLodData(Asset& asset)
     asset.normals.reserve(vertices);
     asset.morph_origin.reserve(vertices);
     asset.vertex_level.reserve(vertices);
+    asset.unused.reserve(vertices);
     asset.by_error.reserve(vertices);
     asset.error_buckets.reserve(65537);
     asset.patch_center.reserve(patches);
     asset.patch_radius.reserve(patches);
     asset.face_bounds.reserve(faceBoundOffset(patches, asset.header.level_count));
+}
+
+void markUnused(Asset& asset)
+{
+    asset.unused.assign(asset.levels.back().vertex_count, 0);
+    asset.unused_count = 0;
+    for (size_t j = 1; j < asset.levels.size(); ++j)
+    {
+        const Level& coarse = asset.levels[j - 1];
+        for (size_t e = 0; e < coarse.edges.size(); ++e)
+        {
+            const Edge& edge = coarse.edges[e];
+            bool unused = edge.shared != 0;
+            // A vertex of level j >= 2 needs the edge vertices of its faces' parents.
+            if (j >= 2)
+                for (uint32_t f : edge.face)
+                    if (f != kNone)
+                        for (int k = 0; k < 3; ++k)
+                            unused =
+                                unused ||
+                                asset.unused[coarse.first_vertex +
+                                             asset.levels[j - 2].face_edges[size_t(f >> 2) * 3 + size_t(k)]];
+            if (unused)
+            {
+                const uint32_t v = coarse.vertex_count + uint32_t(e);
+                asset.unused[v] = 1;
+                asset.errors[v] = 0.0f;
+                ++asset.unused_count;
+            }
+        }
+    }
 }
 
 void computeLodData(Asset& asset)
@@ -240,12 +272,14 @@ void computeLodData(Asset& asset)
         return 65535u - (bits >> 16);
     };
     for (uint32_t v = first; v < vertices; ++v)
-        ++buckets[key(v) + 1];
+        if (!asset.unused[v])
+            ++buckets[key(v) + 1];
     for (size_t b = 1; b < buckets.size(); ++b)
         buckets[b] += buckets[b - 1];
-    asset.by_error.resize(vertices - first);
+    asset.by_error.resize(vertices - first - asset.unused_count);
     for (uint32_t v = first; v < vertices; ++v)
-        asset.by_error[buckets[key(v)]++] = v;
+        if (!asset.unused[v])
+            asset.by_error[buckets[key(v)]++] = v;
 }
 
 // The view frustum of a camera, as the view-dependent selection tests it.
@@ -896,7 +930,7 @@ LodStats selectLevel(Lod* lod, uint32_t level)
     assert(lod && "a Lod from createLod");
     const Asset& a = *lod->asset;
     level = std::min(level, loadedLevels(*lod));
-    if (level == loadedLevels(*lod) && lod->levels_seen == level)
+    if (level == loadedLevels(*lod) && lod->levels_seen == level && a.unused_count == 0)
     {
         // Everything: no closure to compute, and every patch is either unchanged or refined all
         // the way down.
@@ -922,10 +956,11 @@ LodStats selectLevel(Lod* lod, uint32_t level)
         return stats;
     }
     for (uint32_t v = a.levels[0].vertex_count; v < a.levels[level].vertex_count; ++v)
-    {
-        lod->next[v] = kActive;
-        lod->next_list.push_back(v);
-    }
+        if (!a.unused[v])
+        {
+            lod->next[v] = kActive;
+            lod->next_list.push_back(v);
+        }
     lod->has_camera = false;
     return finish(*lod);
 }

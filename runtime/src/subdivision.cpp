@@ -107,6 +107,7 @@ bool buildBaseLevel(Level& level, uint32_t vertex_count)
         {
             const uint32_t id = uint32_t(level.edges.size());
             Edge e = makeEdge(uint32_t(sides[i].key >> 32), uint32_t(sides[i].key), 0);
+            e.shared = j - i > 2 ? 1 : 0;
             for (size_t m = k; m < std::min(j, k + 2); ++m)
             {
                 attach(e, sides[m].face, sides[m].side);

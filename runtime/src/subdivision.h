@@ -12,7 +12,9 @@
 //                                   side k of child 4f+3 is the edge 2E + 3f + k (E = edges of level j).
 //
 // The base level's edges are the sorted, distinct vertex pairs; an edge with more than two faces
-// (a non-manifold input) is split into edges of at most two faces, paired in face order.
+// (a non-manifold input) is split into edges of at most two faces, paired in face order, each
+// flagged `shared`. Their vertices could not be selected without opening the sheets against each
+// other, so the LOD selection never selects them, nor what depends on them (lod.cpp).
 #pragma once
 
 #include "allocator.h"
@@ -37,7 +39,8 @@ struct Edge
     uint32_t face[2]; // kNone when absent (a boundary edge has one face)
     uint8_t side[2];  // which side of face[i] the edge is
     uint8_t crease;   // 1 on a feature edge: the prediction stays on the edge
-    uint8_t padding[5];
+    uint8_t shared;   // 1 on a base edge of a vertex pair with more than two faces (see below)
+    uint8_t padding[4];
 };
 static_assert(sizeof(Edge) == 24, "Edge is packed for the level tables");
 

@@ -110,7 +110,9 @@ bool getLevelInfo(const Asset* asset, uint32_t level, LevelInfo* info);
 const float* assetPositions(const Asset* asset); // x, y, z per vertex of the finest loaded level
 
 // Per vertex, a conservative bound of how far the surface moves when that vertex and all the
-// vertices that depend on it are left out (0 for base vertices, which are always present).
+// vertices that depend on it are left out (0 for base vertices, which are always present, and for
+// the vertices no selection takes: those on an edge of the base that three or more triangles
+// share, and those that need them; see docs/runtime.md).
 const float* vertexErrorBounds(const Asset* asset);
 
 // Unit vertex normals (x, y, z per vertex), area-weighted over the finest loaded level: one smooth
@@ -144,7 +146,9 @@ struct LodStats
     uint32_t dirty_patches;   // patches whose triangles changed (to re-emit and upload)
 };
 
-// The uniform mesh of level J (0 = base; past the finest loaded level: the finest).
+// The uniform mesh of level J (0 = base; past the finest loaded level: the finest), without the
+// vertices no selection takes (vertexErrorBounds): then its triangles are fewer than
+// levelTriangleCount's.
 LodStats selectLevel(Lod* lod, uint32_t level);
 
 // Uniform LOD: activates vertices in the order of their error bounds, largest first (with what
