@@ -299,6 +299,32 @@ TEST_CASE("asset: a flipped byte anywhere gets a distinct error, trailing bytes 
     CHECK(loadAsset(bytes.data(), bytes.size(), 0, nullptr, &error) == Status::invalid_argument);
 }
 
+TEST_CASE("asset: a bad section entry is named by the field that is off")
+{
+    const std::vector<uint8_t>& bytes = smallAsset();
+    auto messageFor = [&](auto&& edit)
+    {
+        std::vector<uint8_t> b = bytes;
+        format::SectionEntry e = sectionOf(b, 1);
+        format::Header h = headerOf(b);
+        edit(e, h);
+        std::memcpy(b.data() + sizeof(format::Header) + sizeof(e), &e, sizeof(e));
+        resealHeader(b, h);
+        Asset* asset = nullptr;
+        ErrorInfo error;
+        CHECK(loadAsset(b.data(), b.size(), 0, &asset, &error) == Status::malformed);
+        return std::string(error.message);
+    };
+    using E = format::SectionEntry;
+    using H = format::Header;
+    CHECK(messageFor([](E& e, H&) { e.kind = 7; }).find("section 1: kind 7") != std::string::npos);
+    CHECK(messageFor([](E& e, H&) { e.level = 2; }).find("section 1: names level 2") != std::string::npos);
+    CHECK(messageFor([](E& e, H&) { e.offset += 8; }).find("section 1: starts at") != std::string::npos);
+    CHECK(messageFor([](E& e, H&) { e.size = 4; }).find("section 1: 4 bytes, outside") != std::string::npos);
+    CHECK(messageFor([](E&, H& h) { h.level_count = 99; }).find("99 levels, at most") != std::string::npos);
+    CHECK(messageFor([](E&, H& h) { ++h.section_count; }).find("sections for") != std::string::npos);
+}
+
 TEST_CASE("asset: counts the bytes cannot back are refused before anything is allocated")
 {
     const std::vector<uint8_t>& bytes = smallAsset();

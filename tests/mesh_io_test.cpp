@@ -227,6 +227,15 @@ TEST_CASE("ply: refuses malformed headers and data")
                    "ply\nformat ascii 1.0\nelement vertex 1\nproperty uchar x\nproperty uchar y\n"
                    "property uchar z\nend_header\n1 2 300\n",
                    "bad value '300'");
+    // Binary lists: the file ending inside one, and a negative length.
+    const std::string binary_face =
+        "ply\nformat binary_little_endian 1.0\nelement vertex 0\nproperty float x\n"
+        "property float y\nproperty float z\nelement face 1\n"
+        "property list char int vertex_indices\nend_header\n";
+    requireRefused("shortlist.ply", binary_face + std::string("\x03\x00\x00\x00\x00", 5),
+                   "file ends inside list 'vertex_indices' of element 'face' row 0 (3 entries announced)");
+    requireRefused("negativelist.ply", binary_face + std::string("\xff", 1),
+                   "list 'vertex_indices' of element 'face' row 0 has a negative length");
 }
 
 TEST_CASE("gltf: reads strips, fans, sparse accessors and node transforms")
