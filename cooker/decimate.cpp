@@ -43,8 +43,6 @@ const char* refusalName(Refusal refusal)
         return "no_split";
     case Refusal::ErrorLimit:
         return "error_limit";
-    case Refusal::Fold:
-        return "fold";
     case Refusal::NotRemovable:
         return "not_removable";
     }
@@ -458,6 +456,8 @@ public:
                     ok = fallback.prepare(*this, VertexId{v}, refusal);
                     plan = &fallback;
                 }
+                if (ok && plan->bound_pending)
+                    ok = plan->finishBound(*this, refusal);
                 if (!ok)
                 {
                     ++report_.refused[size_t(refusal)];
@@ -1009,13 +1009,11 @@ private:
     // ---- removal ----
 
     // A proven bound of how far the new triangles stray from the fan they replace, both ways
-    // (patch_gap.h); negative when the fan or the new triangles fold. A crease vertex's fan is
-    // measured side by side: each side is an open piece closed by the new crease edge.
+    // (patch_gap.h). A crease vertex's fan is also measured side by side: each side is an open
+    // piece closed by the new crease edge.
     double removalGap(VertexId v, const Fan& fan, const Triangulation& tri) const
     {
         const int k = fan.k;
-        int ring_of_new[kMaxRing][3]; // the new triangles' corners as ring positions
-        const int triangle_count = int(tri.triangles.size());
         auto ringIndex = [&](uint32_t id)
         {
             for (int i = 0; i < k; ++i)
@@ -1023,9 +1021,15 @@ private:
                     return i;
             return -1;
         };
+        // The new triangles and diagonals as ring positions.
+        const int triangle_count = int(tri.triangles.size()), diagonal_count = int(tri.diagonals.size());
+        int new_triangles[kMaxRing][3], diagonals[kMaxRing][2];
         for (int t = 0; t < triangle_count; ++t)
             for (int c = 0; c < 3; ++c)
-                ring_of_new[t][c] = ringIndex(tri.triangles[t][c]);
+                new_triangles[t][c] = ringIndex(tri.triangles[t][c]);
+        for (int e = 0; e < diagonal_count; ++e)
+            for (int c = 0; c < 2; ++c)
+                diagonals[e][c] = ringIndex(tri.diagonals[e][c]);
 
         // The piece of ring positions first, first + 1, ... (around the ring), count of them.
         auto piece = [&](int first, int count, bool closed)
@@ -1038,6 +1042,10 @@ private:
                 local[(first + j) % k] = j;
                 chain[j] = positions_[fan.ring[(first + j) % k]];
             }
+            auto at = [&](int ring_position)
+            {
+                return ring_position >= 0 ? local[ring_position] : -1;
+            };
             std::array<uint8_t, 3> triangles[kMaxRing];
             std::array<uint8_t, 2> edges[kMaxRing];
             FanPiece fp;
@@ -1049,20 +1057,19 @@ private:
             fp.edges = edges;
             for (int t = 0; t < triangle_count; ++t)
             {
-                const int a = ring_of_new[t][0], b = ring_of_new[t][1], c = ring_of_new[t][2];
-                if (a >= 0 && b >= 0 && c >= 0 && local[a] >= 0 && local[b] >= 0 && local[c] >= 0)
-                    triangles[fp.triangle_count++] = {uint8_t(local[a]), uint8_t(local[b]),
-                                                      uint8_t(local[c])};
+                const int a = at(new_triangles[t][0]), b = at(new_triangles[t][1]),
+                          c = at(new_triangles[t][2]);
+                if (a >= 0 && b >= 0 && c >= 0)
+                    triangles[fp.triangle_count++] = {uint8_t(a), uint8_t(b), uint8_t(c)};
             }
-            for (const auto& e : tri.diagonals)
+            for (int e = 0; e < diagonal_count; ++e)
             {
-                const int a = ringIndex(e[0]), b = ringIndex(e[1]);
-                if (a < 0 || b < 0 || local[a] < 0 || local[b] < 0)
+                const int a = at(diagonals[e][0]), b = at(diagonals[e][1]);
+                if (a < 0 || b < 0)
                     continue;
-                const int la = local[a], lb = local[b];
-                if (!closed && std::min(la, lb) == 0 && std::max(la, lb) == count - 1)
+                if (!closed && std::min(a, b) == 0 && std::max(a, b) == count - 1)
                     continue; // the closing edge
-                edges[fp.edge_count++] = {uint8_t(la), uint8_t(lb)};
+                edges[fp.edge_count++] = {uint8_t(a), uint8_t(b)};
             }
             return patchGap(fp);
         };
@@ -1070,8 +1077,8 @@ private:
         const double whole = piece(0, k, fan.closed);
         if (fan.type != VertexClass::InteriorEdge)
             return whole;
-        // A crease sharp enough to fold over the fan's plane: side by side. Both are bounds, so
-        // the smaller one holds (the whole fan has no closing strip to pay).
+        // A crease sharp enough to fold over the fan's plane is better measured side by side. Both
+        // are bounds, so the smaller one holds (the whole fan has no closing strip to pay).
         const int lo = std::min(fan.line_a, fan.line_b), hi = std::max(fan.line_a, fan.line_b);
         double a, b;
         if (hi == lo + 1) // one old triangle on one side
@@ -1102,14 +1109,19 @@ private:
         Fan fan;
         Triangulation tri;
         bool feature_split = false;
-        float error = 0.0f;    // largest distance of the original vertices over the fan to the new patch
-        float bound = 0.0f;    // conservative bound of the new triangles' distance to the input
-        bool prepared = false; // the last prepare() succeeded
+        float error = 0.0f;         // largest distance of the original vertices over the fan to the new patch
+        float bound = 0.0f;         // conservative bound of the new triangles' distance to the input
+        float measured = 0.0f;      // the largest distance of the tracked points to the new patch
+        float carried = 0.0f;       // the largest bound of the fan's triangles
+        bool bound_pending = false; // `bound` is yet to be worked out (finishBound)
+        bool prepared = false;      // the last prepare() succeeded
         Refusal why_not = Refusal::NotRemovable;                   // else why not
         std::vector<std::pair<TrackedPoint, uint32_t>> assignment; // original vertex -> new triangle
         std::vector<std::array<glm::vec3, 3>> old_fan, new_patch;  // scratch
 
         bool prepare(const Decimator& d, VertexId v, Refusal& refusal);
+        // Works out `bound` for a prepared plan whose fan is as it was; false refuses the removal.
+        bool finishBound(const Decimator& d, Refusal& refusal);
         // The checks that look beyond the fan: the hole's new edges must not exist elsewhere.
         // A removal away from the fan can change their outcome without touching the fan's
         // vertices, so a kept plan is checked again before it is applied.
@@ -1598,19 +1610,8 @@ bool Decimator::Plan::prepare(const Decimator& d, VertexId v, Refusal& refusal)
         centroid_gap = std::max(centroid_gap, nearest);
     }
     centroid_gap = std::sqrt(centroid_gap);
-    // The bound's gap, proven; a fan that folds has none and stays (rare: 60 of 556,000 removals
-    // on the benchmark's bunny).
-    const double proven_gap = d.removalGap(v, fan, tri);
-    refusal = Refusal::Fold;
-    if (!(proven_gap >= 0.0))
-        return false;
-    // Rounded up: the bound must not lose to float rounding.
-    float gap = float(proven_gap);
-    if (double(gap) < proven_gap)
-        gap = std::nextafter(gap, INFINITY);
-
     new_patch.clear();
-    float carried = 0.0f;
+    carried = 0.0f;
     for (int i = 0; i < fan.face_count; ++i)
         carried = std::max(carried, d.face_data_[fan.faces[i]].error);
     for (const auto& t : tri.triangles)
@@ -1644,20 +1645,41 @@ bool Decimator::Plan::prepare(const Decimator& d, VertexId v, Refusal& refusal)
     }
     error = std::sqrt(error);
 
-    // The bound: what the fan carried plus how far the new patch can stray from it, both ways, so
-    // that every new triangle is within it of the input and the input under the fan within it of
-    // the new patch (by induction from the input's triangles, which carry 0). The key: the
-    // measured error, and the sampled gap, which orders removals better than the proven one (on
-    // fandisk at 130 triangles, Hausdorff 0.0146 against 0.0187).
+    // The key: the measured error, and the sampled gap, which orders removals better than the
+    // proven one (docs/decimation.md, "The error bound").
+    measured = error;
     const float local = std::max(std::sqrt(v_distance_sq), centroid_gap);
+    error = std::max(error, local);
+    // The bound is wanted now only to test it against max_error; else when the plan is applied
+    // (two plans in five are).
+    bound_pending = true;
+    if (!std::isfinite(d.max_error_))
+        return true;
+    if (!finishBound(d, refusal))
+        return false;
+    refusal = Refusal::ErrorLimit;
+    return double(bound) <= d.max_error_;
+}
+
+bool Decimator::Plan::finishBound(const Decimator& d, Refusal& refusal)
+{
+    // What the fan carried plus how far the new patch can stray from it, both ways (patch_gap.h),
+    // so that every new triangle is within it of the input and the input under the fan within it
+    // of the new patch (by induction from the input's triangles, which carry 0). Negative only
+    // for a malformed piece, which a fan's pieces never are: refused rather than trusted.
+    bound_pending = false;
+    const double proven_gap = d.removalGap(vertex, fan, tri);
+    refusal = Refusal::NoSplit;
+    if (!(proven_gap >= 0.0))
+        return false;
+    // Rounded up: the bound must not lose to float rounding.
+    float gap = float(proven_gap);
+    if (double(gap) < proven_gap)
+        gap = std::nextafter(gap, INFINITY);
     float sum = carried + gap;
     if (sum - gap < carried)
         sum = std::nextafter(sum, INFINITY);
-    bound = std::max(sum, error);
-    error = std::max(error, local);
-    refusal = Refusal::ErrorLimit;
-    if (double(bound) > d.max_error_)
-        return false;
+    bound = std::max(sum, measured);
     return true;
 }
 

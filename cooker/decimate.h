@@ -22,8 +22,7 @@
 //
 // Corners and complex (non-manifold) vertices are never removed; a removal is refused when it
 // would change the topology, create a non-manifold or duplicate edge or face, turn a new
-// triangle too far from the old triangle it replaces, make a sliver, or fold the surface so that
-// no bound of its distance can be proven (patch_gap.h).
+// triangle too far from the old triangle it replaces, or make a sliver.
 #pragma once
 
 #include "mesh.h"
@@ -88,10 +87,9 @@ enum class Refusal : uint8_t
     Quality,       // a new triangle is below min_triangle_quality
     NoSplit,       // no split plane divides the hole's loop cleanly
     ErrorLimit,    // the removal's error bound exceeds max_error
-    Fold,          // the old fan or the new triangles fold over every plane tried: no proven bound
     NotRemovable,  // (internal) a corner or complex vertex; never counted
 };
-constexpr size_t kRefusalCount = 7;
+constexpr size_t kRefusalCount = 6;
 const char* refusalName(Refusal refusal);
 
 enum class StopReason : uint8_t

@@ -26,28 +26,35 @@ double distanceToSegment(const glm::dvec3& p, const glm::dvec3& a, const glm::dv
     return glm::length(p - (a + d * t));
 }
 
-} // namespace
-
-double patchGap(const FanPiece& piece)
+// The coarse bound, for any piece: an old triangle (v, c_i, c_i+1) is within v's distance to its
+// chain edge of that edge, which the new triangles have; a new triangle is within its covering
+// radius (the circumradius if acute, else half its longest side) of its corners, which the old
+// triangles have.
+double coarseGap(const glm::dvec3* p, int n, const FanPiece& piece)
 {
-    const int n = piece.count;
-    const glm::dvec3 centre(piece.centre);
-    if (n < 2 || (piece.closed && n < 3) || (n > 2 && piece.triangle_count < 1))
-        return -1.0;
-    glm::dvec3 p[256];
-    if (n > 256)
-        return -1.0;
-    double scale = 0.0; // the piece's size, for the rounding allowance
-    for (int i = 0; i < n; ++i)
-    {
-        p[i] = glm::dvec3(piece.chain[i]) - centre;
-        scale = std::max(scale, glm::length(p[i]));
-    }
+    double gap = 0.0;
     const glm::dvec3 origin(0.0);
-    if (n == 2)
-        // One old triangle and no new one: the new surface is the edge between the two ends.
-        return piece.triangle_count == 0 ? distanceToSegment(origin, p[0], p[1]) * (1.0 + 1e-12) : -1.0;
+    for (int i = 0; i < (piece.closed ? n : n - 1); ++i)
+        gap = std::max(gap, distanceToSegment(origin, p[i], p[(i + 1) % n]));
+    for (int t = 0; t < piece.triangle_count; ++t)
+    {
+        const auto& tri = piece.triangles[t];
+        double side[3];
+        for (int k = 0; k < 3; ++k)
+            side[k] = glm::length(p[tri[(k + 1) % 3]] - p[tri[k]]);
+        std::sort(side, side + 3);
+        const double twice_area = glm::length(glm::cross(p[tri[1]] - p[tri[0]], p[tri[2]] - p[tri[0]]));
+        const bool acute = side[0] * side[0] + side[1] * side[1] > side[2] * side[2] && twice_area > 0.0;
+        gap = std::max(gap, acute ? side[0] * side[1] * side[2] / (2.0 * twice_area) : side[2] * 0.5);
+    }
+    return gap;
+}
 
+// The exact bound over a plane both surfaces are graphs of (see patch_gap.h); negative when they
+// are not, over the plane tried.
+double graphGap(const glm::dvec3* p, int n, const FanPiece& piece)
+{
+    const glm::dvec3 origin(0.0);
     // The plane: the old and the new triangles' vector areas together.
     const int old_count = piece.closed ? n : n - 1;
     glm::dvec3 normal(0.0);
@@ -56,8 +63,6 @@ double patchGap(const FanPiece& piece)
     for (int t = 0; t < piece.triangle_count; ++t)
     {
         const auto& tri = piece.triangles[t];
-        if (tri[0] >= n || tri[1] >= n || tri[2] >= n)
-            return -1.0;
         normal += glm::cross(p[tri[1]] - p[tri[0]], p[tri[2]] - p[tri[0]]);
     }
     const double length = glm::length(normal);
@@ -171,15 +176,51 @@ double patchGap(const FanPiece& piece)
     };
     for (int e = 0; e < piece.edge_count; ++e)
     {
-        const auto& edge = piece.edges[e];
-        if (edge[0] >= n || edge[1] >= n)
-            return -1.0;
-        crossings(edge[0], edge[1]);
+        crossings(piece.edges[e][0], piece.edges[e][1]);
     }
     if (closing_edge_inside)
         crossings(n - 1, 0);
+    return gap + strip;
+}
+
+} // namespace
+
+double patchGap(const FanPiece& piece, bool* over_plane)
+{
+    if (over_plane)
+        *over_plane = false;
+    const int n = piece.count;
+    if (n < 2 || n > 256 || (piece.closed && n < 3) || (n > 2) != (piece.triangle_count > 0))
+        return -1.0;
+    for (int t = 0; t < piece.triangle_count; ++t)
+        for (int k = 0; k < 3; ++k)
+            if (piece.triangles[t][k] >= n)
+                return -1.0;
+    for (int e = 0; e < piece.edge_count; ++e)
+        if (piece.edges[e][0] >= n || piece.edges[e][1] >= n)
+            return -1.0;
+    const glm::dvec3 centre(piece.centre);
+    glm::dvec3 p[256];
+    double scale = 0.0; // the piece's size, for the rounding allowance
+    for (int i = 0; i < n; ++i)
+    {
+        p[i] = glm::dvec3(piece.chain[i]) - centre;
+        scale = std::max(scale, glm::length(p[i]));
+    }
+    double gap;
+    if (n == 2)
+        gap = distanceToSegment(glm::dvec3(0.0), p[0], p[1]); // one old triangle, and its edge
+    else
+    {
+        // The coarse bound where the surfaces fold (over a plane it is rarely the smaller).
+        gap = graphGap(p, n, piece);
+        if (gap >= 0.0 && over_plane)
+            *over_plane = true;
+        if (gap < 0.0)
+            gap = coarseGap(p, n, piece);
+    }
     // Rounding: the arithmetic above is in double on float input.
-    return (gap + strip) * (1.0 + 1e-9) + 1e-12 * scale;
+    return gap * (1.0 + 1e-9) + 1e-12 * scale;
 }
 
 } // namespace wavelod

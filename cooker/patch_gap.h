@@ -29,14 +29,17 @@ struct FanPiece
 };
 
 // An upper bound of the two-sided Hausdorff distance between the piece's old triangles and its
-// new ones; negative when the piece is not a height field over any plane this routine tries (the
-// old or the new triangles fold over it), so that no bound can be given this way.
+// new ones (negative only for a malformed piece: indices out of range, too few vertices).
 //
 // Over a plane that both surfaces are graphs of, the vertical distance between them bounds the
 // true distance both ways, and it is linear over each cell of the two triangulations' overlay,
 // so its largest value is at an overlay vertex: the removed vertex, and the points where new
 // edges cross the old spokes. An open piece differs from its closed hull by the triangle
 // (chain[count-1], centre, chain[0]), whose distance to the closing edge or to the spokes is added.
-double patchGap(const FanPiece& piece);
+// Where the surfaces fold over the plane tried (the sum of the triangles' vector areas), a coarser
+// bound holds: each old triangle is within the centre's distance to its chain edge of that edge,
+// each new triangle within its covering radius of its corners. `over_plane` (if given) says
+// whether the first applied.
+double patchGap(const FanPiece& piece, bool* over_plane = nullptr);
 
 } // namespace wavelod

@@ -47,7 +47,7 @@ struct Case
     std::vector<std::array<uint8_t, 3>> triangles;
     std::vector<std::array<uint8_t, 2>> edges;
 
-    double gap() const
+    double gap(bool* over_plane = nullptr) const
     {
         FanPiece piece;
         piece.centre = centre;
@@ -58,7 +58,7 @@ struct Case
         piece.triangle_count = int(triangles.size());
         piece.edges = edges.data();
         piece.edge_count = int(edges.size());
-        return patchGap(piece);
+        return patchGap(piece, over_plane);
     }
 
     double measured() const
@@ -99,13 +99,15 @@ TEST_CASE("patchGap: the height of a pyramid's apex over its base, and zero when
         CHECK(c.gap() == doctest::Approx(std::fabs(height)).epsilon(1e-6));
         CHECK(c.measured() <= c.gap() + 1e-6); // the samples are float
     }
-    // A folded fan has no plane: no bound.
+    // A folded fan has no plane: the coarse bound, which still holds.
     Case folded;
     folded.centre = {0, 0, 0};
     folded.chain = {{1, 0, 0}, {0, 1, 0}, {-1, 0, 0}, {0, 1, 0.5f}};
     folded.closed = true;
     triangulateFrom(folded, 0);
-    CHECK(folded.gap() < 0.0);
+    bool over_plane = true;
+    CHECK(folded.measured() <= folded.gap(&over_plane) + 1e-6);
+    CHECK(!over_plane);
     // An open piece on a straight boundary: nothing moves; at a bent one, the corner cut off.
     Case straight;
     straight.centre = {0, 0, 0};
@@ -122,10 +124,10 @@ TEST_CASE("patchGap: never below the measured distance between random fans and t
 {
     std::mt19937 rng(20261217);
     std::uniform_real_distribution<float> unit(0.0f, 1.0f);
-    // Per kind (closed, open around less than half a turn, open around more), how many cases gave a
-    // bound, so that the test cannot pass by refusing them all.
-    int bounded[3] = {}, tried[3] = {};
-    std::vector<double> ratios[3]; // bound over measured distance
+    // Per kind (closed, open around less than half a turn, open around more), how many cases the
+    // plane's bound applied to (the others fold: the coarse bound), so that both are exercised.
+    int over[3] = {}, tried[3] = {};
+    std::vector<double> ratios[3]; // over a plane: bound over measured distance
     for (int iteration = 0; iteration < 1500; ++iteration)
     {
         const int kind = iteration % 3;
@@ -162,20 +164,22 @@ TEST_CASE("patchGap: never below the measured distance between random fans and t
         triangulateFrom(c, int(unit(rng) * float(n)) % n);
 
         ++tried[kind];
-        const double gap = c.gap();
-        if (gap < 0.0)
-            continue;
-        ++bounded[kind];
+        bool over_plane = false;
+        const double gap = c.gap(&over_plane);
         const double measured = c.measured();
-        INFO("iteration " << iteration << " kind " << kind << " n " << n);
+        INFO("iteration " << iteration << " kind " << kind << " n " << n << " over a plane " << over_plane);
         CHECK(measured <= gap * (1.0 + 1e-5) + 1e-6);
+        if (!over_plane)
+            continue;
+        ++over[kind];
         if (measured > 1e-4)
             ratios[kind].push_back(gap / measured);
     }
     for (int kind = 0; kind < 3; ++kind)
     {
-        INFO("kind " << kind << ": " << bounded[kind] << " of " << tried[kind] << " bounded");
-        CHECK(bounded[kind] * 4 >= tried[kind]);
+        INFO("kind " << kind << ": " << over[kind] << " of " << tried[kind] << " over a plane");
+        CHECK(over[kind] * 4 >= tried[kind]);
+        CHECK(over[kind] * 10 <= tried[kind] * 9);
         // And it is tight: exact up to the sampling on a typical closed fan (measured: median
         // 1.02), looser where an open piece's corner strip is estimated (1.2 and 1.5).
         std::sort(ratios[kind].begin(), ratios[kind].end());
