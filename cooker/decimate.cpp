@@ -380,7 +380,7 @@ public:
             Fan fan;
             buildFan(VertexId{v}, fan);
             ++report_.vertex_classes[size_t(fan.type)];
-            if (removable(fan.type))
+            if (removable(fan.type) && !pinned_[v])
                 queue_.set(v, estimate(VertexId{v}, fan));
         }
 
@@ -670,6 +670,7 @@ private:
     {
         const float cos_limit = float(std::cos(options_.feature_angle * M_PI / 180.0));
         std::vector<std::pair<uint32_t, uint32_t>> around; // (b, face) for the edges (a, b > a)
+        std::vector<uint32_t> on_shared_edges;             // faces of edges with three or more
         for (uint32_t a = 0; a < positions_.size(); ++a)
         {
             around.clear();
@@ -686,6 +687,9 @@ private:
                 size_t j = i;
                 while (j < around.size() && around[j].first == around[i].first)
                     ++j;
+                if (j - i > 2)
+                    for (size_t k = i; k < j; ++k)
+                        on_shared_edges.push_back(around[k].second);
                 if (j - i == 2)
                 {
                     const glm::vec3 n1 = faceNormal(around[i].second), n2 = faceNormal(around[i + 1].second);
@@ -702,6 +706,18 @@ private:
                 i = j;
             }
         }
+        // The triangles on an edge of three or more stay input triangles, and so do their
+        // neighbours: the runtime never refines them (a vertex on such an edge would open the
+        // sheets against each other), nor, at the first level, the halves of the triangles next to
+        // them. So the vertices of those triangles and their neighbours are never removed.
+        pinned_.assign(positions_.size(), 0);
+        for (uint32_t f : on_shared_edges)
+            for (uint32_t x : faces_[f])
+            {
+                pinned_[x] = 1;
+                for (const Corner* c = vertex_faces_.begin(x); c != vertex_faces_.end(x); ++c)
+                    pinned_[c->next] = pinned_[c->prev] = 1;
+            }
     }
 
     // ---- mesh state ----
@@ -937,7 +953,7 @@ private:
     // before) comes back at the current error level, to be measured soon.
     void touch(uint32_t v)
     {
-        if (removed_[v] || vertex_faces_.empty(v))
+        if (removed_[v] || vertex_faces_.empty(v) || pinned_[v])
             return;
         measured_[v] = 0;
         plans_.release(v);
@@ -1493,6 +1509,7 @@ private:
 
     VertexHeap queue_;
     std::vector<uint8_t> measured_; // the vertex's key is the measured error of its current fan
+    std::vector<uint8_t> pinned_;   // never removed: near an edge of three or more triangles
     float level_ = 0.0f;            // error of the latest removal
 };
 

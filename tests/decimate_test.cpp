@@ -646,3 +646,80 @@ TEST_CASE("decimate: takes a marching-cubes initial mesh of the bunny to 1%")
                                        << ", meshopt_simplify " << theirs.relative(theirs.hausdorff));
     CHECK(r.hausdorff <= 1.25 * theirs.hausdorff);
 }
+
+TEST_CASE("decimate: the triangles on an edge of three or more, and their neighbours, stay input triangles")
+{
+    // An icosphere with a fin on one of its edges. The runtime never refines the base triangles on
+    // such an edge, nor the halves of their neighbours next to them, so the base keeps those at
+    // the input's own resolution.
+    Mesh m = test::icosphere(3);
+    const uint32_t a = m.indices[0], b = m.indices[1];
+    const glm::vec3 tip = (m.positions[a] + m.positions[b]) * 0.5f * 1.6f;
+    m.positions.push_back(tip);
+    m.indices.insert(m.indices.end(), {a, b, uint32_t(m.positions.size() - 1)});
+    REQUIRE(analyzeMesh(m).non_manifold_edges == 1);
+    std::set<std::array<uint32_t, 3>> input_triangles;
+    for (size_t t = 0; t < m.triangleCount(); ++t)
+    {
+        std::array<uint32_t, 3> v = {m.indices[t * 3], m.indices[t * 3 + 1], m.indices[t * 3 + 2]};
+        std::sort(v.begin(), v.end());
+        input_triangles.insert(v);
+    }
+    DecimateOptions options;
+    options.target_triangles = 40;
+    options.target_ratio = 0.0;
+    const BaseMesh base = decimate(m, options);
+    CHECK(base.mesh.triangleCount() < m.triangleCount() / 4);
+    // The input triangles around the shared edge: those on it and those sharing an edge with them.
+    std::set<std::array<uint32_t, 3>> near;
+    for (size_t t = 0; t < m.triangleCount(); ++t)
+    {
+        const uint32_t* v = &m.indices[t * 3];
+        const bool on = (v[0] == a || v[1] == a || v[2] == a) && (v[0] == b || v[1] == b || v[2] == b);
+        if (on)
+            near.insert({v[0], v[1], v[2]});
+    }
+    REQUIRE(near.size() == 3);
+    size_t kept = 0;
+    for (size_t t = 0; t < base.mesh.triangleCount(); ++t)
+    {
+        std::array<uint32_t, 3> v;
+        for (int k = 0; k < 3; ++k)
+            v[size_t(k)] = base.source_vertex[base.mesh.indices[t * 3 + size_t(k)]];
+        const bool touches_edge = std::count(v.begin(), v.end(), a) + std::count(v.begin(), v.end(), b) == 2;
+        std::sort(v.begin(), v.end());
+        if (touches_edge)
+        {
+            CHECK(input_triangles.count(v) == 1);
+            ++kept;
+        }
+    }
+    CHECK(kept == 3);
+    // Their neighbours across their other edges are input triangles too.
+    size_t neighbours = 0;
+    for (size_t t = 0; t < base.mesh.triangleCount(); ++t)
+    {
+        std::array<uint32_t, 3> v;
+        for (int k = 0; k < 3; ++k)
+            v[size_t(k)] = base.source_vertex[base.mesh.indices[t * 3 + size_t(k)]];
+        const bool has_a = std::count(v.begin(), v.end(), a) == 1,
+                   has_b = std::count(v.begin(), v.end(), b) == 1;
+        if (has_a == has_b)
+            continue; // on the edge, or away from it
+        // Shares an edge with one of the three: two of its vertices are one of theirs.
+        bool adjacent = false;
+        for (const auto& n : near)
+        {
+            int shared = 0;
+            for (uint32_t x : v)
+                shared += int(std::count(n.begin(), n.end(), x));
+            adjacent = adjacent || shared == 2;
+        }
+        if (!adjacent)
+            continue;
+        std::sort(v.begin(), v.end());
+        CHECK(input_triangles.count(v) == 1);
+        ++neighbours;
+    }
+    CHECK(neighbours >= 4);
+}
