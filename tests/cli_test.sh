@@ -133,8 +133,15 @@ check "cook" 0 "$wavelod" cook "$fandisk" -o "$tmp/fandisk.wlod" --json
 contains "cook json levels" "$tmp/out" '"levels":4'
 contains "cook json per level" "$tmp/out" '"per_level":[{"level":0'
 contains "cook json seconds" "$tmp/out" '"seconds":{"base_mesh":'
+contains "cook json manifold" "$tmp/out" '"never_selected":0'
 check "cook text" 0 "$wavelod" cook "$fandisk" -o "$tmp/fandisk2.wlod"
 contains "cook summary" "$tmp/out" "bits per input vertex"
+# A non-manifold edge: what the runtime never selects is counted and said
+fin="$(dirname "$0")/data/fin_octahedron.obj"
+check "cook fin" 0 "$wavelod" cook "$fin" -o "$tmp/fin.wlod" --levels 3
+contains "cook fin note" "$tmp/out" "165 vertices lie on or need an edge that three or more base triangles share"
+check "info fin" 0 "$wavelod" info "$tmp/fin.wlod" --json
+contains "info fin count" "$tmp/out" '"never_selected":165'
 checks=$((checks + 1))
 if ! cmp -s "$tmp/fandisk.wlod" "$tmp/fandisk2.wlod"; then echo "FAIL: two cooks differ"; failures=$((failures + 1)); fi
 check "info asset" 0 "$wavelod" info "$tmp/fandisk.wlod" --json

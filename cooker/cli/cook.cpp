@@ -56,7 +56,7 @@ void describeAsset(JsonWriter& j, const Asset* asset, bool print)
         double(info.bounds_max[0] - info.bounds_min[0]) * (info.bounds_max[0] - info.bounds_min[0]) +
         double(info.bounds_max[1] - info.bounds_min[1]) * (info.bounds_max[1] - info.bounds_min[1]) +
         double(info.bounds_max[2] - info.bounds_min[2]) * (info.bounds_max[2] - info.bounds_min[2]));
-    size_t scalars = 0, coefficients = 0;
+    size_t scalars = 0, coefficients = 0, unused = 0;
     float error_bound = 0.0f;
     j.field("input_vertices", info.input_vertex_count).field("input_triangles", info.input_triangle_count);
     j.field("base_vertices", info.base_vertex_count).field("base_triangles", info.base_triangle_count);
@@ -74,13 +74,16 @@ void describeAsset(JsonWriter& j, const Asset* asset, bool print)
         scalars += l.scalar_count;
         coefficients += l.new_vertices;
         error_bound = std::max(error_bound, l.max_error_bound);
+        unused += l.unused_count;
         j.beginObject()
             .field("level", level)
             .field("triangles", l.triangle_count)
             .field("vertices", l.vertex_count);
         j.field("section_bytes", l.section_bytes).field("prefix_bytes", l.prefix_bytes);
         if (level > 0)
-            j.field("scalar_coefficients", l.scalar_count).field("max_error_bound", l.max_error_bound);
+            j.field("scalar_coefficients", l.scalar_count)
+                .field("max_error_bound", l.max_error_bound)
+                .field("never_selected", l.unused_count);
         j.endObject();
         if (print)
         {
@@ -98,6 +101,11 @@ void describeAsset(JsonWriter& j, const Asset* asset, bool print)
     const double scalar_fraction = coefficients ? double(scalars) / double(coefficients) : 1.0;
     j.field("scalar_fraction", scalar_fraction).field("max_error_bound", error_bound);
     j.field("max_error_bound_relative", diagonal > 0.0 ? error_bound / diagonal : 0.0);
+    j.field("never_selected", unused);
+    if (print && unused > 0)
+        std::printf("  %zu vertices lie on or need an edge that three or more base triangles share: the "
+                    "runtime never selects them\n",
+                    unused);
     if (print)
         std::printf("  %u input triangles -> %u base triangles, %u levels, %llu bytes (%.2f bits per input "
                     "vertex), %.1f%% scalar coefficients, error bound %.3g (%.3g%% of the diagonal)\n",

@@ -306,9 +306,14 @@ void updateDerived(Asset& asset)
     for (uint32_t j = 1; j < asset.levels.size(); ++j)
     {
         float largest = 0.0f;
+        uint32_t unused = 0;
         for (uint32_t v = asset.levels[j].first_vertex; v < asset.levels[j].vertex_count; ++v)
+        {
             largest = std::max(largest, asset.errors[v]);
+            unused += asset.unused[v];
+        }
         asset.level_info[j].max_error_bound = largest;
+        asset.level_info[j].unused_count = unused;
     }
     detail::computeLodData(asset);
 }

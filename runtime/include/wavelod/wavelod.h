@@ -102,6 +102,9 @@ struct LevelInfo
     uint32_t new_vertices;  // vertices this level adds (0 for the base)
     uint32_t scalar_count;  // of those, how many moved along their edge's normal (the rest: vectors)
     float max_error_bound;  // largest error bound of this level's new vertices
+    uint32_t unused_count;  // of its new vertices, how many no selection takes (on an edge of the
+                            // base that three or more triangles share, or needing one: 0 when
+                            // the base is manifold; see vertexErrorBounds)
 };
 
 // Statistics of a loaded level; false when `level` is not loaded.
