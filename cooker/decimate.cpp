@@ -1693,8 +1693,11 @@ bool Decimator::Plan::finishBound(const Decimator& d, Refusal& refusal)
     float gap = float(proven_gap);
     if (double(gap) < proven_gap)
         gap = std::nextafter(gap, INFINITY);
+    // Rounded down, the sum lost part of the smaller term: of the two differences below, the one
+    // that takes the larger term away is exact (Sterbenz: sum is within twice it) and shows it. A
+    // test in float would miss it (sum - gap rounds back up when gap is under half an ulp).
     float sum = carried + gap;
-    if (sum - gap < carried)
+    if (double(sum) - double(carried) < double(gap) || double(sum) - double(gap) < double(carried))
         sum = std::nextafter(sum, INFINITY);
     bound = std::max(sum, measured);
     return true;
