@@ -334,6 +334,12 @@ TEST_CASE("gltf: refuses out-of-range references with the file named")
     requireRefused("devzero.gltf",
                    R"({"asset":{"version":"2.0"},"buffers":[{"byteLength":12,"uri":"/dev/zero"}]})", "");
     requireRefused("empty.gltf", "", "");
+    requireRefused("braces.gltf", "{}", "not a glTF file: no \"asset\" object");
+    requireRefused(
+        "datauri.gltf",
+        R"({"asset":{"version":"2.0"},"buffers":[{"uri":"data:application/octet-stream;base64,@@@@",
+                   "byteLength":3}]})",
+        "data URI is not base64, or does not decode to its byteLength");
 }
 
 TEST_CASE("gltf: buffers are read from the file's folder and below, and messages stay short")

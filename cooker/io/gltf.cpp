@@ -562,6 +562,19 @@ std::string oneLine(std::string text)
     return text;
 }
 
+// The parser's words where they mislead: it calls any document under a few bytes ("{}", "[]")
+// "too short", and a data URI that is not base64, or decodes to another size than its
+// byteLength, "failed to decode".
+std::string parserMessage(const std::string& err)
+{
+    if (err.find("JSON string too short") != std::string::npos)
+        return "not a glTF file: no \"asset\" object";
+    if (err.rfind("Failed to decode 'uri'", 0) == 0 && err.find("data:") != std::string::npos)
+        return "a buffer's data URI is not base64, or does not decode to its byteLength (" + oneLine(err) +
+               ")";
+    return oneLine(err);
+}
+
 } // namespace
 
 Mesh parseGltf(std::string_view data, const std::string& path, ImportReport& report)
@@ -594,7 +607,7 @@ Mesh parseGltf(std::string_view data, const std::string& path, ImportReport& rep
     else
         ok = loader.LoadASCIIFromString(&model, &err, &warn, data.data(), unsigned(data.size()), base);
     if (!ok)
-        fail(path, err.empty() ? "not a valid glTF 2.0 file" : oneLine(err));
+        fail(path, err.empty() ? "not a valid glTF 2.0 file" : parserMessage(err));
     if (!warn.empty())
         report.warnings.push_back(path + ": " + oneLine(warn));
     if (model.asset.version.empty() || model.asset.version[0] != '2')
