@@ -474,6 +474,48 @@ TEST_CASE("lod: a NaN anywhere in the camera's matrix selects what deciding ever
     }
 }
 
+TEST_CASE("lod: a camera with an infinity or a NaN selects the same whatever came before")
+{
+    // Infinities in the clip w row turn the depth of some regions to NaN and of others to +-inf:
+    // a face bound's test and its vertices' then disagree, and a Lod with a history kept vertices
+    // a fresh one did not take (13 of 288 cameras here differed). Such a camera gives the base
+    // (unless the entry is in the clip z row, which the selection does not read).
+    Loaded& b = bunny();
+    const glm::vec3 c = center(b.asset);
+    size_t cameras = 0;
+    for (float special : {NAN, INFINITY, -INFINITY})
+        for (int i = 0; i < 16; ++i)
+        {
+            CAPTURE(special);
+            CAPTURE(i);
+            Lod *fresh = nullptr, *used = nullptr;
+            REQUIRE(createLod(b.asset, &fresh, nullptr) == Status::ok);
+            REQUIRE(createLod(b.asset, &used, nullptr) == Status::ok);
+            Camera before = cameraAt(c + glm::vec3(0.3f, 0.2f, 1.5f), c, 1.0f),
+                   broken = cameraAt(c + glm::vec3(0.2f, 0.1f, 1.2f), c, 1.0f);
+            before.hysteresis = broken.hysteresis = 1.0f;
+            selectByView(used, before);
+            broken.view_projection[i] = special;
+            const LodStats f = selectByView(fresh, broken), u = selectByView(used, broken);
+            CHECK(f.triangles == u.triangles);
+            CHECK(triangles(b.asset, fresh) == triangles(b.asset, used));
+            if (i % 4 == 2) // the clip z row: the selection does not read it
+                CHECK(f.triangles > levelTriangleCount(b.asset, 0));
+            else
+                CHECK(f.triangles == levelTriangleCount(b.asset, 0));
+            destroyLod(fresh);
+            destroyLod(used);
+            ++cameras;
+        }
+    // A tolerance of 0 is a number: everything in view is refined.
+    Lod* lod = nullptr;
+    REQUIRE(createLod(b.asset, &lod, nullptr) == Status::ok);
+    const LodStats all = selectByView(lod, cameraAt(c + glm::vec3(0.0f, 0.0f, 3.0f), c, 0.0f));
+    CHECK(all.triangles > 4 * levelTriangleCount(b.asset, 0));
+    destroyLod(lod);
+    MESSAGE(cameras << " broken cameras");
+}
+
 TEST_CASE("lod: a camera that is not a number leaves a consistent mesh, and the next camera recovers")
 {
     Loaded& b = bunny();

@@ -1172,6 +1172,14 @@ LodStats selectByView(Lod* lod, const Camera& camera)
     // Motion is measured only between cameras whose planes and depth unit are numbers: the bounds'
     // maxima would drop a NaN (std::max keeps its other argument) and keep stale decisions.
     const bool unit_usable = std::isfinite(test.depth_unit) && test.depth_unit > 0.0f && isFinite(test.f);
+    if (!isFinite(test.f) || !std::isfinite(test.depth_unit))
+    {
+        // A camera that is not a number, or whose matrix or viewport overflows the tests, has no
+        // frustum to test against: the base mesh, whatever came before. (With infinities, a face
+        // bound's test and its vertices' tests no longer nest, so what was active before would
+        // decide what is active now.)
+        return selectLevel(lod, 0);
+    }
     const bool same_thresholds =
         lod->has_camera && lod->levels_seen == levels && unit_usable &&
         stay / camera.tolerance == stayThreshold(lod->camera) / lod->camera.tolerance &&
