@@ -248,7 +248,9 @@ std::vector<uint8_t> cookAsset(const Mesh& input, const CookOptions& options, Co
         header.input_vertex_count = uint32_t(std::min<size_t>(input.vertexCount(), UINT32_MAX));
         header.input_triangle_count = uint32_t(std::min<size_t>(input.triangleCount(), UINT32_MAX));
         header.position_bits = position_bits;
-        header.flags = regular_options.prediction == Prediction::Butterfly ? format::kFlagButterfly : 0u;
+        header.flags = 0;
+        if (regular_options.prediction == Prediction::Butterfly)
+            header.flags |= format::kFlagButterfly | (regular_options.curves ? format::kFlagCurves : 0u);
 
         std::vector<format::SectionEntry> table(levels + 1);
         uint64_t offset = sizeof(format::Header) + table.size() * sizeof(format::SectionEntry);

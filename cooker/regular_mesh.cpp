@@ -83,6 +83,7 @@ RegularMesh buildRegularMesh(const Mesh& initial, const BaseMesh& base, const Re
     regular.positions = base.mesh.positions;
     regular.base_indices = base.mesh.indices;
     const bool butterfly = options.prediction == Prediction::Butterfly;
+    const bool curves = butterfly && options.curves;
     const float step = options.coefficient_step;
 
     // Each level multiplies the triangles by 4; the finest level stays under max_triangles.
@@ -167,6 +168,10 @@ RegularMesh buildRegularMesh(const Mesh& initial, const BaseMesh& base, const Re
     for (int level = 0; level < levels; ++level)
     {
         const detail::Level& coarse = regular.topology[size_t(level)];
+        detail::Vector<uint32_t> curve_neighbours;
+        if (curves)
+            detail::findCurveNeighbours(coarse, curve_neighbours);
+        const uint32_t* curve_table = curves ? curve_neighbours.data() : nullptr;
         RegularLevel next;
         const size_t count = coarse.edges.size();
         next.edges.resize(count);
@@ -184,7 +189,7 @@ RegularMesh buildRegularMesh(const Mesh& initial, const BaseMesh& base, const Re
                 const detail::Edge& edge = coarse.edges[i];
                 next.edges[i] = {std::min(edge.a, edge.b), std::max(edge.a, edge.b)};
                 const glm::vec3 pa = regular.positions[edge.a], pb = regular.positions[edge.b];
-                const detail::Vec3 pr = detail::predictVertex(coarse, p, uint32_t(i), butterfly);
+                const detail::Vec3 pr = detail::predictVertex(coarse, p, uint32_t(i), butterfly, curve_table);
                 const detail::Vec3 nr = detail::edgeNormal(coarse, p, uint32_t(i));
                 const glm::vec3 prediction(pr.x, pr.y, pr.z), n(nr.x, nr.y, nr.z);
                 next.normals[i] = n;
@@ -205,9 +210,11 @@ RegularMesh buildRegularMesh(const Mesh& initial, const BaseMesh& base, const Re
                 if (edge.crease)
                 {
                     // A vertex on a crease edge stays on the input's crease: the closest point of
-                    // the crease segments, as a vector coefficient.
+                    // the crease segments, as a vector coefficient. The curve's rule may place the
+                    // prediction off the edge (past a sharp turn of the crease): as far again.
+                    const float reach = limit + glm::length(prediction - (pa + pb) * 0.5f);
                     TriangleBvh::Closest snap =
-                        crease_bvh.closestPoint(prediction, limit * limit, nullptr, nullptr, group);
+                        crease_bvh.closestPoint(prediction, reach * reach, nullptr, nullptr, group);
                     if (snap.triangle != UINT32_MAX)
                     {
                         c.kind = CoefficientKind::Vector;

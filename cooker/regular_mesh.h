@@ -26,19 +26,23 @@ namespace wavelod
 {
 
 // The averaging step. The butterfly stencil is the default because it measurably lowers the
-// coefficient energy (the sum of squared displacements): by 32 % on the bunny, 12 % on fandisk and
-// 25 % on the bunny's marching-cubes reconstruction, with a lower RMS distance at every level
-// (tests/regular_mesh_test.cpp checks the first two).
+// coefficient energy (the sum of squared displacements): by 30 % on the bunny and 38 % on fandisk,
+// where the crease curves' rule does most of it, with a lower RMS distance at the finest level
+// (tests/regular_mesh_test.cpp checks both).
 enum class Prediction : uint8_t
 {
     Midpoint,  // the edge's midpoint: all the weight on the edge
     Butterfly, // the 8-point butterfly stencil (Dyn, Levin, Gregory 1990), weights 1/2, 1/8, -1/16;
-               // the midpoint on boundaries and where the stencil would reach across a crease
+               // the midpoint where it would reach across a crease; creases and boundaries follow
+               // their curve (RegularMeshOptions::curves)
 };
 
 struct RegularMeshOptions
 {
     Prediction prediction = Prediction::Butterfly;
+    // With the butterfly: crease and boundary edges take the four-point rule along their curve
+    // (detail::predictVertex, the format's kFlagCurves) rather than their midpoint.
+    bool curves = true;
     int levels = 0; // 0: the first level whose triangle count reaches the initial mesh's
     size_t max_triangles = size_t(1) << 24; // a cap on the finest level (memory)
     // A hit farther from the prediction than this many times the edge's length is implausible;

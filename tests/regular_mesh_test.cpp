@@ -14,6 +14,8 @@
 
 #include <glm/geometric.hpp>
 
+#include <cmath>
+
 using namespace wavelod;
 
 namespace
@@ -123,6 +125,78 @@ TEST_CASE("regular mesh: the butterfly stencil lowers the coefficient energy")
         DistanceReport dm = compareMeshes(input, rm.mesh(m.levels), {200000});
         DistanceReport db = compareMeshes(input, rb.mesh(b.levels), {200000});
         CHECK(db.rms <= dm.rms);
+    }
+}
+
+namespace
+{
+
+// A flat disc: vertex 0 at the centre, 1..n on the unit circle, faces (0, i, i + 1). Its rim is a
+// boundary curve; `crease_spoke` also makes the spoke (0, 1) a crease (vertex 1 a corner).
+detail::Level disc(int n, std::vector<detail::Vec3>& positions, bool crease_spoke)
+{
+    positions.assign(1, detail::Vec3{0.0f, 0.0f, 0.0f});
+    detail::Level level;
+    for (int i = 0; i < n; ++i)
+    {
+        const double angle = 2.0 * M_PI * i / n;
+        positions.push_back({float(std::cos(angle)), float(std::sin(angle)), 0.0f});
+        const uint32_t face[3] = {0u, uint32_t(1 + i), uint32_t(1 + (i + 1) % n)};
+        level.faces.insert(level.faces.end(), face, face + 3);
+    }
+    REQUIRE(detail::buildBaseLevel(level, uint32_t(n + 1)));
+    for (detail::Edge& e : level.edges)
+        e.crease = crease_spoke && std::min(e.a, e.b) == 0 && std::max(e.a, e.b) == 1 ? 1 : 0;
+    return level;
+}
+
+float radiusOf(const detail::Vec3& p)
+{
+    return std::sqrt(p.x * p.x + p.y * p.y + p.z * p.z);
+}
+
+} // namespace
+
+TEST_CASE("regular mesh: crease and boundary curves are predicted along the curve")
+{
+    // A circle in 12 edges: the midpoints are 3.4 % inside it, the four-point rule 0.17 %.
+    std::vector<detail::Vec3> p;
+    detail::Level level = disc(12, p, false);
+    detail::Vector<uint32_t> neighbours;
+    detail::findCurveNeighbours(level, neighbours);
+    CHECK(neighbours[0] == detail::kNone); // the centre: no curve edge
+    int rim = 0;
+    for (uint32_t e = 0; e < level.edges.size(); ++e)
+    {
+        if (level.edges[e].face[1] != detail::kNone)
+            continue; // a spoke
+        ++rim;
+        const float mid = radiusOf(detail::predictVertex(level, p.data(), e, true));
+        const float curve = radiusOf(detail::predictVertex(level, p.data(), e, true, neighbours.data()));
+        CHECK(std::fabs(1.0f - mid) == doctest::Approx(0.0341).epsilon(0.01));
+        CHECK(std::fabs(1.0f - curve) == doctest::Approx(0.00173).epsilon(0.02));
+    }
+    CHECK(rim == 12);
+
+    // The spoke (0, 1) made a crease: vertex 1 has three curve edges (a corner), vertex 0 one (an
+    // end). The rim edges at vertex 1 take the quadratic through the corner and the next two
+    // vertices (0.17 % inside the circle); the spoke, with neither end continuing, its midpoint.
+    level = disc(12, p, true);
+    detail::findCurveNeighbours(level, neighbours);
+    CHECK(neighbours[2] == detail::kNone);
+    CHECK(neighbours[3] == detail::kNone);
+    CHECK(neighbours[0] == detail::kNone);
+    for (uint32_t e = 0; e < level.edges.size(); ++e)
+    {
+        const detail::Edge& edge = level.edges[e];
+        const detail::Vec3 curve = detail::predictVertex(level, p.data(), e, true, neighbours.data());
+        if (edge.crease)
+        {
+            CHECK(curve.x == 0.5f);
+            CHECK(curve.y == 0.0f);
+        }
+        else if (edge.face[1] == detail::kNone && (edge.a == 1 || edge.b == 1))
+            CHECK(std::fabs(1.0f - radiusOf(curve)) == doctest::Approx(0.00168).epsilon(0.02));
     }
 }
 

@@ -131,7 +131,7 @@ Status readTable(const uint8_t* data, size_t size, format::Header& header,
         if (!finite(header.bounds_min[k] +
                     float((uint32_t(1) << header.position_bits) - 1) * header.position_step))
             return fail(error, Status::malformed, "the base position grid reaches past the float range");
-    if ((header.flags & ~uint32_t(kFlagButterfly)) != 0)
+    if ((header.flags & ~uint32_t(kFlagButterfly | kFlagCurves)) != 0)
         return fail(error, Status::malformed, "unknown flags 0x%x", header.flags);
 
     const uint64_t table_end = sizeof(Header) + uint64_t(header.section_count) * sizeof(SectionEntry);
@@ -265,6 +265,10 @@ Status decodeLevelSection(Asset& asset, const uint8_t* data, uint32_t j, ErrorIn
     detail::Level fine;
     detail::subdivideLevel(coarse, fine, j < h.level_count);
     const bool butterfly = (h.flags & format::kFlagButterfly) != 0;
+    detail::Vector<uint32_t> curve_neighbours;
+    if (h.flags & format::kFlagCurves)
+        detail::findCurveNeighbours(coarse, curve_neighbours);
+    const uint32_t* curves = curve_neighbours.empty() ? nullptr : curve_neighbours.data();
     asset.positions.resize(fine.vertex_count);
     const Vec3* p = asset.positions.data();
     LevelInfo info{};
@@ -275,7 +279,7 @@ Status decodeLevelSection(Asset& asset, const uint8_t* data, uint32_t j, ErrorIn
     info.new_vertices = uint32_t(count);
     for (size_t e = 0; e < count; ++e)
     {
-        const Vec3 prediction = detail::predictVertex(coarse, p, uint32_t(e), butterfly);
+        const Vec3 prediction = detail::predictVertex(coarse, p, uint32_t(e), butterfly, curves);
         const detail::QuantizedCoefficient& c = coefficients[e];
         asset.positions[coarse.vertex_count + e] =
             c.vector ? detail::applyVector(prediction, c.q, h.coefficient_step)

@@ -176,11 +176,82 @@ void subdivideLevel(const Level& coarse, Level& fine, bool with_edges)
     }
 }
 
-Vec3 predictVertex(const Level& level, const Vec3* p, uint32_t edge, bool butterfly)
+namespace
+{
+
+bool isCurve(const Edge& e)
+{
+    return (e.crease || e.face[1] == kNone) && !e.shared;
+}
+
+// Vertex x's neighbour along its curve other than y, or kNone.
+uint32_t beyond(const uint32_t* neighbours, uint32_t x, uint32_t y)
+{
+    const uint32_t n0 = neighbours[size_t(x) * 2], n1 = neighbours[size_t(x) * 2 + 1];
+    if (n0 == kNone || n1 == kNone)
+        return kNone;
+    return n0 == y ? n1 : n1 == y ? n0 : kNone;
+}
+
+} // namespace
+
+void findCurveNeighbours(const Level& level, Vector<uint32_t>& neighbours)
+{
+    // A third curve edge at a vertex makes it a corner: both entries kCorner, then kNone.
+    constexpr uint32_t kCorner = kNone - 1;
+    neighbours.assign(size_t(level.vertex_count) * 2, kNone);
+    for (const Edge& e : level.edges)
+    {
+        if (!isCurve(e))
+            continue;
+        const uint32_t ends[2] = {e.a, e.b};
+        for (int k = 0; k < 2; ++k)
+        {
+            uint32_t* slot = &neighbours[size_t(ends[k]) * 2];
+            const uint32_t other = ends[1 - k];
+            if (slot[0] == kNone)
+                slot[0] = other;
+            else if (slot[1] == kNone && slot[0] != kCorner)
+                slot[1] = other;
+            else
+                slot[0] = slot[1] = kCorner;
+        }
+    }
+    for (uint32_t& n : neighbours)
+        if (n == kCorner)
+            n = kNone;
+    for (size_t v = 0; v < level.vertex_count; ++v)
+        if (neighbours[v * 2 + 1] == kNone)
+            neighbours[v * 2] = kNone; // one curve edge: the end of a curve
+}
+
+Vec3 predictVertex(const Level& level, const Vec3* p, uint32_t edge, bool butterfly,
+                   const uint32_t* curve_neighbours)
 {
     const Edge& e = level.edges[edge];
     const Vec3 a = p[e.a], b = p[e.b];
     const Vec3 mid{(a.x + b.x) * 0.5f, (a.y + b.y) * 0.5f, (a.z + b.z) * 0.5f};
+    if (curve_neighbours && isCurve(e))
+    {
+        // The curve's four-point rule; at an end of the curve (a corner, or where it stops), the
+        // quadratic through the end, the other end and the vertex beyond it: 3/8, 3/4, -1/8.
+        const uint32_t before = beyond(curve_neighbours, e.a, e.b),
+                       after = beyond(curve_neighbours, e.b, e.a);
+        if (before != kNone && after != kNone)
+        {
+            const Vec3 c = p[before], d = p[after];
+            return {mid.x + (mid.x - (c.x + d.x) * 0.5f) * 0.125f,
+                    mid.y + (mid.y - (c.y + d.y) * 0.5f) * 0.125f,
+                    mid.z + (mid.z - (c.z + d.z) * 0.5f) * 0.125f};
+        }
+        if (before == kNone && after == kNone)
+            return mid;
+        const Vec3 end = after != kNone ? a : b, next = after != kNone ? b : a;
+        const Vec3 far = p[after != kNone ? after : before];
+        return {(end.x * 0.375f + next.x * 0.75f) - far.x * 0.125f,
+                (end.y * 0.375f + next.y * 0.75f) - far.y * 0.125f,
+                (end.z * 0.375f + next.z * 0.75f) - far.z * 0.125f};
+    }
     if (!butterfly || e.crease || e.face[1] == kNone)
         return mid;
     const uint32_t f0 = e.face[0], f1 = e.face[1];

@@ -62,9 +62,21 @@ bool buildBaseLevel(Level& level, uint32_t vertex_count);
 // The next level's faces, face edges and (unless `last`) edges, by the rule above.
 void subdivideLevel(const Level& coarse, Level& fine, bool with_edges);
 
+// Per vertex of `level`, its two neighbours along the curves of crease and boundary edges (not
+// `shared` ones) through it, for the four-point rule of predictVertex: 2 * vertex_count entries,
+// both kNone unless exactly two curve edges meet at the vertex (an end or a corner of a curve
+// has none). Needs the level's edges.
+void findCurveNeighbours(const Level& level, Vector<uint32_t>& neighbours);
+
 // The averaging step for edge e of `level`: the butterfly stencil (8 points, 1/2, 1/8, -1/16) where
-// its whole stencil exists and no crease is near, otherwise the edge's midpoint.
-Vec3 predictVertex(const Level& level, const Vec3* positions, uint32_t edge, bool butterfly);
+// its whole stencil exists and no crease is near, otherwise the edge's midpoint. With
+// `curve_neighbours` (findCurveNeighbours, the format's kFlagCurves), a crease or boundary edge
+// (a, b) whose ends both continue along their curve, to a' before a and b' after b, takes the
+// four-point rule of the curve instead (Dyn, Levin, Gregory 1987; the butterfly's rule on its
+// boundaries): 9/16 (a + b) - 1/16 (a' + b'); with only b' (a ends the curve, or is a corner),
+// the quadratic through a, b and b': 3/8 a + 3/4 b - 1/8 b'; with neither, the midpoint.
+Vec3 predictVertex(const Level& level, const Vec3* positions, uint32_t edge, bool butterfly,
+                   const uint32_t* curve_neighbours = nullptr);
 
 // The direction of edge e's scalar coefficients: the normalized sum of its faces' unit normals;
 // zero when both faces are degenerate.

@@ -41,6 +41,7 @@ enum SectionKind : uint32_t
 enum HeaderFlags : uint32_t
 {
     kFlagButterfly = 1u << 0, // new vertices are predicted by the butterfly stencil (else the midpoint)
+    kFlagCurves = 1u << 1,    // crease and boundary edges by the four-point rule along their curve
 };
 
 struct Header
