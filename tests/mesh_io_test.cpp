@@ -390,6 +390,91 @@ TEST_CASE("gltf: a GLB container of another version is refused")
     }
 }
 
+TEST_CASE("gltf: a GLB whose chunks run past its end is refused before the parser reads past it")
+{
+    // The parser's own test of the BIN chunk leaves out the chunk's 8-byte header: a BIN length that
+    // reaches the end of the file from the chunk's header passed it, and it read 8 bytes too many
+    // (AddressSanitizer, found by a fuzz).
+    const std::string path = tempDir() + "/chunks.glb";
+    writeMesh(path, test::cube());
+    const std::string good = readFile(path);
+    CHECK_NOTHROW(readMesh(path));
+    auto u32 = [](const std::string& b, size_t at)
+    {
+        uint32_t x;
+        std::memcpy(&x, b.data() + at, 4);
+        return x;
+    };
+    auto set = [](std::string& b, size_t at, uint32_t x)
+    {
+        std::memcpy(&b[at], &x, 4);
+    };
+    const uint32_t json_end = 20 + u32(good, 12);
+    REQUIRE(json_end + 8 < good.size());
+
+    std::string bytes = good;
+    set(bytes, json_end, u32(good, json_end) + 8); // the BIN chunk reaches the end from its header
+    requireRefused("bin.glb", bytes, "second chunk of");
+    bytes = good;
+    set(bytes, 12, uint32_t(good.size()));
+    requireRefused("json.glb", bytes, "JSON chunk of");
+    bytes = good;
+    set(bytes, 8, uint32_t(good.size() + 1));
+    requireRefused("length.glb", bytes, "the file has " + std::to_string(good.size()));
+    requireRefused("short.glb", good.substr(0, 19), "truncated");
+    bytes = good;
+    bytes[16] = 'X';
+    requireRefused("type.glb", bytes, "first chunk is not JSON");
+}
+
+TEST_CASE("gltf: JSON nested thousands of levels deep is refused, not a stack overflow")
+{
+    // The parser converts "extras" recursively: 20,000 nested arrays in 40 KB overflowed the stack.
+    const std::string deep = std::string(20000, '[') + std::string(20000, ']');
+    requireRefused("deep.gltf", R"({"asset":{"version":"2.0"},"extras":)" + deep + "}",
+                   "JSON nested deeper than 512 levels");
+    // Brackets inside strings are text, escaped quotes included.
+    const std::string text = R"({"asset":{"version":"2.0","generator":"\"[)" + std::string(5000, '[') +
+                             R"("},"scenes":[],"extras":[[[1]]]})";
+    try
+    {
+        readMesh(writeTemp("brackets.gltf", text)); // a file without meshes: refused or empty
+    }
+    catch (const Error& e)
+    {
+        CHECK(std::string(e.what()).find("nested deeper") == std::string::npos);
+    }
+}
+
+TEST_CASE("gltf: a node named again and again is read once, with one warning")
+{
+    // 100,000 references to one child (and one back to the root) used to queue a matrix each and
+    // warn 100,000 times: 25 MB of messages from a 400 KB file.
+    std::string children;
+    for (int i = 0; i < 100000; ++i)
+        children += "1,";
+    const std::string json = R"({"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0]}],
+      "nodes":[{"children":[)" +
+                             children + R"(0]},{"mesh":0}],
+      "buffers":[{"byteLength":36,"uri":"data:application/octet-stream;base64,)" +
+                             std::string(48, 'A') + R"("}],
+      "bufferViews":[{"buffer":0,"byteLength":36}],
+      "accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3"}],
+      "meshes":[{"primitives":[{"attributes":{"POSITION":0}}]}]})";
+    ImportReport report;
+    const Mesh m = parse("children.gltf", json, &report);
+    CHECK(report.primitives == 1);
+    CHECK(m.positions.size() <= 3);
+    size_t node_warnings = 0;
+    for (const std::string& w : report.warnings)
+        if (w.find("a node already read") != std::string::npos)
+        {
+            ++node_warnings;
+            CHECK(w.find("100000 references reach") != std::string::npos);
+        }
+    CHECK(node_warnings == 1);
+}
+
 TEST_CASE("gltf: zeros without data are capped over the whole file, however often an accessor is named")
 {
     // An accessor without a buffer view is zeros but for its sparse values: a few hundred bytes can

@@ -263,34 +263,43 @@ private:
     void visitNode(int index, const glm::dmat4& parent, Mesh& mesh)
     {
         // Iterative depth-first walk: a hostile file may nest nodes deeper than the stack allows.
+        // A node is marked when it is queued, so that a list naming one child 100,000 times queues
+        // it once (each queued item holds a matrix) and costs one warning.
         struct Item
         {
             int node;
             glm::dmat4 parent;
         };
-        std::vector<Item> stack{{index, parent}};
+        size_t repeats = 0;
+        auto queue = [&](std::vector<Item>& stack, int node, const glm::dmat4& transform)
+        {
+            if (node < 0 || size_t(node) >= model_.nodes.size())
+                error("reference to node " + std::to_string(node) + " of " +
+                      std::to_string(model_.nodes.size()));
+            if (visited_[size_t(node)])
+            {
+                ++repeats;
+                return;
+            }
+            visited_[size_t(node)] = true;
+            stack.push_back({node, transform});
+        };
+        std::vector<Item> stack;
+        queue(stack, index, parent);
         while (!stack.empty())
         {
-            Item item = stack.back();
+            const Item item = stack.back();
             stack.pop_back();
-            if (item.node < 0 || size_t(item.node) >= model_.nodes.size())
-                error("reference to node " + std::to_string(item.node) + " of " +
-                      std::to_string(model_.nodes.size()));
-            if (visited_[size_t(item.node)])
-            {
-                warn("node " + std::to_string(item.node) +
-                     " is reachable more than once (a node may have one parent); "
-                     "read once");
-                continue;
-            }
-            visited_[size_t(item.node)] = true;
             const tinygltf::Node& node = model_.nodes[size_t(item.node)];
-            glm::dmat4 world = item.parent * localTransform(node, item.node);
+            const glm::dmat4 world = item.parent * localTransform(node, item.node);
             if (node.mesh >= 0)
                 appendMesh(node.mesh, world, mesh);
             for (auto it = node.children.rbegin(); it != node.children.rend(); ++it)
-                stack.push_back({*it, world});
+                queue(stack, *it, world);
         }
+        if (repeats > 0)
+            warn(std::to_string(repeats) + (repeats == 1 ? " reference reaches" : " references reach") +
+                 " a node already read (a node may have one parent); each node is read once");
     }
 
     // Checked byte range of a buffer view.
@@ -575,6 +584,78 @@ std::string parserMessage(const std::string& err)
     return oneLine(err);
 }
 
+// JSON nested deeper than this is refused before the parser sees it: the parser's conversion of
+// "extras" and "extensions" recurses once per level and overflowed the stack at 20,000 levels of
+// arrays in a 40 KB file. Real glTF files nest a few levels deep.
+constexpr int kMaxJsonDepth = 512;
+
+// The deepest nesting of arrays and objects in `json`, outside strings (stops counting past limit).
+int jsonDepth(std::string_view json, int limit)
+{
+    int depth = 0, deepest = 0;
+    bool in_string = false;
+    for (size_t i = 0; i < json.size() && deepest <= limit; ++i)
+    {
+        const char c = json[i];
+        if (in_string)
+        {
+            if (c == '\\')
+                ++i; // the escaped character
+            else if (c == '"')
+                in_string = false;
+        }
+        else if (c == '"')
+            in_string = true;
+        else if (c == '[' || c == '{')
+            deepest = std::max(deepest, ++depth);
+        else if ((c == ']' || c == '}') && depth > 0)
+            --depth;
+    }
+    return deepest;
+}
+
+uint32_t readU32(std::string_view data, size_t offset)
+{
+    uint32_t x;
+    std::memcpy(&x, data.data() + offset, 4); // little-endian, as the file
+    return x;
+}
+
+// The GLB container's layout (glTF 2.0, "Binary glTF Layout"): a 12-byte header, the JSON chunk,
+// then an optional BIN chunk, each chunk an 8-byte header (length, type) and its bytes. Checked
+// here because the parser's own test of the BIN chunk forgets that chunk's header, and then reads
+// up to 8 bytes past the end of the file. Returns the JSON chunk.
+std::string_view glbJson(std::string_view data, const std::string& path)
+{
+    if (data.size() < 20)
+        fail(path, "GLB file of " + std::to_string(data.size()) +
+                       " bytes is truncated (a header and a chunk need 20)");
+    const uint32_t version = readU32(data, 4), length = readU32(data, 8);
+    if (version != 2)
+        fail(path, "GLB container version " + std::to_string(version) + " is not supported (only 2)");
+    if (length > data.size())
+        fail(path, "GLB header says " + std::to_string(length) + " bytes, the file has " +
+                       std::to_string(data.size()));
+    const uint64_t json_length = readU32(data, 12);
+    if (readU32(data, 16) != 0x4E4F534Au) // "JSON"
+        fail(path, "GLB's first chunk is not JSON");
+    const uint64_t json_end = 20 + json_length;
+    if (json_end > length)
+        fail(path,
+             "GLB's JSON chunk of " + std::to_string(json_length) + " bytes runs past the container's end");
+    if (json_end < length)
+    {
+        if (json_end + 8 > length)
+            fail(path, "GLB has " + std::to_string(length - json_end) +
+                           " bytes after its JSON chunk, too few for a chunk");
+        const uint64_t bin_length = readU32(data, size_t(json_end));
+        if (json_end + 8 + bin_length > length)
+            fail(path, "GLB's second chunk of " + std::to_string(bin_length) +
+                           " bytes runs past the container's end");
+    }
+    return data.substr(20, size_t(json_length));
+}
+
 } // namespace
 
 Mesh parseGltf(std::string_view data, const std::string& path, ImportReport& report)
@@ -593,13 +674,8 @@ Mesh parseGltf(std::string_view data, const std::string& path, ImportReport& rep
     std::string err, warn;
     bool ok;
     const bool binary = data.size() >= 4 && std::memcmp(data.data(), "glTF", 4) == 0;
-    if (binary && data.size() >= 8)
-    {
-        uint32_t version;
-        std::memcpy(&version, data.data() + 4, 4); // little-endian, as the file
-        if (version != 2)
-            fail(path, "GLB container version " + std::to_string(version) + " is not supported (only 2)");
-    }
+    if (jsonDepth(binary ? glbJson(data, path) : data, kMaxJsonDepth) > kMaxJsonDepth)
+        fail(path, "JSON nested deeper than " + std::to_string(kMaxJsonDepth) + " levels");
     if (binary)
         ok = loader.LoadBinaryFromMemory(&model, &err, &warn,
                                          reinterpret_cast<const unsigned char*>(data.data()),
