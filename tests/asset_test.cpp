@@ -477,6 +477,31 @@ void countingFree(void* p)
 }
 } // namespace
 
+TEST_CASE("asset: a base section that declares far more than it holds allocates what it decodes")
+{
+    // The counts are within the format's 1,024 items per byte, but the stream holds 40 triangles:
+    // decoding used to zero-fill arrays for every declared one first (200 MB for a 4 KB file, found
+    // by a fuzz); refused by a hook that allows nothing over 1 MB, that was out_of_memory.
+    CookOptions options;
+    options.decimate.target_triangles = 40;
+    options.decimate.target_ratio = 0.0;
+    options.regular.levels = 1;
+    std::vector<uint8_t> bytes = cookAsset(test::icosphere(3), options);
+    REQUIRE(loadStatus(bytes, bytes.size()) == Status::ok);
+    format::Header h = headerOf(bytes);
+    format::SectionEntry base = sectionOf(bytes, 0);
+    h.base_triangle_count = uint32_t(base.size * 1000);
+    h.base_vertex_count = h.base_triangle_count / 2 + 2;
+    base.item_count = h.base_vertex_count;
+    std::memcpy(bytes.data() + sizeof(format::Header), &base, sizeof(base));
+    resealHeader(bytes, h);
+    REQUIRE(size_t(h.base_triangle_count) * 12 > (size_t(1) << 20));
+    setAllocator([](size_t n) { return n > (size_t(1) << 20) ? nullptr : std::malloc(n); }, std::free);
+    const Status s = loadStatus(bytes, bytes.size());
+    setAllocator(nullptr, nullptr);
+    CHECK(s == Status::malformed);
+}
+
 TEST_CASE("asset: every runtime allocation goes through the hook, and a failing hook is out_of_memory")
 {
     const std::vector<uint8_t>& bytes = smallAsset();

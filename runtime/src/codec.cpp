@@ -200,8 +200,11 @@ bool decodeBase(const uint8_t* data, size_t size, uint32_t vertex_count, uint32_
     RangeDecoder rc(data, size);
     BaseModels models;
     BaseState state;
-    base.faces.assign(size_t(triangle_count) * 3, 0);
-    base.grid.assign(size_t(vertex_count) * 3, 0);
+    // Grown as triangles and vertices are decoded, not sized by the declared counts: a stream that
+    // fails early then allocates only what it decoded (a 4 KB file declaring 4M triangles had
+    // 200 MB zero-filled before its first bad symbol).
+    base.faces.clear();
+    base.grid.clear();
     const char* failure = nullptr;
     auto position = [&](uint32_t v, const int64_t predicted[3], IntModel* m)
     {
@@ -225,6 +228,7 @@ bool decodeBase(const uint8_t* data, size_t size, uint32_t vertex_count, uint32_
             if (state.next_vertex >= vertex_count)
                 return failure = "the base mesh references more vertices than it declares", false;
             v = state.next_vertex++;
+            base.grid.resize(size_t(state.next_vertex) * 3);
             return position(v, predicted ? predicted : state.last,
                             predicted ? models.parallelogram : models.delta);
         }
@@ -245,6 +249,7 @@ bool decodeBase(const uint8_t* data, size_t size, uint32_t vertex_count, uint32_
 
     for (uint32_t f = 0; f < triangle_count && !failure; ++f)
     {
+        base.faces.resize(size_t(f) * 3 + 3);
         uint32_t* v = &base.faces[size_t(f) * 3];
         const uint32_t slot = models.side.decode(rc);
         if (slot < kFifoSize)
