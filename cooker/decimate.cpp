@@ -7,6 +7,7 @@
 #include "error.h"
 #include "huge_pages.h"
 #include "mesh_report.h"
+#include "nearest_triangle.h"
 #include "parallel.h"
 #include "patch_gap.h"
 
@@ -1134,6 +1135,7 @@ private:
         Refusal why_not = Refusal::NotRemovable;                   // else why not
         std::vector<std::pair<TrackedPoint, uint32_t>> assignment; // original vertex -> new triangle
         std::vector<std::array<glm::vec3, 3>> old_fan, new_patch;  // scratch
+        NearestTriangle old_near, new_near;                        // the same, set up for queries
 
         bool prepare(const Decimator& d, VertexId v, Refusal& refusal);
         // Works out `bound` for a prepared plan whose fan is as it was; false refuses the removal.
@@ -1585,6 +1587,7 @@ bool Decimator::Plan::prepare(const Decimator& d, VertexId v, Refusal& refusal)
     for (int i = 0; i < fan.face_count; ++i)
         old_fan.push_back(
             {d.positions_[v.index], d.positions_[fan.ring[i]], d.positions_[fan.ring[(i + 1) % fan.k]]});
+    old_near.assign(old_fan.data(), old_fan.size());
     const float cos_limit = float(std::cos(d.options_.max_normal_angle * M_PI / 180.0));
     float centroid_gap = 0.0f;
     for (const auto& t : tri.triangles)
@@ -1592,15 +1595,10 @@ bool Decimator::Plan::prepare(const Decimator& d, VertexId v, Refusal& refusal)
         const glm::vec3 &a = d.positions_[t[0]], &b = d.positions_[t[1]], &c = d.positions_[t[2]];
         const glm::vec3 n = glm::cross(b - a, c - a);
         const glm::vec3 centre = (a + b + c) / 3.0f;
-        float nearest = INFINITY;
-        glm::vec3 old_normal(0.0f);
-        for (const auto& o : old_fan)
-        {
-            glm::vec3 q = closestPointOnTriangle(centre, o[0], o[1], o[2]);
-            float dist = glm::dot(q - centre, q - centre);
-            if (dist < nearest)
-                nearest = dist, old_normal = glm::cross(o[1] - o[0], o[2] - o[0]);
-        }
+        uint32_t replaced;
+        const float nearest = old_near.nearest(centre, replaced);
+        const auto& o = old_fan[replaced];
+        const glm::vec3 old_normal = glm::cross(o[1] - o[0], o[2] - o[0]);
         refusal = Refusal::NormalFlip;
         if (glm::dot(n, old_normal) < cos_limit * glm::length(n) * glm::length(old_normal))
             return false;
@@ -1618,13 +1616,7 @@ bool Decimator::Plan::prepare(const Decimator& d, VertexId v, Refusal& refusal)
     for (const auto& e : tri.diagonals)
     {
         const glm::vec3 mid = (d.positions_[e[0]] + d.positions_[e[1]]) * 0.5f;
-        float nearest = INFINITY;
-        for (const auto& o : old_fan)
-        {
-            glm::vec3 q = closestPointOnTriangle(mid, o[0], o[1], o[2]);
-            nearest = std::min(nearest, glm::dot(q - mid, q - mid));
-        }
-        centroid_gap = std::max(centroid_gap, nearest);
+        centroid_gap = std::max(centroid_gap, old_near.nearest(mid));
     }
     centroid_gap = std::sqrt(centroid_gap);
     new_patch.clear();
@@ -1633,22 +1625,15 @@ bool Decimator::Plan::prepare(const Decimator& d, VertexId v, Refusal& refusal)
         carried = std::max(carried, d.face_data_[fan.faces[i]].error);
     for (const auto& t : tri.triangles)
         new_patch.push_back({d.positions_[t[0]], d.positions_[t[1]], d.positions_[t[2]]});
+    new_near.assign(new_patch.data(), new_patch.size());
 
     // Measured error: every original vertex removed so far over the fan, and v itself, against
     // the new patch; each goes to the new triangle nearest to it.
     error = 0.0f;
     auto track = [&](const TrackedPoint& point)
     {
-        const glm::vec3& p = point.position;
-        float best = INFINITY;
-        uint32_t best_t = 0;
-        for (uint32_t t = 0; t < new_patch.size(); ++t)
-        {
-            glm::vec3 q = closestPointOnTriangle(p, new_patch[t][0], new_patch[t][1], new_patch[t][2]);
-            float dist = glm::dot(q - p, q - p);
-            if (dist < best)
-                best = dist, best_t = t;
-        }
+        uint32_t best_t;
+        const float best = new_near.nearest(point.position, best_t);
         assignment.push_back({point, best_t});
         error = std::max(error, best);
     };
