@@ -58,6 +58,12 @@ enum LoadFlags : uint32_t
 // Without kLoadPrefix the size must be the asset's size exactly (truncated / trailing_bytes
 // otherwise); with it, any size that holds the header, the section table and the base section.
 // On success *asset owns the decoded levels; on failure it is null and `error` (optional) says why.
+// Memory for every level the table declares is reserved with the base (about 45 bytes per
+// triangle of the finest declared level; createLod then sizes a Lod for all of it, about 35 more),
+// so that streaming never fails half-way. With kLoadPrefix the later sections are not there yet to
+// back those counts: a client streaming from a source it does not trust should peekAsset first and
+// check file_size and the finest triangle count (base_triangle_count * 4^level_count) against what
+// it expects.
 Status loadAsset(const void* data, size_t size, uint32_t flags, Asset** asset, ErrorInfo* error);
 
 // Streaming: `data` is the asset's first `size` bytes as received so far (growing between calls);
