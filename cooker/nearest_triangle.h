@@ -183,7 +183,7 @@ inline I4 minInt(I4 a, I4 b)
 {
     return selectInt(lessInt(a, b), a, b);
 }
-// Every lane the least of the four (a NaN lane drops out unless all are NaN).
+// Every lane the least of the four (of lanes that hold no NaN).
 inline F4 horizontalMin(F4 x)
 {
     x = min(x, swapPairs(x));
@@ -239,7 +239,7 @@ public:
         const I4 candidate =
             selectInt(equal(best, least), (best_group << 2) + laneIndices(), splatInt(INT32_MAX));
         const uint32_t at = uint32_t(horizontalMinInt(candidate)[0]);
-        index = at < count_ ? at : 0; // none equal: a NaN point
+        index = at < count_ ? at : 0; // (no lane holds NaN: d < best is false for it)
         return least[0];
     }
 
@@ -302,6 +302,11 @@ private:
         // Inside: both barycentric numerators and their complement non-negative (over |n|^2).
         const F4 s = g.d11 * d20 - g.d01 * d21, t = g.d00 * d21 - g.d01 * d20;
         const I4 inside = (s >= zero) & (t >= zero) & (s + t <= g.nn);
+        // Through the raw normal, v.n grows as the cube of the triangle's size and its square as
+        // the sixth power: in range for triangles from about 1e-6 to 1e6 across (the decimation's
+        // internal units put meshes at a diagonal of 2^-8 to 2^9). Tinier ones underflow to 0
+        // and huger ones overflow (a review, 2026-12-17); a unit normal would fix both but moves
+        // every key's last bits, and so every base mesh (docs/decimation.md, "Speed").
         const F4 vn = vx * g.nx + vy * g.ny + vz * g.nz;
         const F4 plane = vn * vn * g.inv_nn;
         // Edge a-b.

@@ -32,6 +32,10 @@ add_executable(wavelod_tests test_main.cpp fixtures.cpp mesh_io_test.cpp mesh_re
 target_link_libraries(wavelod_tests PRIVATE wavelod_cooker doctest::doctest meshoptimizer::meshoptimizer wavelod_warnings)
 wavelod_test_data(wavelod_tests)
 doctest_discover_tests(wavelod_tests)
+# The vector and lane-by-lane builds of nearest_triangle.h agree bit for bit only without fused
+# multiply-adds, as the cooker compiles them (a compiler contracts them differently otherwise).
+set_source_files_properties(nearest_triangle_test.cpp nearest_triangle_scalar.cpp PROPERTIES
+                            COMPILE_OPTIONS -ffp-contract=off)
 
 if(WAVELOD_ASAN_TESTS)
   add_executable(wavelod_corpus_asan test_main.cpp fixtures.cpp corpus_test.cpp)

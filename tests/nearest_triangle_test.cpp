@@ -110,6 +110,27 @@ TEST_CASE("nearest triangle: the distance and the triangle agree with closest po
     CHECK(compared == 32000);
 }
 
+TEST_CASE("nearest triangle: the plane distance holds for triangles 1e-6 to 1e6 across")
+{
+    // Through the raw cross product the plane distance's square grows as the sixth power of the
+    // size: a triangle 3e-8 across measures 0 for a point half its size above it, one 1e9 across
+    // infinity (a review; nearest_triangle.h says why it stays so). The decimation's internal
+    // units keep its meshes' diagonals within 2^-8 to 2^9.
+    for (const float size : {1e-6f, 1e-3f, 1.0f, 1e3f, 1e6f})
+    {
+        CAPTURE(size);
+        const Triangle t{glm::vec3(0.0f), glm::vec3(size, 0.0f, 0.0f), glm::vec3(0.0f, size, 0.0f)};
+        NearestTriangle nearest;
+        nearest.assign(&t, 1);
+        const glm::vec3 p(0.25f * size, 0.25f * size, 0.5f * size);
+        const double got = std::sqrt(double(nearest.nearest(p)));
+        CHECK(std::fabs(got - 0.5 * double(size)) <= 1e-5 * double(size));
+        uint32_t index = 99;
+        const float scalar = scalarNearestTriangle(&t, 1, p, index);
+        CHECK(std::sqrt(double(scalar)) == got);
+    }
+}
+
 TEST_CASE("nearest triangle: a tie goes to the first triangle, and odd points do not index outside")
 {
     const Triangle far{glm::vec3(10, 0, 0), glm::vec3(11, 0, 0), glm::vec3(10, 1, 0)};
