@@ -233,6 +233,25 @@ RegularMesh buildRegularMesh(const Mesh& initial, const BaseMesh& base, const Re
                     else if (ahead.triangle != UINT32_MAX)
                         c.scalar = ahead.t, found = true;
                     target = prediction + n * c.scalar;
+                    // A hit much farther than the nearest covered surface that faces the same way
+                    // is another part of the surface: on fandisk a base edge over a notch in the
+                    // top face sent its vertex 0.116 down a wall below, with the face's edge about
+                    // 0.02 away, and the triangles to it cut 0.05 through space.
+                    const float t = std::fabs(c.scalar);
+                    if (found && options.max_hit_over_closest > 0.0f && t > 2.0f * step)
+                    {
+                        const float within = t / options.max_hit_over_closest;
+                        TriangleBvh::Closest near = bvh.closestPoint(prediction, within * within,
+                                                                     CoverFilter::accept, &filter, group);
+                        if (near.triangle != UINT32_MAX &&
+                            t > options.max_hit_over_closest * glm::length(near.point - prediction) +
+                                    2.0f * step)
+                        {
+                            c.kind = CoefficientKind::Vector;
+                            c.scalar = 0.0f;
+                            target = near.point;
+                        }
+                    }
                 }
                 if (!found)
                 {
