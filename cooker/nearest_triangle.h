@@ -261,10 +261,9 @@ private:
         lanes::F4 e0x, e0y, e0z;    // b - a
         lanes::F4 e1x, e1y, e1z;    // c - a
         lanes::F4 e2x, e2y, e2z;    // c - b
-        lanes::F4 nx, ny, nz;       // (b - a) x (c - a)
+        lanes::F4 nx, ny, nz;       // unit normal: (b - a) x (c - a) over its length
         lanes::F4 d00, d01, d11;    // e0.e0, e0.e1, e1.e1
-        lanes::F4 nn;               // d00 d11 - d01^2 (= |n|^2), -1 when too thin for the inside test
-        lanes::F4 inv_nn;           // 1 / |n|^2
+        lanes::F4 nn;               // d00 d11 - d01^2 (|ab x ac|^2), -1 when too thin for the inside test
         lanes::F4 inv0, inv1, inv2; // 1 / |e|^2 per edge, 0 for an edge of length 0
     };
 
@@ -277,16 +276,20 @@ private:
         const float d22 = e2.x * e2.x + e2.y * e2.y + e2.z * e2.z;
         const float d01 = e0.x * e1.x + e0.y * e1.y + e0.z * e1.z;
         const float nn = d00 * d11 - d01 * d01;
-        const float n_squared = n.x * n.x + n.y * n.y + n.z * n.z;
-        const bool thick = nn > 1e-6f * d00 * d11 && n_squared > 0.0f && std::isfinite(1.0f / n_squared);
+        // The unit normal keeps the plane distance in range: through the raw cross product, v.n
+        // grows as the cube of the triangle's size and its square as the sixth power (0 for a
+        // triangle 3e-8 across, infinity for one 1e9 across; a review, 2026-12-17).
+        const double n_length =
+            std::sqrt(double(n.x) * double(n.x) + double(n.y) * double(n.y) + double(n.z) * double(n.z));
+        const bool thick = nn > 1e-6f * d00 * d11 && n_length > 0.0 && std::isfinite(float(1.0 / n_length));
         g.ax[i] = a.x, g.ay[i] = a.y, g.az[i] = a.z;
         g.e0x[i] = e0.x, g.e0y[i] = e0.y, g.e0z[i] = e0.z;
         g.e1x[i] = e1.x, g.e1y[i] = e1.y, g.e1z[i] = e1.z;
         g.e2x[i] = e2.x, g.e2y[i] = e2.y, g.e2z[i] = e2.z;
-        g.nx[i] = n.x, g.ny[i] = n.y, g.nz[i] = n.z;
+        const float unit = thick ? float(1.0 / n_length) : 0.0f;
+        g.nx[i] = n.x * unit, g.ny[i] = n.y * unit, g.nz[i] = n.z * unit;
         g.d00[i] = d00, g.d01[i] = d01, g.d11[i] = d11;
         g.nn[i] = thick ? nn : -1.0f; // s + t <= -1 fails: s and t must be >= 0
-        g.inv_nn[i] = thick ? 1.0f / n_squared : 0.0f;
         g.inv0[i] = d00 > 0.0f ? 1.0f / d00 : 0.0f;
         g.inv1[i] = d11 > 0.0f ? 1.0f / d11 : 0.0f;
         g.inv2[i] = d22 > 0.0f ? 1.0f / d22 : 0.0f;
@@ -302,13 +305,8 @@ private:
         // Inside: both barycentric numerators and their complement non-negative (over |n|^2).
         const F4 s = g.d11 * d20 - g.d01 * d21, t = g.d00 * d21 - g.d01 * d20;
         const I4 inside = (s >= zero) & (t >= zero) & (s + t <= g.nn);
-        // Through the raw normal, v.n grows as the cube of the triangle's size and its square as
-        // the sixth power: in range for triangles from about 1e-6 to 1e6 across (the decimation's
-        // internal units put meshes at a diagonal of 2^-8 to 2^9). Tinier ones underflow to 0
-        // and huger ones overflow (a review, 2026-12-17); a unit normal would fix both but moves
-        // every key's last bits, and so every base mesh (docs/decimation.md, "Speed").
         const F4 vn = vx * g.nx + vy * g.ny + vz * g.nz;
-        const F4 plane = vn * vn * g.inv_nn;
+        const F4 plane = vn * vn;
         // Edge a-b.
         F4 u = clamp01(d20 * g.inv0);
         F4 qx = vx - u * g.e0x, qy = vy - u * g.e0y, qz = vz - u * g.e0z;

@@ -26,10 +26,10 @@ namespace wavelod
 {
 
 // The averaging step. The butterfly stencil is the default because it measurably lowers the
-// coefficient energy (the sum of squared displacements): by 29 % on the bunny and 23 % on fandisk,
-// where the crease curves' rule does most of it (the figure moves with the base mesh: 38 % on the
-// base of the decimation before its distances were computed four at a time), with a lower RMS
-// distance at the finest level (tests/regular_mesh_test.cpp checks both).
+// coefficient energy (the sum of squared displacements): by 32 % on the bunny and 41 % on fandisk,
+// where the crease curves' rule does most of it (the figure moves with the base mesh: 23-38 % on
+// fandisk's earlier ones), with a lower RMS distance at the finest level
+// (tests/regular_mesh_test.cpp checks both).
 enum class Prediction : uint8_t
 {
     Midpoint,  // the edge's midpoint: all the weight on the edge

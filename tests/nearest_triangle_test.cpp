@@ -110,13 +110,12 @@ TEST_CASE("nearest triangle: the distance and the triangle agree with closest po
     CHECK(compared == 32000);
 }
 
-TEST_CASE("nearest triangle: the plane distance holds for triangles 1e-6 to 1e6 across")
+TEST_CASE("nearest triangle: tiny and huge triangles measure their plane distance in range")
 {
-    // Through the raw cross product the plane distance's square grows as the sixth power of the
-    // size: a triangle 3e-8 across measures 0 for a point half its size above it, one 1e9 across
-    // infinity (a review; nearest_triangle.h says why it stays so). The decimation's internal
-    // units keep its meshes' diagonals within 2^-8 to 2^9.
-    for (const float size : {1e-6f, 1e-3f, 1.0f, 1e3f, 1e6f})
+    // Through the raw cross product the plane distance's square grew as the sixth power of the
+    // size: a triangle 3e-8 across measured 0 for a point half its size above it, one 1e9 across
+    // infinity (a review).
+    for (const float size : {3e-8f, 1e-6f, 1e-3f, 1.0f, 1e3f, 1e6f, 1e9f})
     {
         CAPTURE(size);
         const Triangle t{glm::vec3(0.0f), glm::vec3(size, 0.0f, 0.0f), glm::vec3(0.0f, size, 0.0f)};
