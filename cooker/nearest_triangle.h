@@ -281,7 +281,10 @@ private:
         // triangle 3e-8 across, infinity for one 1e9 across; a review, 2026-12-17).
         const double n_length =
             std::sqrt(double(n.x) * double(n.x) + double(n.y) * double(n.y) + double(n.z) * double(n.z));
-        const bool thick = nn > 1e-6f * d00 * d11 && n_length > 0.0 && std::isfinite(float(1.0 / n_length));
+        // nn itself overflows from about 4e9 across: then the inside test would pass points beyond
+        // the far edge (a review).
+        const bool thick = nn > 1e-6f * d00 * d11 && std::isfinite(nn) && n_length > 0.0 &&
+                           std::isfinite(float(1.0 / n_length));
         g.ax[i] = a.x, g.ay[i] = a.y, g.az[i] = a.z;
         g.e0x[i] = e0.x, g.e0y[i] = e0.y, g.e0z[i] = e0.z;
         g.e1x[i] = e1.x, g.e1y[i] = e1.y, g.e1z[i] = e1.z;

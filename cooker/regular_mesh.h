@@ -51,7 +51,8 @@ struct RegularMeshOptions
     float max_hit_distance = 1.0f;
     // A hit farther than this many times the closest covered point that faces the same way (plus
     // quantization's slack) has found another part of the surface (across a notch, down a wall):
-    // the vertex takes a vector coefficient to the closest covered point instead. 0: any hit.
+    // the vertex takes a vector coefficient to the closest covered point instead. 0: any hit;
+    // otherwise at least 1 (below it every hit is farther than the closest point).
     float max_hit_over_closest = 2.0f;
     // Closed-loop quantization (the asset): each coefficient is rounded to this step and the vertex
     // placed where the runtime will put it before the finer levels are predicted from it. 0 keeps

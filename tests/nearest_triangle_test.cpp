@@ -128,6 +128,14 @@ TEST_CASE("nearest triangle: tiny and huge triangles measure their plane distanc
         const float scalar = scalarNearestTriangle(&t, 1, p, index);
         CHECK(std::sqrt(double(scalar)) == got);
     }
+    // From about 4e9 across, |ab x ac|^2 itself overflows: the inside test then passed a point
+    // beyond the far edge, which measured its plane distance, 8.64e9, not 9.96e9 (a review).
+    const Triangle huge{glm::vec3(0.0f), glm::vec3(1e10f, 0.0f, 0.0f), glm::vec3(0.0f, 1e10f, 0.0f)};
+    NearestTriangle nearest;
+    nearest.assign(&huge, 1);
+    const glm::vec3 beyond(1.44e10f, 2.34e9f, 8.64e9f);
+    CHECK(std::sqrt(double(nearest.nearest(beyond))) ==
+          doctest::Approx(exactDistance(beyond, huge)).epsilon(1e-5));
 }
 
 TEST_CASE("nearest triangle: a tie goes to the first triangle, and odd points do not index outside")
