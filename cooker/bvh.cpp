@@ -1,5 +1,7 @@
 #include "bvh.h"
 
+#include "huge_pages.h"
+
 #include <glm/geometric.hpp>
 
 #include <algorithm>
@@ -142,19 +144,36 @@ void TriangleBvh::build(const Mesh& mesh, std::vector<uint32_t> order, std::vect
     if (count == 0)
         return;
 
-    std::vector<Box> boxes(mesh.triangleCount());
-    std::vector<glm::vec3> centroids(mesh.triangleCount());
-    for (uint32_t t : order)
+    // The triangles' boxes and centroids travel with them as they are partitioned, so that every
+    // pass over a node's range reads memory in order rather than through the order array. With
+    // the big arrays on huge pages (first touches were a fifth of the time on this machine's
+    // virtual memory), 1.1M triangles build in 0.42-0.50 s against 0.68-0.73 s before.
+    struct Item
     {
+        Box box;
+        glm::vec3 centroid;
+        uint32_t triangle;
+    };
+    std::vector<Item> items;
+    reserveHugePages(items, count);
+    items.resize(count);
+    for (size_t i = 0; i < count; ++i)
+    {
+        Item& item = items[i];
+        item.triangle = order[i];
         for (int k = 0; k < 3; ++k)
-            boxes[t].extend(mesh.positions[mesh.indices[size_t(t) * 3 + k]]);
-        centroids[t] = (boxes[t].min + boxes[t].max) * 0.5f;
+            item.box.extend(mesh.positions[mesh.indices[size_t(order[i]) * 3 + k]]);
+        item.centroid = (item.box.min + item.box.max) * 0.5f;
     }
 
-    nodes_.reserve(2 * count / kMaxLeafSize + group_roots_.size());
+    // A binary tree over n >= 1 triangles has at most 2n - 1 nodes.
+    reserveHugePages(nodes_, 2 * count);
+    // A node's box and its triangles' centroid box come from its parent's bins (unions are exact,
+    // so they equal what a pass over its triangles would find).
     struct Task
     {
         uint32_t node, begin, end, depth;
+        Box bounds, centre_bounds;
     };
     std::vector<Task> stack;
     // Each group is a tree of its own (the first non-empty one's root is node 0).
@@ -163,48 +182,56 @@ void TriangleBvh::build(const Mesh& mesh, std::vector<uint32_t> order, std::vect
         {
             group_roots_[g] = uint32_t(nodes_.size());
             nodes_.push_back({});
-            stack.push_back({group_roots_[g], group_begin[g], group_begin[g + 1], 0});
+            Task root{group_roots_[g], group_begin[g], group_begin[g + 1], 0, {}, {}};
+            for (uint32_t i = root.begin; i < root.end; ++i)
+            {
+                root.bounds.extend(items[i].box);
+                root.centre_bounds.extend(items[i].centroid);
+            }
+            stack.push_back(root);
         }
 
     while (!stack.empty())
     {
-        Task task = stack.back();
+        const Task task = stack.back();
         stack.pop_back();
-
-        Box bounds, centre_bounds;
-        for (uint32_t i = task.begin; i < task.end; ++i)
-        {
-            bounds.extend(boxes[order[i]]);
-            centre_bounds.extend(centroids[order[i]]);
-        }
         Node& node = nodes_[task.node];
-        node.min = bounds.min;
-        node.max = bounds.max;
+        node.min = task.bounds.min;
+        node.max = task.bounds.max;
         const uint32_t n = task.end - task.begin;
+        if (n <= kMaxLeafSize)
+        {
+            node.first = task.begin;
+            node.count = n;
+            continue;
+        }
 
         // Binned SAH over the widest centroid axis.
+        const Box& centre_bounds = task.centre_bounds;
         int axis = 0;
-        glm::vec3 extent = centre_bounds.max - centre_bounds.min;
+        const glm::vec3 extent = centre_bounds.max - centre_bounds.min;
         if (extent.y > extent[axis])
             axis = 1;
         if (extent.z > extent[axis])
             axis = 2;
 
         uint32_t mid = task.begin;
-        if (n > kMaxLeafSize && extent[axis] > 0.0f && task.depth < kMaxSahDepth)
+        Box left_bounds, right_bounds, left_centres, right_centres;
+        if (extent[axis] > 0.0f && task.depth < kMaxSahDepth)
         {
-            Box bin_boxes[kBins];
+            Box bin_boxes[kBins], bin_centres[kBins];
             uint32_t bin_counts[kBins] = {};
             const float scale = kBins / extent[axis];
-            auto binOf = [&](uint32_t t)
+            auto binOf = [&](const Item& item)
             {
-                int b = int((centroids[t][axis] - centre_bounds.min[axis]) * scale);
+                int b = int((item.centroid[axis] - centre_bounds.min[axis]) * scale);
                 return std::min(b, kBins - 1);
             };
             for (uint32_t i = task.begin; i < task.end; ++i)
             {
-                int b = binOf(order[i]);
-                bin_boxes[b].extend(boxes[order[i]]);
+                const int b = binOf(items[i]);
+                bin_boxes[b].extend(items[i].box);
+                bin_centres[b].extend(items[i].centroid);
                 ++bin_counts[b];
             }
             float right_cost[kBins];
@@ -229,33 +256,44 @@ void TriangleBvh::build(const Mesh& mesh, std::vector<uint32_t> order, std::vect
                     best_cost = cost, best_split = b;
             }
             if (best_split >= 0)
-                mid = uint32_t(std::partition(order.begin() + task.begin, order.begin() + task.end,
-                                              [&](uint32_t t) { return binOf(t) <= best_split; }) -
-                               order.begin());
+            {
+                mid = uint32_t(std::partition(items.begin() + task.begin, items.begin() + task.end,
+                                              [&](const Item& item) { return binOf(item) <= best_split; }) -
+                               items.begin());
+                for (int b = 0; b < kBins; ++b)
+                {
+                    (b <= best_split ? left_bounds : right_bounds).extend(bin_boxes[b]);
+                    (b <= best_split ? left_centres : right_centres).extend(bin_centres[b]);
+                }
+            }
         }
-        if (n > kMaxLeafSize && (mid == task.begin || mid == task.end))
+        if (mid == task.begin || mid == task.end)
         {
             // No useful SAH split (identical centroids, or too deep): split at the median centroid.
             mid = task.begin + n / 2;
-            std::nth_element(order.begin() + task.begin, order.begin() + mid, order.begin() + task.end,
-                             [&](uint32_t a, uint32_t b) { return centroids[a][axis] < centroids[b][axis]; });
+            std::nth_element(items.begin() + task.begin, items.begin() + mid, items.begin() + task.end,
+                             [&](const Item& a, const Item& b)
+                             { return a.centroid[axis] < b.centroid[axis]; });
+            left_bounds = right_bounds = left_centres = right_centres = Box();
+            for (uint32_t i = task.begin; i < task.end; ++i)
+            {
+                (i < mid ? left_bounds : right_bounds).extend(items[i].box);
+                (i < mid ? left_centres : right_centres).extend(items[i].centroid);
+            }
         }
 
-        if (n <= kMaxLeafSize)
-        {
-            node.first = task.begin;
-            node.count = n;
-            continue;
-        }
-        uint32_t left_index = uint32_t(nodes_.size());
+        const uint32_t left_index = uint32_t(nodes_.size());
         node.first = left_index;
         node.count = 0;
         nodes_.push_back({});
         nodes_.push_back({});
-        stack.push_back({left_index + 1, mid, task.end, task.depth + 1});
-        stack.push_back({left_index, task.begin, mid, task.depth + 1});
+        stack.push_back({left_index + 1, mid, task.end, task.depth + 1, right_bounds, right_centres});
+        stack.push_back({left_index, task.begin, mid, task.depth + 1, left_bounds, left_centres});
     }
+    for (size_t i = 0; i < count; ++i)
+        order[i] = items[i].triangle;
 
+    reserveHugePages(triangles_, count);
     triangles_.resize(count);
     ids_ = std::move(order);
     for (size_t i = 0; i < count; ++i)
