@@ -242,12 +242,15 @@ size_t minimumRowBytes(const PlyElement& element, bool binary)
     return bytes;
 }
 
-// Room for an element's values (its count was checked against the file's size).
-void prepareStorage(PlyElement& element)
+// Room for an element's values (its count was checked against the file's size). A list's items
+// are reserved for no more than the bytes left could hold: a row's length may be 0, so the
+// count alone does not back three items a row (16 MB of empty range-grid cells reserved 400 MB).
+void prepareStorage(PlyElement& element, size_t bytes_left, bool binary)
 {
     for (PlyProperty& p : element.properties)
     {
-        p.values.reserve(element.count * (p.is_list ? 3 : 1));
+        const size_t item_bytes = binary ? plyTypeSize(p.type) : 2; // ASCII: a digit and a space
+        p.values.reserve(p.is_list ? std::min(element.count * 3, bytes_left / item_bytes) : element.count);
         if (p.is_list)
         {
             p.offsets.reserve(element.count + 1);
@@ -258,18 +261,35 @@ void prepareStorage(PlyElement& element)
 
 } // namespace
 
-PlyFile parsePly(std::string_view data, const std::string& path)
+namespace
+{
+
+// The magic line and the header; returns where the body starts.
+size_t parseMagicAndHeader(std::string_view data, const std::string& path, PlyFile& file)
 {
     if (data.substr(0, 3) != "ply" || (data.size() > 3 && data[3] != '\n' && data[3] != '\r'))
         fail(path, "not a PLY file (missing the 'ply' magic line)");
-
-    PlyFile file;
     TextCursor cursor(data);
     cursor.nextLine();
     parseHeader(cursor, path, file);
+    return cursor.offset();
+}
 
+} // namespace
+
+PlyFile parsePlyHeader(std::string_view data, const std::string& path)
+{
+    PlyFile file;
+    parseMagicAndHeader(data, path, file);
+    return file;
+}
+
+PlyFile parsePly(std::string_view data, const std::string& path)
+{
+    PlyFile file;
+    const size_t body_offset = parseMagicAndHeader(data, path, file);
     const bool binary = file.format != PlyFormat::Ascii;
-    std::string_view body = data.substr(cursor.offset());
+    std::string_view body = data.substr(body_offset);
 
     uint64_t needed = 0;
     for (const PlyElement& element : file.elements)
@@ -290,7 +310,7 @@ PlyFile parsePly(std::string_view data, const std::string& path)
         BinaryReader reader(body, file.format == PlyFormat::BinaryBigEndian);
         for (PlyElement& element : file.elements)
         {
-            prepareStorage(element);
+            prepareStorage(element, reader.remaining(), true);
             if (element.properties.empty())
                 continue; // its rows hold nothing, however many the header announces
             for (size_t r = 0; r < element.count; ++r)
@@ -335,7 +355,7 @@ PlyFile parsePly(std::string_view data, const std::string& path)
     };
     for (PlyElement& element : file.elements)
     {
-        prepareStorage(element);
+        prepareStorage(element, rest.size(), false);
         if (element.properties.empty())
             continue; // its rows hold nothing, however many the header announces
         for (size_t r = 0; r < element.count; ++r)

@@ -67,5 +67,8 @@ struct PlyFile
 // Parses a whole PLY file. Throws Error("<path>: <problem>") for malformed headers, truncated or
 // trailing-garbage-free data that does not match the header, and counts the file cannot hold.
 PlyFile parsePly(std::string_view data, const std::string& path);
+// The header alone (no values read): for a reader that must check the counts before the body's
+// arrays are sized by them.
+PlyFile parsePlyHeader(std::string_view data, const std::string& path);
 
 } // namespace wavelod
