@@ -30,10 +30,13 @@ size_t RangeImage::validCount() const
 
 RangeImage parseRangeGrid(std::string_view data, const std::string& path)
 {
-    PlyFile ply = parsePly(data, path);
+    // The header first: its cell count sizes the body's arrays (the PLY reader's list offsets
+    // take 8 bytes a cell, the image 17, against 1 byte in a binary file), so it is checked
+    // before the body is read.
+    const PlyFile header = parsePlyHeader(data, path);
     RangeImage image;
     bool have_cols = false, have_rows = false;
-    for (const std::string& info : ply.obj_info)
+    for (const std::string& info : header.obj_info)
     {
         std::string_view line = info;
         std::string_view key = takeToken(line);
@@ -48,25 +51,39 @@ RangeImage parseRangeGrid(std::string_view data, const std::string& path)
     }
     if (!have_cols || !have_rows)
         fail(path, "not a range grid (no obj_info num_cols / num_rows)");
+    {
+        const PlyElement* vertex = header.element("vertex");
+        const PlyElement* grid = header.element("range_grid");
+        if (!vertex || !grid)
+            fail(path, "not a range grid (needs vertex and range_grid elements)");
+        const PlyProperty* x = vertex->property("x");
+        const PlyProperty* y = vertex->property("y");
+        const PlyProperty* z = vertex->property("z");
+        if (!x || !y || !z || x->is_list || y->is_list || z->is_list)
+            fail(path, "range grid vertices lack scalar x, y and z");
+        const PlyProperty* cells = grid->property("vertex_indices");
+        if (!cells || !cells->is_list)
+            fail(path, "range_grid lacks its vertex_indices list");
+        if (cells->type == PlyType::Float32 || cells->type == PlyType::Float64)
+            fail(path, "range_grid vertex_indices must have an integer type");
+        const size_t cell_count = size_t(image.rows) * image.cols;
+        if (cell_count > kMaxRangeGridCells)
+            fail(path, "range grid of " + std::to_string(image.rows) + " x " + std::to_string(image.cols) +
+                           " cells is larger than the " + std::to_string(kMaxRangeGridCells) + " cells read");
+        if (grid->count != cell_count)
+            fail(path, "range_grid has " + std::to_string(grid->count) + " cells, not rows x cols = " +
+                           std::to_string(image.rows) + " x " + std::to_string(image.cols));
+    }
 
+    const PlyFile ply = parsePly(data, path);
     const PlyElement* vertex = ply.element("vertex");
     const PlyElement* grid = ply.element("range_grid");
-    if (!vertex || !grid)
-        fail(path, "not a range grid (needs vertex and range_grid elements)");
     const PlyProperty* x = vertex->property("x");
     const PlyProperty* y = vertex->property("y");
     const PlyProperty* z = vertex->property("z");
-    if (!x || !y || !z || x->is_list || y->is_list || z->is_list)
-        fail(path, "range grid vertices lack scalar x, y and z");
     const PlyProperty* confidence = vertex->property("confidence");
     const PlyProperty* cells = grid->property("vertex_indices");
-    if (!cells || !cells->is_list)
-        fail(path, "range_grid lacks its vertex_indices list");
-    const size_t count = size_t(image.rows) * image.cols;
-    if (grid->count != count)
-        fail(path, "range_grid has " + std::to_string(grid->count) + " cells, not rows x cols = " +
-                       std::to_string(image.rows) + " x " + std::to_string(image.cols));
-
+    const size_t count = grid->count;
     image.points.assign(count, glm::vec3(0.0f));
     image.valid.assign(count, 0);
     if (confidence && !confidence->is_list)
@@ -79,8 +96,8 @@ RangeImage parseRangeGrid(std::string_view data, const std::string& path)
         if (end - begin > 1)
             fail(path, "range_grid cell " + std::to_string(cell) + " lists " + std::to_string(end - begin) +
                            " points (at most one)");
-        double index = cells->values[begin];
-        if (index < 0 || index >= double(vertex->count) || index != std::floor(index))
+        const double index = cells->values[begin]; // an integer: the list's type is integral
+        if (index < 0 || index >= double(vertex->count))
             fail(path, "range_grid cell " + std::to_string(cell) + " refers to vertex " +
                            std::to_string(int64_t(index)) + " of " + std::to_string(vertex->count));
         size_t v = size_t(index);
@@ -90,7 +107,14 @@ RangeImage parseRangeGrid(std::string_view data, const std::string& path)
         image.points[cell] = p;
         image.valid[cell] = 1;
         if (!image.confidence.empty())
-            image.confidence[cell] = float(confidence->values[v]);
+        {
+            // A weight of the integration: infinity or NaN would swamp or poison every voxel near it.
+            const float c = float(confidence->values[v]);
+            if (!std::isfinite(c))
+                fail(path, "range grid vertex " + std::to_string(v) +
+                               " has a confidence that is not a finite number");
+            image.confidence[cell] = c;
+        }
     }
     return image;
 }
@@ -161,13 +185,15 @@ Pose parsePose(std::string_view& line, const std::string& where)
     for (float& x : v)
         if (!parseNumber(takeToken(line), x) || !std::isfinite(x))
             fail(where, "a pose needs seven numbers: tx ty tz qi qj qk qr");
-    glm::quat q(v[6], v[3], v[4], v[5]);
-    float len = glm::length(q);
-    if (!(len > 1e-6f))
+    // Normalised in double: in float the length of (1e20, 0, 0, 1) overflows and the quaternion
+    // came out as zero, and a small one such as (0, 0, 0, 1e-20) underflowed to "zero".
+    const glm::dquat q(v[6], v[3], v[4], v[5]);
+    const double len = glm::length(q);
+    if (!(len > 0.0))
         fail(where, "the pose's quaternion is zero");
     Pose pose;
     pose.translation = glm::vec3(v[0], v[1], v[2]);
-    pose.rotation = q / len;
+    pose.rotation = glm::quat(q / len);
     return pose;
 }
 
@@ -192,6 +218,7 @@ ScanSet readScanConf(const std::string& path)
     std::string text = readFile(path);
     TextCursor cursor(text);
     ScanSet scans;
+    std::vector<FileIdentity> identities; // per entry of scans.files
     const std::string dir = directoryOf(path);
     while (!cursor.atEnd())
     {
@@ -218,18 +245,30 @@ ScanSet readScanConf(const std::string& path)
             std::string file(takeToken(line));
             if (file.empty())
                 fail(where, "bmesh needs a file name");
+            if (file.find('\0') != std::string::npos)
+                fail(where, "the bmesh file name holds a NUL byte");
             Pose pose = parsePose(line, where);
             expectEnd(line);
+            const std::string grid_path = file.front() == '/' ? file : dir + "/" + file;
+            // The same file twice is not two scans, and a .conf of many lines naming one big grid
+            // would hold a copy per line (50 lines naming a 1 MB grid took 716 MB).
+            const FileIdentity identity = fileIdentity(grid_path);
+            for (size_t i = 0; i < scans.files.size(); ++i)
+                if (scans.files[i] == file || identity == identities[i])
+                    fail(where, scans.files[i] == file ? "'" + file + "' is listed twice"
+                                                       : "'" + file + "' is the same file as '" +
+                                                             scans.files[i] + "', listed before");
             RangeImage image;
             try
             {
-                image = readRangeGrid(file.front() == '/' ? file : dir + "/" + file);
+                image = readRangeGrid(grid_path);
             }
             catch (const Error& e)
             {
                 throw Error(where + ": " + e.what()); // which line of the .conf named it
             }
             image.pose = pose;
+            identities.push_back(identity);
             scans.files.push_back(file);
             scans.images.push_back(std::move(image));
         }

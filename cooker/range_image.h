@@ -48,10 +48,14 @@ struct RangeImage
     glm::vec3 scannerPosition() const { return pose.translation; }
 };
 
+// The most cells a range grid may have (8192 x 8192; scanners make a few million).
+constexpr size_t kMaxRangeGridCells = size_t(1) << 26;
+
 // Range-grid PLY: `obj_info num_cols C`, `obj_info num_rows R`, `element vertex N` (x, y, z and
 // an optional confidence), `element range_grid R*C` of `list uchar int vertex_indices` holding 0
 // or 1 index, row-major; ASCII or binary. Throws Error naming the file for malformed input: grid
-// count not rows x cols, an index out of range, a non-finite point, a cell with several points.
+// count not rows x cols or over kMaxRangeGridCells, indices of a float type or out of range, a
+// non-finite point or confidence, a cell with several points.
 RangeImage parseRangeGrid(std::string_view data, const std::string& path);
 RangeImage readRangeGrid(const std::string& path);
 std::string encodeRangeGrid(const RangeImage& image, bool binary = true);
@@ -64,7 +68,8 @@ struct ScanSet
     Pose camera;
 };
 
-// Reads a .conf and every range grid it lists (`bmesh` lines; files relative to the .conf).
+// Reads a .conf and every range grid it lists (`bmesh` lines; files relative to the .conf). A
+// file listed twice (under any name: the same file on disk) is refused.
 ScanSet readScanConf(const std::string& path);
 // Writes each image as DIR/<files[i]> and the .conf as DIR/NAME.conf; every file appears whole or
 // not at all. Returns the .conf's path.

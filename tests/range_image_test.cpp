@@ -6,6 +6,7 @@
 #include "error.h"
 #include "io/file.h"
 #include "io/mesh_io.h"
+#include "io/ply.h"
 #include "range_image.h"
 
 #include <doctest/doctest.h>
@@ -110,6 +111,55 @@ TEST_CASE("range image: malformed range grids are refused")
         "at most one");
     requireRefused("ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\nend_header\n", "no obj_info");
     requireRefused(head + "end_header\n0 0 0\n", "needs vertex and range_grid");
+    // Float indices (a fuzz: 1e30 or NaN there made the message's integer conversion undefined).
+    for (const char* index : {"1e30", "nan", "0.5", "0"})
+        requireRefused(
+            head + "element range_grid 2\nproperty list uchar float vertex_indices\nend_header\n0 0 0\n1 " +
+                index + "\n0\n",
+            "must have an integer type");
+    // A confidence is a weight of the integration: infinity or NaN would poison the voxels near it.
+    const std::string with_confidence =
+        "ply\nformat ascii 1.0\nobj_info num_cols 2\nobj_info num_rows 1\nelement vertex 1\n"
+        "property float x\nproperty float y\nproperty float z\nproperty float confidence\n"
+        "element range_grid 2\nproperty list uchar int vertex_indices\nend_header\n";
+    for (const char* c : {"inf", "-inf", "nan"})
+        requireRefused(with_confidence + "0 0 0 " + c + "\n1 0\n0\n",
+                       "confidence that is not a finite number");
+    CHECK(parseRangeGrid(with_confidence + "0 0 0 0.5\n1 0\n0\n", "grid.ply").confidence[0] == 0.5f);
+}
+
+TEST_CASE("range image: the cell count is checked before the body is read")
+{
+    // 65536 x 1025 cells (just over kMaxRangeGridCells) declared by a header whose body is not
+    // there: refused for its size, before the PLY reader sizes anything by the count.
+    static_assert(kMaxRangeGridCells == size_t(1) << 26, "the test's grid is one row over the cap");
+    const std::string big =
+        "ply\nformat binary_little_endian 1.0\nobj_info num_cols 65536\nobj_info num_rows 1025\n"
+        "element vertex 0\nproperty float x\nproperty float y\nproperty float z\nelement range_grid "
+        "67174400\n"
+        "property list uchar int vertex_indices\nend_header\n";
+    requireRefused(big, "cells is larger than the 67108864 cells read");
+    // At the cap the header passes, and the missing body is what is refused.
+    const std::string at_cap =
+        "ply\nformat binary_little_endian 1.0\nobj_info num_cols 65536\nobj_info num_rows 1024\n"
+        "element vertex 0\nproperty float x\nproperty float y\nproperty float z\nelement range_grid "
+        "67108864\n"
+        "property list uchar int vertex_indices\nend_header\n";
+    requireRefused(at_cap, "truncated");
+
+    // A list's items are reserved for no more than the bytes left could hold: 100,000 empty cells
+    // (one byte each) reserved 300,000 items, 2.4 MB, before.
+    std::string empty_cells =
+        "ply\nformat binary_little_endian 1.0\nobj_info num_cols 1000\nobj_info num_rows 100\n"
+        "element vertex 0\nproperty float x\nproperty float y\nproperty float z\nelement range_grid 100000\n"
+        "property list uchar int vertex_indices\nend_header\n";
+    empty_cells.append(100000, '\0');
+    const PlyFile ply = parsePly(empty_cells, "grid.ply");
+    const PlyProperty* cells = ply.element("range_grid")->property("vertex_indices");
+    CHECK(cells->values.capacity() <= 100000 / 4);
+    const RangeImage image = parseRangeGrid(empty_cells, "grid.ply");
+    CHECK(image.validCount() == 0);
+    CHECK(image.points.size() == 100000);
 }
 
 TEST_CASE("range image: the pose convention is world = R(q) local + t")
@@ -150,6 +200,27 @@ TEST_CASE("range image: the pose convention is world = R(q) local + t")
     CHECK_THROWS_WITH_AS(readScanConf(dir + "/empty.conf"), doctest::Contains("no range images"), Error);
     writeFileAtomic(dir + "/odd.conf", "mesh x.ply 0 0 0 0 0 0 1\n");
     CHECK_THROWS_WITH_AS(readScanConf(dir + "/odd.conf"), doctest::Contains("unknown .conf line"), Error);
+
+    // Normalised in double: in float (1e20, 0, 0, 1) overflowed to a zero rotation (a fuzz), and
+    // (0, 0, 0, 1e-20) underflowed into "zero".
+    writeFileAtomic(dir + "/large.conf", "bmesh one.ply 0 0 0 1e20 0 0 1\n");
+    const glm::quat large = readScanConf(dir + "/large.conf").images[0].pose.rotation;
+    CHECK(large.x == doctest::Approx(1.0f));
+    CHECK(std::fabs(large.w) < 1e-6f);
+    CHECK(readScanConf(dir + "/large.conf").images[0].pose.toWorld({0, 1, 0}).y == doctest::Approx(-1.0f));
+    writeFileAtomic(dir + "/small.conf", "bmesh one.ply 0 0 0 0 0 0 1e-20\n");
+    CHECK(readScanConf(dir + "/small.conf").images[0].pose.rotation.w == doctest::Approx(1.0f));
+
+    // The same file twice, by the same name or another (50 lines naming one 1 MB grid held
+    // 716 MB), and a name with a NUL byte (it named the file before the NUL).
+    writeFileAtomic(dir + "/twice.conf", "bmesh one.ply 0 0 0 0 0 0 1\nbmesh one.ply 1 0 0 0 0 0 1\n");
+    CHECK_THROWS_WITH_AS(readScanConf(dir + "/twice.conf"),
+                         doctest::Contains("twice.conf:2: 'one.ply' is listed twice"), Error);
+    writeFileAtomic(dir + "/alias.conf", "bmesh one.ply 0 0 0 0 0 0 1\nbmesh ./one.ply 1 0 0 0 0 0 1\n");
+    CHECK_THROWS_WITH_AS(readScanConf(dir + "/alias.conf"),
+                         doctest::Contains("'./one.ply' is the same file as 'one.ply'"), Error);
+    writeFileAtomic(dir + "/nul.conf", std::string("bmesh one.ply") + '\0' + "junk 0 0 0 0 0 0 1\n");
+    CHECK_THROWS_WITH_AS(readScanConf(dir + "/nul.conf"), doctest::Contains("NUL byte"), Error);
 }
 
 TEST_CASE("range image: the virtual scanner's points lie on the mesh and survive the round trip")

@@ -96,6 +96,15 @@ void writeFilesAtomic(const std::vector<std::pair<std::string, std::string>>& fi
         }
 }
 
+FileIdentity fileIdentity(const std::string& path)
+{
+    struct stat st;
+    FileIdentity id;
+    if (stat(path.c_str(), &st) == 0)
+        id = {true, uint64_t(st.st_dev), uint64_t(st.st_ino)};
+    return id;
+}
+
 std::string fileExtension(const std::string& path)
 {
     size_t slash = path.find_last_of('/');

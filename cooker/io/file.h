@@ -27,6 +27,19 @@ void writeFileAtomic(const std::string& path, std::string_view bytes);
 // get part of them).
 void writeFilesAtomic(const std::vector<std::pair<std::string, std::string>>& files);
 
+// Which file on disk a path names (device and inode), so that two names of one file compare
+// equal; `known` is false when the path cannot be looked at (the read that follows says why).
+struct FileIdentity
+{
+    bool known = false;
+    uint64_t device = 0, inode = 0;
+    bool operator==(const FileIdentity& o) const
+    {
+        return known && o.known && device == o.device && inode == o.inode;
+    }
+};
+FileIdentity fileIdentity(const std::string& path);
+
 // "dir/name.ext" -> ".ext" in lower case ("" when there is none).
 std::string fileExtension(const std::string& path);
 
