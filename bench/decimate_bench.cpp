@@ -8,15 +8,18 @@
 #include "bench_report.h"
 
 #include "decimate.h"
-#include "heap.h"
 #include "distance.h"
+#include "heap.h"
 #include "io/mesh_io.h"
 #include "regular_mesh.h"
 
 #include <benchmark/benchmark.h>
 #include <meshoptimizer.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <map>
 
 using namespace wavelod;
@@ -65,6 +68,50 @@ void decimateWithCoverSets(benchmark::State& state)
     state.counters["cover_total"] = double(report.cover_total);
 }
 
+// The two sides timed in rounds, each round one run of each back to back (the order alternating
+// from round to round), and the ratio taken round by round: this machine's speed wanders by a
+// fifth over minutes, which moves the ratio of medians measured minutes apart (Google Benchmark
+// runs every repetition of one benchmark before the next) by as much; a ratio of two runs made
+// seconds apart moves much less. Prints each round and the median ratio.
+void pairedRounds(int rounds)
+{
+    const Mesh& m = millionTriangles();
+    auto seconds = [](auto&& f)
+    {
+        const auto start = std::chrono::steady_clock::now();
+        f();
+        return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    };
+    auto meshopt = [&]
+    {
+        std::vector<unsigned int> out;
+        benchmark::DoNotOptimize(simplifyWithMeshopt(m, kTarget, out));
+    };
+    auto wavelod = [&]
+    {
+        DecimateOptions options;
+        options.target_triangles = kTarget;
+        BaseMesh base = decimate(m, options);
+        benchmark::DoNotOptimize(base.covers.ranges.data());
+    };
+    std::printf("\npaired rounds (one run of each, back to back, alternating which goes first)\n");
+    std::printf("%6s %12s %12s %8s\n", "round", "meshopt s", "wavelod s", "ratio");
+    std::vector<double> ratios;
+    for (int r = 0; r < rounds; ++r)
+    {
+        double baseline, ours;
+        if (r % 2 == 0)
+            baseline = seconds(meshopt), ours = seconds(wavelod);
+        else
+            ours = seconds(wavelod), baseline = seconds(meshopt);
+        ratios.push_back(ours / baseline);
+        std::printf("%6d %12.3f %12.3f %8.2f\n", r + 1, baseline, ours, ours / baseline);
+    }
+    std::sort(ratios.begin(), ratios.end());
+    std::printf("median ratio over %d rounds: %.2f (range %.2f-%.2f)\n", rounds, ratios[ratios.size() / 2],
+                ratios.front(), ratios.back());
+}
+
 void qualityTable(const std::string& path, std::initializer_list<size_t> targets)
 {
     Mesh m = readMesh(path);
@@ -103,7 +150,11 @@ int main(int argc, char** argv)
     std::printf("input: %zu triangles, target %zu\n", millionTriangles().triangleCount(), kTarget);
     bench::MedianReporter reporter;
     benchmark::RunSpecifiedBenchmarks(&reporter);
-    reporter.printRatios("baselineMeshoptSimplify");
+    const bool timed = reporter.printRatios("baselineMeshoptSimplify");
+    // WAVELOD_BENCH_ROUNDS=0 skips the paired rounds.
+    const char* rounds = std::getenv("WAVELOD_BENCH_ROUNDS");
+    if (timed && (!rounds || std::atoi(rounds) > 0))
+        pairedRounds(rounds ? std::atoi(rounds) : 5);
     {
         // The cooker's stages so far on the same 1.1M triangles: the base mesh at 1% and the
         // regular mesh on it (until the finest level reaches the input's triangle count).
