@@ -372,19 +372,6 @@ public:
         max_error_ = max_error;
         const size_t start_faces = alive_faces_;
 
-        queue_.reset(positions_.size());
-        measured_.assign(positions_.size(), 0);
-        for (uint32_t v = 0; v < positions_.size(); ++v)
-        {
-            if (vertex_faces_.empty(v))
-                continue;
-            Fan fan;
-            buildFan(VertexId{v}, fan);
-            ++report_.vertex_classes[size_t(fan.type)];
-            if (removable(fan.type) && !pinned_[v])
-                queue_.set(v, estimate(VertexId{v}, fan));
-        }
-
         // Keys start as cheap estimates. When the vertex on top is not measured yet, it and the
         // next few unmeasured vertices in key order are measured (their removals planned, on both
         // cores) and re-keyed by the measured error; a measured vertex that comes to the top goes,
@@ -508,6 +495,43 @@ public:
 
     ~Decimator() { stopWorker(); }
 
+    // Each vertex's class and first key (a cheap estimate). On both cores, before the second
+    // thread starts its own work: the fans and estimates only read the mesh.
+    void seed()
+    {
+        const uint32_t n = uint32_t(positions_.size());
+        queue_.reset(n);
+        measured_.assign(n, 0);
+        constexpr uint8_t kNoFaces = 0xff;
+        std::vector<uint8_t> classes(n, kNoFaces);
+        std::vector<float> keys(n, 0.0f);
+        runParts(threadCount(options_.threads, n, 1u << 16),
+                 [&](unsigned part, unsigned parts)
+                 {
+                     const uint32_t begin = uint32_t(uint64_t(n) * part / parts);
+                     const uint32_t end = uint32_t(uint64_t(n) * (part + 1) / parts);
+                     for (uint32_t v = begin; v < end; ++v)
+                     {
+                         if (vertex_faces_.empty(v))
+                             continue;
+                         Fan fan;
+                         buildFan(VertexId{v}, fan);
+                         classes[v] = uint8_t(fan.type);
+                         if (removable(fan.type) && !pinned_[v])
+                             keys[v] = estimate(VertexId{v}, fan);
+                     }
+                 });
+        for (uint32_t v = 0; v < n; ++v)
+        {
+            if (classes[v] == kNoFaces)
+                continue;
+            const VertexClass type = VertexClass(classes[v]);
+            ++report_.vertex_classes[size_t(type)];
+            if (removable(type) && !pinned_[v])
+                queue_.set(v, keys[v]);
+        }
+    }
+
     // Starts the second thread (when there are two): it indexes the input for the cover sets,
     // then plans removals ahead (see measure) and merges cover sets (see CoverDag) as the removal
     // loop makes them.
@@ -562,37 +586,79 @@ private:
                                 " (the decimation measures squared distances in float)");
         }
 
-        // Drop repeated-corner triangles and every repeat of a triangle on the same three vertices.
-        std::vector<std::pair<std::array<uint32_t, 3>, uint32_t>> sorted;
-        sorted.reserve(input.triangleCount());
-        for (uint32_t t = 0; t < input.triangleCount(); ++t)
-        {
-            std::array<uint32_t, 3> v = {input.indices[t * 3], input.indices[t * 3 + 1],
-                                         input.indices[t * 3 + 2]};
-            if (v[0] == v[1] || v[1] == v[2] || v[2] == v[0])
-            {
-                ++report_.dropped_degenerate;
-                continue;
-            }
-            std::array<uint32_t, 3> key = v;
-            std::sort(key.begin(), key.end());
-            sorted.push_back({key, t});
-        }
-        std::sort(sorted.begin(), sorted.end());
-        std::vector<uint32_t> kept;
-        kept.reserve(sorted.size());
-        for (size_t i = 0; i < sorted.size(); ++i)
-        {
-            if (i > 0 && sorted[i].first == sorted[i - 1].first)
-            {
-                ++report_.dropped_duplicate;
-                continue;
-            }
-            kept.push_back(sorted[i].second);
-        }
-        std::sort(kept.begin(), kept.end());
-        if (kept.empty())
+        if (input.triangleCount() == 0)
             throw Error("the mesh has no triangles with three distinct corners");
+        // The triangles to keep (the sort below) and the vertices' new order (the block after it)
+        // need only the input: with two threads they are worked out at once (a third of the
+        // set-up's time on a million triangles).
+        std::vector<uint32_t> kept;
+        size_t degenerate = 0, duplicate = 0;
+        auto findKept = [&]
+        {
+            // Drop repeated-corner triangles and every repeat of a triangle on the same three
+            // vertices (the first in input order stays).
+            std::vector<std::pair<std::array<uint32_t, 3>, uint32_t>> sorted;
+            sorted.reserve(input.triangleCount());
+            for (uint32_t t = 0; t < input.triangleCount(); ++t)
+            {
+                std::array<uint32_t, 3> v = {input.indices[t * 3], input.indices[t * 3 + 1],
+                                             input.indices[t * 3 + 2]};
+                if (v[0] == v[1] || v[1] == v[2] || v[2] == v[0])
+                {
+                    ++degenerate;
+                    continue;
+                }
+                std::sort(v.begin(), v.end());
+                sorted.push_back({v, t});
+            }
+            std::sort(sorted.begin(), sorted.end());
+            std::vector<uint8_t> first(input.triangleCount(), 0);
+            for (size_t i = 0; i < sorted.size(); ++i)
+            {
+                if (i > 0 && sorted[i].first == sorted[i - 1].first)
+                    ++duplicate;
+                else
+                    first[sorted[i].second] = 1;
+            }
+            kept.reserve(sorted.size() - duplicate);
+            for (uint32_t t = 0; t < input.triangleCount(); ++t)
+                if (first[t])
+                    kept.push_back(t);
+        };
+        std::exception_ptr kept_error;
+        std::thread kept_thread;
+        if (threadCount(options_.threads, 2) > 1)
+        {
+            try
+            {
+                kept_thread = std::thread(
+                    [&]
+                    {
+                        try
+                        {
+                            findKept();
+                        }
+                        catch (...)
+                        {
+                            kept_error = std::current_exception();
+                        }
+                    });
+            }
+            catch (const std::system_error&)
+            {
+                // No thread to be had: found below, on this one.
+            }
+        }
+        // Joined however this function leaves (the block below may throw).
+        struct Join
+        {
+            std::thread& thread;
+            ~Join()
+            {
+                if (thread.joinable())
+                    thread.join();
+            }
+        } join{kept_thread};
 
         // Vertices are renumbered in Morton order of their positions: removals follow the error,
         // which jumps around the mesh, and neighbours in space should be neighbours in memory.
@@ -636,6 +702,16 @@ private:
                 positions_[i] = input.positions[keyed[i].second] * scale_;
             }
         }
+        if (kept_thread.joinable())
+            kept_thread.join();
+        else
+            findKept();
+        if (kept_error)
+            std::rethrow_exception(kept_error);
+        report_.dropped_degenerate = degenerate;
+        report_.dropped_duplicate = duplicate;
+        if (kept.empty())
+            throw Error("the mesh has no triangles with three distinct corners");
         vertex_faces_.reset(positions_.size());
         feature_neighbours_.assign(positions_.size(), {});
         has_features_.assign(positions_.size(), 0);
@@ -1887,6 +1963,7 @@ BaseMesh decimate(const Mesh& input, const DecimateOptions& options, DecimateRep
         return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
     };
     Decimator decimator(input, options, report);
+    decimator.seed();
     decimator.startWorker();
     report.setup_seconds = since(start);
     auto stage = std::chrono::steady_clock::now();

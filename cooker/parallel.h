@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <atomic>
 #include <cstddef>
+#include <exception>
+#include <system_error>
 #include <thread>
 #include <vector>
 
@@ -38,16 +40,46 @@ inline unsigned threadCount(unsigned requested, size_t items, size_t grain = 1)
 }
 
 // Calls part(p, threads) for p in [0, threads), each on its own thread; returns when all are done.
+// A part that throws does not end the process: the first part's exception (in part order) is
+// rethrown here once every part has finished; a part whose thread cannot be started runs on the
+// caller's thread.
 template <typename Part> void runParts(unsigned threads, const Part& part)
 {
+    std::vector<std::exception_ptr> errors(threads);
+    auto run = [&](unsigned p)
+    {
+        try
+        {
+            part(p, threads);
+        }
+        catch (...)
+        {
+            errors[p] = std::current_exception();
+        }
+    };
     std::vector<std::thread> pool;
+    pool.reserve(threads);
+    std::vector<unsigned> here; // parts without a thread of their own
     for (unsigned p = 1; p < threads; ++p)
-        pool.emplace_back(part, p, threads);
-    part(0u, threads);
+    {
+        try
+        {
+            pool.emplace_back(run, p);
+        }
+        catch (const std::system_error&)
+        {
+            here.push_back(p);
+        }
+    }
+    run(0);
+    for (unsigned p : here)
+        run(p);
     for (std::thread& t : pool)
         t.join();
+    for (const std::exception_ptr& e : errors)
+        if (e)
+            std::rethrow_exception(e);
 }
-
 // Calls work(i) for i in [0, items), handing the items out one by one to `threads` threads.
 template <typename Work> void parallelFor(size_t items, unsigned threads, const Work& work)
 {
