@@ -8,10 +8,13 @@
 #include "error.h"
 #include "io/mesh_io.h"
 #include "mesh_report.h"
+#include "parallel.h"
 #include "range_image.h"
 #include "reconstruct.h"
 
 #include <doctest/doctest.h>
+
+#include <atomic>
 #include <meshoptimizer.h>
 
 #include <glm/geometric.hpp>
@@ -722,4 +725,26 @@ TEST_CASE("decimate: the triangles on an edge of three or more, and their neighb
         ++neighbours;
     }
     CHECK(neighbours >= 4);
+}
+
+TEST_CASE("parallel: a part that throws is rethrown on the caller's thread once every part is done")
+{
+    // It used to end the process (an exception leaving a std::thread calls std::terminate).
+    for (unsigned thrower : {0u, 1u, 3u})
+    {
+        CAPTURE(thrower);
+        std::atomic<int> finished{0};
+        auto work = [&](unsigned part, unsigned)
+        {
+            if (part == thrower)
+                throw Error("part " + std::to_string(part) + " failed");
+            ++finished;
+        };
+        CHECK_THROWS_WITH_AS(runParts(4, work), ("part " + std::to_string(thrower) + " failed").c_str(),
+                             Error);
+        CHECK(finished == 3);
+    }
+    // With several failures the first part's (in part order) is the one rethrown.
+    CHECK_THROWS_WITH_AS(runParts(3, [](unsigned part, unsigned) { throw Error(std::to_string(part)); }), "0",
+                         Error);
 }
