@@ -153,6 +153,7 @@ void TriangleBvh::build(const Mesh& mesh, std::vector<uint32_t> order, std::vect
         Box box;
         glm::vec3 centroid;
         uint32_t triangle;
+        uint8_t bin; // in the node being split
     };
     std::vector<Item> items;
     reserveHugePages(items, count);
@@ -222,14 +223,21 @@ void TriangleBvh::build(const Mesh& mesh, std::vector<uint32_t> order, std::vect
             Box bin_boxes[kBins], bin_centres[kBins];
             uint32_t bin_counts[kBins] = {};
             const float scale = kBins / extent[axis];
+            // Clamped before the conversion: under an extent of 16 / FLT_MAX the scale is infinite,
+            // over FLT_MAX it is 0, and the product inf or NaN, whose conversion to int is
+            // undefined (finite coordinates of 1e-40 or 2e38 wrote far outside the bins: a
+            // review). NaN goes to the last bin.
             auto binOf = [&](const Item& item)
             {
-                int b = int((item.centroid[axis] - centre_bounds.min[axis]) * scale);
-                return std::min(b, kBins - 1);
+                const float f = (item.centroid[axis] - centre_bounds.min[axis]) * scale;
+                return f < float(kBins - 1) ? int(f) : kBins - 1;
             };
             for (uint32_t i = task.begin; i < task.end; ++i)
             {
+                // Kept for the partition: the children's boxes come from these bins, so the
+                // partition must see the same bin (recomputed, excess precision could differ).
                 const int b = binOf(items[i]);
+                items[i].bin = uint8_t(b);
                 bin_boxes[b].extend(items[i].box);
                 bin_centres[b].extend(items[i].centroid);
                 ++bin_counts[b];
@@ -258,7 +266,7 @@ void TriangleBvh::build(const Mesh& mesh, std::vector<uint32_t> order, std::vect
             if (best_split >= 0)
             {
                 mid = uint32_t(std::partition(items.begin() + task.begin, items.begin() + task.end,
-                                              [&](const Item& item) { return binOf(item) <= best_split; }) -
+                                              [&](const Item& item) { return item.bin <= best_split; }) -
                                items.begin());
                 for (int b = 0; b < kBins; ++b)
                 {

@@ -102,6 +102,33 @@ TEST_CASE("bvh: agrees with brute force on the bunny and on a degenerate stack")
     CHECK(TriangleBvh(Mesh{}).closestPoint({0, 0, 0}).triangle == UINT32_MAX);
 }
 
+TEST_CASE("bvh: centroid extents too small or too large for the bins' scale still build a tree")
+{
+    // Concentric triangles in the plane x = 0, one moved off it by 1e-40 or 2e38: the widest
+    // centroid extent made the bins' scale infinite or zero, and the bin index of inf or NaN a
+    // write far outside the bins (a review found the crash; the readers accept such files).
+    for (float off : {1e-40f, 2e38f, -3e38f})
+    {
+        CAPTURE(off);
+        Mesh m;
+        for (int i = 0; i < 5; ++i)
+        {
+            const float s = 1.0f + float(i);
+            const float x = i == 2 ? off : 0.0f;
+            const uint32_t base = uint32_t(m.positions.size());
+            m.positions.insert(m.positions.end(), {{x, -s, -s}, {x, 2 * s, -s}, {x, -s, 2 * s}});
+            m.indices.insert(m.indices.end(), {base, base + 1, base + 2});
+        }
+        const TriangleBvh bvh(m);
+        for (const glm::vec3& p : {glm::vec3(0.5f, 0.1f, 0.2f), glm::vec3(-2.0f, 3.0f, -1.0f)})
+        {
+            const TriangleBvh::Closest c = bvh.closestPoint(p);
+            CHECK(c.distance_sq == bruteForce(m, p));
+            CHECK(c.triangle < m.triangleCount());
+        }
+    }
+}
+
 TEST_CASE("bvh: the search radius limits the answer")
 {
     TriangleBvh bvh(test::gridPlane(8));
