@@ -33,25 +33,25 @@ RangeImage parseRangeGrid(std::string_view data, const std::string& path)
     // The header first: its cell count sizes the body's arrays (the PLY reader's list offsets
     // take 8 bytes a cell, the image 17, against 1 byte in a binary file), so it is checked
     // before the body is read.
-    const PlyFile header = parsePlyHeader(data, path);
     RangeImage image;
-    bool have_cols = false, have_rows = false;
-    for (const std::string& info : header.obj_info)
     {
-        std::string_view line = info;
-        std::string_view key = takeToken(line);
-        uint64_t value = 0;
-        if (key == "num_cols" || key == "num_rows")
+        const PlyFile header = parsePlyHeader(data, path); // released before the body is read
+        bool have_cols = false, have_rows = false;
+        for (const std::string& info : header.obj_info)
         {
-            if (!parseNumber(takeToken(line), value) || value == 0 || value > (1u << 16))
-                fail(path, "bad obj_info " + std::string(key));
-            (key == "num_cols" ? image.cols : image.rows) = uint32_t(value);
-            (key == "num_cols" ? have_cols : have_rows) = true;
+            std::string_view line = info;
+            std::string_view key = takeToken(line);
+            uint64_t value = 0;
+            if (key == "num_cols" || key == "num_rows")
+            {
+                if (!parseNumber(takeToken(line), value) || value == 0 || value > (1u << 16))
+                    fail(path, "bad obj_info " + std::string(key));
+                (key == "num_cols" ? image.cols : image.rows) = uint32_t(value);
+                (key == "num_cols" ? have_cols : have_rows) = true;
+            }
         }
-    }
-    if (!have_cols || !have_rows)
-        fail(path, "not a range grid (no obj_info num_cols / num_rows)");
-    {
+        if (!have_cols || !have_rows)
+            fail(path, "not a range grid (no obj_info num_cols / num_rows)");
         const PlyElement* vertex = header.element("vertex");
         const PlyElement* grid = header.element("range_grid");
         if (!vertex || !grid)
@@ -66,10 +66,11 @@ RangeImage parseRangeGrid(std::string_view data, const std::string& path)
             fail(path, "range_grid lacks its vertex_indices list");
         if (cells->type == PlyType::Float32 || cells->type == PlyType::Float64)
             fail(path, "range_grid vertex_indices must have an integer type");
-        const size_t cell_count = size_t(image.rows) * image.cols;
+        const uint64_t cell_count = uint64_t(image.rows) * image.cols; // 2^32 at most: not in a 32-bit size_t
         if (cell_count > kMaxRangeGridCells)
             fail(path, "range grid of " + std::to_string(image.rows) + " x " + std::to_string(image.cols) +
-                           " cells is larger than the " + std::to_string(kMaxRangeGridCells) + " cells read");
+                           " cells has more than the " + std::to_string(kMaxRangeGridCells) +
+                           " (8192 x 8192) a range grid may have");
         if (grid->count != cell_count)
             fail(path, "range_grid has " + std::to_string(grid->count) + " cells, not rows x cols = " +
                            std::to_string(image.rows) + " x " + std::to_string(image.cols));

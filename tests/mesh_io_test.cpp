@@ -4,6 +4,7 @@
 #include "error.h"
 #include "io/file.h"
 #include "io/mesh_io.h"
+#include "io/ply.h"
 #include "mesh_report.h"
 
 #include <doctest/doctest.h>
@@ -182,6 +183,22 @@ TEST_CASE("ply: an element without properties is skipped, whatever count it anno
         CHECK(m.positions.size() == 3);
         CHECK(m.triangleCount() == 1);
     }
+}
+
+TEST_CASE("ply: unknown header lines are warned about one by one up to 16, then counted")
+{
+    // A header of a million junk lines held a 100-byte warning for each (a review).
+    std::string text = "ply\nformat ascii 1.0\n";
+    for (int i = 0; i < 1000; ++i)
+        text += "junk\n";
+    text +=
+        "element vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+        "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+    const PlyFile ply = parsePly(text, "junk.ply");
+    REQUIRE(ply.warnings.size() == 17);
+    CHECK(ply.warnings[0] == "junk.ply:3: ignored unknown header line starting 'junk'");
+    CHECK(ply.warnings[16] == "junk.ply: ignored 984 more unknown header lines");
+    CHECK(ply.element("face")->count == 1);
 }
 
 TEST_CASE("ply: binary little and big endian read the same mesh")

@@ -138,7 +138,7 @@ TEST_CASE("range image: the cell count is checked before the body is read")
         "element vertex 0\nproperty float x\nproperty float y\nproperty float z\nelement range_grid "
         "67174400\n"
         "property list uchar int vertex_indices\nend_header\n";
-    requireRefused(big, "cells is larger than the 67108864 cells read");
+    requireRefused(big, "cells has more than the 67108864 (8192 x 8192) a range grid may have");
     // At the cap the header passes, and the missing body is what is refused.
     const std::string at_cap =
         "ply\nformat binary_little_endian 1.0\nobj_info num_cols 65536\nobj_info num_rows 1024\n"

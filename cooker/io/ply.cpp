@@ -160,6 +160,10 @@ bool parseAsciiValue(std::string_view token, PlyType type, double& value)
 void parseHeader(TextCursor& cursor, const std::string& path, PlyFile& file)
 {
     bool have_format = false;
+    // Warned about one by one up to this many, then counted: a header of millions of junk lines
+    // held a warning of about 100 bytes for each 2-byte line (a review).
+    constexpr size_t kWarnedLines = 16;
+    size_t ignored_lines = 0;
     for (;;)
     {
         if (cursor.atEnd())
@@ -225,10 +229,14 @@ void parseHeader(TextCursor& cursor, const std::string& path, PlyFile& file)
                 fail(where(), "property has no name");
             file.elements.back().properties.push_back(std::move(property));
         }
-        else // some exporters write bare text lines into the header; they carry no structure
+        // Some exporters write bare text lines into the header; they carry no structure.
+        else if (++ignored_lines <= kWarnedLines)
             file.warnings.push_back(where() + ": ignored unknown header line starting '" +
                                     std::string(keyword.substr(0, 32)) + "'");
     }
+    if (ignored_lines > kWarnedLines)
+        file.warnings.push_back(path + ": ignored " + std::to_string(ignored_lines - kWarnedLines) +
+                                " more unknown header lines");
     if (!have_format)
         fail(path, "PLY header has no format line");
 }
