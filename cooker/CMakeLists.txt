@@ -36,9 +36,11 @@ target_compile_definitions(wavelod PRIVATE WAVELOD_VERSION="${PROJECT_VERSION}")
 target_link_libraries(wavelod PRIVATE wavelod_cooker wavelod_warnings)
 
 if(WAVELOD_ASAN_TESTS)
-  # The same sources under AddressSanitizer and UBSan, for the hostile-input corpus test.
+  # The same sources under AddressSanitizer and UBSan, for the hostile-input corpus test. GCC's
+  # "undefined" leaves out float-cast-overflow (a float out of an integer's range converted to
+  # it), which hostile numbers in a file reach: asked for by name.
   wavelod_cooker_library(wavelod_cooker_asan wavelod_runtime_asan)
-  target_compile_options(wavelod_cooker_asan PUBLIC -fsanitize=address,undefined -fno-omit-frame-pointer
-                         -fno-sanitize-recover=undefined)
-  target_link_options(wavelod_cooker_asan PUBLIC -fsanitize=address,undefined)
+  target_compile_options(wavelod_cooker_asan PUBLIC -fsanitize=address,undefined,float-cast-overflow
+                         -fno-omit-frame-pointer -fno-sanitize-recover=undefined,float-cast-overflow)
+  target_link_options(wavelod_cooker_asan PUBLIC -fsanitize=address,undefined,float-cast-overflow)
 endif()

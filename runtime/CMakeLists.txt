@@ -24,7 +24,8 @@ target_include_directories(wavelod_runtime_internal INTERFACE ${CMAKE_CURRENT_SO
 
 if(WAVELOD_ASAN_TESTS)
   wavelod_runtime_library(wavelod_runtime_asan)
-  target_compile_options(wavelod_runtime_asan PUBLIC -fsanitize=address,undefined -fno-omit-frame-pointer
-                         -fno-sanitize-recover=undefined)
-  target_link_options(wavelod_runtime_asan PUBLIC -fsanitize=address,undefined)
+  # float-cast-overflow by name: GCC's "undefined" leaves it out (see cooker/CMakeLists.txt).
+  target_compile_options(wavelod_runtime_asan PUBLIC -fsanitize=address,undefined,float-cast-overflow
+                         -fno-omit-frame-pointer -fno-sanitize-recover=undefined,float-cast-overflow)
+  target_link_options(wavelod_runtime_asan PUBLIC -fsanitize=address,undefined,float-cast-overflow)
 endif()

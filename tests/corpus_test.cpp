@@ -268,12 +268,17 @@ TEST_CASE("corpus: damaged range grids and .conf files are refused, never crash"
         "ply\nformat ascii 1.0\nobj_info num_cols 1\nobj_info num_rows 1\nelement vertex 1\n"
         "property float x\nproperty float y\nproperty float z\nproperty float confidence\n"
         "element range_grid 1\n";
-    for (const std::string& body :
-         {std::string("property list uchar float vertex_indices\nend_header\n0 0 0 1\n1 1e30\n"),
-          std::string("property list uchar double vertex_indices\nend_header\n0 0 0 1\n1 nan\n"),
-          std::string("property list uchar int vertex_indices\nend_header\n0 0 0 inf\n1 0\n"),
-          std::string("property list uchar int vertex_indices\nend_header\n0 0 0 nan\n1 0\n")})
-        CHECK_THROWS_AS(parseRangeGrid(head + body, "fuzz.ply"), Error);
+    const std::pair<const char*, const char*> cases[] = {
+        {"property list uchar float vertex_indices\nend_header\n0 0 0 1\n1 1e30\n",
+         "must have an integer type"},
+        {"property list uchar double vertex_indices\nend_header\n0 0 0 1\n1 nan\n",
+         "must have an integer type"},
+        {"property list uchar int vertex_indices\nend_header\n0 0 0 inf\n1 0\n",
+         "confidence that is not a finite"},
+        {"property list uchar int vertex_indices\nend_header\n0 0 0 nan\n1 0\n",
+         "confidence that is not a finite"}};
+    for (const auto& [body, problem] : cases)
+        CHECK_THROWS_WITH_AS(parseRangeGrid(head + body, "fuzz.ply"), doctest::Contains(problem), Error);
 }
 
 TEST_CASE("corpus: decimation survives random damage to real meshes")
