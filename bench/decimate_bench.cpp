@@ -82,9 +82,9 @@ void pairedRounds(int rounds)
         f();
         return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     };
+    std::vector<unsigned int> out(m.indices.size()); // allocated once, as the baseline benchmark's is
     auto meshopt = [&]
     {
-        std::vector<unsigned int> out;
         benchmark::DoNotOptimize(simplifyWithMeshopt(m, kTarget, out));
     };
     auto wavelod = [&]
@@ -108,8 +108,10 @@ void pairedRounds(int rounds)
         std::printf("%6d %12.3f %12.3f %8.2f\n", r + 1, baseline, ours, ours / baseline);
     }
     std::sort(ratios.begin(), ratios.end());
-    std::printf("median ratio over %d rounds: %.2f (range %.2f-%.2f)\n", rounds, ratios[ratios.size() / 2],
-                ratios.front(), ratios.back());
+    const size_t half = ratios.size() / 2;
+    const double median = ratios.size() % 2 ? ratios[half] : 0.5 * (ratios[half - 1] + ratios[half]);
+    std::printf("median ratio over %d rounds: %.2f (range %.2f-%.2f)\n", rounds, median, ratios.front(),
+                ratios.back());
 }
 
 void qualityTable(const std::string& path, std::initializer_list<size_t> targets)
