@@ -182,24 +182,23 @@ TEST_CASE("range image: the pose convention is world = R(q) local + t")
     CHECK(back.x == doctest::Approx(1.0f));
     CHECK(std::fabs(back.y) < 1e-6f);
 
-    writeFileAtomic(dir + "/bad.conf", "bmesh one.ply 1 2 3 0 0 0\n");
-    CHECK_THROWS_WITH_AS(readScanConf(dir + "/bad.conf"), doctest::Contains("seven numbers"), Error);
-    writeFileAtomic(dir + "/zero.conf", "bmesh one.ply 1 2 3 0 0 0 0\n");
-    CHECK_THROWS_WITH_AS(readScanConf(dir + "/zero.conf"), doctest::Contains("quaternion is zero"), Error);
-    writeFileAtomic(dir + "/missing.conf", "bmesh none.ply 0 0 0 0 0 0 1\n");
-    CHECK_THROWS_WITH_AS(readScanConf(dir + "/missing.conf"), doctest::Contains("none.ply"), Error);
+    // A .conf that must be refused, with a message holding `problem`.
+    auto refuse = [&](const char* name, const std::string& text, const char* problem)
+    {
+        CAPTURE(name);
+        writeFileAtomic(dir + "/" + name + ".conf", text);
+        CHECK_THROWS_WITH_AS(readScanConf(dir + "/" + name + ".conf"), doctest::Contains(problem), Error);
+    };
+    refuse("bad", "bmesh one.ply 1 2 3 0 0 0\n", "seven numbers");
+    refuse("zero", "bmesh one.ply 1 2 3 0 0 0 0\n", "quaternion is zero");
+    refuse("missing", "bmesh none.ply 0 0 0 0 0 0 1\n", "none.ply");
     // A range image that cannot be read is named with the .conf line that lists it.
     CHECK_THROWS_WITH_AS(readScanConf(dir + "/missing.conf"), doctest::Contains("missing.conf:1: "), Error);
-    writeFileAtomic(dir + "/device.conf", "# a device, not a file\nbmesh /dev/zero 0 0 0 0 0 0 1\n");
-    CHECK_THROWS_WITH_AS(readScanConf(dir + "/device.conf"),
-                         doctest::Contains("device.conf:2: /dev/zero: not a regular file"), Error);
-    writeFileAtomic(dir + "/extra.conf", "bmesh one.ply 0 0 0 0 0 0 1 0.5\n");
-    CHECK_THROWS_WITH_AS(readScanConf(dir + "/extra.conf"),
-                         doctest::Contains("unexpected '0.5' after the pose"), Error);
-    writeFileAtomic(dir + "/empty.conf", "# nothing\n");
-    CHECK_THROWS_WITH_AS(readScanConf(dir + "/empty.conf"), doctest::Contains("no range images"), Error);
-    writeFileAtomic(dir + "/odd.conf", "mesh x.ply 0 0 0 0 0 0 1\n");
-    CHECK_THROWS_WITH_AS(readScanConf(dir + "/odd.conf"), doctest::Contains("unknown .conf line"), Error);
+    refuse("device", "# a device, not a file\nbmesh /dev/zero 0 0 0 0 0 0 1\n",
+           "device.conf:2: /dev/zero: not a regular file");
+    refuse("extra", "bmesh one.ply 0 0 0 0 0 0 1 0.5\n", "unexpected '0.5' after the pose");
+    refuse("empty", "# nothing\n", "no range images");
+    refuse("odd", "mesh x.ply 0 0 0 0 0 0 1\n", "unknown .conf line");
 
     // Normalised in double: in float (1e20, 0, 0, 1) overflowed to a zero rotation (a fuzz), and
     // (0, 0, 0, 1e-20) underflowed into "zero".
@@ -213,14 +212,11 @@ TEST_CASE("range image: the pose convention is world = R(q) local + t")
 
     // The same file twice, by the same name or another (50 lines naming one 1 MB grid held
     // 716 MB), and a name with a NUL byte (it named the file before the NUL).
-    writeFileAtomic(dir + "/twice.conf", "bmesh one.ply 0 0 0 0 0 0 1\nbmesh one.ply 1 0 0 0 0 0 1\n");
-    CHECK_THROWS_WITH_AS(readScanConf(dir + "/twice.conf"),
-                         doctest::Contains("twice.conf:2: 'one.ply' is listed twice"), Error);
-    writeFileAtomic(dir + "/alias.conf", "bmesh one.ply 0 0 0 0 0 0 1\nbmesh ./one.ply 1 0 0 0 0 0 1\n");
-    CHECK_THROWS_WITH_AS(readScanConf(dir + "/alias.conf"),
-                         doctest::Contains("'./one.ply' is the same file as 'one.ply'"), Error);
-    writeFileAtomic(dir + "/nul.conf", std::string("bmesh one.ply") + '\0' + "junk 0 0 0 0 0 0 1\n");
-    CHECK_THROWS_WITH_AS(readScanConf(dir + "/nul.conf"), doctest::Contains("NUL byte"), Error);
+    refuse("twice", "bmesh one.ply 0 0 0 0 0 0 1\nbmesh one.ply 1 0 0 0 0 0 1\n",
+           "twice.conf:2: 'one.ply' is listed twice");
+    refuse("alias", "bmesh one.ply 0 0 0 0 0 0 1\nbmesh ./one.ply 1 0 0 0 0 0 1\n",
+           "'./one.ply' is the same file as 'one.ply'");
+    refuse("nul", std::string("bmesh one.ply") + '\0' + "junk 0 0 0 0 0 0 1\n", "NUL byte");
 }
 
 TEST_CASE("range image: the virtual scanner's points lie on the mesh and survive the round trip")
