@@ -625,43 +625,9 @@ private:
                 if (first[t])
                     kept.push_back(t);
         };
-        std::exception_ptr kept_error;
-        std::thread kept_thread;
-        if (threadCount(options_.threads, 2) > 1)
-        {
-            try
-            {
-                kept_thread = std::thread(
-                    [&]
-                    {
-                        try
-                        {
-                            findKept();
-                        }
-                        catch (...)
-                        {
-                            kept_error = std::current_exception();
-                        }
-                    });
-            }
-            catch (const std::system_error&)
-            {
-                // No thread to be had: found below, on this one.
-            }
-        }
-        // Joined however this function leaves (the block below may throw).
-        struct Join
-        {
-            std::thread& thread;
-            ~Join()
-            {
-                if (thread.joinable())
-                    thread.join();
-            }
-        } join{kept_thread};
-
         // Vertices are renumbered in Morton order of their positions: removals follow the error,
         // which jumps around the mesh, and neighbours in space should be neighbours in memory.
+        auto renumber = [&]
         {
             Bounds box;
             for (const glm::vec3& p : input.positions)
@@ -701,13 +667,14 @@ private:
                 input_to_internal_[keyed[i].second] = i;
                 positions_[i] = input.positions[keyed[i].second] * scale_;
             }
-        }
-        if (kept_thread.joinable())
-            kept_thread.join();
+        };
+        if (threadCount(options_.threads, 2) > 1)
+            runParts(2, [&](unsigned part, unsigned) { part == 0 ? renumber() : findKept(); });
         else
+        {
             findKept();
-        if (kept_error)
-            std::rethrow_exception(kept_error);
+            renumber();
+        }
         report_.dropped_degenerate = degenerate;
         report_.dropped_duplicate = duplicate;
         if (kept.empty())
