@@ -267,11 +267,6 @@ void prepareStorage(PlyElement& element, size_t bytes_left, bool binary)
     }
 }
 
-} // namespace
-
-namespace
-{
-
 // The magic line and the header; returns where the body starts.
 size_t parseMagicAndHeader(std::string_view data, const std::string& path, PlyFile& file)
 {
