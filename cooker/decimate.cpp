@@ -136,7 +136,7 @@ float distanceToLine(const glm::vec3& p, const glm::vec3& a, const glm::vec3& b)
 // the vertex instead of leaving a stale copy behind. Ties go to the lower vertex index, which
 // keeps the result independent of insertion order. Keys live in the heap entries, so that sifting
 // compares without chasing a vertex array (the heap holds every vertex of a million-triangle mesh).
-// The order may also put the keys below a threshold first, region by region (setRegions).
+// In flat mode (the regional removal) the keys are in a dense array instead, in no order.
 class VertexHeap
 {
 public:
@@ -163,23 +163,49 @@ public:
     // Whether (key a, vertex va) comes before (key b, vertex b) in the heap's order.
     bool before(float a, uint32_t va, float b, uint32_t vb) const { return less({a, va}, {b, vb}); }
 
-    // Keys below `threshold` first, region by region (vertex index >> shift: vertices are in
-    // Morton order, so a run of indices is a patch of the mesh), each region in key order; the
-    // other keys after them in key order. -INFINITY: key order alone. Rebuilds the heap.
-    void setRegions(float threshold, uint32_t shift)
+    // Flat mode (the regional removal, which takes keys block by block and needs no order): keys
+    // in a dense array, no heap. unflatten() rebuilds the heap.
+    void flatten()
     {
-        threshold_ = threshold;
-        shift_ = shift;
+        flat_key_.assign(slot_.size(), 0.0f);
+        for (const Entry& e : heap_)
+        {
+            flat_key_[e.vertex] = e.key;
+            slot_[e.vertex] = kFlat;
+        }
+        heap_.clear();
+    }
+    void unflatten()
+    {
+        for (uint32_t v = 0; v < slot_.size(); ++v)
+            if (slot_[v] == kFlat)
+                heap_.push_back({flat_key_[v], v});
         std::make_heap(heap_.begin(), heap_.end(),
                        [this](const Entry& a, const Entry& b) { return less(b, a); });
         for (uint32_t i = 0; i < heap_.size(); ++i)
             slot_[heap_[i].vertex] = i;
+        flat_key_ = std::vector<float>();
     }
-    bool topInRegions() const { return !heap_.empty() && heap_[0].key < threshold_; }
-    float threshold() const { return threshold_; }
+    bool flat() const { return !flat_key_.empty(); }
+    float flatKey(uint32_t v) const { return flat_key_[v]; } // of a vertex the queue contains
+    // The smallest key in flat mode, INFINITY if none.
+    float flatMin() const
+    {
+        float m = INFINITY;
+        for (uint32_t v = 0; v < slot_.size(); ++v)
+            if (slot_[v] == kFlat)
+                m = std::min(m, flat_key_[v]);
+        return m;
+    }
 
     void set(uint32_t v, float key)
     {
+        if (!flat_key_.empty())
+        {
+            flat_key_[v] = key;
+            slot_[v] = kFlat;
+            return;
+        }
         if (slot_[v] == kAbsent)
         {
             slot_[v] = uint32_t(heap_.size());
@@ -201,6 +227,11 @@ public:
         const uint32_t i = slot_[v];
         if (i == kAbsent)
             return;
+        if (i == kFlat)
+        {
+            slot_[v] = kAbsent;
+            return;
+        }
         const Entry last = heap_.back();
         heap_.pop_back();
         slot_[v] = kAbsent;
@@ -214,6 +245,7 @@ public:
 
 private:
     static constexpr uint32_t kAbsent = UINT32_MAX;
+    static constexpr uint32_t kFlat = UINT32_MAX - 1; // in flat mode: in the queue
     struct Entry
     {
         float key;
@@ -222,10 +254,6 @@ private:
 
     bool less(const Entry& a, const Entry& b) const
     {
-        const uint32_t ra = a.key < threshold_ ? a.vertex >> shift_ : UINT32_MAX;
-        const uint32_t rb = b.key < threshold_ ? b.vertex >> shift_ : UINT32_MAX;
-        if (ra != rb)
-            return ra < rb;
         return a.key != b.key ? a.key < b.key : a.vertex < b.vertex;
     }
 
@@ -267,8 +295,7 @@ private:
 
     std::vector<Entry> heap_;
     std::vector<uint32_t> slot_;  // vertex -> index in heap_, or kAbsent
-    float threshold_ = -INFINITY; // see setRegions
-    uint32_t shift_ = 0;
+    std::vector<float> flat_key_; // per vertex, in flat mode only
 };
 
 // A removed vertex, listed on a face of the current mesh.
@@ -378,6 +405,8 @@ public:
         // with the plan made for it. A vertex whose fan changes keeps its key, loses its plan and
         // is measured again when it comes up.
         report_.stop = StopReason::NoCandidates;
+        progress_start_ = start_faces;
+        progress_target_ = target;
         plans_.init(kPlanCache, positions_.size());
         // Both arenas at their largest (see placePoints), so that they never move or grow.
         reserveHugePages(points_, 4 * positions_.size() + (1u << 20) + kMaxRing * kMaxRing);
@@ -386,19 +415,25 @@ public:
         uint32_t batch[kBatch];
         // Region by region while the errors are small (see DecimateOptions::regional_min_vertices):
         // the first threshold is the lower quartile of the seed keys.
-        bool regional = positions_.size() >= options_.regional_min_vertices && !queue_.empty();
         const size_t regional_end =
             std::max(target > SIZE_MAX / kRegionalEndFactor ? SIZE_MAX : target * kRegionalEndFactor,
                      start_faces / 32);
-        if (regional)
+        if (positions_.size() >= options_.regional_min_vertices && !queue_.empty() &&
+            alive_faces_ > regional_end)
         {
             std::vector<float> keys(queue_.size());
             for (size_t i = 0; i < keys.size(); ++i)
                 keys[i] = queue_.keyAt(i);
             std::nth_element(keys.begin(), keys.begin() + long(keys.size() / 4), keys.end());
             const float first = keys[keys.size() / 4];
-            queue_.setRegions(first > 0.0f ? first : FLT_MIN, kRegionShift);
-            report_.regional_rounds = 1;
+            if (double(first) < max_error)
+            {
+                plans_.init(kRegionalPlanCache, positions_.size());
+                queue_.flatten();
+                removeRegionally(first > 0.0f ? first : FLT_MIN, target, regional_end, fallback);
+                queue_.unflatten();
+                report_.regional_removed = report_.removed_vertices;
+            }
         }
         while (!queue_.empty())
         {
@@ -406,22 +441,6 @@ public:
             {
                 report_.stop = StopReason::TargetTriangles;
                 break;
-            }
-            if (regional && (alive_faces_ <= regional_end || !queue_.topInRegions()))
-            {
-                // The round is over: every key left is above the threshold.
-                const double next = std::max(double(queue_.threshold()), double(queue_.topKey())) * M_SQRT2;
-                if (alive_faces_ <= regional_end || !(next < max_error) || !(next < double(FLT_MAX)))
-                {
-                    regional = false;
-                    report_.regional_removed = report_.removed_vertices;
-                    queue_.setRegions(-INFINITY, 0);
-                }
-                else
-                {
-                    ++report_.regional_rounds;
-                    queue_.setRegions(float(next), kRegionShift);
-                }
             }
             const uint32_t v = queue_.top();
             if (measured_[v])
@@ -431,62 +450,12 @@ public:
                     report_.stop = StopReason::MaxError;
                     break;
                 }
-                Plan* plan = plans_.find(v);
-                Refusal refusal;
-                bool ok;
-                if (plan)
-                    ok = plan->connectivityAllows(*this, refusal);
-                else
-                {
-                    // The fan is as it was when measured, so this is the same plan again (unless
-                    // the connectivity around it changed, as above).
-                    ++report_.plans;
-                    ok = fallback.prepare(*this, VertexId{v}, refusal);
-                    plan = &fallback;
-                }
-                if (ok && plan->bound_pending)
-                    ok = plan->finishBound(*this, refusal);
-                if (!ok)
-                {
-                    ++report_.refused[size_t(refusal)];
-                    queue_.erase(v); // back when a neighbour's removal changes its fan
-                    plans_.release(v);
-                    measured_[v] = 0;
-                    continue;
-                }
-                level_ = plan->error;
-                queue_.erase(v);
-                apply(*plan);
-                plans_.release(v);
-                if (options_.progress && (report_.removed_vertices & 4095) == 0)
-                    options_.progress(std::min(1.0, double(start_faces - alive_faces_) /
-                                                        double(std::max<size_t>(1, start_faces - target))));
+                removeMeasured(v, fallback);
                 continue;
             }
 
-            const int count = unmeasuredAhead(batch, kBatch);
-            Plan* slots[kBatch];
-            for (int i = 0; i < count; ++i)
-                slots[i] = plans_.acquire(batch[i]);
-            measure(batch, slots, count);
-            report_.plans += size_t(count);
-            for (int i = 0; i < count; ++i)
-            {
-                const uint32_t u = batch[i];
-                if (!slots[i]->prepared)
-                {
-                    if (slots[i]->why_not != Refusal::NotRemovable)
-                        ++report_.refused[size_t(slots[i]->why_not)];
-                    queue_.erase(u); // back when a neighbour's removal changes its fan
-                    plans_.release(u);
-                    continue;
-                }
-                measured_[u] = 1;
-                queue_.set(u, slots[i]->error);
-            }
+            measureAndKey(batch, unmeasuredAhead(batch, kBatch));
         }
-        if (regional)
-            report_.regional_removed = report_.removed_vertices;
         if (queue_.empty() && alive_faces_ <= target)
             report_.stop = StopReason::TargetTriangles;
         else if (queue_.empty() && report_.refused[size_t(Refusal::ErrorLimit)] > 0)
@@ -1002,7 +971,11 @@ private:
         measured_[v] = 0;
         plans_.release(v);
         if (!queue_.contains(v))
+        {
             queue_.set(v, level_);
+            if (queue_.flat())
+                joined_.push_back(v);
+        }
     }
 
     // ---- hole filling by recursive loop splitting ----
@@ -1161,6 +1134,14 @@ private:
         return box;
     }
 
+    // What planning a removal works in, one per thread: a plan made on one core and applied on
+    // the other should carry only its results across.
+    struct PlanScratch
+    {
+        std::vector<std::array<glm::vec3, 3>> old_fan, new_patch;
+        NearestTriangle old_near, new_near; // the same, set up for queries
+    };
+
     // A removal worked out but not applied: the fan, the hole's triangulation, the measured error
     // and the bound the new triangles will carry.
     struct Plan
@@ -1177,10 +1158,8 @@ private:
         bool prepared = false;      // the last prepare() succeeded
         Refusal why_not = Refusal::NotRemovable;                   // else why not
         std::vector<std::pair<TrackedPoint, uint32_t>> assignment; // original vertex -> new triangle
-        std::vector<std::array<glm::vec3, 3>> old_fan, new_patch;  // scratch
-        NearestTriangle old_near, new_near;                        // the same, set up for queries
 
-        bool prepare(const Decimator& d, VertexId v, Refusal& refusal);
+        bool prepare(const Decimator& d, VertexId v, Refusal& refusal, PlanScratch& scratch);
         // Works out `bound` for a prepared plan whose fan is as it was; false refuses the removal.
         bool finishBound(const Decimator& d, Refusal& refusal);
         // The checks that look beyond the fan: the hole's new edges must not exist elsewhere.
@@ -1195,6 +1174,7 @@ private:
     static constexpr uint32_t kRegionShift = 10;     // regions of 1,024 vertices (regional_min_vertices)
     static constexpr size_t kRegionalEndFactor = 16; // regional removal down to 16 times the target
     static constexpr size_t kPlanCache = 256;        // plans kept for measured vertices
+    static constexpr size_t kRegionalPlanCache = 2 << kRegionShift; // two blocks' worth
 
     // Plans of measured vertices, kept until the vertex goes or its fan changes. Slots are taken
     // round robin, so the oldest plan gives way (its vertex is planned again when it comes up).
@@ -1278,18 +1258,19 @@ private:
         if (!worker_.joinable() || count < 2)
         {
             for (int i = 0; i < count; ++i)
-                slots[i]->prepared = slots[i]->prepare(*this, VertexId{batch[i]}, slots[i]->why_not);
+                slots[i]->prepared =
+                    slots[i]->prepare(*this, VertexId{batch[i]}, slots[i]->why_not, scratch_[0]);
             return;
         }
-        std::copy(batch, batch + count, job_batch_);
-        std::copy(slots, slots + count, job_slots_);
+        std::copy(batch, batch + count, job_batch_.begin());
+        std::copy(slots, slots + count, job_slots_.begin());
         done_.store(0, std::memory_order_relaxed);
         const uint32_t job = ++job_;
         job_state_.store((uint64_t(job) << 32) | (uint64_t(count) << 16), std::memory_order_release);
         int index;
         while (claim(job, index))
         {
-            measureOne(index);
+            measureOne(index, scratch_[0]);
             done_.fetch_add(1, std::memory_order_release);
         }
         waitForWorker([&] { return done_.load(std::memory_order_acquire) == count; });
@@ -1320,10 +1301,10 @@ private:
 #endif
     }
 
-    void measureOne(int i)
+    void measureOne(int i, PlanScratch& scratch)
     {
         Plan& plan = *job_slots_[i];
-        plan.prepared = plan.prepare(*this, VertexId{job_batch_[i]}, plan.why_not);
+        plan.prepared = plan.prepare(*this, VertexId{job_batch_[i]}, plan.why_not, scratch);
     }
 
     // Takes the next item of job `job`: the state packs (job, count, next) so that a claim made
@@ -1338,6 +1319,207 @@ private:
                 return true;
             }
         return false;
+    }
+
+    // Removes measured vertex v with its plan (made again if the cache let it go), unless the
+    // connectivity around it changed since: then it leaves the queue until its fan changes.
+    // Returns whether it was removed.
+    bool removeMeasured(uint32_t v, Plan& fallback)
+    {
+        Plan* plan = plans_.find(v);
+        Refusal refusal;
+        bool ok;
+        if (plan)
+            ok = plan->connectivityAllows(*this, refusal);
+        else
+        {
+            // The fan is as it was when measured, so this is the same plan again (unless the
+            // connectivity around it changed, as above).
+            ++report_.plans;
+            ok = fallback.prepare(*this, VertexId{v}, refusal, scratch_[0]);
+            plan = &fallback;
+        }
+        if (ok && plan->bound_pending)
+            ok = plan->finishBound(*this, refusal);
+        if (!ok)
+        {
+            ++report_.refused[size_t(refusal)];
+            queue_.erase(v); // back when a neighbour's removal changes its fan
+            plans_.release(v);
+            measured_[v] = 0;
+            return false;
+        }
+        level_ = plan->error;
+        queue_.erase(v);
+        apply(*plan);
+        plans_.release(v);
+        if (options_.progress && (report_.removed_vertices & 4095) == 0)
+            options_.progress(
+                std::min(1.0, double(progress_start_ - alive_faces_) /
+                                  double(std::max<size_t>(1, progress_start_ - progress_target_))));
+        return true;
+    }
+
+    // Measures the vertices batch[0..count) (plans on both cores) and re-keys them by their
+    // measured error; those that cannot go leave the queue until their fan changes.
+    void measureAndKey(const uint32_t* batch, int count)
+    {
+        for (int i = 0; i < count; ++i)
+            job_plans_[size_t(i)] = plans_.acquire(batch[i]);
+        measure(batch, job_plans_.data(), count);
+        report_.plans += size_t(count);
+        for (int i = 0; i < count; ++i)
+        {
+            const uint32_t u = batch[i];
+            const Plan& plan = *job_plans_[size_t(i)];
+            if (!plan.prepared)
+            {
+                if (plan.why_not != Refusal::NotRemovable)
+                    ++report_.refused[size_t(plan.why_not)];
+                queue_.erase(u); // back when a neighbour's removal changes its fan
+                plans_.release(u);
+                continue;
+            }
+            measured_[u] = 1;
+            queue_.set(u, plan.error);
+        }
+    }
+
+    // The regional removal (DecimateOptions::regional_min_vertices), in rounds of rising
+    // threshold. Within a round, blocks of 2^kRegionShift vertices (Morton order: a patch of the
+    // mesh) are taken in turn. In a block, the candidates are the vertices whose key is below the
+    // threshold; each one whose key is the smallest among its candidate neighbours (ties to the
+    // lower index, as in the queue) is measured, on both cores, and goes if its measured error
+    // still is. Their fans share no face, so no removal changes another's plan. Then only the
+    // vertices around those taken can have become the smallest of their neighbourhood, and so on
+    // until no candidate is left in the block. The blocks are swept again until no key is below
+    // the threshold (a removal changes the fans of neighbours in other blocks); then it grows by
+    // sqrt(2), or to sqrt(2) times the smallest key. The queue is flat meanwhile.
+    void removeRegionally(float threshold, size_t target, size_t regional_end, Plan& fallback)
+    {
+        const uint32_t n = uint32_t(positions_.size());
+        const uint32_t block_size = 1u << kRegionShift;
+        std::vector<uint32_t> candidates, dirty, chosen, stale;
+        std::vector<uint8_t> flag(n, 0); // 1: candidate, 2: also listed as dirty
+        report_.regional_rounds = 1;
+        auto below = [&](uint32_t v)
+        {
+            return queue_.contains(v) && queue_.flatKey(v) < threshold;
+        };
+        auto smallest = [&](uint32_t v)
+        {
+            const float key = queue_.flatKey(v);
+            for (const Corner* c = vertex_faces_.begin(v); c != vertex_faces_.end(v); ++c)
+                for (uint32_t u : {c->next, c->prev})
+                    if (flag[u] && queue_.before(queue_.flatKey(u), u, key, v))
+                        return false;
+            return true;
+        };
+        auto markDirty = [&](uint32_t v)
+        {
+            if (flag[v] == 1)
+            {
+                flag[v] = 2;
+                dirty.push_back(v);
+            }
+        };
+        joined_.clear();
+        for (;;)
+        {
+            for (bool any = true; any;)
+            {
+                any = false;
+                for (uint32_t lo = 0; lo < n; lo += block_size)
+                {
+                    const uint32_t hi = std::min(n, lo + block_size);
+                    candidates.clear();
+                    dirty.clear();
+                    for (uint32_t v = lo; v < hi; ++v)
+                        if (below(v))
+                        {
+                            candidates.push_back(v);
+                            dirty.push_back(v);
+                            flag[v] = 2;
+                        }
+                    any = any || !candidates.empty();
+                    while (!dirty.empty())
+                    {
+                        // The smallest of their neighbourhoods among the vertices whose
+                        // neighbourhood changed (all at first), measured if they are not yet.
+                        std::sort(dirty.begin(), dirty.end());
+                        chosen.clear();
+                        stale.clear();
+                        for (uint32_t v : dirty)
+                        {
+                            flag[v] = 1;
+                            if (smallest(v))
+                            {
+                                chosen.push_back(v);
+                                if (!measured_[v] || !plans_.find(v))
+                                    stale.push_back(v);
+                            }
+                        }
+                        dirty.clear();
+                        measureAndKey(stale.data(), int(stale.size()));
+                        for (uint32_t v : chosen)
+                            if (!below(v))
+                                flag[v] = 0;
+                        size_t kept = 0;
+                        for (uint32_t v : chosen)
+                        {
+                            // Its neighbours may now be the smallest of theirs; so may it.
+                            for (const Corner* c = vertex_faces_.begin(v); c != vertex_faces_.end(v); ++c)
+                            {
+                                markDirty(c->next);
+                                markDirty(c->prev);
+                            }
+                            if (flag[v] && plans_.find(v) && smallest(v))
+                                chosen[kept++] = v;
+                            else
+                                markDirty(v);
+                        }
+                        chosen.resize(kept);
+                        for (uint32_t v : chosen)
+                        {
+                            if (alive_faces_ <= target || alive_faces_ <= regional_end)
+                            {
+                                for (uint32_t u : candidates)
+                                    flag[u] = 0;
+                                return;
+                            }
+                            flag[v] = 0;
+                            if (!removeMeasured(v, fallback))
+                                continue;
+                        }
+                        // Vertices that came back to the queue (their fans changed) join in.
+                        for (uint32_t u : joined_)
+                            if (u >= lo && u < hi && !flag[u] && below(u))
+                            {
+                                candidates.push_back(u);
+                                flag[u] = 2;
+                                dirty.push_back(u);
+                            }
+                        joined_.clear();
+                        // The dirty ones that left (refused, measured above the threshold).
+                        size_t live = 0;
+                        for (uint32_t u : dirty)
+                            if (below(u))
+                                dirty[live++] = u;
+                            else
+                                flag[u] = 0;
+                        dirty.resize(live);
+                    }
+                    for (uint32_t u : candidates)
+                        flag[u] = 0;
+                }
+            }
+            // The round is over: every key left is above the threshold.
+            const double next = std::max(double(threshold), double(queue_.flatMin())) * M_SQRT2;
+            if (!(next < max_error_) || !(next < double(FLT_MAX)))
+                return;
+            ++report_.regional_rounds;
+            threshold = float(next);
+        }
     }
 
     void workerLoop()
@@ -1367,7 +1549,7 @@ private:
             {
                 do
                 {
-                    measureOne(index);
+                    measureOne(index, scratch_[1]);
                     done_.fetch_add(1, std::memory_order_release);
                 } while (claim(job, index));
                 seen = job;
@@ -1542,20 +1724,24 @@ private:
     std::atomic<bool> index_ready_{false}; // indexInput() has finished on the second thread
 
     PlanCache plans_;
-    std::thread worker_; // the measuring thread
+    PlanScratch scratch_[2]; // this thread's, the measuring thread's
+    std::thread worker_;     // the measuring thread
     std::atomic<uint64_t> job_state_{0};
     std::atomic<int> done_{0};
     std::atomic<bool> stop_worker_{false};
     uint32_t job_ = 0; // wraps with the 32 bits job_state_ keeps
     std::atomic<bool> worker_failed_{false};
     std::exception_ptr worker_error_; // written before worker_failed_ is set
-    uint32_t job_batch_[kBatch] = {};
-    Plan* job_slots_[kBatch] = {};
+    std::vector<uint32_t> job_batch_ = std::vector<uint32_t>(kRegionalPlanCache);
+    std::vector<Plan*> job_slots_ = std::vector<Plan*>(kRegionalPlanCache);
+    std::vector<Plan*> job_plans_ = std::vector<Plan*>(kRegionalPlanCache); // measureAndKey's
+    size_t progress_start_ = 0, progress_target_ = 0;                       // faces, for progress
 
     VertexHeap queue_;
     std::vector<uint8_t> measured_; // the vertex's key is the measured error of its current fan
     std::vector<uint8_t> pinned_;   // never removed: near an edge of three or more triangles
     float level_ = 0.0f;            // error of the latest removal
+    std::vector<uint32_t> joined_;  // vertices that came back to the flat queue (touch)
 };
 
 bool Decimator::Plan::connectivityAllows(const Decimator& d, Refusal& refusal) const
@@ -1572,8 +1758,11 @@ bool Decimator::Plan::connectivityAllows(const Decimator& d, Refusal& refusal) c
     return true;
 }
 
-bool Decimator::Plan::prepare(const Decimator& d, VertexId v, Refusal& refusal)
+bool Decimator::Plan::prepare(const Decimator& d, VertexId v, Refusal& refusal, PlanScratch& scratch)
 {
+    auto& old_fan = scratch.old_fan;
+    auto& new_patch = scratch.new_patch;
+    NearestTriangle &old_near = scratch.old_near, &new_near = scratch.new_near;
     vertex = v;
     tri.triangles.clear();
     tri.diagonals.clear();

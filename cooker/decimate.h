@@ -58,11 +58,12 @@ struct DecimateOptions
     unsigned threads = 0;
 
     // Meshes with at least this many vertices remove their small errors region by region, for the
-    // caches (docs/decimation.md, "Speed"): while the mesh has more than 16 times the target's
-    // triangles (and 1/32 of the input's), the queue takes the keys below a rising threshold
-    // block by block of 1,024 vertices in Morton order, in key order within a block, and the
-    // threshold grows by sqrt(2) each round. After that, and on smaller meshes, removals follow
-    // the key alone. 0: always; SIZE_MAX: never.
+    // caches and the second core (docs/decimation.md, "Speed"): while the mesh has more than 16
+    // times the target's triangles (and 1/32 of the input's), the keys below a rising threshold
+    // are taken block by block of 1,024 vertices in Morton order; in a block, each vertex whose
+    // key is the smallest of its neighbourhood is measured, and goes if its error still is below
+    // the threshold and the smallest. The threshold grows by sqrt(2) each round. After that, and
+    // on smaller meshes, removals follow the key alone. 0: always; SIZE_MAX: never.
     size_t regional_min_vertices = size_t(1) << 18;
 
     // Called now and then with the fraction of the work done (0 to 1), for a progress display.
