@@ -557,6 +557,11 @@ private:
 
         if (input.triangleCount() == 0)
             throw Error("the mesh has no triangles with three distinct corners");
+        for (size_t i = 0; i < input.triangleCount() * 3; ++i)
+            if (input.indices[i] >= input.positions.size())
+                throw Error("triangle " + std::to_string(i / 3) + " refers to vertex " +
+                            std::to_string(input.indices[i]) + " of " +
+                            std::to_string(input.positions.size()));
         // The triangles to keep (the sort below) and the vertices' new order (the block after it)
         // need only the input: with two threads they are worked out at once (a third of the
         // set-up's time on a million triangles).
@@ -565,31 +570,59 @@ private:
         auto findKept = [&]
         {
             // Drop repeated-corner triangles and every repeat of a triangle on the same three
-            // vertices (the first in input order stays).
-            std::vector<std::pair<std::array<uint32_t, 3>, uint32_t>> sorted;
-            sorted.reserve(input.triangleCount());
-            for (uint32_t t = 0; t < input.triangleCount(); ++t)
+            // vertices (the first in input order stays). The triangles are bucketed by their
+            // smallest corner (a counting sort, which keeps input order) and each bucket sorted by
+            // the other two, so that a repeat follows its first.
+            const uint32_t triangles = uint32_t(input.triangleCount());
+            std::vector<std::array<uint32_t, 3>> corners(triangles);
+            std::vector<uint32_t> bucket_start(input.positions.size() + 1, 0);
+            for (uint32_t t = 0; t < triangles; ++t)
             {
                 std::array<uint32_t, 3> v = {input.indices[t * 3], input.indices[t * 3 + 1],
                                              input.indices[t * 3 + 2]};
-                if (v[0] == v[1] || v[1] == v[2] || v[2] == v[0])
+                std::sort(v.begin(), v.end());
+                if (v[0] == v[1] || v[1] == v[2])
                 {
                     ++degenerate;
-                    continue;
+                    v[0] = UINT32_MAX;
                 }
-                std::sort(v.begin(), v.end());
-                sorted.push_back({v, t});
-            }
-            std::sort(sorted.begin(), sorted.end());
-            std::vector<uint8_t> first(input.triangleCount(), 0);
-            for (size_t i = 0; i < sorted.size(); ++i)
-            {
-                if (i > 0 && sorted[i].first == sorted[i - 1].first)
-                    ++duplicate;
                 else
-                    first[sorted[i].second] = 1;
+                    ++bucket_start[v[0] + 1];
+                corners[t] = v;
             }
-            kept.reserve(sorted.size() - duplicate);
+            for (size_t i = 1; i < bucket_start.size(); ++i)
+                bucket_start[i] += bucket_start[i - 1];
+            struct Entry
+            {
+                uint32_t b, c, t;
+                bool operator<(const Entry& o) const
+                {
+                    return b != o.b ? b < o.b : c != o.c ? c < o.c : t < o.t;
+                }
+            };
+            std::vector<Entry> entries(triangles - degenerate);
+            {
+                std::vector<uint32_t> next(bucket_start.begin(), bucket_start.end() - 1);
+                for (uint32_t t = 0; t < triangles; ++t)
+                    if (corners[t][0] != UINT32_MAX)
+                        entries[next[corners[t][0]]++] = {corners[t][1], corners[t][2], t};
+            }
+            std::vector<uint8_t> first(triangles, 0);
+            for (size_t v = 0; v + 1 < bucket_start.size(); ++v)
+            {
+                Entry* begin = entries.data() + bucket_start[v];
+                Entry* end = entries.data() + bucket_start[v + 1];
+                if (end - begin > 1)
+                    std::sort(begin, end);
+                for (Entry* e = begin; e != end; ++e)
+                {
+                    if (e != begin && e->b == e[-1].b && e->c == e[-1].c)
+                        ++duplicate;
+                    else
+                        first[e->t] = 1;
+                }
+            }
+            kept.reserve(entries.size() - duplicate);
             for (uint32_t t = 0; t < input.triangleCount(); ++t)
                 if (first[t])
                     kept.push_back(t);

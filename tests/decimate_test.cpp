@@ -541,6 +541,11 @@ TEST_CASE("decimate: survives non-manifold, degenerate and duplicated input")
     flat.positions = {{0, 0, 0}, {1, 0, 0}};
     flat.indices = {0, 0, 1, 1, 1, 0};
     CHECK_THROWS_AS(decimate(flat, options), Error);
+    // An index past the last vertex is refused: the readers check theirs, a caller's mesh may not be.
+    Mesh dangling = test::icosphere(1);
+    dangling.indices[7] = uint32_t(dangling.positions.size());
+    CHECK_THROWS_WITH_AS(decimate(dangling, options),
+                         doctest::Contains("triangle 2 refers to vertex 42 of 42"), Error);
 
     // Coordinates whose squares leave float are refused, not decimated into garbage or a crash.
     for (float bad : {NAN, INFINITY, -INFINITY, 1e20f})
