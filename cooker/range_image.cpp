@@ -32,10 +32,11 @@ RangeImage parseRangeGrid(std::string_view data, const std::string& path)
 {
     // The header first: its cell count sizes the body's arrays (the PLY reader's list offsets
     // take 8 bytes a cell, the image 17, against 1 byte in a binary file), so it is checked
-    // before the body is read.
+    // before the body is read. The body keeps only what the image is made of.
     RangeImage image;
+    PlyFile ply = parsePlyHeader(data, path);
     {
-        const PlyFile header = parsePlyHeader(data, path); // released before the body is read
+        const PlyFile& header = ply;
         bool have_cols = false, have_rows = false;
         for (const std::string& info : header.obj_info)
         {
@@ -76,7 +77,8 @@ RangeImage parseRangeGrid(std::string_view data, const std::string& path)
                            std::to_string(image.rows) + " x " + std::to_string(image.cols));
     }
 
-    const PlyFile ply = parsePly(data, path);
+    parsePlyBody(data, path, ply,
+                 {{"vertex.x", "vertex.y", "vertex.z", "vertex.confidence", "range_grid.vertex_indices"}});
     const PlyElement* vertex = ply.element("vertex");
     const PlyElement* grid = ply.element("range_grid");
     const PlyProperty* x = vertex->property("x");

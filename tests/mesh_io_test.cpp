@@ -201,6 +201,77 @@ TEST_CASE("ply: unknown header lines are warned about one by one up to 16, then 
     CHECK(ply.element("face")->count == 1);
 }
 
+TEST_CASE("ply: a selection keeps only the wanted properties, and the others are still checked")
+{
+    // A scan's attributes and extra elements used to be held as doubles: eight bytes for every
+    // value, several times the file.
+    auto file = [](bool binary, const std::string& tail)
+    {
+        std::string text = std::string("ply\nformat ") + (binary ? "binary_little_endian" : "ascii") +
+                           " 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+                           "property uchar red\nelement edge 2\nproperty int a\nproperty int b\n"
+                           "element face 1\nproperty list uchar int vertex_indices\n"
+                           "property list uchar float texcoord\nend_header\n";
+        return text + tail;
+    };
+    std::string ascii = file(false, "0 0 0 7\n1 0 0 7\n0 1 0 7\n0 1\n1 2\n3 0 1 2 2 0.5 0.5\n");
+    std::string binary = file(true, "");
+    for (int v = 0; v < 3; ++v)
+    {
+        const float p[3] = {v == 1 ? 1.0f : 0.0f, v == 2 ? 1.0f : 0.0f, 0.0f};
+        binary.append(reinterpret_cast<const char*>(p), 12);
+        binary.push_back(7);
+    }
+    const int32_t edges[4] = {0, 1, 1, 2};
+    binary.append(reinterpret_cast<const char*>(edges), 16);
+    const int32_t face[3] = {0, 1, 2};
+    const float uv[2] = {0.5f, 0.5f};
+    binary.push_back(3);
+    binary.append(reinterpret_cast<const char*>(face), 12);
+    binary.push_back(2);
+    binary.append(reinterpret_cast<const char*>(uv), 8);
+
+    const PlySelection wanted{{"vertex.x", "vertex.y", "vertex.z", "face.vertex_indices"}};
+    for (const std::string& data : {ascii, binary})
+    {
+        CAPTURE(data.size());
+        const PlyFile all = parsePly(data, "all.ply");
+        CHECK(all.element("edge")->property("b")->values == std::vector<double>{1, 2});
+        CHECK(all.element("face")->property("texcoord")->values.size() == 2);
+        const PlyFile some = parsePly(data, "some.ply", wanted);
+        CHECK(some.element("vertex")->property("y")->values == std::vector<double>{0, 0, 1});
+        CHECK(some.element("vertex")->property("y")->stored);
+        CHECK(some.element("face")->property("vertex_indices")->values == std::vector<double>{0, 1, 2});
+        CHECK(some.element("face")->property("vertex_indices")->offsets == std::vector<size_t>{0, 3});
+        for (const char* name : {"red"})
+        {
+            CHECK(!some.element("vertex")->property(name)->stored);
+            CHECK(some.element("vertex")->property(name)->values.empty());
+        }
+        CHECK(some.element("edge")->property("a")->values.empty());
+        CHECK(some.element("face")->property("texcoord")->values.empty());
+        CHECK(some.element("face")->property("texcoord")->offsets.empty());
+        // The unwanted parts are still read: cut inside them (the last list, the edges), the file
+        // is refused.
+        const bool is_ascii = data == ascii;
+        const size_t in_edges = is_ascii ? data.find("0 1\n1") + 5 : data.size() - 26;
+        for (size_t cut : {data.size() - 4, in_edges})
+            CHECK_THROWS_WITH_AS(parsePly(data.substr(0, cut), "cut.ply", wanted),
+                                 doctest::Contains("cut.ply"), Error);
+    }
+    // A bad value in an unwanted property is still a bad file.
+    std::string bad = ascii;
+    bad.replace(bad.find("0 1\n1 2"), 3, "0 x");
+    CHECK_THROWS_WITH_AS(parsePly(bad, "bad.ply", wanted),
+                         doctest::Contains("bad value 'x' for property 'b'"), Error);
+    // The mesh reader keeps positions and faces only, and reads the same mesh.
+    ImportReport report;
+    const Mesh mesh = parsePlyMesh(binary, "mesh.ply", report);
+    CHECK(mesh.positions.size() == 3);
+    CHECK(mesh.indices == std::vector<uint32_t>{0, 1, 2});
+    CHECK(sameMesh(mesh, parse("ascii.ply", ascii)));
+}
+
 TEST_CASE("ply: binary little and big endian read the same mesh")
 {
     Mesh le = parse("le.ply", binaryPly(false));

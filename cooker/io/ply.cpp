@@ -82,6 +82,7 @@ public:
     BinaryReader(std::string_view data, bool big_endian) : data_(data), big_endian_(big_endian) {}
 
     size_t remaining() const { return data_.size() - pos_; }
+    void skip(size_t bytes) { pos_ += bytes; } // caller has checked that they remain
 
     // Caller has checked that plyTypeSize(type) bytes remain.
     double read(PlyType type)
@@ -257,6 +258,8 @@ void prepareStorage(PlyElement& element, size_t bytes_left, bool binary)
 {
     for (PlyProperty& p : element.properties)
     {
+        if (!p.stored)
+            continue;
         const size_t item_bytes = binary ? plyTypeSize(p.type) : 2; // ASCII: a digit and a space
         p.values.reserve(p.is_list ? std::min(element.count * 3, bytes_left / item_bytes) : element.count);
         if (p.is_list)
@@ -280,19 +283,40 @@ size_t parseMagicAndHeader(std::string_view data, const std::string& path, PlyFi
 
 } // namespace
 
+bool PlySelection::keeps(std::string_view element, std::string_view property) const
+{
+    if (properties.empty())
+        return true;
+    for (const std::string& name : properties)
+        if (name.size() == element.size() + 1 + property.size() &&
+            name.compare(0, element.size(), element) == 0 && name[element.size()] == '.' &&
+            name.compare(element.size() + 1, property.size(), property) == 0)
+            return true;
+    return false;
+}
+
 PlyFile parsePlyHeader(std::string_view data, const std::string& path)
 {
     PlyFile file;
-    parseMagicAndHeader(data, path, file);
+    file.body_offset = parseMagicAndHeader(data, path, file);
     return file;
 }
 
-PlyFile parsePly(std::string_view data, const std::string& path)
+PlyFile parsePly(std::string_view data, const std::string& path, const PlySelection& selection)
 {
-    PlyFile file;
-    const size_t body_offset = parseMagicAndHeader(data, path, file);
+    PlyFile file = parsePlyHeader(data, path);
+    parsePlyBody(data, path, file, selection);
+    return file;
+}
+
+void parsePlyBody(std::string_view data, const std::string& path, PlyFile& file,
+                  const PlySelection& selection)
+{
     const bool binary = file.format != PlyFormat::Ascii;
-    std::string_view body = data.substr(body_offset);
+    std::string_view body = data.substr(std::min(file.body_offset, data.size()));
+    for (PlyElement& element : file.elements)
+        for (PlyProperty& p : element.properties)
+            p.stored = selection.keeps(element.name, p.name);
 
     uint64_t needed = 0;
     for (const PlyElement& element : file.elements)
@@ -315,7 +339,18 @@ PlyFile parsePly(std::string_view data, const std::string& path)
         {
             prepareStorage(element, reader.remaining(), true);
             if (element.properties.empty())
-                continue; // its rows hold nothing, however many the header announces
+                continue;              // its rows hold nothing, however many the header announces
+            bool skipped_whole = true; // nothing stored and rows of one size: stepped over at once
+            for (const PlyProperty& p : element.properties)
+                skipped_whole = skipped_whole && !p.stored && !p.is_list;
+            if (skipped_whole)
+            {
+                const size_t row = minimumRowBytes(element, true); // the exact size: scalars only
+                if (element.count > reader.remaining() / row)
+                    fail(path, "file ends inside element '" + element.name + "'");
+                reader.skip(element.count * row);
+                continue;
+            }
             for (size_t r = 0; r < element.count; ++r)
                 for (PlyProperty& p : element.properties)
                 {
@@ -323,7 +358,10 @@ PlyFile parsePly(std::string_view data, const std::string& path)
                     {
                         if (reader.remaining() < plyTypeSize(p.type))
                             fail(path, "file ends inside element '" + element.name + "'");
-                        p.values.push_back(reader.read(p.type));
+                        if (p.stored)
+                            p.values.push_back(reader.read(p.type));
+                        else
+                            reader.skip(plyTypeSize(p.type));
                         continue;
                     }
                     if (reader.remaining() < plyTypeSize(p.count_type))
@@ -336,13 +374,18 @@ PlyFile parsePly(std::string_view data, const std::string& path)
                         fail(path, "file ends inside list '" + p.name + "' of element '" + element.name +
                                        "' row " + std::to_string(r) + " (" + std::to_string(size_t(n)) +
                                        " entries announced)");
+                    if (!p.stored)
+                    {
+                        reader.skip(size_t(n) * plyTypeSize(p.type));
+                        continue;
+                    }
                     for (size_t k = 0; k < size_t(n); ++k)
                         p.values.push_back(reader.read(p.type));
                     p.offsets.push_back(p.values.size());
                 }
         }
         // Trailing bytes after the last element are tolerated (some writers pad), as other readers do.
-        return file;
+        return;
     }
 
     std::string_view rest = body;
@@ -368,7 +411,8 @@ PlyFile parsePly(std::string_view data, const std::string& path)
                 if (!p.is_list)
                 {
                     next(element, p, r, value, p.type);
-                    p.values.push_back(value);
+                    if (p.stored)
+                        p.values.push_back(value);
                     continue;
                 }
                 double n;
@@ -378,19 +422,23 @@ PlyFile parsePly(std::string_view data, const std::string& path)
                 for (size_t k = 0; k < size_t(n); ++k)
                 {
                     next(element, p, r, value, p.type);
-                    p.values.push_back(value);
+                    if (p.stored)
+                        p.values.push_back(value);
                 }
-                p.offsets.push_back(p.values.size());
+                if (p.stored)
+                    p.offsets.push_back(p.values.size());
             }
     }
-    return file;
 }
 
 // ---- the mesh view of a PLY file ----
 
 Mesh parsePlyMesh(std::string_view data, const std::string& path, ImportReport& report)
 {
-    PlyFile file = parsePly(data, path);
+    // Positions and faces only: a scan's per-vertex attributes and other elements would otherwise
+    // be held as doubles, several times the file's size.
+    PlyFile file = parsePly(
+        data, path, {{"vertex.x", "vertex.y", "vertex.z", "face.vertex_indices", "face.vertex_index"}});
     report.warnings.insert(report.warnings.end(), file.warnings.begin(), file.warnings.end());
 
     const PlyElement* vertex = file.element("vertex");

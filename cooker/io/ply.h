@@ -35,6 +35,7 @@ struct PlyProperty
 
     std::vector<double> values;  // scalar: one per element row; list: all items, row after row
     std::vector<size_t> offsets; // lists only: row r's items are values[offsets[r] .. offsets[r+1])
+    bool stored = false;         // values (and offsets) were kept: see PlySelection
 };
 
 struct PlyElement
@@ -56,6 +57,7 @@ enum class PlyFormat
 struct PlyFile
 {
     PlyFormat format = PlyFormat::Ascii;
+    size_t body_offset = 0; // where the data after the header starts
     std::vector<std::string> comments;
     std::vector<std::string> obj_info; // "obj_info" header lines without the keyword
     std::vector<PlyElement> elements;
@@ -64,11 +66,23 @@ struct PlyFile
     const PlyElement* element(std::string_view name) const;
 };
 
+// The properties a reader keeps, as "element.property" names: the others are read and checked
+// like the rest, but not stored (their `values` stay empty), so that a file's other elements and
+// attributes cost no memory. Empty: every property is kept.
+struct PlySelection
+{
+    std::vector<std::string> properties;
+
+    bool keeps(std::string_view element, std::string_view property) const;
+};
+
 // Parses a whole PLY file. Throws Error("<path>: <problem>") for malformed headers, truncated or
 // trailing-garbage-free data that does not match the header, and counts the file cannot hold.
-PlyFile parsePly(std::string_view data, const std::string& path);
+PlyFile parsePly(std::string_view data, const std::string& path, const PlySelection& selection = {});
 // The header alone (no values read): for a reader that must check the counts before the body's
-// arrays are sized by them.
+// arrays are sized by them, and then read the body into the same PlyFile (data is the whole file).
 PlyFile parsePlyHeader(std::string_view data, const std::string& path);
+void parsePlyBody(std::string_view data, const std::string& path, PlyFile& file,
+                  const PlySelection& selection = {});
 
 } // namespace wavelod
