@@ -259,6 +259,13 @@ TEST_CASE("ply: a selection keeps only the wanted properties, and the others are
             CHECK_THROWS_WITH_AS(parsePly(data.substr(0, cut), "cut.ply", wanted),
                                  doctest::Contains("cut.ply"), Error);
     }
+    // Reading the body again into the same header replaces what the first read kept.
+    PlyFile twice = parsePlyHeader(binary, "twice.ply");
+    parsePlyBody(binary, "twice.ply", twice, wanted);
+    parsePlyBody(binary, "twice.ply", twice);
+    CHECK(twice.element("vertex")->property("x")->values == std::vector<double>{0, 1, 0});
+    CHECK(twice.element("face")->property("vertex_indices")->offsets == std::vector<size_t>{0, 3});
+    CHECK(twice.element("edge")->property("a")->values == std::vector<double>{0, 1});
     // A bad value in an unwanted property is still a bad file.
     std::string bad = ascii;
     bad.replace(bad.find("0 1\n1 2"), 3, "0 x");

@@ -316,7 +316,11 @@ void parsePlyBody(std::string_view data, const std::string& path, PlyFile& file,
     std::string_view body = data.substr(std::min(file.body_offset, data.size()));
     for (PlyElement& element : file.elements)
         for (PlyProperty& p : element.properties)
+        {
             p.stored = selection.keeps(element.name, p.name);
+            p.values.clear(); // a second read of the body replaces the first
+            p.offsets.clear();
+        }
 
     uint64_t needed = 0;
     for (const PlyElement& element : file.elements)

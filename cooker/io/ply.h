@@ -80,7 +80,8 @@ struct PlySelection
 // trailing-garbage-free data that does not match the header, and counts the file cannot hold.
 PlyFile parsePly(std::string_view data, const std::string& path, const PlySelection& selection = {});
 // The header alone (no values read): for a reader that must check the counts before the body's
-// arrays are sized by them, and then read the body into the same PlyFile (data is the whole file).
+// arrays are sized by them, and then read the body into the same PlyFile (data is the whole file;
+// a second read replaces what the first kept).
 PlyFile parsePlyHeader(std::string_view data, const std::string& path);
 void parsePlyBody(std::string_view data, const std::string& path, PlyFile& file,
                   const PlySelection& selection = {});
