@@ -149,6 +149,7 @@ public:
         slot_.assign(vertex_count, kAbsent);
     }
 
+    // Of the heap: not for flat mode.
     bool empty() const { return heap_.empty(); }
     size_t size() const { return heap_.size(); }
     uint32_t top() const { return heap_[0].vertex; }
@@ -430,7 +431,7 @@ public:
             {
                 plans_.init(kRegionalPlanCache, positions_.size());
                 queue_.flatten();
-                removeRegionally(first > 0.0f ? first : FLT_MIN, target, regional_end, fallback);
+                removeRegionally(first > 0.0f ? first : FLT_MIN, regional_end, fallback);
                 queue_.unflatten();
                 report_.regional_removed = report_.removed_vertices;
             }
@@ -562,7 +563,7 @@ private:
                 throw Error("triangle " + std::to_string(i / 3) + " refers to vertex " +
                             std::to_string(input.indices[i]) + " of " +
                             std::to_string(input.positions.size()));
-        // The triangles to keep (the sort below) and the vertices' new order (the block after it)
+        // The triangles to keep (findKept) and the vertices' new order (renumber)
         // need only the input: with two threads they are worked out at once (a third of the
         // set-up's time on a million triangles).
         std::vector<uint32_t> kept;
@@ -1206,8 +1207,10 @@ private:
     static constexpr int kBatch = 8;                 // vertices measured together
     static constexpr uint32_t kRegionShift = 10;     // regions of 1,024 vertices (regional_min_vertices)
     static constexpr size_t kRegionalEndFactor = 16; // regional removal down to 16 times the target
-    static constexpr size_t kPlanCache = 256;        // plans kept for measured vertices
-    static constexpr size_t kRegionalPlanCache = 2 << kRegionShift; // two blocks' worth
+    static constexpr size_t kPlanCache = 256;        // plans kept for measured vertices (in key order)
+    // From the regional phase on: a block's measuring takes at most a block's worth of slots.
+    static constexpr size_t kRegionalPlanCache = 2 << kRegionShift;
+    static_assert(kRegionalPlanCache < (1u << 16), "a job's count is packed in 16 bits (claim)");
 
     // Plans of measured vertices, kept until the vertex goes or its fan changes. Slots are taken
     // round robin, so the oldest plan gives way (its vertex is planned again when it comes up).
@@ -1423,12 +1426,15 @@ private:
     // mesh) are taken in turn. In a block, the candidates are the vertices whose key is below the
     // threshold; each one whose key is the smallest among its candidate neighbours (ties to the
     // lower index, as in the queue) is measured, on both cores, and goes if its measured error
-    // still is. Their fans share no face, so no removal changes another's plan. Then only the
-    // vertices around those taken can have become the smallest of their neighbourhood, and so on
-    // until no candidate is left in the block. The blocks are swept again until no key is below
-    // the threshold (a removal changes the fans of neighbours in other blocks); then it grows by
-    // sqrt(2), or to sqrt(2) times the smallest key. The queue is flat meanwhile.
-    void removeRegionally(float threshold, size_t target, size_t regional_end, Plan& fallback)
+    // still is. They are never neighbours, so no removal changes another's fan, error or points
+    // (only, perhaps, the connectivity its plan was checked against, which removeMeasured checks
+    // again). Then only the vertices around those taken can have become the smallest of their
+    // neighbourhood, and so on until no candidate is left in the block. The blocks are swept
+    // again until no key is below the threshold (a removal near a block's edge brings vertices of
+    // other blocks back to the queue at the current level); then it grows by sqrt(2), or to
+    // sqrt(2) times the smallest key. The queue is flat meanwhile. Stops once the mesh is down to
+    // regional_end faces (at least the target).
+    void removeRegionally(float threshold, size_t regional_end, Plan& fallback)
     {
         const uint32_t n = uint32_t(positions_.size());
         const uint32_t block_size = 1u << kRegionShift;
@@ -1514,15 +1520,15 @@ private:
                         chosen.resize(kept);
                         for (uint32_t v : chosen)
                         {
-                            if (alive_faces_ <= target || alive_faces_ <= regional_end)
+                            flag[v] = 0;
+                            removeMeasured(v, fallback);
+                            if (alive_faces_ <= regional_end) // at least the target
                             {
                                 for (uint32_t u : candidates)
                                     flag[u] = 0;
+                                joined_.clear();
                                 return;
                             }
-                            flag[v] = 0;
-                            if (!removeMeasured(v, fallback))
-                                continue;
                         }
                         // Vertices that came back to the queue (their fans changed) join in.
                         for (uint32_t u : joined_)
@@ -1533,14 +1539,6 @@ private:
                                 dirty.push_back(u);
                             }
                         joined_.clear();
-                        // The dirty ones that left (refused, measured above the threshold).
-                        size_t live = 0;
-                        for (uint32_t u : dirty)
-                            if (below(u))
-                                dirty[live++] = u;
-                            else
-                                flag[u] = 0;
-                        dirty.resize(live);
                     }
                     for (uint32_t u : candidates)
                         flag[u] = 0;
