@@ -343,8 +343,9 @@ void parsePlyBody(std::string_view data, const std::string& path, PlyFile& file,
         {
             prepareStorage(element, reader.remaining(), true);
             if (element.properties.empty())
-                continue;              // its rows hold nothing, however many the header announces
-            bool skipped_whole = true; // nothing stored and rows of one size: stepped over at once
+                continue; // its rows hold nothing, however many the header announces
+            // Nothing stored and rows of one size: the element is stepped over at once.
+            bool skipped_whole = true;
             for (const PlyProperty& p : element.properties)
                 skipped_whole = skipped_whole && !p.stored && !p.is_list;
             if (skipped_whole)
