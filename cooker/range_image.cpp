@@ -35,57 +35,48 @@ RangeImage parseRangeGrid(std::string_view data, const std::string& path)
     // before the body is read. The body keeps only what the image is made of.
     RangeImage image;
     PlyFile ply = parsePlyHeader(data, path);
+    bool have_cols = false, have_rows = false;
+    for (const std::string& info : ply.obj_info)
     {
-        const PlyFile& header = ply;
-        bool have_cols = false, have_rows = false;
-        for (const std::string& info : header.obj_info)
+        std::string_view line = info;
+        std::string_view key = takeToken(line);
+        uint64_t value = 0;
+        if (key == "num_cols" || key == "num_rows")
         {
-            std::string_view line = info;
-            std::string_view key = takeToken(line);
-            uint64_t value = 0;
-            if (key == "num_cols" || key == "num_rows")
-            {
-                if (!parseNumber(takeToken(line), value) || value == 0 || value > (1u << 16))
-                    fail(path, "bad obj_info " + std::string(key));
-                (key == "num_cols" ? image.cols : image.rows) = uint32_t(value);
-                (key == "num_cols" ? have_cols : have_rows) = true;
-            }
+            if (!parseNumber(takeToken(line), value) || value == 0 || value > (1u << 16))
+                fail(path, "bad obj_info " + std::string(key));
+            (key == "num_cols" ? image.cols : image.rows) = uint32_t(value);
+            (key == "num_cols" ? have_cols : have_rows) = true;
         }
-        if (!have_cols || !have_rows)
-            fail(path, "not a range grid (no obj_info num_cols / num_rows)");
-        const PlyElement* vertex = header.element("vertex");
-        const PlyElement* grid = header.element("range_grid");
-        if (!vertex || !grid)
-            fail(path, "not a range grid (needs vertex and range_grid elements)");
-        const PlyProperty* x = vertex->property("x");
-        const PlyProperty* y = vertex->property("y");
-        const PlyProperty* z = vertex->property("z");
-        if (!x || !y || !z || x->is_list || y->is_list || z->is_list)
-            fail(path, "range grid vertices lack scalar x, y and z");
-        const PlyProperty* cells = grid->property("vertex_indices");
-        if (!cells || !cells->is_list)
-            fail(path, "range_grid lacks its vertex_indices list");
-        if (cells->type == PlyType::Float32 || cells->type == PlyType::Float64)
-            fail(path, "range_grid vertex_indices must have an integer type");
-        const uint64_t cell_count = uint64_t(image.rows) * image.cols; // 2^32 at most: not in a 32-bit size_t
-        if (cell_count > kMaxRangeGridCells)
-            fail(path, "range grid of " + std::to_string(image.rows) + " x " + std::to_string(image.cols) +
-                           " cells has more than the " + std::to_string(kMaxRangeGridCells) +
-                           " (8192 x 8192) a range grid may have");
-        if (grid->count != cell_count)
-            fail(path, "range_grid has " + std::to_string(grid->count) + " cells, not rows x cols = " +
-                           std::to_string(image.rows) + " x " + std::to_string(image.cols));
     }
+    if (!have_cols || !have_rows)
+        fail(path, "not a range grid (no obj_info num_cols / num_rows)");
+    // Pointers into the header's elements: reading the body fills them in place.
+    const PlyElement* vertex = ply.element("vertex");
+    const PlyElement* grid = ply.element("range_grid");
+    if (!vertex || !grid)
+        fail(path, "not a range grid (needs vertex and range_grid elements)");
+    const PlyProperty* xyz[3];
+    if (!scalarPositions(*vertex, xyz))
+        fail(path, "range grid vertices lack scalar x, y and z");
+    const PlyProperty* cells = grid->property("vertex_indices");
+    if (!cells || !cells->is_list)
+        fail(path, "range_grid lacks its vertex_indices list");
+    if (cells->type == PlyType::Float32 || cells->type == PlyType::Float64)
+        fail(path, "range_grid vertex_indices must have an integer type");
+    const uint64_t cell_count = uint64_t(image.rows) * image.cols; // 2^32 at most: not in a 32-bit size_t
+    if (cell_count > kMaxRangeGridCells)
+        fail(path, "range grid of " + std::to_string(image.rows) + " x " + std::to_string(image.cols) +
+                       " cells has more than the " + std::to_string(kMaxRangeGridCells) +
+                       " (8192 x 8192) a range grid may have");
+    if (grid->count != cell_count)
+        fail(path, "range_grid has " + std::to_string(grid->count) + " cells, not rows x cols = " +
+                       std::to_string(image.rows) + " x " + std::to_string(image.cols));
 
     parsePlyBody(data, path, ply,
                  {{"vertex.x", "vertex.y", "vertex.z", "vertex.confidence", "range_grid.vertex_indices"}});
-    const PlyElement* vertex = ply.element("vertex");
-    const PlyElement* grid = ply.element("range_grid");
-    const PlyProperty* x = vertex->property("x");
-    const PlyProperty* y = vertex->property("y");
-    const PlyProperty* z = vertex->property("z");
+    const PlyProperty *x = xyz[0], *y = xyz[1], *z = xyz[2];
     const PlyProperty* confidence = vertex->property("confidence");
-    const PlyProperty* cells = grid->property("vertex_indices");
     const size_t count = grid->count;
     image.points.assign(count, glm::vec3(0.0f));
     image.valid.assign(count, 0);

@@ -42,6 +42,18 @@ const PlyProperty* PlyElement::property(std::string_view property_name) const
     return nullptr;
 }
 
+bool scalarPositions(const PlyElement& vertex, const PlyProperty* xyz[3])
+{
+    const char* names[3] = {"x", "y", "z"};
+    for (int k = 0; k < 3; ++k)
+    {
+        xyz[k] = vertex.property(names[k]);
+        if (!xyz[k] || xyz[k]->is_list)
+            return false;
+    }
+    return true;
+}
+
 const PlyElement* PlyFile::element(std::string_view element_name) const
 {
     for (const PlyElement& e : elements)
@@ -449,11 +461,10 @@ Mesh parsePlyMesh(std::string_view data, const std::string& path, ImportReport& 
     const PlyElement* vertex = file.element("vertex");
     if (!vertex)
         fail(path, "PLY file has no vertex element");
-    const PlyProperty* x = vertex->property("x");
-    const PlyProperty* y = vertex->property("y");
-    const PlyProperty* z = vertex->property("z");
-    if (!x || !y || !z || x->is_list || y->is_list || z->is_list)
+    const PlyProperty* xyz[3];
+    if (!scalarPositions(*vertex, xyz))
         fail(path, "PLY vertex element lacks scalar x, y and z properties");
+    const PlyProperty *x = xyz[0], *y = xyz[1], *z = xyz[2];
 
     Mesh mesh;
     mesh.positions.resize(vertex->count);

@@ -47,6 +47,9 @@ struct PlyElement
     const PlyProperty* property(std::string_view name) const;
 };
 
+// The scalar x, y and z properties of a vertex element; false when one is missing or a list.
+bool scalarPositions(const PlyElement& vertex, const PlyProperty* xyz[3]);
+
 enum class PlyFormat
 {
     Ascii,
