@@ -1437,120 +1437,145 @@ private:
     void removeRegionally(float threshold, size_t regional_end, Plan& fallback)
     {
         const uint32_t n = uint32_t(positions_.size());
-        const uint32_t block_size = 1u << kRegionShift;
-        std::vector<uint32_t> candidates, dirty, chosen, stale;
-        std::vector<uint8_t> flag(n, 0); // 1: candidate, 2: also listed as dirty
+        RegionalState st;
+        st.flag.assign(n, 0);
+        st.threshold = threshold;
         report_.regional_rounds = 1;
-        auto below = [&](uint32_t v)
-        {
-            return queue_.contains(v) && queue_.flatKey(v) < threshold;
-        };
-        auto smallest = [&](uint32_t v)
-        {
-            const float key = queue_.flatKey(v);
-            for (const Corner* c = vertex_faces_.begin(v); c != vertex_faces_.end(v); ++c)
-                for (uint32_t u : {c->next, c->prev})
-                    if (flag[u] && queue_.before(queue_.flatKey(u), u, key, v))
-                        return false;
-            return true;
-        };
-        auto markDirty = [&](uint32_t v)
-        {
-            if (flag[v] == 1)
-            {
-                flag[v] = 2;
-                dirty.push_back(v);
-            }
-        };
         joined_.clear();
         for (;;)
         {
             for (bool any = true; any;)
             {
                 any = false;
-                for (uint32_t lo = 0; lo < n; lo += block_size)
-                {
-                    const uint32_t hi = std::min(n, lo + block_size);
-                    candidates.clear();
-                    dirty.clear();
-                    for (uint32_t v = lo; v < hi; ++v)
-                        if (below(v))
-                        {
-                            candidates.push_back(v);
-                            dirty.push_back(v);
-                            flag[v] = 2;
-                        }
-                    any = any || !candidates.empty();
-                    while (!dirty.empty())
-                    {
-                        // The smallest of their neighbourhoods among the vertices whose
-                        // neighbourhood changed (all at first), measured if they are not yet.
-                        std::sort(dirty.begin(), dirty.end());
-                        chosen.clear();
-                        stale.clear();
-                        for (uint32_t v : dirty)
-                        {
-                            flag[v] = 1;
-                            if (smallest(v))
-                            {
-                                chosen.push_back(v);
-                                if (!measured_[v] || !plans_.find(v))
-                                    stale.push_back(v);
-                            }
-                        }
-                        dirty.clear();
-                        measureAndKey(stale.data(), int(stale.size()));
-                        for (uint32_t v : chosen)
-                            if (!below(v))
-                                flag[v] = 0;
-                        size_t kept = 0;
-                        for (uint32_t v : chosen)
-                        {
-                            // Its neighbours may now be the smallest of theirs; so may it.
-                            for (const Corner* c = vertex_faces_.begin(v); c != vertex_faces_.end(v); ++c)
-                            {
-                                markDirty(c->next);
-                                markDirty(c->prev);
-                            }
-                            if (flag[v] && plans_.find(v) && smallest(v))
-                                chosen[kept++] = v;
-                            else
-                                markDirty(v);
-                        }
-                        chosen.resize(kept);
-                        for (uint32_t v : chosen)
-                        {
-                            flag[v] = 0;
-                            removeMeasured(v, fallback);
-                            if (alive_faces_ <= regional_end) // at least the target
-                            {
-                                for (uint32_t u : candidates)
-                                    flag[u] = 0;
-                                joined_.clear();
-                                return;
-                            }
-                        }
-                        // Vertices that came back to the queue (their fans changed) join in.
-                        for (uint32_t u : joined_)
-                            if (u >= lo && u < hi && !flag[u] && below(u))
-                            {
-                                candidates.push_back(u);
-                                flag[u] = 2;
-                                dirty.push_back(u);
-                            }
-                        joined_.clear();
-                    }
-                    for (uint32_t u : candidates)
-                        flag[u] = 0;
-                }
+                for (uint32_t lo = 0; lo < n; lo += 1u << kRegionShift)
+                    if (!removeInBlock(lo, std::min(n, lo + (1u << kRegionShift)), regional_end, fallback, st,
+                                       any))
+                        return;
             }
             // The round is over: every key left is above the threshold.
-            const double next = std::max(double(threshold), double(queue_.flatMin())) * M_SQRT2;
+            const double next = std::max(double(st.threshold), double(queue_.flatMin())) * M_SQRT2;
             if (!(next < max_error_) || !(next < double(FLT_MAX)))
                 return;
             ++report_.regional_rounds;
-            threshold = float(next);
+            st.threshold = float(next);
         }
+    }
+
+    // What removeRegionally keeps from block to block.
+    struct RegionalState
+    {
+        float threshold = 0.0f;
+        std::vector<uint32_t> candidates, dirty, chosen, stale;
+        std::vector<uint8_t> flag; // per vertex: 1 a candidate of the block, 2 also listed as dirty
+    };
+
+    bool belowThreshold(const RegionalState& st, uint32_t v) const
+    {
+        return queue_.contains(v) && queue_.flatKey(v) < st.threshold;
+    }
+
+    // Whether v's key is the smallest among the block's candidates around it.
+    bool smallestAround(const RegionalState& st, uint32_t v) const
+    {
+        const float key = queue_.flatKey(v);
+        for (const Corner* c = vertex_faces_.begin(v); c != vertex_faces_.end(v); ++c)
+            for (uint32_t u : {c->next, c->prev})
+                if (st.flag[u] && queue_.before(queue_.flatKey(u), u, key, v))
+                    return false;
+        return true;
+    }
+
+    static void markDirty(RegionalState& st, uint32_t v)
+    {
+        if (st.flag[v] == 1)
+        {
+            st.flag[v] = 2;
+            st.dirty.push_back(v);
+        }
+    }
+
+    // One block's turn in a round (see removeRegionally): sets `any` if it had candidates, and
+    // returns false once the mesh is down to regional_end faces.
+    bool removeInBlock(uint32_t lo, uint32_t hi, size_t regional_end, Plan& fallback, RegionalState& st,
+                       bool& any)
+    {
+        std::vector<uint32_t>& candidates = st.candidates;
+        std::vector<uint32_t>& dirty = st.dirty;
+        std::vector<uint32_t>& chosen = st.chosen;
+        std::vector<uint32_t>& stale = st.stale;
+        std::vector<uint8_t>& flag = st.flag;
+        candidates.clear();
+        dirty.clear();
+        for (uint32_t v = lo; v < hi; ++v)
+            if (belowThreshold(st, v))
+            {
+                candidates.push_back(v);
+                dirty.push_back(v);
+                flag[v] = 2;
+            }
+        any = any || !candidates.empty();
+        while (!dirty.empty())
+        {
+            // The smallest of their neighbourhoods among the vertices whose neighbourhood
+            // changed (all at first), measured if they are not yet.
+            std::sort(dirty.begin(), dirty.end());
+            chosen.clear();
+            stale.clear();
+            for (uint32_t v : dirty)
+            {
+                flag[v] = 1;
+                if (smallestAround(st, v))
+                {
+                    chosen.push_back(v);
+                    if (!measured_[v] || !plans_.find(v))
+                        stale.push_back(v);
+                }
+            }
+            dirty.clear();
+            measureAndKey(stale.data(), int(stale.size()));
+            for (uint32_t v : chosen)
+                if (!belowThreshold(st, v))
+                    flag[v] = 0;
+            size_t kept = 0;
+            for (uint32_t v : chosen)
+            {
+                // Its neighbours may now be the smallest of theirs; so may it.
+                for (const Corner* c = vertex_faces_.begin(v); c != vertex_faces_.end(v); ++c)
+                {
+                    markDirty(st, c->next);
+                    markDirty(st, c->prev);
+                }
+                if (flag[v] && plans_.find(v) && smallestAround(st, v))
+                    chosen[kept++] = v;
+                else
+                    markDirty(st, v);
+            }
+            chosen.resize(kept);
+            for (uint32_t v : chosen)
+            {
+                flag[v] = 0;
+                removeMeasured(v, fallback);
+                if (alive_faces_ <= regional_end) // at least the target
+                {
+                    for (uint32_t u : candidates)
+                        flag[u] = 0;
+                    joined_.clear();
+                    return false;
+                }
+            }
+            // Vertices that came back to the queue (their fans changed) join in.
+            for (uint32_t u : joined_)
+                if (u >= lo && u < hi && !flag[u] && belowThreshold(st, u))
+                {
+                    candidates.push_back(u);
+                    flag[u] = 2;
+                    dirty.push_back(u);
+                }
+            joined_.clear();
+        }
+        for (uint32_t u : candidates)
+            flag[u] = 0;
+        return true;
     }
 
     void workerLoop()
