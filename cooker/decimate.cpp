@@ -299,6 +299,16 @@ private:
     std::vector<float> flat_key_; // per vertex, in flat mode only
 };
 
+// A hint that *address will be read soon.
+inline void prefetch(const void* address)
+{
+#if defined(__GNUC__) || defined(__clang__)
+    __builtin_prefetch(address);
+#else
+    (void)address;
+#endif
+}
+
 // A removed vertex, listed on a face of the current mesh.
 struct TrackedPoint
 {
@@ -333,6 +343,12 @@ public:
     }
 
     uint32_t size(uint32_t v) const { return count_[v]; }
+    void prefetch(uint32_t v) const // v's inline corners (two cache lines)
+    {
+        const Corner* first = &inline_[size_t(v) * kInline];
+        wavelod::prefetch(first);
+        wavelod::prefetch(first + kInline - 1);
+    }
     bool empty(uint32_t v) const { return count_[v] == 0; }
     const Corner* begin(uint32_t v) const
     {
@@ -1396,12 +1412,35 @@ private:
         return true;
     }
 
+    // Asks the memory for what the plans of batch[0..count) will read first: their faces' records,
+    // their rings' positions and corners, and the first of each face's points. A plan stalls on
+    // these one after another, the fetches here overlap (1.5-3 % of the decimation's time on a
+    // million triangles, docs/decimation.md).
+    void prefetchFans(const uint32_t* batch, int count) const
+    {
+        for (int i = 0; i < count; ++i)
+            for (const Corner* c = vertex_faces_.begin(batch[i]); c != vertex_faces_.end(batch[i]); ++c)
+            {
+                prefetch(&face_data_[c->face]);
+                prefetch(&positions_[c->next]);
+            }
+        for (int i = 0; i < count; ++i)
+            for (const Corner* c = vertex_faces_.begin(batch[i]); c != vertex_faces_.end(batch[i]); ++c)
+            {
+                const FaceData& f = face_data_[c->face];
+                if (f.point_count)
+                    prefetch(&points_[f.point_begin]);
+                vertex_faces_.prefetch(c->next);
+            }
+    }
+
     // Measures the vertices batch[0..count) (plans on both cores) and re-keys them by their
     // measured error; those that cannot go leave the queue until their fan changes.
     void measureAndKey(const uint32_t* batch, int count)
     {
         for (int i = 0; i < count; ++i)
             job_plans_[size_t(i)] = plans_.acquire(batch[i]);
+        prefetchFans(batch, count);
         measure(batch, job_plans_.data(), count);
         report_.plans += size_t(count);
         for (int i = 0; i < count; ++i)
