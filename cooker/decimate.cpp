@@ -2086,7 +2086,6 @@ void Decimator::buildCoverSets(const std::vector<uint32_t>& alive, BaseMesh& bas
     }
     const std::vector<uint32_t>& kept_leaf = input_index_.kept_leaf;
     const TriangleBvh& input_bvh = *input_index_.bvh;
-    std::vector<Range> gathered;
 
     // The union rule alone does not promise that the input surface nearest to every point of a
     // base triangle is in its cover (near concave folds it can belong to a neighbour's history).
@@ -2096,67 +2095,96 @@ void Decimator::buildCoverSets(const std::vector<uint32_t>& alive, BaseMesh& bas
     constexpr int kGrid = 4;
     constexpr size_t kSmallCover = 16;
 
-    std::vector<Range> own;
-    covers.range_offsets.push_back(0);
-    for (uint32_t f : alive)
+    // Each base triangle's cover is closed on its own: the triangles are split between the threads
+    // in order, and their lists joined in that order.
+    struct Part
     {
-        const uint32_t node = face_data_[f].cover;
-        dag_.listOf(node, gathered);
-        Bounds box = dag_.boundsOf(node);
-        const uint32_t group =
-            gathered.empty() ? 0 : input_index_.component[input_index_.order[gathered.front().begin]];
-
-        const glm::vec3 a = positions_[faces_[f][0]], b = positions_[faces_[f][1]],
-                        c = positions_[faces_[f][2]];
-        // A grid point on a triangle of a small cover (a base triangle that is still an input
-        // triangle, or nearly) has its nearest input surface there already: no search. Near a
-        // vertex of high valence the search visits every triangle around it (a 20,000-gon fan
-        // took 40 s).
-        size_t cover_size = 0;
-        for (const Range& r : gathered)
-            cover_size += r.end - r.begin;
-        const float on_cover = 1e-10f * (glm::dot(b - a, b - a) + glm::dot(c - a, c - a));
-        auto onOwnCover = [&](const glm::vec3& q)
+        std::vector<Range> ranges;
+        std::vector<uint32_t> counts; // ranges per triangle
+        std::vector<Bounds> bounds;
+        size_t searches = 0, added = 0;
+    };
+    const unsigned threads = threadCount(options_.threads, alive.size(), 64);
+    std::vector<Part> parts(threads);
+    runParts(
+        threads,
+        [&](unsigned part_index, unsigned part_count)
         {
-            if (cover_size > kSmallCover)
-                return false;
-            for (const Range& r : gathered)
-                for (uint32_t p = r.begin; p < r.end; ++p)
-                {
-                    const auto& t = input_faces_[input_index_.order[p]];
-                    // In double: a small cover near a high-valence vertex is made of slivers,
-                    // which the float routine gets wrong.
-                    const glm::vec3 x = closestPointOnTriangleInDouble(q, positions_[t[0]], positions_[t[1]],
-                                                                       positions_[t[2]]);
-                    if (glm::dot(x - q, x - q) <= on_cover)
-                        return true;
-                }
-            return false;
-        };
-        for (int i = 0; i <= kGrid; ++i)
-            for (int j = 0; i + j <= kGrid; ++j)
+            Part& part = parts[part_index];
+            std::vector<Range> gathered, own;
+            const size_t begin = alive.size() * part_index / part_count;
+            const size_t end = alive.size() * (part_index + 1) / part_count;
+            for (size_t i = begin; i < end; ++i)
             {
-                const float u = float(i) / kGrid, w = float(j) / kGrid;
-                const glm::vec3 q = a * (1.0f - u - w) + b * u + c * w;
-                if (onOwnCover(q))
-                    continue;
-                ++report_.cover_searches;
-                const uint32_t leaf =
-                    kept_leaf[input_bvh.closestPoint(q, INFINITY, nullptr, nullptr, group).triangle];
-                const uint32_t p = input_index_.position[leaf];
-                auto it = std::upper_bound(gathered.begin(), gathered.end(), p,
-                                           [](uint32_t x, const Range& r) { return x < r.end; });
-                if (it != gathered.end() && it->begin <= p)
-                    continue;
-                gathered.insert(it, {p, p + 1});
-                for (uint32_t v : input_faces_[leaf])
-                    box.extend(positions_[v]);
-                ++report_.cover_closure_added;
+                const uint32_t f = alive[i];
+                const uint32_t node = face_data_[f].cover;
+                dag_.listOf(node, gathered);
+                Bounds box = dag_.boundsOf(node);
+                const uint32_t group =
+                    gathered.empty() ? 0 : input_index_.component[input_index_.order[gathered.front().begin]];
+
+                const glm::vec3 a = positions_[faces_[f][0]], b = positions_[faces_[f][1]],
+                                c = positions_[faces_[f][2]];
+                // A grid point on a triangle of a small cover (a base triangle that is still an input
+                // triangle, or nearly) has its nearest input surface there already: no search. Near a
+                // vertex of high valence the search visits every triangle around it (a 20,000-gon fan
+                // took 40 s).
+                size_t cover_size = 0;
+                for (const Range& r : gathered)
+                    cover_size += r.end - r.begin;
+                const float on_cover = 1e-10f * (glm::dot(b - a, b - a) + glm::dot(c - a, c - a));
+                auto onOwnCover = [&](const glm::vec3& q)
+                {
+                    if (cover_size > kSmallCover)
+                        return false;
+                    for (const Range& r : gathered)
+                        for (uint32_t p = r.begin; p < r.end; ++p)
+                        {
+                            const auto& t = input_faces_[input_index_.order[p]];
+                            // In double: a small cover near a high-valence vertex is made of slivers,
+                            // which the float routine gets wrong.
+                            const glm::vec3 x = closestPointOnTriangleInDouble(
+                                q, positions_[t[0]], positions_[t[1]], positions_[t[2]]);
+                            if (glm::dot(x - q, x - q) <= on_cover)
+                                return true;
+                        }
+                    return false;
+                };
+                for (int gi = 0; gi <= kGrid; ++gi)
+                    for (int gj = 0; gi + gj <= kGrid; ++gj)
+                    {
+                        const float u = float(gi) / kGrid, w = float(gj) / kGrid;
+                        const glm::vec3 q = a * (1.0f - u - w) + b * u + c * w;
+                        if (onOwnCover(q))
+                            continue;
+                        ++part.searches;
+                        const uint32_t leaf =
+                            kept_leaf[input_bvh.closestPoint(q, INFINITY, nullptr, nullptr, group).triangle];
+                        const uint32_t p = input_index_.position[leaf];
+                        auto it = std::upper_bound(gathered.begin(), gathered.end(), p,
+                                                   [](uint32_t x, const Range& r) { return x < r.end; });
+                        if (it != gathered.end() && it->begin <= p)
+                            continue;
+                        gathered.insert(it, {p, p + 1});
+                        for (uint32_t v : input_faces_[leaf])
+                            box.extend(positions_[v]);
+                        ++part.added;
+                    }
+                coalesceRanges(gathered, own);
+                part.ranges.insert(part.ranges.end(), own.begin(), own.end());
+                part.counts.push_back(uint32_t(own.size()));
+                part.bounds.push_back(box);
             }
-        coalesceRanges(gathered, own);
-        covers.ranges.insert(covers.ranges.end(), own.begin(), own.end());
-        covers.range_offsets.push_back(uint32_t(covers.ranges.size()));
-        covers.bounds.push_back(box);
+        });
+    covers.range_offsets.push_back(0);
+    for (const Part& part : parts)
+    {
+        report_.cover_searches += part.searches;
+        report_.cover_closure_added += part.added;
+        covers.ranges.insert(covers.ranges.end(), part.ranges.begin(), part.ranges.end());
+        for (uint32_t count : part.counts)
+            covers.range_offsets.push_back(covers.range_offsets.back() + count);
+        covers.bounds.insert(covers.bounds.end(), part.bounds.begin(), part.bounds.end());
     }
     covers.order = std::move(input_index_.order);
     covers.position = std::move(input_index_.position);
