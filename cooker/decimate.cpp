@@ -1861,9 +1861,10 @@ private:
                 idle = 0;
                 continue;
             }
-            if (dag_.hasWork(0))
+            if (dag_.hasWork(0) && !merging_.exchange(true, std::memory_order_acquire))
             {
                 dag_.mergeNext(0);
+                merging_.store(false, std::memory_order_release);
                 idle = 0;
                 continue;
             }
@@ -2104,6 +2105,9 @@ private:
     uint32_t sweeps_posted_ = 0;
     bool sweep_result_ = true;  // written by the worker before sweep_done_
     bool nodes_shared_ = false; // the removals now make shared merge nodes (node_shared_)
+    // Outside the halves' turns queue 0 is merged by whichever thread holds this (the second
+    // between its jobs, the first at the end, while the second may be building the index).
+    std::atomic<bool> merging_{false};
 
     PlanScratch scratch_[2]; // this thread's, the measuring thread's
     std::thread worker_;     // the measuring thread
@@ -2381,9 +2385,19 @@ void Decimator::buildCoverSets(const std::vector<uint32_t>& alive, BaseMesh& bas
     CoverSets& covers = base.covers;
     if (worker_.joinable())
     {
-        // The second thread has merged as it went; it finishes what is left.
+        // The second thread has merged as it went; what is left this thread merges too, turn by turn
+        // with it (the second may still be building the index).
         waitForWorker(
-            [&] { return index_ready_.load(std::memory_order_acquire) && dag_.done(0) && dag_.done(1); });
+            [&]
+            {
+                if (!merging_.exchange(true, std::memory_order_acquire))
+                {
+                    while (dag_.hasWork(0))
+                        dag_.mergeNext(0);
+                    merging_.store(false, std::memory_order_release);
+                }
+                return index_ready_.load(std::memory_order_acquire) && dag_.done(0) && dag_.done(1);
+            });
         stopWorker();
     }
     else
