@@ -58,7 +58,6 @@ void CoverDag::reset(uint32_t leaf_count, size_t max_nodes, size_t max_children)
     };
     fresh(start_, 0u);
     fresh(end_, 0u);
-    fresh(queue_of_, uint8_t(0));
     for (Queue& q : queues_)
     {
         q.children.reset(max_children);
@@ -91,7 +90,6 @@ void CoverDag::endNode(unsigned q)
     const uint32_t m = queue.current_id - leaf_count_;
     start_[m] = uint32_t(queue.current_start);
     end_[m] = uint32_t(queue.children.size());
-    queue_of_[m] = uint8_t(q);
     queue.order.push(queue.current_id);
     queue.published.store(queue.order.size(), std::memory_order_release);
 }

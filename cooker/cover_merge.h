@@ -106,7 +106,6 @@ private:
     };
     uint32_t leaf_count_ = 0;
     std::vector<uint32_t> start_, end_; // per node (id - leaf_count), into its queue's children
-    std::vector<uint8_t> queue_of_;     // per node
     Queue queues_[kQueues];
 
     const std::vector<uint32_t>* position_ = nullptr;

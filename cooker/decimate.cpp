@@ -410,7 +410,8 @@ class Decimator
     struct Part; // what each removal thread keeps of its own (below)
 
 public:
-    Decimator(const Mesh& input, const DecimateOptions& options, DecimateReport& report)
+    // `removing`: run() will follow (else only classify(): no index for the cover sets).
+    Decimator(const Mesh& input, const DecimateOptions& options, DecimateReport& report, bool removing = true)
         : options_(options), report_(report), input_positions_(input.positions)
     {
         const std::vector<uint32_t> kept = cleanInput(input);
@@ -421,7 +422,7 @@ public:
             addInputFaces(kept);
             markFeatures();
         };
-        if (threadCount(options_.threads, 2) > 1)
+        if (removing && threadCount(options_.threads, 2) > 1)
             runParts(2, [&](unsigned part, unsigned) { part == 0 ? mesh() : indexOrder(); });
         else
             mesh();
@@ -447,13 +448,13 @@ public:
         progress_target_ = target;
         for (Part& part : parts_)
             part.plans.init(kPlanCache, positions_.size());
-        // The first half's arenas at their largest (see pointsOverfull), so that outside the
-        // regional rounds they never move or grow; the second half's at half that.
+        // The arenas at their largest (see pointsOverfull), so that outside the regional rounds
+        // they never move or grow (only what is touched is memory).
         const size_t most_points = 4 * positions_.size() + (1u << 20) + kMaxRing * kMaxRing;
         for (int a = 0; a < 2; ++a)
         {
-            reserveHugePages(points_[a], a == 0 ? most_points : most_points / 2);
-            reserveHugePages(points_spare_[a], points_[a].capacity());
+            reserveHugePages(points_[a], most_points);
+            reserveHugePages(points_spare_[a], most_points);
         }
         uint32_t batch[kBatch];
         // Region by region while the errors are small (see DecimateOptions::regional_min_vertices):
@@ -559,9 +560,10 @@ public:
         }
     }
 
-    // Starts the second thread (when there are two): it indexes the input for the cover sets,
-    // then plans removals ahead (see measure) and merges cover sets (see CoverDag) as the removal
-    // loop makes them.
+    // Starts the second thread (when there are two): it removes the second half of the mesh in
+    // the regional rounds (sweepHalves), plans removals ahead elsewhere (see measure), merges
+    // cover sets (see CoverDag) as the removals make them, and after the regional rounds builds
+    // the closure's index (indexSearch).
     void startWorker()
     {
         dag_.reset(leaf_count_, positions_.size(), positions_.size() * kMaxRing);
@@ -1299,7 +1301,7 @@ private:
     static constexpr int kBatch = 8;                 // vertices measured together
     static constexpr uint32_t kRegionShift = 10;     // regions of 1,024 vertices (regional_min_vertices)
     static constexpr size_t kRegionalEndFactor = 16; // regional removal down to 16 times the target
-    static constexpr size_t kPlanCache = 256;        // plans kept for measured vertices (in key order)
+    static constexpr size_t kPlanCache = 256; // plans kept per half for measured vertices (in key order)
     // From the regional phase on: a block's measuring takes at most a block's worth of slots.
     static constexpr size_t kRegionalPlanCache = 2 << kRegionShift;
     static_assert(kRegionalPlanCache < (1u << 16), "a job's count is packed in 16 bits (claim)");
@@ -1561,8 +1563,10 @@ private:
     // so each half's result depends on its own data alone, whether the halves run side by side or
     // one after the other. Then one thread (the second measuring) sweeps the whole mesh for what
     // is left below the threshold: the vertices along the cut, and any their removals brought
-    // back. Each half may remove its share of the faces the phase removes; the phase stops when
-    // a half has, or when the mesh is down to regional_end faces (at least the target).
+    // back. In a round each half may remove its share (by its vertices) of the faces left to
+    // remove, so that the halves cannot pass regional_end together; a half that has stops, and the
+    // sweep along the cut goes on with what it left. The phase stops when the mesh is down to
+    // regional_end faces (at least the target).
     void removeRegionally(float threshold, size_t regional_end)
     {
         const uint32_t n = uint32_t(positions_.size());
@@ -1571,16 +1575,16 @@ private:
             part.plans.init(kRegionalPlanCache, n);
             part.regional.flag.assign(n, 0);
             part.joined.clear();
-            part.faces_removed = 0;
         }
-        const size_t to_remove = aliveFaces() - regional_end;
-        const size_t budget[2] = {size_t(double(to_remove) * double(half_) / double(n)),
-                                  size_t(double(to_remove) * double(n - half_) / double(n))};
         report_.regional_rounds = 1;
         for (;;)
         {
-            if (!sweepHalves(threshold, budget))
+            if (aliveFaces() <= regional_end)
                 return;
+            const double left = double(aliveFaces() - regional_end);
+            const size_t budget[2] = {std::max<size_t>(1, size_t(left * double(half_) / double(n))),
+                                      std::max<size_t>(1, size_t(left * double(n - half_) / double(n)))};
+            sweepHalves(threshold, budget);
             RegionalState& st = parts_[0].regional;
             st.threshold = threshold;
             st.halves = false;
@@ -1599,9 +1603,9 @@ private:
         }
     }
 
-    // The two halves' sweep of a round, side by side when there is a second thread; false once a
-    // half has removed its share.
-    bool sweepHalves(float threshold, const size_t* budget)
+    // The two halves' sweep of a round, side by side when there is a second thread, each until
+    // it has removed `budget[half]` faces.
+    void sweepHalves(float threshold, const size_t* budget)
     {
         // The second half may read covers made by the sweeps along the cut: merged first.
         if (worker_.joinable())
@@ -1617,39 +1621,39 @@ private:
             st.threshold = threshold;
             st.halves = true;
             st.budget = budget[p];
+            parts_[p].faces_removed = 0;
             parts_[p].alone = true;
         }
-        bool ok[2];
         if (worker_.joinable())
         {
             const uint32_t request = ++sweeps_posted_;
             sweep_request_.store(request, std::memory_order_release);
             waitForWorker([&] { return sweep_taken_.load(std::memory_order_acquire) == request; });
-            ok[0] = sweepHalf(parts_[0]);
+            sweepHalf(parts_[0]);
             waitForWorker([&] { return sweep_done_.load(std::memory_order_acquire) == request; });
-            ok[1] = sweep_result_;
             sweep_closed_.store(request, std::memory_order_release);
         }
         else
         {
-            ok[0] = sweepHalf(parts_[0]);
-            ok[1] = sweepHalf(parts_[1]);
+            sweepHalf(parts_[0]);
+            sweepHalf(parts_[1]);
         }
         for (Part& part : parts_)
             part.alone = false;
         settleFaces();
         nextEpoch();
-        return ok[0] && ok[1];
     }
 
     // One half's sweep, then the merges of the covers it made (as one pass: merged block by block
     // between the removals, they took 0.4 s more on a million triangles).
-    bool sweepHalf(Part& part)
+    void sweepHalf(Part& part)
     {
         const uint32_t n = uint32_t(positions_.size());
-        const bool ok = part.index == 0 ? sweep(part, 0, half_) : sweep(part, half_, n);
+        if (part.index == 0)
+            sweep(part, 0, half_);
+        else
+            sweep(part, half_, n);
         dag_.mergeAll(part.index);
-        return ok;
     }
 
     // Sweeps the blocks of [begin, end) until none has a candidate; false once the part may
@@ -1671,7 +1675,7 @@ private:
     {
         float threshold = 0.0f;
         bool halves = false;     // beside the other half: only vertices whose ring is in this one
-        size_t budget = 0;       // then: the faces this half may remove in the phase
+        size_t budget = 0;       // then: the faces this half may remove in the round
         size_t regional_end = 0; // else: the faces the phase stops at
         std::vector<uint32_t> candidates, dirty, chosen, stale;
         std::vector<uint8_t> flag; // per vertex: 1 a candidate of the block, 2 also listed as dirty
@@ -1832,11 +1836,12 @@ private:
             {
                 sweeps = request;
                 sweep_taken_.store(request, std::memory_order_release);
-                sweep_result_ = sweepHalf(parts_[1]);
+                sweepHalf(parts_[1]);
                 sweep_done_.store(request, std::memory_order_release);
-                while (sweep_closed_.load(std::memory_order_acquire) != request &&
-                       !stop_worker_.load(std::memory_order_relaxed))
-                    spinPause();
+                for (int spins = 0; sweep_closed_.load(std::memory_order_acquire) != request &&
+                                    !stop_worker_.load(std::memory_order_relaxed);
+                     ++spins)
+                    spins < 4096 ? spinPause() : std::this_thread::yield();
                 idle = 0;
                 continue;
             }
@@ -1941,8 +1946,6 @@ private:
     }
 
     // Gives each new face of an applied plan its run of points (the fan's points and the removed
-    // vertex, each on the new triangle nearest to it).
-    // Gives each new face of an applied plan its run of points (the fan's points and the removed
     // vertex, each on the new triangle nearest to it), in the arena of the face's half.
     void placePoints(const Part& part, const Plan& plan, const uint32_t* new_faces)
     {
@@ -2039,8 +2042,9 @@ private:
     // both halves; such a node's faces are not counted (both halves would) and its list is kept.
     std::vector<uint8_t> node_shared_;
 
-    // The input's triangles in Morton order, their boxes and their BVH, for the cover sets;
-    // built on the second thread while the removals run (they read only the cleaned input).
+    // The input's triangles in Morton order and their boxes (for the merges: built in the set-up),
+    // and their components and BVH (for the closure: built on the second thread after the regional
+    // rounds). They read only the cleaned input.
     struct InputIndex
     {
         std::vector<uint32_t> order, position; // as CoverSets
@@ -2103,7 +2107,6 @@ private:
     // only once the main thread has stopped).
     std::atomic<uint32_t> sweep_request_{0}, sweep_taken_{0}, sweep_done_{0}, sweep_closed_{0};
     uint32_t sweeps_posted_ = 0;
-    bool sweep_result_ = true;  // written by the worker before sweep_done_
     bool nodes_shared_ = false; // the removals now make shared merge nodes (node_shared_)
     // Outside the halves' turns queue 0 is merged by whichever thread holds this (the second
     // between its jobs, the first at the end, while the second may be building the index).
@@ -2623,7 +2626,7 @@ std::vector<VertexClass> classifyVertices(const Mesh& mesh, double feature_angle
     DecimateOptions options;
     options.feature_angle = feature_angle;
     DecimateReport report;
-    Decimator decimator(mesh, options, report);
+    Decimator decimator(mesh, options, report, false);
     std::vector<VertexClass> classes(mesh.positions.size(), VertexClass::Complex);
     for (uint32_t v = 0; v < mesh.positions.size(); ++v)
         classes[v] = decimator.classifyInput(v);
