@@ -1587,7 +1587,6 @@ private:
             sweepHalves(threshold, budget);
             RegionalState& st = parts_[0].regional;
             st.threshold = threshold;
-            st.halves = false;
             st.regional_end = regional_end;
             nodes_shared_ = true;
             const bool more = sweep(parts_[0], 0, n);
@@ -1614,14 +1613,13 @@ private:
             dag_.mergeAll(0);
         if (pointsOverfull(0))
             compactPoints();
+        settleFaces(); // from here each part's `faces` counts its own removals
         nextEpoch();
         for (unsigned p = 0; p < 2; ++p)
         {
             RegionalState& st = parts_[p].regional;
             st.threshold = threshold;
-            st.halves = true;
             st.budget = budget[p];
-            parts_[p].faces_removed = 0;
             parts_[p].alone = true;
         }
         if (worker_.joinable())
@@ -1674,8 +1672,7 @@ private:
     struct RegionalState
     {
         float threshold = 0.0f;
-        bool halves = false;     // beside the other half: only vertices whose ring is in this one
-        size_t budget = 0;       // then: the faces this half may remove in the round
+        size_t budget = 0;       // beside the other half (Part::alone): the faces it may remove this round
         size_t regional_end = 0; // else: the faces the phase stops at
         std::vector<uint32_t> candidates, dirty, chosen, stale;
         std::vector<uint8_t> flag; // per vertex: 1 a candidate of the block, 2 also listed as dirty
@@ -1696,9 +1693,10 @@ private:
         return false;
     }
 
-    bool isCandidate(const RegionalState& st, uint32_t v) const
+    // A vertex below the threshold, and beside the other half one whose ring lies in its own.
+    bool isCandidate(const Part& part, uint32_t v) const
     {
-        return belowThreshold(st, v) && !(st.halves && onCut(v));
+        return belowThreshold(part.regional, v) && !(part.alone && onCut(v));
     }
 
     // Whether v's key is the smallest among the block's candidates around it.
@@ -1721,11 +1719,12 @@ private:
         }
     }
 
-    // Whether the part may remove more in this phase.
+    // Whether the part may remove more: beside the other half, within its budget for the round;
+    // else while the mesh has more than regional_end faces.
     bool mayRemove(const Part& part) const
     {
         const RegionalState& st = part.regional;
-        return st.halves ? part.faces_removed < st.budget : aliveFaces() > st.regional_end;
+        return part.alone ? size_t(-part.faces) < st.budget : aliveFaces() > st.regional_end;
     }
 
     // One block's turn in a sweep (see removeRegionally): sets `any` if it had candidates, and
@@ -1741,7 +1740,7 @@ private:
         candidates.clear();
         dirty.clear();
         for (uint32_t v = lo; v < hi; ++v)
-            if (isCandidate(st, v))
+            if (isCandidate(part, v))
             {
                 candidates.push_back(v);
                 dirty.push_back(v);
@@ -1799,7 +1798,7 @@ private:
             }
             // Vertices that came back to the queue (their fans changed) join in.
             for (uint32_t u : part.joined)
-                if (u >= lo && u < hi && !flag[u] && isCandidate(st, u))
+                if (u >= lo && u < hi && !flag[u] && isCandidate(part, u))
                 {
                     candidates.push_back(u);
                     flag[u] = 2;
@@ -1928,7 +1927,6 @@ private:
         uint32_t new_faces[kMaxRing];
         for (size_t t = 0; t < plan.tri.triangles.size(); ++t)
             new_faces[t] = addFace(part, plan.tri.triangles[t], plan.bound, cover);
-        part.faces_removed += size_t(fan.face_count) - plan.tri.triangles.size();
         placePoints(part, plan, new_faces);
 
         while (!feature_neighbours_[v].empty())
@@ -2076,7 +2074,7 @@ private:
         float level = 0.0f;               // error of the latest removal
         int64_t faces = 0;                // faces made less faces killed, not yet in alive_faces_
         uint64_t serial = 0;              // the next face's serial
-        size_t removed = 0, plans_made = 0, faces_removed = 0;
+        size_t removed = 0, plans_made = 0;
         size_t refused[kRefusalCount] = {};
         bool alone = false; // removing its half beside the other (no shared measuring)
     };
