@@ -332,9 +332,10 @@ struct Corner
 class CornerTable
 {
 public:
-    void reset(size_t vertex_count)
+    // `split`: the first vertex of the second half (Decimator::half_).
+    void reset(size_t vertex_count, uint32_t split)
     {
-        split_ = uint32_t(vertex_count / 2); // Decimator::half()
+        split_ = split;
         count_.clear();
         reserveHugePages(count_, vertex_count);
         count_.assign(vertex_count, 0);
@@ -749,7 +750,8 @@ private:
         report_.dropped_duplicate = duplicate;
         if (kept.empty())
             throw Error("the mesh has no triangles with three distinct corners");
-        vertex_faces_.reset(positions_.size());
+        half_ = uint32_t(positions_.size() / 2);
+        vertex_faces_.reset(positions_.size(), half_);
         feature_neighbours_.assign(positions_.size(), {});
         has_features_.assign(positions_.size(), 0);
         removed_.assign(positions_.size(), 0);
@@ -765,7 +767,6 @@ private:
                                input_to_internal_[input.indices[t * 3 + 2]]};
         for (uint32_t t : kept)
             leaf_kept_[t] = 1;
-        half_ = uint32_t(positions_.size() / 2);
         for (unsigned p = 0; p < 2; ++p)
             parts_[p].index = p;
         return kept;
