@@ -1,6 +1,7 @@
 #include "cover_merge.h"
 
 #include "error.h"
+#include "huge_pages.h"
 
 #include <algorithm>
 
@@ -47,34 +48,50 @@ void CoverDag::reset(uint32_t leaf_count, size_t max_nodes, size_t max_children)
     if (uint64_t(leaf_count) + max_nodes >= kLastUse)
         throw Error("the mesh has too many triangles and vertices for the cover sets' node ids");
     leaf_count_ = leaf_count;
-    node_starts_.reset(max_nodes);
-    node_ends_.reset(max_nodes);
-    children_.reset(max_children);
-    current_start_ = 0;
-    published_.store(0, std::memory_order_relaxed);
+    // Per node, so that a node's id can be its removed vertex: on huge pages, as the first
+    // touches of tens of megabytes on small pages cost a tenth of a second on this machine.
+    auto fresh = [max_nodes](auto& v, auto value)
+    {
+        v = {};
+        reserveHugePages(v, max_nodes);
+        v.assign(max_nodes, value);
+    };
+    fresh(start_, 0u);
+    fresh(end_, 0u);
+    for (Queue& q : queues_)
+    {
+        q.children.reset(max_children);
+        q.order.reset(max_nodes);
+        q.current_start = 0;
+        q.published.store(0, std::memory_order_relaxed);
+        q.merged.store(0, std::memory_order_relaxed);
+    }
     position_ = nullptr;
     leaf_bounds_ = nullptr;
-    merged_.store(0, std::memory_order_relaxed);
-    lists_.clear();
-    bounds_.clear();
+    fresh(lists_, std::vector<Range>());
+    fresh(bounds_, Bounds());
 }
 
-uint32_t CoverDag::beginNode()
+void CoverDag::beginNode(unsigned q, uint32_t id)
 {
-    current_start_ = children_.size();
-    return leaf_count_ + uint32_t(node_ends_.size());
+    Queue& queue = queues_[q];
+    queue.current_start = queue.children.size();
+    queue.current_id = id;
 }
 
-void CoverDag::addChild(uint32_t child, bool last_use)
+void CoverDag::addChild(unsigned q, uint32_t child, bool last_use)
 {
-    children_.push(child | (last_use ? kLastUse : 0u));
+    queues_[q].children.push(child | (last_use ? kLastUse : 0u));
 }
 
-void CoverDag::endNode()
+void CoverDag::endNode(unsigned q)
 {
-    node_starts_.push(uint32_t(current_start_));
-    node_ends_.push(uint32_t(children_.size()));
-    published_.store(node_ends_.size(), std::memory_order_release);
+    Queue& queue = queues_[q];
+    const uint32_t m = queue.current_id - leaf_count_;
+    start_[m] = uint32_t(queue.current_start);
+    end_[m] = uint32_t(queue.children.size());
+    queue.order.push(queue.current_id);
+    queue.published.store(queue.order.size(), std::memory_order_release);
 }
 
 void CoverDag::startMerging(const std::vector<uint32_t>* position, const std::vector<Bounds>* leaf_bounds)
@@ -83,50 +100,51 @@ void CoverDag::startMerging(const std::vector<uint32_t>* position, const std::ve
     leaf_bounds_ = leaf_bounds;
 }
 
-void CoverDag::mergeNext()
+void CoverDag::mergeNext(unsigned q)
 {
-    const size_t m = merged_.load(std::memory_order_relaxed);
-    const uint32_t first = node_starts_[m], last = node_ends_[m];
+    Queue& queue = queues_[q];
+    const size_t k = queue.merged.load(std::memory_order_relaxed);
+    const uint32_t m = queue.order[k] - leaf_count_;
+    const uint32_t first = start_[m], last = end_[m];
     const uint32_t n = leaf_count_;
-    lists_.emplace_back();
-    bounds_.emplace_back();
-    std::vector<Range>& list = lists_.back();
-    Bounds& box = bounds_.back();
+    std::vector<Range>& list = lists_[m];
+    Bounds& box = bounds_[m];
 
     // The leaf children, sorted, are one list; each merge child's list is another. Most nodes
     // have a handful of children, so the lists are united pairwise, each step linear.
-    scratch_.clear();
+    std::vector<Range>& scratch = queue.scratch;
+    scratch.clear();
     for (uint32_t i = first; i < last; ++i)
     {
-        const uint32_t child = children_[i] & ~kLastUse;
+        const uint32_t child = queue.children[i] & ~kLastUse;
         if (child < n)
-            scratch_.push_back({(*position_)[child], (*position_)[child] + 1});
+            scratch.push_back({(*position_)[child], (*position_)[child] + 1});
     }
-    std::sort(scratch_.begin(), scratch_.end(),
+    std::sort(scratch.begin(), scratch.end(),
               [](const Range& a, const Range& b) { return a.begin < b.begin; });
-    for (const Range& r : scratch_)
+    for (const Range& r : scratch)
         append(list, r);
     for (uint32_t i = first; i < last; ++i)
     {
-        const uint32_t child = children_[i] & ~kLastUse;
+        const uint32_t child = queue.children[i] & ~kLastUse;
         const Bounds child_box = boundsOf(child);
         box.extend(child_box.min);
         box.extend(child_box.max);
         if (child < n)
             continue;
-        unite(list, lists_[child - n], merged_scratch_);
-        list.swap(merged_scratch_);
-        if (children_[i] & kLastUse)
+        unite(list, lists_[child - n], queue.merged_scratch);
+        list.swap(queue.merged_scratch);
+        if (queue.children[i] & kLastUse)
             std::vector<Range>().swap(lists_[child - n]);
     }
     list.shrink_to_fit();
-    merged_.store(m + 1, std::memory_order_release);
+    queue.merged.store(k + 1, std::memory_order_release);
 }
 
-void CoverDag::mergeAll()
+void CoverDag::mergeAll(unsigned q)
 {
-    while (hasWork())
-        mergeNext();
+    while (hasWork(q))
+        mergeNext(q);
 }
 
 void CoverDag::listOf(uint32_t node, std::vector<Range>& out) const

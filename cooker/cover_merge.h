@@ -2,11 +2,13 @@
 // whose children are the covers of the fan it replaced (input triangles, "leaves", or older merge
 // nodes); a node's cover is the union of its children's (the paper's rule). The lists are kept as
 // sorted ranges of positions in a Morton order of the input triangles (see CoverSets), united
-// bottom-up: children are always older than their parents, so a node can be merged as soon as
-// it is written, and a list is freed when the node that used it last has been merged.
+// bottom-up. Nodes are written to one of two queues, each with one writer and one merger (the
+// removals of two halves of the mesh go on at once, docs/decimation.md); within a queue children
+// are older than their parents, and a child in the other queue must be merged before a parent
+// that names it is written. A list is freed when the node that used it last has been merged.
 //
-//   removal thread:  beginNode, addChild..., endNode     (one writer)
-//   merge thread:    mergeNext while hasWork, or mergeAll (one reader, possibly another thread)
+//   writer of queue q:  beginNode(q, id), addChild(q, ...)..., endNode(q)
+//   merger of queue q:  mergeNext(q) while hasWork(q), or mergeAll(q) (possibly another thread)
 #pragma once
 
 #include "decimate.h"
@@ -59,30 +61,32 @@ class CoverDag
 public:
     using Range = CoverSets::Range;
     static constexpr uint32_t kLastUse = 0x80000000u; // child flag: no later node uses this child
+    static constexpr unsigned kQueues = 2;
 
-    // leaf_count input triangles; at most max_nodes nodes with max_children children in all.
+    // leaf_count input triangles; node ids leaf_count .. leaf_count + max_nodes, each written
+    // once; at most max_children children in all per queue.
     void reset(uint32_t leaf_count, size_t max_nodes, size_t max_children);
 
-    // ---- the writer ----
-    // Node ids follow the leaves: the first node is leaf_count.
-    uint32_t beginNode();
-    void addChild(uint32_t child, bool last_use);
-    void endNode(); // the node becomes visible to the merger
-    size_t nodeCount() const { return node_ends_.size(); }
+    // ---- the writer of queue q ----
+    void beginNode(unsigned q, uint32_t id);
+    void addChild(unsigned q, uint32_t child, bool last_use);
+    void endNode(unsigned q); // the node becomes visible to the queue's merger
 
-    // ---- the merger ----
+    // ---- the merger of queue q ----
     // Needs the Morton position of each leaf and a box per leaf, read-only from then on.
     void startMerging(const std::vector<uint32_t>* position, const std::vector<Bounds>* leaf_bounds);
     bool merging() const { return position_ != nullptr; }
-    bool hasWork() const
+    bool hasWork(unsigned q) const
     {
-        return merged_.load(std::memory_order_relaxed) < published_.load(std::memory_order_acquire);
+        return queues_[q].merged.load(std::memory_order_relaxed) <
+               queues_[q].published.load(std::memory_order_acquire);
     }
-    void mergeNext(); // merges the next published node; only when hasWork()
-    void mergeAll();  // merges every published node
-    bool done() const
+    void mergeNext(unsigned q); // merges the queue's next published node; only when hasWork(q)
+    void mergeAll(unsigned q);  // merges every node the queue has published
+    bool done(unsigned q) const
     {
-        return merged_.load(std::memory_order_acquire) == published_.load(std::memory_order_acquire);
+        return queues_[q].merged.load(std::memory_order_acquire) ==
+               queues_[q].published.load(std::memory_order_acquire);
     }
 
     // After mergeAll: the cover of a node (leaf or merge node) and its box.
@@ -90,18 +94,24 @@ public:
     Bounds boundsOf(uint32_t node) const;
 
 private:
+    struct Queue
+    {
+        AppendOnlyArray children; // node m's children: children[start[m] .. end[m])
+        AppendOnlyArray order;    // node ids as written
+        size_t current_start = 0;
+        uint32_t current_id = 0;
+        std::atomic<size_t> published{0};
+        std::atomic<size_t> merged{0};
+        std::vector<Range> scratch, merged_scratch; // the merger's
+    };
     uint32_t leaf_count_ = 0;
-    AppendOnlyArray node_starts_, node_ends_; // node m's children: children_[starts[m] .. ends[m])
-    AppendOnlyArray children_;
-    size_t current_start_ = 0;
-    std::atomic<size_t> published_{0};
+    std::vector<uint32_t> start_, end_; // per node (id - leaf_count), into its queue's children
+    Queue queues_[kQueues];
 
     const std::vector<uint32_t>* position_ = nullptr;
     const std::vector<Bounds>* leaf_bounds_ = nullptr;
-    std::atomic<size_t> merged_{0};
-    std::vector<std::vector<Range>> lists_; // per merge node, until its last user is merged
-    std::vector<Bounds> bounds_;            // per merge node
-    std::vector<Range> scratch_, merged_scratch_;
+    std::vector<std::vector<Range>> lists_; // per node, until its last user is merged
+    std::vector<Bounds> bounds_;            // per node
 };
 
 } // namespace wavelod

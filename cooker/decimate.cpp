@@ -24,6 +24,7 @@
 #include <memory>
 #include <system_error>
 #include <thread>
+#include <utility>
 
 namespace wavelod
 {
@@ -299,6 +300,16 @@ private:
     std::vector<float> flat_key_; // per vertex, in flat mode only
 };
 
+// A hint that *address will be read soon.
+inline void prefetch(const void* address)
+{
+#if defined(__GNUC__) || defined(__clang__)
+    __builtin_prefetch(address);
+#else
+    (void)address;
+#endif
+}
+
 // A removed vertex, listed on a face of the current mesh.
 struct TrackedPoint
 {
@@ -316,27 +327,37 @@ struct Corner
 // so each has a fixed slot of kInline corners in one array (vertices are in Morton order, so a
 // fan's ring is near in memory); a vertex with more spills to a list of its own. The removal loop
 // jumps around the mesh in error order and is bound by memory latency: a list per vertex on the
-// heap costs a cache miss more per vertex visited.
+// heap costs a cache miss more per vertex visited. The spill lists are kept per half of the
+// vertex order, so that the two halves' removals can run at once.
 class CornerTable
 {
 public:
-    void reset(size_t vertex_count)
+    // `split`: the first vertex of the second half (Decimator::half_).
+    void reset(size_t vertex_count, uint32_t split)
     {
+        split_ = split;
         count_.clear();
         reserveHugePages(count_, vertex_count);
         count_.assign(vertex_count, 0);
         inline_.clear();
         reserveHugePages(inline_, vertex_count * kInline);
         inline_.assign(vertex_count * kInline, Corner{});
-        spilled_.clear();
+        for (auto& list : spilled_)
+            list.clear();
         spill_slot_.assign(vertex_count, kNone);
     }
 
     uint32_t size(uint32_t v) const { return count_[v]; }
+    void prefetch(uint32_t v) const // v's inline corners (two cache lines)
+    {
+        const Corner* first = &inline_[size_t(v) * kInline];
+        wavelod::prefetch(first);
+        wavelod::prefetch(first + kInline - 1);
+    }
     bool empty(uint32_t v) const { return count_[v] == 0; }
     const Corner* begin(uint32_t v) const
     {
-        return spill_slot_[v] == kNone ? &inline_[size_t(v) * kInline] : spilled_[spill_slot_[v]].data();
+        return spill_slot_[v] == kNone ? &inline_[size_t(v) * kInline] : spilledOf(v).data();
     }
     const Corner* end(uint32_t v) const { return begin(v) + count_[v]; }
 
@@ -345,11 +366,12 @@ public:
         if (spill_slot_[v] == kNone && count_[v] == kInline)
         {
             const Corner* first = &inline_[size_t(v) * kInline];
-            spilled_.emplace_back(first, first + kInline);
-            spill_slot_[v] = uint32_t(spilled_.size() - 1);
+            auto& lists = spilled_[v >= split_];
+            lists.emplace_back(first, first + kInline);
+            spill_slot_[v] = uint32_t(lists.size() - 1);
         }
         if (spill_slot_[v] != kNone)
-            spilled_[spill_slot_[v]].push_back(c);
+            spilledOf(v).push_back(c);
         else
             inline_[size_t(v) * kInline + count_[v]] = c;
         ++count_[v];
@@ -366,28 +388,45 @@ public:
         std::copy(it + 1, last, it);
         --count_[v];
         if (spill_slot_[v] != kNone)
-            spilled_[spill_slot_[v]].pop_back();
+            spilledOf(v).pop_back();
     }
 
 private:
+    std::vector<Corner>& spilledOf(uint32_t v) { return spilled_[v >= split_][spill_slot_[v]]; }
+    const std::vector<Corner>& spilledOf(uint32_t v) const { return spilled_[v >= split_][spill_slot_[v]]; }
+
     static constexpr uint32_t kInline = 8;
     static constexpr uint32_t kNone = UINT32_MAX;
     std::vector<uint32_t> count_;
     std::vector<Corner> inline_;
-    std::vector<std::vector<Corner>> spilled_; // rare: vertices that once had more than kInline
-    std::vector<uint32_t> spill_slot_;
+    std::vector<std::vector<Corner>> spilled_[2]; // rare: vertices that once had more than kInline
+    std::vector<uint32_t> spill_slot_;            // into the spill lists of v's half
+    uint32_t split_ = 0;
 };
 
 constexpr float kMaxCoordinate = 1e18f;
 
 class Decimator
 {
+    struct Part; // what each removal thread keeps of its own (below)
+
 public:
-    Decimator(const Mesh& input, const DecimateOptions& options, DecimateReport& report)
+    // `removing`: run() will follow (else only classify(): no index for the cover sets).
+    Decimator(const Mesh& input, const DecimateOptions& options, DecimateReport& report, bool removing = true)
         : options_(options), report_(report), input_positions_(input.positions)
     {
-        cleanInput(input);
-        markFeatures();
+        const std::vector<uint32_t> kept = cleanInput(input);
+        // The mesh and its feature edges, and beside them the input triangles' Morton order (the
+        // cover merges need it from the first removal on).
+        auto mesh = [&]
+        {
+            addInputFaces(kept);
+            markFeatures();
+        };
+        if (removing && threadCount(options_.threads, 2) > 1)
+            runParts(2, [&](unsigned part, unsigned) { part == 0 ? mesh() : indexOrder(); });
+        else
+            mesh();
     }
 
     void run()
@@ -408,11 +447,16 @@ public:
         report_.stop = StopReason::NoCandidates;
         progress_start_ = start_faces;
         progress_target_ = target;
-        plans_.init(kPlanCache, positions_.size());
-        // Both arenas at their largest (see placePoints), so that they never move or grow.
-        reserveHugePages(points_, 4 * positions_.size() + (1u << 20) + kMaxRing * kMaxRing);
-        reserveHugePages(points_spare_, points_.capacity());
-        Plan fallback; // for a measured vertex whose plan was evicted from the cache
+        for (Part& part : parts_)
+            part.plans.init(kPlanCache, positions_.size());
+        // The arenas at their largest (see pointsOverfull), so that outside the regional rounds
+        // they never move or grow (only what is touched is memory).
+        const size_t most_points = 4 * positions_.size() + (1u << 20) + kMaxRing * kMaxRing;
+        for (int a = 0; a < 2; ++a)
+        {
+            reserveHugePages(points_[a], most_points);
+            reserveHugePages(points_spare_[a], most_points);
+        }
         uint32_t batch[kBatch];
         // Region by region while the errors are small (see DecimateOptions::regional_min_vertices):
         // the first threshold is the lower quartile of the seed keys.
@@ -429,16 +473,23 @@ public:
             const float first = keys[keys.size() / 4];
             if (double(first) < max_error)
             {
-                plans_.init(kRegionalPlanCache, positions_.size());
+                // The halves merge their covers as they go: the input's Morton order first.
+                if (!dag_.merging())
+                {
+                    indexOrder();
+                    dag_.startMerging(&input_index_.position, &input_index_.leaf_bounds);
+                }
                 queue_.flatten();
-                removeRegionally(first > 0.0f ? first : FLT_MIN, regional_end, fallback);
+                removeRegionally(first > 0.0f ? first : FLT_MIN, regional_end);
                 queue_.unflatten();
-                report_.regional_removed = report_.removed_vertices;
+                report_.regional_removed = parts_[0].removed + parts_[1].removed;
             }
         }
+        search_wanted_.store(true, std::memory_order_release);
+        nextEpoch();
         while (!queue_.empty())
         {
-            if (alive_faces_ <= target)
+            if (aliveFaces() <= target)
             {
                 report_.stop = StopReason::TargetTriangles;
                 break;
@@ -451,11 +502,19 @@ public:
                     report_.stop = StopReason::MaxError;
                     break;
                 }
-                removeMeasured(v, fallback);
+                removeMeasured(parts_[0], v);
                 continue;
             }
 
-            measureAndKey(batch, unmeasuredAhead(batch, kBatch));
+            measureAndKey(parts_[0], batch, unmeasuredAhead(batch, kBatch));
+        }
+        settleFaces();
+        for (const Part& part : parts_)
+        {
+            report_.removed_vertices += part.removed;
+            report_.plans += part.plans_made;
+            for (size_t r = 0; r < kRefusalCount; ++r)
+                report_.refused[r] += part.refused[r];
         }
         if (queue_.empty() && alive_faces_ <= target)
             report_.stop = StopReason::TargetTriangles;
@@ -502,12 +561,19 @@ public:
         }
     }
 
-    // Starts the second thread (when there are two): it indexes the input for the cover sets,
-    // then plans removals ahead (see measure) and merges cover sets (see CoverDag) as the removal
-    // loop makes them.
+    // Starts the second thread (when there are two): it removes the second half of the mesh in
+    // the regional rounds (sweepHalves), plans removals ahead elsewhere (see measure), merges
+    // cover sets (see CoverDag) as the removals make them, and after the regional rounds builds
+    // the closure's index (indexSearch).
     void startWorker()
     {
         dag_.reset(leaf_count_, positions_.size(), positions_.size() * kMaxRing);
+        if (!input_index_.order.empty())
+            dag_.startMerging(&input_index_.position, &input_index_.leaf_bounds);
+        reserveHugePages(node_faces_, positions_.size());
+        node_faces_.assign(positions_.size(), 0);
+        reserveHugePages(node_shared_, positions_.size());
+        node_shared_.assign(positions_.size(), 0);
         if (threadCount(options_.threads, 2) > 1)
         {
             try
@@ -538,7 +604,9 @@ public:
 private:
     // ---- set-up ----
 
-    void cleanInput(const Mesh& input)
+    // Checks the input, renumbers its vertices and finds the triangles to keep (returned, in
+    // input order).
+    std::vector<uint32_t> cleanInput(const Mesh& input)
     {
         report_.input_vertices = input.positions.size();
         report_.input_triangles = input.triangleCount();
@@ -682,7 +750,8 @@ private:
         report_.dropped_duplicate = duplicate;
         if (kept.empty())
             throw Error("the mesh has no triangles with three distinct corners");
-        vertex_faces_.reset(positions_.size());
+        half_ = uint32_t(positions_.size() / 2);
+        vertex_faces_.reset(positions_.size(), half_);
         feature_neighbours_.assign(positions_.size(), {});
         has_features_.assign(positions_.size(), 0);
         removed_.assign(positions_.size(), 0);
@@ -697,10 +766,17 @@ private:
                                input_to_internal_[input.indices[t * 3 + 1]],
                                input_to_internal_[input.indices[t * 3 + 2]]};
         for (uint32_t t : kept)
-        {
-            addFace(input_faces_[t], 0.0f, t);
             leaf_kept_[t] = 1;
-        }
+        for (unsigned p = 0; p < 2; ++p)
+            parts_[p].index = p;
+        return kept;
+    }
+
+    void addInputFaces(const std::vector<uint32_t>& kept)
+    {
+        for (uint32_t t : kept)
+            addFace(parts_[0], input_faces_[t], 0.0f, t);
+        settleFaces();
 
         Bounds bounds;
         for (const auto& f : faces_)
@@ -775,39 +851,58 @@ private:
         return glm::cross(positions_[v[1]] - positions_[v[0]], positions_[v[2]] - positions_[v[0]]);
     }
 
-    // Adds a face in the slot of a face killed before (the last removal's, so that a fan's faces
-    // stay near each other in memory) or at the end; returns its id.
-    uint32_t addFace(const std::array<uint32_t, 3>& f, float error, uint32_t cover)
+    // Adds a face in the slot of a face the part's removal killed (so that a fan's faces stay
+    // near each other in memory) or at the end; returns its id.
+    uint32_t addFace(Part& part, const std::array<uint32_t, 3>& f, float error, uint32_t cover)
     {
         uint32_t id;
-        if (!free_faces_.empty())
+        const FaceData data = {error, cover, 0, 0, 1, uint16_t(faceHalf(f))};
+        if (!part.free_faces.empty())
         {
-            id = free_faces_.back();
-            free_faces_.pop_back();
+            id = part.free_faces.back();
+            part.free_faces.pop_back();
             faces_[id] = f;
-            face_data_[id] = {error, cover, 0, 0, 1};
-            face_serial_[id] = next_serial_++;
+            face_data_[id] = data;
+            face_serial_[id] = part.serial++;
         }
         else
         {
             id = uint32_t(faces_.size());
             faces_.push_back(f);
-            face_data_.push_back({error, cover, 0, 0, 1});
-            face_serial_.push_back(next_serial_++);
+            face_data_.push_back(data);
+            face_serial_.push_back(part.serial++);
         }
         for (int k = 0; k < 3; ++k)
             vertex_faces_.push(f[k], {id, f[(k + 1) % 3], f[(k + 2) % 3]});
-        ++alive_faces_;
+        ++part.faces;
         return id;
     }
 
-    void killFace(FaceId f)
+    void killFace(Part& part, FaceId f)
     {
         face_data_[f.index].alive = 0;
         for (uint32_t v : faces_[f.index])
             vertex_faces_.erase(v, f.index);
-        free_faces_.push_back(f.index);
-        --alive_faces_;
+        part.free_faces.push_back(f.index);
+        --part.faces;
+    }
+
+    // A new phase of the removal: the parts' serials start again after every serial so far.
+    void nextEpoch()
+    {
+        ++epoch_;
+        for (unsigned p = 0; p < 2; ++p)
+            parts_[p].serial = (epoch_ << 33) | (uint64_t(p) << 32);
+    }
+
+    // The parts' face counts go into alive_faces_ (when no part is removing).
+    void settleFaces()
+    {
+        for (Part& part : parts_)
+        {
+            alive_faces_ = size_t(int64_t(alive_faces_) + part.faces);
+            part.faces = 0;
+        }
     }
 
     void addFeature(uint32_t a, uint32_t b)
@@ -998,17 +1093,17 @@ private:
 
     // The fan of v changed: its key is stale. A vertex out of the queue (refused, or not removable
     // before) comes back at the current error level, to be measured soon.
-    void touch(uint32_t v)
+    void touch(Part& part, uint32_t v)
     {
         if (removed_[v] || vertex_faces_.empty(v) || pinned_[v])
             return;
         measured_[v] = 0;
-        plans_.release(v);
+        planCache(v).release(v);
         if (!queue_.contains(v))
         {
-            queue_.set(v, level_);
+            queue_.set(v, part.level);
             if (queue_.flat())
-                joined_.push_back(v);
+                part.joined.push_back(v);
         }
     }
 
@@ -1207,7 +1302,7 @@ private:
     static constexpr int kBatch = 8;                 // vertices measured together
     static constexpr uint32_t kRegionShift = 10;     // regions of 1,024 vertices (regional_min_vertices)
     static constexpr size_t kRegionalEndFactor = 16; // regional removal down to 16 times the target
-    static constexpr size_t kPlanCache = 256;        // plans kept for measured vertices (in key order)
+    static constexpr size_t kPlanCache = 256; // plans kept per half for measured vertices (in key order)
     // From the regional phase on: a block's measuring takes at most a block's worth of slots.
     static constexpr size_t kRegionalPlanCache = 2 << kRegionShift;
     static_assert(kRegionalPlanCache < (1u << 16), "a job's count is packed in 16 bits (claim)");
@@ -1289,13 +1384,13 @@ private:
     // Plans the removals of batch[0..count) into slots[0..count), on this thread and the measuring
     // thread. prepare() only reads the mesh, and each plan is written by one thread, so the
     // result does not depend on how the work was shared.
-    void measure(const uint32_t* batch, Plan* const* slots, int count)
+    void measure(const Part& part, const uint32_t* batch, Plan* const* slots, int count)
     {
-        if (!worker_.joinable() || count < 2)
+        if (part.alone || !worker_.joinable() || count < 2)
         {
             for (int i = 0; i < count; ++i)
                 slots[i]->prepared =
-                    slots[i]->prepare(*this, VertexId{batch[i]}, slots[i]->why_not, scratch_[0]);
+                    slots[i]->prepare(*this, VertexId{batch[i]}, slots[i]->why_not, scratch_[part.index]);
             return;
         }
         std::copy(batch, batch + count, job_batch_.begin());
@@ -1360,9 +1455,10 @@ private:
     // Removes measured vertex v with its plan (made again if the cache let it go), unless the
     // connectivity around it changed since: then it leaves the queue until its fan changes.
     // Returns whether it was removed.
-    bool removeMeasured(uint32_t v, Plan& fallback)
+    bool removeMeasured(Part& part, uint32_t v)
     {
-        Plan* plan = plans_.find(v);
+        PlanCache& plans = planCache(v);
+        Plan* plan = plans.find(v);
         Refusal refusal;
         bool ok;
         if (plan)
@@ -1371,49 +1467,77 @@ private:
         {
             // The fan is as it was when measured, so this is the same plan again (unless the
             // connectivity around it changed, as above).
-            ++report_.plans;
-            ok = fallback.prepare(*this, VertexId{v}, refusal, scratch_[0]);
-            plan = &fallback;
+            ++part.plans_made;
+            ok = part.fallback.prepare(*this, VertexId{v}, refusal, scratch_[part.index]);
+            plan = &part.fallback;
         }
         if (ok && plan->bound_pending)
             ok = plan->finishBound(*this, refusal);
         if (!ok)
         {
-            ++report_.refused[size_t(refusal)];
+            ++part.refused[size_t(refusal)];
             queue_.erase(v); // back when a neighbour's removal changes its fan
-            plans_.release(v);
+            plans.release(v);
             measured_[v] = 0;
             return false;
         }
-        level_ = plan->error;
+        part.level = plan->error;
         queue_.erase(v);
-        apply(*plan);
-        plans_.release(v);
-        if (options_.progress && (report_.removed_vertices & 4095) == 0)
-            options_.progress(
-                std::min(1.0, double(progress_start_ - alive_faces_) /
-                                  double(std::max<size_t>(1, progress_start_ - progress_target_))));
+        apply(part, *plan);
+        plans.release(v);
+        // Progress from the main thread only; beside the second half, its own half counts double.
+        if (part.index == 0 && options_.progress && (part.removed & 4095) == 0)
+        {
+            const double faces =
+                part.alone ? double(alive_faces_) + 2.0 * double(part.faces) : double(aliveFaces());
+            options_.progress(std::min(
+                1.0, std::max(0.0, (double(progress_start_) - faces) /
+                                       double(std::max<size_t>(1, progress_start_ - progress_target_)))));
+        }
         return true;
+    }
+
+    // Asks the memory for what the plans of batch[0..count) will read first: their faces' records,
+    // their rings' positions and corners, and the first of each face's points. A plan stalls on
+    // these one after another, the fetches here overlap (1.5-3 % of the decimation's time on a
+    // million triangles, docs/decimation.md).
+    void prefetchFans(const uint32_t* batch, int count) const
+    {
+        for (int i = 0; i < count; ++i)
+            for (const Corner* c = vertex_faces_.begin(batch[i]); c != vertex_faces_.end(batch[i]); ++c)
+            {
+                prefetch(&face_data_[c->face]);
+                prefetch(&positions_[c->next]);
+            }
+        for (int i = 0; i < count; ++i)
+            for (const Corner* c = vertex_faces_.begin(batch[i]); c != vertex_faces_.end(batch[i]); ++c)
+            {
+                const FaceData& f = face_data_[c->face];
+                if (f.point_count)
+                    prefetch(&points_[f.arena][f.point_begin]);
+                vertex_faces_.prefetch(c->next);
+            }
     }
 
     // Measures the vertices batch[0..count) (plans on both cores) and re-keys them by their
     // measured error; those that cannot go leave the queue until their fan changes.
-    void measureAndKey(const uint32_t* batch, int count)
+    void measureAndKey(Part& part, const uint32_t* batch, int count)
     {
         for (int i = 0; i < count; ++i)
-            job_plans_[size_t(i)] = plans_.acquire(batch[i]);
-        measure(batch, job_plans_.data(), count);
-        report_.plans += size_t(count);
+            part.slots[size_t(i)] = planCache(batch[i]).acquire(batch[i]);
+        prefetchFans(batch, count);
+        measure(part, batch, part.slots.data(), count);
+        part.plans_made += size_t(count);
         for (int i = 0; i < count; ++i)
         {
             const uint32_t u = batch[i];
-            const Plan& plan = *job_plans_[size_t(i)];
+            const Plan& plan = *part.slots[size_t(i)];
             if (!plan.prepared)
             {
                 if (plan.why_not != Refusal::NotRemovable)
-                    ++report_.refused[size_t(plan.why_not)];
+                    ++part.refused[size_t(plan.why_not)];
                 queue_.erase(u); // back when a neighbour's removal changes its fan
-                plans_.release(u);
+                planCache(u).release(u);
                 continue;
             }
             measured_[u] = 1;
@@ -1425,46 +1549,132 @@ private:
     // threshold. Within a round, blocks of 2^kRegionShift vertices (Morton order: a patch of the
     // mesh) are taken in turn. In a block, the candidates are the vertices whose key is below the
     // threshold; each one whose key is the smallest among its candidate neighbours (ties to the
-    // lower index, as in the queue) is measured, on both cores, and goes if its measured error
-    // still is. They are never neighbours, so no removal changes another's fan, error or points
-    // (only, perhaps, the connectivity its plan was checked against, which removeMeasured checks
-    // again). Then only the vertices around those taken can have become the smallest of their
-    // neighbourhood, and so on until no candidate is left in the block. The blocks are swept
-    // again until no key is below the threshold (a removal near a block's edge brings vertices of
-    // other blocks back to the queue at the current level); then it grows by sqrt(2), or to
-    // sqrt(2) times the smallest key. The queue is flat meanwhile. Stops once the mesh is down to
+    // lower index, as in the queue) is measured, and goes if its measured error still is. They are
+    // never neighbours, so no removal changes another's fan, error or points (only, perhaps, the
+    // connectivity its plan was checked against, which removeMeasured checks again). Then only the
+    // vertices around those taken can have become the smallest of their neighbourhood, and so on
+    // until no candidate is left in the block. The blocks are swept again until no key is below
+    // the threshold (a removal near a block's edge brings vertices of other blocks back to the
+    // queue at the current level); then it grows by sqrt(2), or to sqrt(2) times the smallest key.
+    // The queue is flat meanwhile.
+    //
+    // Each round first sweeps the two halves of the vertex order at once, one per thread, each
+    // taking only its vertices whose ring lies in it: such a removal reads and writes nothing the
+    // other half's can (its fan, ring and points are its half's, and the faces it makes lie in it),
+    // so each half's result depends on its own data alone, whether the halves run side by side or
+    // one after the other. Then one thread (the second measuring) sweeps the whole mesh for what
+    // is left below the threshold: the vertices along the cut, and any their removals brought
+    // back. In a round each half may remove its share (by its vertices) of the faces left to
+    // remove, so that the halves cannot pass regional_end together; a half that has stops, and the
+    // sweep along the cut goes on with what it left. The phase stops when the mesh is down to
     // regional_end faces (at least the target).
-    void removeRegionally(float threshold, size_t regional_end, Plan& fallback)
+    void removeRegionally(float threshold, size_t regional_end)
     {
         const uint32_t n = uint32_t(positions_.size());
-        RegionalState st;
-        st.flag.assign(n, 0);
-        st.threshold = threshold;
+        for (Part& part : parts_)
+        {
+            part.plans.init(kRegionalPlanCache, n);
+            part.regional.flag.assign(n, 0);
+            part.joined.clear();
+        }
         report_.regional_rounds = 1;
-        joined_.clear();
         for (;;)
         {
-            for (bool any = true; any;)
-            {
-                any = false;
-                for (uint32_t lo = 0; lo < n; lo += 1u << kRegionShift)
-                    if (!removeInBlock(lo, std::min(n, lo + (1u << kRegionShift)), regional_end, fallback, st,
-                                       any))
-                        return;
-            }
+            if (aliveFaces() <= regional_end)
+                return;
+            const double left = double(aliveFaces() - regional_end);
+            const size_t budget[2] = {std::max<size_t>(1, size_t(left * double(half_) / double(n))),
+                                      std::max<size_t>(1, size_t(left * double(n - half_) / double(n)))};
+            sweepHalves(threshold, budget);
+            RegionalState& st = parts_[0].regional;
+            st.threshold = threshold;
+            st.regional_end = regional_end;
+            nodes_shared_ = true;
+            const bool more = sweep(parts_[0], 0, n);
+            nodes_shared_ = false;
+            if (!more)
+                return;
             // The round is over: every key left is above the threshold.
-            const double next = std::max(double(st.threshold), double(queue_.flatMin())) * M_SQRT2;
+            const double next = std::max(double(threshold), double(queue_.flatMin())) * M_SQRT2;
             if (!(next < max_error_) || !(next < double(FLT_MAX)))
                 return;
             ++report_.regional_rounds;
-            st.threshold = float(next);
+            threshold = float(next);
         }
     }
 
-    // What removeRegionally keeps from block to block.
+    // The two halves' sweep of a round, side by side when there is a second thread, each until
+    // it has removed `budget[half]` faces.
+    void sweepHalves(float threshold, const size_t* budget)
+    {
+        // The second half may read covers made by the sweeps along the cut: merged first.
+        if (worker_.joinable())
+            waitForWorker([&] { return dag_.done(0); });
+        else
+            dag_.mergeAll(0);
+        if (pointsOverfull(0))
+            compactPoints();
+        settleFaces(); // from here each part's `faces` counts its own removals
+        nextEpoch();
+        for (unsigned p = 0; p < 2; ++p)
+        {
+            RegionalState& st = parts_[p].regional;
+            st.threshold = threshold;
+            st.budget = budget[p];
+            parts_[p].alone = true;
+        }
+        if (worker_.joinable())
+        {
+            const uint32_t request = ++sweeps_posted_;
+            sweep_request_.store(request, std::memory_order_release);
+            waitForWorker([&] { return sweep_taken_.load(std::memory_order_acquire) == request; });
+            sweepHalf(parts_[0]);
+            waitForWorker([&] { return sweep_done_.load(std::memory_order_acquire) == request; });
+            sweep_closed_.store(request, std::memory_order_release);
+        }
+        else
+        {
+            sweepHalf(parts_[0]);
+            sweepHalf(parts_[1]);
+        }
+        for (Part& part : parts_)
+            part.alone = false;
+        settleFaces();
+        nextEpoch();
+    }
+
+    // One half's sweep, then the merges of the covers it made (as one pass: merged block by block
+    // between the removals, they took 0.4 s more on a million triangles).
+    void sweepHalf(Part& part)
+    {
+        const uint32_t n = uint32_t(positions_.size());
+        if (part.index == 0)
+            sweep(part, 0, half_);
+        else
+            sweep(part, half_, n);
+        dag_.mergeAll(part.index);
+    }
+
+    // Sweeps the blocks of [begin, end) until none has a candidate; false once the part may
+    // remove no more (see removeInBlock).
+    bool sweep(Part& part, uint32_t begin, uint32_t end)
+    {
+        for (bool any = true; any;)
+        {
+            any = false;
+            for (uint32_t lo = begin; lo < end; lo += 1u << kRegionShift)
+                if (!removeInBlock(part, lo, std::min(end, lo + (1u << kRegionShift)), any))
+                    return false;
+        }
+        return true;
+    }
+
+    // What a part's sweeps keep from block to block.
     struct RegionalState
     {
         float threshold = 0.0f;
+        size_t budget = 0;       // beside the other half (Part::alone): the faces it may remove this round
+        size_t regional_end = 0; // else: the faces the phase stops at
         std::vector<uint32_t> candidates, dirty, chosen, stale;
         std::vector<uint8_t> flag; // per vertex: 1 a candidate of the block, 2 also listed as dirty
     };
@@ -1472,6 +1682,22 @@ private:
     bool belowThreshold(const RegionalState& st, uint32_t v) const
     {
         return queue_.contains(v) && queue_.flatKey(v) < st.threshold;
+    }
+
+    // Whether v has a neighbour in the other half.
+    bool onCut(uint32_t v) const
+    {
+        const uint32_t h = half(v);
+        for (const Corner* c = vertex_faces_.begin(v); c != vertex_faces_.end(v); ++c)
+            if (half(c->next) != h || half(c->prev) != h)
+                return true;
+        return false;
+    }
+
+    // A vertex below the threshold, and beside the other half one whose ring lies in its own.
+    bool isCandidate(const Part& part, uint32_t v) const
+    {
+        return belowThreshold(part.regional, v) && !(part.alone && onCut(v));
     }
 
     // Whether v's key is the smallest among the block's candidates around it.
@@ -1494,11 +1720,19 @@ private:
         }
     }
 
-    // One block's turn in a round (see removeRegionally): sets `any` if it had candidates, and
-    // returns false once the mesh is down to regional_end faces.
-    bool removeInBlock(uint32_t lo, uint32_t hi, size_t regional_end, Plan& fallback, RegionalState& st,
-                       bool& any)
+    // Whether the part may remove more: beside the other half, within its budget for the round;
+    // else while the mesh has more than regional_end faces.
+    bool mayRemove(const Part& part) const
     {
+        const RegionalState& st = part.regional;
+        return part.alone ? size_t(-part.faces) < st.budget : aliveFaces() > st.regional_end;
+    }
+
+    // One block's turn in a sweep (see removeRegionally): sets `any` if it had candidates, and
+    // returns false once the part may remove no more.
+    bool removeInBlock(Part& part, uint32_t lo, uint32_t hi, bool& any)
+    {
+        RegionalState& st = part.regional;
         std::vector<uint32_t>& candidates = st.candidates;
         std::vector<uint32_t>& dirty = st.dirty;
         std::vector<uint32_t>& chosen = st.chosen;
@@ -1507,7 +1741,7 @@ private:
         candidates.clear();
         dirty.clear();
         for (uint32_t v = lo; v < hi; ++v)
-            if (belowThreshold(st, v))
+            if (isCandidate(part, v))
             {
                 candidates.push_back(v);
                 dirty.push_back(v);
@@ -1527,12 +1761,12 @@ private:
                 if (smallestAround(st, v))
                 {
                     chosen.push_back(v);
-                    if (!measured_[v] || !plans_.find(v))
+                    if (!measured_[v] || !planCache(v).find(v))
                         stale.push_back(v);
                 }
             }
             dirty.clear();
-            measureAndKey(stale.data(), int(stale.size()));
+            measureAndKey(part, stale.data(), int(stale.size()));
             for (uint32_t v : chosen)
                 if (!belowThreshold(st, v))
                     flag[v] = 0;
@@ -1545,7 +1779,7 @@ private:
                     markDirty(st, c->next);
                     markDirty(st, c->prev);
                 }
-                if (flag[v] && plans_.find(v) && smallestAround(st, v))
+                if (flag[v] && planCache(v).find(v) && smallestAround(st, v))
                     chosen[kept++] = v;
                 else
                     markDirty(st, v);
@@ -1554,24 +1788,24 @@ private:
             for (uint32_t v : chosen)
             {
                 flag[v] = 0;
-                removeMeasured(v, fallback);
-                if (alive_faces_ <= regional_end) // at least the target
+                removeMeasured(part, v);
+                if (!mayRemove(part))
                 {
                     for (uint32_t u : candidates)
                         flag[u] = 0;
-                    joined_.clear();
+                    part.joined.clear();
                     return false;
                 }
             }
             // Vertices that came back to the queue (their fans changed) join in.
-            for (uint32_t u : joined_)
-                if (u >= lo && u < hi && !flag[u] && belowThreshold(st, u))
+            for (uint32_t u : part.joined)
+                if (u >= lo && u < hi && !flag[u] && isCandidate(part, u))
                 {
                     candidates.push_back(u);
                     flag[u] = 2;
                     dirty.push_back(u);
                 }
-            joined_.clear();
+            part.joined.clear();
         }
         for (uint32_t u : candidates)
             flag[u] = 0;
@@ -1593,12 +1827,32 @@ private:
 
     void work()
     {
-        indexInput();
-        index_ready_.store(true, std::memory_order_release);
-        uint32_t seen = 0;
+        uint32_t seen = 0, sweeps = 0;
         int idle = 0;
         while (!stop_worker_.load(std::memory_order_relaxed))
         {
+            const uint32_t request = sweep_request_.load(std::memory_order_acquire);
+            if (request != sweeps)
+            {
+                sweeps = request;
+                sweep_taken_.store(request, std::memory_order_release);
+                sweepHalf(parts_[1]);
+                sweep_done_.store(request, std::memory_order_release);
+                for (int spins = 0; sweep_closed_.load(std::memory_order_acquire) != request &&
+                                    !stop_worker_.load(std::memory_order_relaxed);
+                     ++spins)
+                    spins < 4096 ? spinPause() : std::this_thread::yield();
+                idle = 0;
+                continue;
+            }
+            // The closure's index first once wanted: the key-order tail plans on one thread meanwhile.
+            if (!index_ready_.load(std::memory_order_relaxed) &&
+                search_wanted_.load(std::memory_order_acquire))
+            {
+                indexSearch();
+                index_ready_.store(true, std::memory_order_release);
+                continue;
+            }
             const uint32_t job = uint32_t(job_state_.load(std::memory_order_acquire) >> 32);
             int index;
             if (job != seen && claim(job, index))
@@ -1612,9 +1866,10 @@ private:
                 idle = 0;
                 continue;
             }
-            if (dag_.hasWork())
+            if (dag_.hasWork(0) && !merging_.exchange(true, std::memory_order_acquire))
             {
-                dag_.mergeNext();
+                dag_.mergeNext(0);
+                merging_.store(false, std::memory_order_release);
                 idle = 0;
                 continue;
             }
@@ -1637,36 +1892,43 @@ private:
         worker_.join();
     }
 
-    void apply(const Plan& plan)
+    void apply(Part& part, const Plan& plan)
     {
         const uint32_t v = plan.vertex.index;
         const Fan& fan = plan.fan;
 
-        // The new triangles share one cover node holding the fan's covers (the paper's union rule).
-        // A child whose last face dies here is used by no later node: the merger frees its list.
+        // The new triangles share one cover node holding the fan's covers (the paper's union rule),
+        // numbered by v. A child whose last face dies here is used by no later node: the merger
+        // frees its list (a shared node's faces are not counted, and its list is kept).
+        auto counted = [&](uint32_t child)
+        {
+            return child >= leaf_count_ && !node_shared_[child - leaf_count_];
+        };
         uint32_t children[kMaxRing];
         int child_count = 0;
         for (int i = 0; i < fan.face_count; ++i)
         {
             const uint32_t child = face_data_[fan.faces[i]].cover;
-            if (child >= leaf_count_)
+            if (counted(child))
                 --node_faces_[child - leaf_count_];
             if (std::find(children, children + child_count, child) == children + child_count)
                 children[child_count++] = child;
         }
-        const uint32_t cover = dag_.beginNode();
+        const uint32_t cover = leaf_count_ + v;
+        dag_.beginNode(part.index, cover);
         for (int i = 0; i < child_count; ++i)
-            dag_.addChild(children[i],
-                          children[i] >= leaf_count_ && node_faces_[children[i] - leaf_count_] == 0);
-        node_faces_.push_back(uint32_t(plan.tri.triangles.size()));
-        dag_.endNode();
-        free_faces_.clear();
+            dag_.addChild(part.index, children[i],
+                          counted(children[i]) && node_faces_[children[i] - leaf_count_] == 0);
+        node_faces_[v] = uint32_t(plan.tri.triangles.size());
+        node_shared_[v] = nodes_shared_;
+        dag_.endNode(part.index);
+        part.free_faces.clear();
         for (int i = 0; i < fan.face_count; ++i)
-            killFace(FaceId{fan.faces[i]});
+            killFace(part, FaceId{fan.faces[i]});
         uint32_t new_faces[kMaxRing];
         for (size_t t = 0; t < plan.tri.triangles.size(); ++t)
-            new_faces[t] = addFace(plan.tri.triangles[t], plan.bound, cover);
-        placePoints(plan, new_faces);
+            new_faces[t] = addFace(part, plan.tri.triangles[t], plan.bound, cover);
+        placePoints(part, plan, new_faces);
 
         while (!feature_neighbours_[v].empty())
             removeFeature(v, feature_neighbours_[v].back());
@@ -1677,48 +1939,61 @@ private:
                 addFeature(a, b);
         }
         removed_[v] = 1;
-        ++report_.removed_vertices;
+        ++part.removed;
         for (int i = 0; i < fan.k; ++i)
-            touch(fan.ring[i]);
+            touch(part, fan.ring[i]);
     }
 
     // Gives each new face of an applied plan its run of points (the fan's points and the removed
-    // vertex, each on the new triangle nearest to it).
-    void placePoints(const Plan& plan, const uint32_t* new_faces)
+    // vertex, each on the new triangle nearest to it), in the arena of the face's half.
+    void placePoints(const Part& part, const Plan& plan, const uint32_t* new_faces)
     {
         const size_t triangles = plan.tri.triangles.size();
         uint32_t count[kMaxRing] = {}, next[kMaxRing];
         for (const auto& a : plan.assignment)
             ++count[a.second];
-        if (points_.size() + plan.assignment.size() > 4 * live_points_ + (1u << 20))
+        // Not while the halves run at once (each arena then only grows): after their turn.
+        if (!part.alone && pointsOverfull(plan.assignment.size()))
             compactPoints();
-        uint32_t begin = uint32_t(points_.size());
+        uint16_t arena[kMaxRing];
         for (size_t t = 0; t < triangles; ++t)
         {
-            face_data_[new_faces[t]].point_begin = next[t] = begin;
-            face_data_[new_faces[t]].point_count = count[t];
-            begin += count[t];
+            FaceData& face = face_data_[new_faces[t]];
+            arena[t] = face.arena;
+            std::vector<TrackedPoint>& points = points_[face.arena];
+            face.point_begin = next[t] = uint32_t(points.size());
+            face.point_count = count[t];
+            points.resize(points.size() + count[t]);
         }
-        points_.resize(begin);
         for (const auto& a : plan.assignment)
-            points_[next[a.second]++] = a.first;
-        live_points_ += 1; // the fan's points moved; the removed vertex joined them
+            points_[arena[a.second]][next[a.second]++] = a.first;
+    }
+
+    // Whether the arenas, given `more` points, would hold mostly runs of dead faces (every
+    // removed vertex is one live point).
+    bool pointsOverfull(size_t more) const
+    {
+        return points_[0].size() + points_[1].size() + more >
+               4 * (parts_[0].removed + parts_[1].removed) + (1u << 20);
     }
 
     void compactPoints()
     {
-        std::vector<TrackedPoint>& compact = points_spare_;
-        compact.clear();
+        for (std::vector<TrackedPoint>& spare : points_spare_)
+            spare.clear();
         for (FaceData& face : face_data_)
         {
             if (!face.alive)
                 continue;
+            std::vector<TrackedPoint>& compact = points_spare_[face.arena];
+            const std::vector<TrackedPoint>& points = points_[face.arena];
             const uint32_t begin = uint32_t(compact.size());
-            compact.insert(compact.end(), points_.begin() + face.point_begin,
-                           points_.begin() + face.point_begin + face.point_count);
+            compact.insert(compact.end(), points.begin() + face.point_begin,
+                           points.begin() + face.point_begin + face.point_count);
             face.point_begin = begin;
         }
-        points_.swap(compact);
+        for (int a = 0; a < 2; ++a)
+            points_[a].swap(points_spare_[a]);
     }
 
     const DecimateOptions& options_;
@@ -1738,34 +2013,37 @@ private:
     {
         float error;                       // bound of the face's distance to the input
         uint32_t cover;                    // cover node: < leaf_count_ an input triangle, else a merge node
-        uint32_t point_begin, point_count; // the face's run of points_
-        uint32_t alive;
+        uint32_t point_begin, point_count; // the face's run of points_[arena]
+        uint16_t alive, arena;
     };
     std::vector<FaceData> face_data_;
-    std::vector<uint32_t> free_faces_;  // slots of the faces the current removal killed
-    std::vector<uint32_t> face_serial_; // per slot: when its face was made (the base mesh's order)
-    uint32_t next_serial_ = 0;
+    std::vector<uint64_t> face_serial_; // per slot: when its face was made (the base mesh's order)
+    uint64_t epoch_ = 0;                // phases of the removal, for the serials (see Part)
     CornerTable vertex_faces_;
     std::vector<std::vector<uint32_t>> feature_neighbours_;
     std::vector<uint8_t> has_features_; // dense: most vertices have no feature edge
     std::vector<uint8_t> removed_;
-    size_t alive_faces_ = 0;
+    size_t alive_faces_ = 0; // without what the parts' `faces` hold (see aliveFaces)
     // Removed original vertices, each listed on the current face nearest to it: a face's points
-    // are one run of this array, so that a plan reads them in a row (a removal hands all the
-    // fan's points to the new triangles, whose runs go at the end; the array is compacted when
-    // it holds mostly runs of dead faces).
-    std::vector<TrackedPoint> points_, points_spare_; // the spare is the compaction's target
-    size_t live_points_ = 0;
+    // are one run of an arena, so that a plan reads them in a row (a removal hands all the fan's
+    // points to the new triangles, whose runs go at the end; the arenas are compacted when they
+    // hold mostly runs of dead faces). A face's run is in the arena of its half (faceHalf): each
+    // half's removals read and write only their own while the two run at once.
+    std::vector<TrackedPoint> points_[2], points_spare_[2]; // the spares are the compaction's targets
 
     uint32_t leaf_count_ = 0;
     std::vector<std::array<uint32_t, 3>> input_faces_; // per leaf (input triangle)
     std::vector<uint8_t> leaf_kept_;                   // survived the clean-up
 
     CoverDag dag_;
-    std::vector<uint32_t> node_faces_; // per merge node: its faces still alive
+    std::vector<uint32_t> node_faces_; // per merge node (numbered by its removed vertex): faces alive
+    // Per merge node: made by a serial sweep of the regional rounds, where its faces can fall in
+    // both halves; such a node's faces are not counted (both halves would) and its list is kept.
+    std::vector<uint8_t> node_shared_;
 
-    // The input's triangles in Morton order, their boxes and their BVH, for the cover sets;
-    // built on the second thread while the removals run (they read only the cleaned input).
+    // The input's triangles in Morton order and their boxes (for the merges: built in the set-up),
+    // and their components and BVH (for the closure: built on the second thread after the regional
+    // rounds). They read only the cleaned input.
     struct InputIndex
     {
         std::vector<uint32_t> order, position; // as CoverSets
@@ -1774,12 +2052,65 @@ private:
         std::vector<uint32_t> component;       // per input triangle: its connected component
         std::unique_ptr<TriangleBvh> bvh;      // a tree per component (the BVH's groups)
     };
-    void indexInput();
+    void indexOrder();  // order, position, leaf_bounds: what the merges need
+    void indexSearch(); // component, bvh: what the closure needs
     void buildCoverSets(const std::vector<uint32_t>& alive, BaseMesh& base);
     InputIndex input_index_;
-    std::atomic<bool> index_ready_{false}; // indexInput() has finished on the second thread
+    std::atomic<bool> index_ready_{false};   // indexSearch() has finished on the second thread
+    std::atomic<bool> search_wanted_{false}; // the regional rounds are over: indexSearch() may run
 
-    PlanCache plans_;
+    // What a removal thread keeps of its own. The regional rounds remove the two halves of the
+    // vertex order at once (see removeRegionally), part p on thread p; elsewhere part 0 is the
+    // only one. A part's faces get serials (epoch, part, count), so that the base mesh's order
+    // does not depend on how the threads ran.
+    struct Part
+    {
+        unsigned index = 0;
+        PlanCache plans; // of this half's vertices (planCache)
+        Plan fallback;   // for a measured vertex whose plan the cache let go
+        std::vector<Plan*> slots = std::vector<Plan*>(kRegionalPlanCache); // measureAndKey's
+        RegionalState regional;
+        std::vector<uint32_t> free_faces; // slots of the faces the current removal killed
+        std::vector<uint32_t> joined;     // vertices that came back to the flat queue (touch)
+        float level = 0.0f;               // error of the latest removal
+        int64_t faces = 0;                // faces made less faces killed, not yet in alive_faces_
+        uint64_t serial = 0;              // the next face's serial
+        size_t removed = 0, plans_made = 0;
+        size_t refused[kRefusalCount] = {};
+        bool alone = false; // removing its half beside the other (no shared measuring)
+    };
+    Part parts_[2];
+    uint32_t half_ = 0; // the first vertex of the second half (CornerTable's split)
+    uint32_t half(uint32_t v) const
+    {
+        return v >= half_ ? 1u : 0u;
+    }
+    // A face's half: its first vertex's (while the halves run at once, a face they may touch lies
+    // in one half entirely).
+    uint32_t faceHalf(const std::array<uint32_t, 3>& f) const
+    {
+        return half(std::min(f[0], std::min(f[1], f[2])));
+    }
+    PlanCache& planCache(uint32_t v)
+    {
+        return parts_[half(v)].plans;
+    }
+    size_t aliveFaces() const
+    {
+        return size_t(int64_t(alive_faces_) + parts_[0].faces + parts_[1].faces);
+    }
+
+    // The second half's turn beside the first: the main thread posts a request, the worker
+    // answers that it has taken it (from then on it merges no queue but its own), that it is
+    // done, and waits for the main thread to close the turn (so that it merges queue 0 again
+    // only once the main thread has stopped).
+    std::atomic<uint32_t> sweep_request_{0}, sweep_taken_{0}, sweep_done_{0}, sweep_closed_{0};
+    uint32_t sweeps_posted_ = 0;
+    bool nodes_shared_ = false; // the removals now make shared merge nodes (node_shared_)
+    // Outside the halves' turns queue 0 is merged by whichever thread holds this (the second
+    // between its jobs, the first at the end, while the second may be building the index).
+    std::atomic<bool> merging_{false};
+
     PlanScratch scratch_[2]; // this thread's, the measuring thread's
     std::thread worker_;     // the measuring thread
     std::atomic<uint64_t> job_state_{0};
@@ -1790,14 +2121,11 @@ private:
     std::exception_ptr worker_error_; // written before worker_failed_ is set
     std::vector<uint32_t> job_batch_ = std::vector<uint32_t>(kRegionalPlanCache);
     std::vector<Plan*> job_slots_ = std::vector<Plan*>(kRegionalPlanCache);
-    std::vector<Plan*> job_plans_ = std::vector<Plan*>(kRegionalPlanCache); // measureAndKey's
-    size_t progress_start_ = 0, progress_target_ = 0;                       // faces, for progress
+    size_t progress_start_ = 0, progress_target_ = 0; // faces, for progress
 
     VertexHeap queue_;
     std::vector<uint8_t> measured_; // the vertex's key is the measured error of its current fan
     std::vector<uint8_t> pinned_;   // never removed: near an edge of three or more triangles
-    float level_ = 0.0f;            // error of the latest removal
-    std::vector<uint32_t> joined_;  // vertices that came back to the flat queue (touch)
 };
 
 bool Decimator::Plan::connectivityAllows(const Decimator& d, Refusal& refusal) const
@@ -1930,8 +2258,9 @@ bool Decimator::Plan::prepare(const Decimator& d, VertexId v, Refusal& refusal, 
     for (int i = 0; i < fan.face_count; ++i)
     {
         const FaceData& face = d.face_data_[fan.faces[i]];
+        const TrackedPoint* points = d.points_[face.arena].data();
         for (uint32_t p = face.point_begin; p < face.point_begin + face.point_count; ++p)
-            track(d.points_[p]);
+            track(points[p]);
     }
     error = std::sqrt(error);
 
@@ -1976,18 +2305,9 @@ bool Decimator::Plan::finishBound(const Decimator& d, Refusal& refusal)
     return true;
 }
 
-void Decimator::indexInput()
+void Decimator::indexOrder()
 {
     const uint32_t n = leaf_count_;
-    Mesh kept_mesh;
-    kept_mesh.positions = positions_;
-    for (uint32_t t = 0; t < n; ++t)
-        if (leaf_kept_[t])
-        {
-            kept_mesh.indices.insert(kept_mesh.indices.end(), input_faces_[t].begin(), input_faces_[t].end());
-            input_index_.kept_leaf.push_back(t);
-        }
-
     // Morton order of the kept input triangles' centroids.
     Bounds centroid_box;
     std::vector<glm::vec3> centroid(n);
@@ -2004,7 +2324,24 @@ void Decimator::indexInput()
     for (uint32_t t = 0; t < n; ++t)
         if (leaf_kept_[t])
             keyed.push_back({mortonCode((centroid[t] - centroid_box.min) / extent), t});
-    std::sort(keyed.begin(), keyed.end());
+    // By (code, triangle): a radix sort of the 30-bit codes in two stable passes of 15 bits (the
+    // triangles are in order already), a tenth of std::sort's time on a million triangles.
+    {
+        std::vector<std::pair<uint32_t, uint32_t>> sorted(keyed.size());
+        std::vector<uint32_t> start(size_t(1) << 15);
+        for (int shift = 0; shift < 30; shift += 15)
+        {
+            std::fill(start.begin(), start.end(), 0u);
+            for (const auto& k : keyed)
+                ++start[(k.first >> shift) & 0x7fff];
+            uint32_t sum = 0;
+            for (uint32_t& c : start)
+                sum += std::exchange(c, sum);
+            for (const auto& k : keyed)
+                sorted[start[(k.first >> shift) & 0x7fff]++] = k;
+            keyed.swap(sorted);
+        }
+    }
     input_index_.order.resize(keyed.size());
     input_index_.position.assign(n, UINT32_MAX);
     for (uint32_t p = 0; p < keyed.size(); ++p)
@@ -2015,7 +2352,21 @@ void Decimator::indexInput()
     input_index_.leaf_bounds.resize(n);
     for (uint32_t t = 0; t < n; ++t)
         input_index_.leaf_bounds[t] = leafBounds(t);
-    dag_.startMerging(&input_index_.position, &input_index_.leaf_bounds);
+}
+
+void Decimator::indexSearch()
+{
+    const uint32_t n = leaf_count_;
+    Mesh kept_mesh;
+    kept_mesh.positions = positions_;
+    input_index_.kept_leaf.reserve(input_index_.order.size());
+    kept_mesh.indices.reserve(3 * input_index_.order.size());
+    for (uint32_t t = 0; t < n; ++t)
+        if (leaf_kept_[t])
+        {
+            kept_mesh.indices.insert(kept_mesh.indices.end(), input_faces_[t].begin(), input_faces_[t].end());
+            input_index_.kept_leaf.push_back(t);
+        }
     // A base triangle's cover closes over its own component: overlapping sheets (400 copies of
     // one grid) would otherwise make every search visit every copy, and pull covers across
     // separate parts that come close.
@@ -2036,18 +2387,34 @@ void Decimator::buildCoverSets(const std::vector<uint32_t>& alive, BaseMesh& bas
     CoverSets& covers = base.covers;
     if (worker_.joinable())
     {
-        // The second thread has merged as it went; it finishes what is left.
-        waitForWorker([&] { return index_ready_.load(std::memory_order_acquire) && dag_.done(); });
+        // The second thread has merged as it went; what is left this thread merges too, turn by turn
+        // with it (the second may still be building the index).
+        waitForWorker(
+            [&]
+            {
+                if (!merging_.exchange(true, std::memory_order_acquire))
+                {
+                    while (dag_.hasWork(0))
+                        dag_.mergeNext(0);
+                    merging_.store(false, std::memory_order_release);
+                }
+                return index_ready_.load(std::memory_order_acquire) && dag_.done(0) && dag_.done(1);
+            });
         stopWorker();
     }
     else
     {
-        indexInput();
-        dag_.mergeAll();
+        if (!dag_.merging())
+        {
+            indexOrder();
+            dag_.startMerging(&input_index_.position, &input_index_.leaf_bounds);
+        }
+        indexSearch();
+        dag_.mergeAll(0);
+        dag_.mergeAll(1);
     }
     const std::vector<uint32_t>& kept_leaf = input_index_.kept_leaf;
     const TriangleBvh& input_bvh = *input_index_.bvh;
-    std::vector<Range> gathered;
 
     // The union rule alone does not promise that the input surface nearest to every point of a
     // base triangle is in its cover (near concave folds it can belong to a neighbour's history).
@@ -2057,67 +2424,96 @@ void Decimator::buildCoverSets(const std::vector<uint32_t>& alive, BaseMesh& bas
     constexpr int kGrid = 4;
     constexpr size_t kSmallCover = 16;
 
-    std::vector<Range> own;
-    covers.range_offsets.push_back(0);
-    for (uint32_t f : alive)
+    // Each base triangle's cover is closed on its own: the triangles are split between the threads
+    // in order, and their lists joined in that order.
+    struct Closure
     {
-        const uint32_t node = face_data_[f].cover;
-        dag_.listOf(node, gathered);
-        Bounds box = dag_.boundsOf(node);
-        const uint32_t group =
-            gathered.empty() ? 0 : input_index_.component[input_index_.order[gathered.front().begin]];
-
-        const glm::vec3 a = positions_[faces_[f][0]], b = positions_[faces_[f][1]],
-                        c = positions_[faces_[f][2]];
-        // A grid point on a triangle of a small cover (a base triangle that is still an input
-        // triangle, or nearly) has its nearest input surface there already: no search. Near a
-        // vertex of high valence the search visits every triangle around it (a 20,000-gon fan
-        // took 40 s).
-        size_t cover_size = 0;
-        for (const Range& r : gathered)
-            cover_size += r.end - r.begin;
-        const float on_cover = 1e-10f * (glm::dot(b - a, b - a) + glm::dot(c - a, c - a));
-        auto onOwnCover = [&](const glm::vec3& q)
+        std::vector<Range> ranges;
+        std::vector<uint32_t> counts; // ranges per triangle
+        std::vector<Bounds> bounds;
+        size_t searches = 0, added = 0;
+    };
+    const unsigned threads = threadCount(options_.threads, alive.size(), 64);
+    std::vector<Closure> parts(threads);
+    runParts(
+        threads,
+        [&](unsigned part_index, unsigned part_count)
         {
-            if (cover_size > kSmallCover)
-                return false;
-            for (const Range& r : gathered)
-                for (uint32_t p = r.begin; p < r.end; ++p)
-                {
-                    const auto& t = input_faces_[input_index_.order[p]];
-                    // In double: a small cover near a high-valence vertex is made of slivers,
-                    // which the float routine gets wrong.
-                    const glm::vec3 x = closestPointOnTriangleInDouble(q, positions_[t[0]], positions_[t[1]],
-                                                                       positions_[t[2]]);
-                    if (glm::dot(x - q, x - q) <= on_cover)
-                        return true;
-                }
-            return false;
-        };
-        for (int i = 0; i <= kGrid; ++i)
-            for (int j = 0; i + j <= kGrid; ++j)
+            Closure& part = parts[part_index];
+            std::vector<Range> gathered, own;
+            const size_t begin = alive.size() * part_index / part_count;
+            const size_t end = alive.size() * (part_index + 1) / part_count;
+            for (size_t i = begin; i < end; ++i)
             {
-                const float u = float(i) / kGrid, w = float(j) / kGrid;
-                const glm::vec3 q = a * (1.0f - u - w) + b * u + c * w;
-                if (onOwnCover(q))
-                    continue;
-                ++report_.cover_searches;
-                const uint32_t leaf =
-                    kept_leaf[input_bvh.closestPoint(q, INFINITY, nullptr, nullptr, group).triangle];
-                const uint32_t p = input_index_.position[leaf];
-                auto it = std::upper_bound(gathered.begin(), gathered.end(), p,
-                                           [](uint32_t x, const Range& r) { return x < r.end; });
-                if (it != gathered.end() && it->begin <= p)
-                    continue;
-                gathered.insert(it, {p, p + 1});
-                for (uint32_t v : input_faces_[leaf])
-                    box.extend(positions_[v]);
-                ++report_.cover_closure_added;
+                const uint32_t f = alive[i];
+                const uint32_t node = face_data_[f].cover;
+                dag_.listOf(node, gathered);
+                Bounds box = dag_.boundsOf(node);
+                const uint32_t group =
+                    gathered.empty() ? 0 : input_index_.component[input_index_.order[gathered.front().begin]];
+
+                const glm::vec3 a = positions_[faces_[f][0]], b = positions_[faces_[f][1]],
+                                c = positions_[faces_[f][2]];
+                // A grid point on a triangle of a small cover (a base triangle that is still an input
+                // triangle, or nearly) has its nearest input surface there already: no search. Near a
+                // vertex of high valence the search visits every triangle around it (a 20,000-gon fan
+                // took 40 s).
+                size_t cover_size = 0;
+                for (const Range& r : gathered)
+                    cover_size += r.end - r.begin;
+                const float on_cover = 1e-10f * (glm::dot(b - a, b - a) + glm::dot(c - a, c - a));
+                auto onOwnCover = [&](const glm::vec3& q)
+                {
+                    if (cover_size > kSmallCover)
+                        return false;
+                    for (const Range& r : gathered)
+                        for (uint32_t p = r.begin; p < r.end; ++p)
+                        {
+                            const auto& t = input_faces_[input_index_.order[p]];
+                            // In double: a small cover near a high-valence vertex is made of slivers,
+                            // which the float routine gets wrong.
+                            const glm::vec3 x = closestPointOnTriangleInDouble(
+                                q, positions_[t[0]], positions_[t[1]], positions_[t[2]]);
+                            if (glm::dot(x - q, x - q) <= on_cover)
+                                return true;
+                        }
+                    return false;
+                };
+                for (int gi = 0; gi <= kGrid; ++gi)
+                    for (int gj = 0; gi + gj <= kGrid; ++gj)
+                    {
+                        const float u = float(gi) / kGrid, w = float(gj) / kGrid;
+                        const glm::vec3 q = a * (1.0f - u - w) + b * u + c * w;
+                        if (onOwnCover(q))
+                            continue;
+                        ++part.searches;
+                        const uint32_t leaf =
+                            kept_leaf[input_bvh.closestPoint(q, INFINITY, nullptr, nullptr, group).triangle];
+                        const uint32_t p = input_index_.position[leaf];
+                        auto it = std::upper_bound(gathered.begin(), gathered.end(), p,
+                                                   [](uint32_t x, const Range& r) { return x < r.end; });
+                        if (it != gathered.end() && it->begin <= p)
+                            continue;
+                        gathered.insert(it, {p, p + 1});
+                        for (uint32_t v : input_faces_[leaf])
+                            box.extend(positions_[v]);
+                        ++part.added;
+                    }
+                coalesceRanges(gathered, own);
+                part.ranges.insert(part.ranges.end(), own.begin(), own.end());
+                part.counts.push_back(uint32_t(own.size()));
+                part.bounds.push_back(box);
             }
-        coalesceRanges(gathered, own);
-        covers.ranges.insert(covers.ranges.end(), own.begin(), own.end());
-        covers.range_offsets.push_back(uint32_t(covers.ranges.size()));
-        covers.bounds.push_back(box);
+        });
+    covers.range_offsets.push_back(0);
+    for (const Closure& part : parts)
+    {
+        report_.cover_searches += part.searches;
+        report_.cover_closure_added += part.added;
+        covers.ranges.insert(covers.ranges.end(), part.ranges.begin(), part.ranges.end());
+        for (uint32_t count : part.counts)
+            covers.range_offsets.push_back(covers.range_offsets.back() + count);
+        covers.bounds.insert(covers.bounds.end(), part.bounds.begin(), part.bounds.end());
     }
     covers.order = std::move(input_index_.order);
     covers.position = std::move(input_index_.position);
@@ -2229,7 +2625,7 @@ std::vector<VertexClass> classifyVertices(const Mesh& mesh, double feature_angle
     DecimateOptions options;
     options.feature_angle = feature_angle;
     DecimateReport report;
-    Decimator decimator(mesh, options, report);
+    Decimator decimator(mesh, options, report, false);
     std::vector<VertexClass> classes(mesh.positions.size(), VertexClass::Complex);
     for (uint32_t v = 0; v < mesh.positions.size(); ++v)
         classes[v] = decimator.classifyInput(v);

@@ -54,7 +54,8 @@ struct DecimateOptions
     double min_triangle_quality = 0.01;
 
     // Threads for the removal loop (0: all hardware threads; 1: this thread only). A second
-    // thread plans removals ahead; the result is the same for any count.
+    // thread removes half of the mesh beside the first in the regional rounds, and elsewhere
+    // plans removals ahead and merges the cover sets; the result is the same for any count.
     unsigned threads = 0;
 
     // Meshes with at least this many vertices remove their small errors region by region, for the
@@ -62,8 +63,10 @@ struct DecimateOptions
     // times the target's triangles (and 1/32 of the input's), the keys below a rising threshold
     // are taken block by block of 1,024 vertices in Morton order; in a block, each vertex whose
     // key is the smallest of its neighbourhood is measured, and goes if its error still is below
-    // the threshold and the smallest. The threshold grows by sqrt(2) each round. After that, and
-    // on smaller meshes, removals follow the key alone. 0: always; SIZE_MAX: never.
+    // the threshold and the smallest. Each round takes the two halves of the vertex order apart
+    // first (the vertices whose neighbours are all in their own half), then what is left along
+    // the cut. The threshold grows by sqrt(2) each round. After that, and on smaller meshes,
+    // removals follow the key alone. 0: always; SIZE_MAX: never.
     size_t regional_min_vertices = size_t(1) << 18;
 
     // Called now and then with the fraction of the work done (0 to 1), for a progress display.
