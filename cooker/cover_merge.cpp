@@ -4,6 +4,7 @@
 #include "huge_pages.h"
 
 #include <algorithm>
+#include <cassert>
 
 namespace wavelod
 {
@@ -104,6 +105,7 @@ void CoverDag::mergeNext(unsigned q)
 {
     Queue& queue = queues_[q];
     const size_t k = queue.merged.load(std::memory_order_relaxed);
+    assert(k < queue.published.load(std::memory_order_acquire) && "mergeNext without hasWork");
     const uint32_t m = queue.order[k] - leaf_count_;
     const uint32_t first = start_[m], last = end_[m];
     const uint32_t n = leaf_count_;

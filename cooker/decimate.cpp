@@ -1868,7 +1868,10 @@ private:
             }
             if (dag_.hasWork(0) && !merging_.exchange(true, std::memory_order_acquire))
             {
-                dag_.mergeNext(0);
+                // Asked again with the turn held: the main thread may have taken the turn between
+                // the two and merged what was left (then it goes on to stop this thread).
+                if (dag_.hasWork(0))
+                    dag_.mergeNext(0);
                 merging_.store(false, std::memory_order_release);
                 idle = 0;
                 continue;
