@@ -135,7 +135,106 @@ TriangleBvh::TriangleBvh(const Mesh& mesh, std::vector<uint32_t> triangles,
     build(mesh, std::move(sorted), begin);
 }
 
-void TriangleBvh::build(const Mesh& mesh, std::vector<uint32_t> order, std::vector<uint32_t> group_begin)
+TriangleBvh::TriangleBvh(TriangleView mesh, std::vector<uint32_t> triangles, std::vector<uint32_t> keys,
+                         const std::vector<uint32_t>& group_of)
+{
+    // Counting sort by group, keeping the key order within a group.
+    uint32_t groups = 0;
+    for (uint32_t t : triangles)
+        groups = std::max(groups, group_of[t] + 1);
+    std::vector<uint32_t> begin(size_t(groups) + 1, 0);
+    for (uint32_t t : triangles)
+        ++begin[group_of[t] + 1];
+    for (uint32_t g = 0; g < groups; ++g)
+        begin[g + 1] += begin[g];
+    std::vector<uint32_t> sorted(triangles.size()), sorted_keys(triangles.size());
+    std::vector<uint32_t> next(begin.begin(), begin.end() - 1);
+    for (size_t i = 0; i < triangles.size(); ++i)
+    {
+        const uint32_t at = next[group_of[triangles[i]]]++;
+        sorted[at] = triangles[i];
+        sorted_keys[at] = keys[i];
+    }
+    if (begin.size() == 1)
+        begin.push_back(0);
+    buildSorted(mesh, std::move(sorted), sorted_keys, begin);
+}
+
+void TriangleBvh::buildSorted(TriangleView mesh, std::vector<uint32_t> order,
+                              const std::vector<uint32_t>& keys, const std::vector<uint32_t>& group_begin)
+{
+    const size_t count = order.size();
+    group_roots_.assign(group_begin.size() - 1, kNoRoot);
+    if (count == 0)
+        return;
+    reserveHugePages(nodes_, 2 * count);
+    // Top down, each node's run split where its keys' highest differing bit turns to 1 (the keys
+    // share every bit above it, so the run is in two by that bit), or at the middle where all its
+    // keys are equal. Each split uses up a bit or halves the run: the depth stays below 32 +
+    // log2(n), within a query's stack. Children come after their parents in nodes_.
+    struct Task
+    {
+        uint32_t node, begin, end;
+    };
+    std::vector<Task> stack;
+    for (size_t g = 0; g < group_roots_.size(); ++g)
+        if (group_begin[g + 1] > group_begin[g])
+        {
+            group_roots_[g] = uint32_t(nodes_.size());
+            nodes_.push_back({});
+            stack.push_back({group_roots_[g], group_begin[g], group_begin[g + 1]});
+        }
+    while (!stack.empty())
+    {
+        const Task task = stack.back();
+        stack.pop_back();
+        Node& node = nodes_[task.node];
+        const uint32_t n = task.end - task.begin;
+        if (n <= kMaxLeafSize)
+        {
+            node.first = task.begin;
+            node.count = n;
+            continue;
+        }
+        const uint32_t low = keys[task.begin], high = keys[task.end - 1];
+        uint32_t mid = task.begin + n / 2;
+        if (low != high)
+        {
+            const uint32_t bit = 0x80000000u >> __builtin_clz(low ^ high);
+            mid = uint32_t(std::partition_point(keys.begin() + task.begin, keys.begin() + task.end,
+                                                [bit](uint32_t k) { return (k & bit) == 0; }) -
+                           keys.begin());
+        }
+        const uint32_t left_index = uint32_t(nodes_.size());
+        node.first = left_index;
+        node.count = 0;
+        nodes_.push_back({});
+        nodes_.push_back({});
+        stack.push_back({left_index + 1, mid, task.end});
+        stack.push_back({left_index, task.begin, mid});
+    }
+    // Boxes bottom up: a leaf's from its triangles, a parent's from its children (later in nodes_).
+    for (size_t i = nodes_.size(); i-- > 0;)
+    {
+        Node& node = nodes_[i];
+        Box box;
+        if (node.count > 0)
+            for (uint32_t k = node.first; k < node.first + node.count; ++k)
+                for (int c = 0; c < 3; ++c)
+                    box.extend(mesh.positions[mesh.indices[size_t(order[k]) * 3 + c]]);
+        else
+            for (uint32_t child = node.first; child < node.first + 2; ++child)
+            {
+                box.extend(nodes_[child].min);
+                box.extend(nodes_[child].max);
+            }
+        node.min = box.min;
+        node.max = box.max;
+    }
+    storeLeaves(mesh, std::move(order));
+}
+
+void TriangleBvh::build(TriangleView mesh, std::vector<uint32_t> order, std::vector<uint32_t> group_begin)
 {
     const size_t count = order.size();
     if (group_begin.empty())
@@ -300,7 +399,12 @@ void TriangleBvh::build(const Mesh& mesh, std::vector<uint32_t> order, std::vect
     }
     for (size_t i = 0; i < count; ++i)
         order[i] = items[i].triangle;
+    storeLeaves(mesh, std::move(order));
+}
 
+void TriangleBvh::storeLeaves(TriangleView mesh, std::vector<uint32_t> order)
+{
+    const size_t count = order.size();
     reserveHugePages(triangles_, count);
     triangles_.resize(count);
     ids_ = std::move(order);

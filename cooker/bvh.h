@@ -76,6 +76,16 @@ inline glm::vec3 closestPointOnTriangle(const glm::vec3& p, const glm::vec3& a, 
 // to the query; false skips the triangle.
 using TriangleFilter = bool (*)(uint32_t triangle, const void* context);
 
+// Triangles as three indices each into an array of positions: a Mesh's, or arrays kept elsewhere
+// (the decimation's), so that a tree is built without copying them.
+struct TriangleView
+{
+    const glm::vec3* positions;
+    const uint32_t* indices; // three per triangle
+    TriangleView(const glm::vec3* p, const uint32_t* i) : positions(p), indices(i) {}
+    TriangleView(const Mesh& mesh) : positions(mesh.positions.data()), indices(mesh.indices.data()) {}
+};
+
 class TriangleBvh
 {
 public:
@@ -86,6 +96,12 @@ public:
     // The same in groups (group_of: per mesh triangle), each a tree of its own: a query names the
     // group it searches, and triangles of other groups cost it nothing, however they overlap.
     TriangleBvh(const Mesh& mesh, std::vector<uint32_t> triangles, const std::vector<uint32_t>& group_of);
+    // The same, from triangles listed in ascending order of `keys` (keys[i] a Morton code of
+    // triangles[i]'s centre): each node splits its run where the keys first differ, at their
+    // highest differing bit (a linear BVH). No bins and no partitioning: a tenth of the time of
+    // the SAH tree above, for queries somewhat slower (docs/decimation.md).
+    TriangleBvh(TriangleView mesh, std::vector<uint32_t> triangles, std::vector<uint32_t> keys,
+                const std::vector<uint32_t>& group_of);
 
     struct Closest
     {
@@ -118,7 +134,10 @@ public:
 
 private:
     // Groups: order[group_begin[g], group_begin[g + 1]) is group g (empty: one group of all).
-    void build(const Mesh& mesh, std::vector<uint32_t> order, std::vector<uint32_t> group_begin = {});
+    void build(TriangleView mesh, std::vector<uint32_t> order, std::vector<uint32_t> group_begin = {});
+    void buildSorted(TriangleView mesh, std::vector<uint32_t> order, const std::vector<uint32_t>& keys,
+                     const std::vector<uint32_t>& group_begin);
+    void storeLeaves(TriangleView mesh, std::vector<uint32_t> order); // triangles_, ids_, in_double_
     static constexpr uint32_t kNoRoot = UINT32_MAX;
 
     struct Node

@@ -2050,8 +2050,8 @@ private:
     struct InputIndex
     {
         std::vector<uint32_t> order, position; // as CoverSets
+        std::vector<uint32_t> code;            // per position: the Morton code it was sorted by
         std::vector<Bounds> leaf_bounds;       // per input triangle
-        std::vector<uint32_t> kept_leaf;       // BVH triangle -> input triangle
         std::vector<uint32_t> component;       // per input triangle: its connected component
         std::unique_ptr<TriangleBvh> bvh;      // a tree per component (the BVH's groups)
     };
@@ -2346,10 +2346,12 @@ void Decimator::indexOrder()
         }
     }
     input_index_.order.resize(keyed.size());
+    input_index_.code.resize(keyed.size());
     input_index_.position.assign(n, UINT32_MAX);
     for (uint32_t p = 0; p < keyed.size(); ++p)
     {
         input_index_.order[p] = keyed[p].second;
+        input_index_.code[p] = keyed[p].first;
         input_index_.position[keyed[p].second] = p;
     }
     input_index_.leaf_bounds.resize(n);
@@ -2360,28 +2362,24 @@ void Decimator::indexOrder()
 void Decimator::indexSearch()
 {
     const uint32_t n = leaf_count_;
-    Mesh kept_mesh;
-    kept_mesh.positions = positions_;
-    input_index_.kept_leaf.reserve(input_index_.order.size());
-    kept_mesh.indices.reserve(3 * input_index_.order.size());
+    static_assert(sizeof(input_faces_[0]) == 3 * sizeof(uint32_t), "the input faces as an index array");
+    const TriangleView input(positions_.data(), input_faces_[0].data());
+    std::vector<uint32_t> kept;
+    kept.reserve(input_index_.order.size());
     for (uint32_t t = 0; t < n; ++t)
         if (leaf_kept_[t])
-        {
-            kept_mesh.indices.insert(kept_mesh.indices.end(), input_faces_[t].begin(), input_faces_[t].end());
-            input_index_.kept_leaf.push_back(t);
-        }
+            kept.push_back(t);
     // A base triangle's cover closes over its own component: overlapping sheets (400 copies of
     // one grid) would otherwise make every search visit every copy, and pull covers across
     // separate parts that come close.
-    const std::vector<uint32_t> kept_component = triangleComponents(kept_mesh);
     input_index_.component.assign(n, 0);
-    std::vector<uint32_t> kept(kept_component.size());
-    for (uint32_t i = 0; i < kept.size(); ++i)
-    {
-        kept[i] = i;
-        input_index_.component[input_index_.kept_leaf[i]] = kept_component[i];
-    }
-    input_index_.bvh = std::make_unique<TriangleBvh>(kept_mesh, std::move(kept), kept_component);
+    triangleComponents(positions_.size(), input.indices, kept, input_index_.component);
+    // A linear BVH over the Morton order the merges use, on the decimation's own arrays: 0.1-0.2 s
+    // where the SAH tree over a copy of the kept triangles took 0.35-0.6 s on 1.1M triangles. It is
+    // built on the second thread during the key-order tail, where it held up the tail's plans and
+    // left the cover merges to catch up at the end (docs/decimation.md).
+    input_index_.bvh = std::make_unique<TriangleBvh>(input, input_index_.order, std::move(input_index_.code),
+                                                     input_index_.component);
 }
 
 void Decimator::buildCoverSets(const std::vector<uint32_t>& alive, BaseMesh& base)
@@ -2416,7 +2414,6 @@ void Decimator::buildCoverSets(const std::vector<uint32_t>& alive, BaseMesh& bas
         dag_.mergeAll(0);
         dag_.mergeAll(1);
     }
-    const std::vector<uint32_t>& kept_leaf = input_index_.kept_leaf;
     const TriangleBvh& input_bvh = *input_index_.bvh;
 
     // The union rule alone does not promise that the input surface nearest to every point of a
@@ -2438,76 +2435,77 @@ void Decimator::buildCoverSets(const std::vector<uint32_t>& alive, BaseMesh& bas
     };
     const unsigned threads = threadCount(options_.threads, alive.size(), 64);
     std::vector<Closure> parts(threads);
-    runParts(
-        threads,
-        [&](unsigned part_index, unsigned part_count)
-        {
-            Closure& part = parts[part_index];
-            std::vector<Range> gathered, own;
-            const size_t begin = alive.size() * part_index / part_count;
-            const size_t end = alive.size() * (part_index + 1) / part_count;
-            for (size_t i = begin; i < end; ++i)
-            {
-                const uint32_t f = alive[i];
-                const uint32_t node = face_data_[f].cover;
-                dag_.listOf(node, gathered);
-                Bounds box = dag_.boundsOf(node);
-                const uint32_t group =
-                    gathered.empty() ? 0 : input_index_.component[input_index_.order[gathered.front().begin]];
+    runParts(threads,
+             [&](unsigned part_index, unsigned part_count)
+             {
+                 Closure& part = parts[part_index];
+                 std::vector<Range> gathered, own;
+                 const size_t begin = alive.size() * part_index / part_count;
+                 const size_t end = alive.size() * (part_index + 1) / part_count;
+                 for (size_t i = begin; i < end; ++i)
+                 {
+                     const uint32_t f = alive[i];
+                     const uint32_t node = face_data_[f].cover;
+                     dag_.listOf(node, gathered);
+                     Bounds box = dag_.boundsOf(node);
+                     const uint32_t group =
+                         gathered.empty()
+                             ? 0
+                             : input_index_.component[input_index_.order[gathered.front().begin]];
 
-                const glm::vec3 a = positions_[faces_[f][0]], b = positions_[faces_[f][1]],
-                                c = positions_[faces_[f][2]];
-                // A grid point on a triangle of a small cover (a base triangle that is still an input
-                // triangle, or nearly) has its nearest input surface there already: no search. Near a
-                // vertex of high valence the search visits every triangle around it (a 20,000-gon fan
-                // took 40 s).
-                size_t cover_size = 0;
-                for (const Range& r : gathered)
-                    cover_size += r.end - r.begin;
-                const float on_cover = 1e-10f * (glm::dot(b - a, b - a) + glm::dot(c - a, c - a));
-                auto onOwnCover = [&](const glm::vec3& q)
-                {
-                    if (cover_size > kSmallCover)
-                        return false;
-                    for (const Range& r : gathered)
-                        for (uint32_t p = r.begin; p < r.end; ++p)
-                        {
-                            const auto& t = input_faces_[input_index_.order[p]];
-                            // In double: a small cover near a high-valence vertex is made of slivers,
-                            // which the float routine gets wrong.
-                            const glm::vec3 x = closestPointOnTriangleInDouble(
-                                q, positions_[t[0]], positions_[t[1]], positions_[t[2]]);
-                            if (glm::dot(x - q, x - q) <= on_cover)
-                                return true;
-                        }
-                    return false;
-                };
-                for (int gi = 0; gi <= kGrid; ++gi)
-                    for (int gj = 0; gi + gj <= kGrid; ++gj)
-                    {
-                        const float u = float(gi) / kGrid, w = float(gj) / kGrid;
-                        const glm::vec3 q = a * (1.0f - u - w) + b * u + c * w;
-                        if (onOwnCover(q))
-                            continue;
-                        ++part.searches;
-                        const uint32_t leaf =
-                            kept_leaf[input_bvh.closestPoint(q, INFINITY, nullptr, nullptr, group).triangle];
-                        const uint32_t p = input_index_.position[leaf];
-                        auto it = std::upper_bound(gathered.begin(), gathered.end(), p,
-                                                   [](uint32_t x, const Range& r) { return x < r.end; });
-                        if (it != gathered.end() && it->begin <= p)
-                            continue;
-                        gathered.insert(it, {p, p + 1});
-                        for (uint32_t v : input_faces_[leaf])
-                            box.extend(positions_[v]);
-                        ++part.added;
-                    }
-                coalesceRanges(gathered, own);
-                part.ranges.insert(part.ranges.end(), own.begin(), own.end());
-                part.counts.push_back(uint32_t(own.size()));
-                part.bounds.push_back(box);
-            }
-        });
+                     const glm::vec3 a = positions_[faces_[f][0]], b = positions_[faces_[f][1]],
+                                     c = positions_[faces_[f][2]];
+                     // A grid point on a triangle of a small cover (a base triangle that is still an input
+                     // triangle, or nearly) has its nearest input surface there already: no search. Near a
+                     // vertex of high valence the search visits every triangle around it (a 20,000-gon fan
+                     // took 40 s).
+                     size_t cover_size = 0;
+                     for (const Range& r : gathered)
+                         cover_size += r.end - r.begin;
+                     const float on_cover = 1e-10f * (glm::dot(b - a, b - a) + glm::dot(c - a, c - a));
+                     auto onOwnCover = [&](const glm::vec3& q)
+                     {
+                         if (cover_size > kSmallCover)
+                             return false;
+                         for (const Range& r : gathered)
+                             for (uint32_t p = r.begin; p < r.end; ++p)
+                             {
+                                 const auto& t = input_faces_[input_index_.order[p]];
+                                 // In double: a small cover near a high-valence vertex is made of slivers,
+                                 // which the float routine gets wrong.
+                                 const glm::vec3 x = closestPointOnTriangleInDouble(
+                                     q, positions_[t[0]], positions_[t[1]], positions_[t[2]]);
+                                 if (glm::dot(x - q, x - q) <= on_cover)
+                                     return true;
+                             }
+                         return false;
+                     };
+                     for (int gi = 0; gi <= kGrid; ++gi)
+                         for (int gj = 0; gi + gj <= kGrid; ++gj)
+                         {
+                             const float u = float(gi) / kGrid, w = float(gj) / kGrid;
+                             const glm::vec3 q = a * (1.0f - u - w) + b * u + c * w;
+                             if (onOwnCover(q))
+                                 continue;
+                             ++part.searches;
+                             const uint32_t leaf =
+                                 input_bvh.closestPoint(q, INFINITY, nullptr, nullptr, group).triangle;
+                             const uint32_t p = input_index_.position[leaf];
+                             auto it = std::upper_bound(gathered.begin(), gathered.end(), p,
+                                                        [](uint32_t x, const Range& r) { return x < r.end; });
+                             if (it != gathered.end() && it->begin <= p)
+                                 continue;
+                             gathered.insert(it, {p, p + 1});
+                             for (uint32_t v : input_faces_[leaf])
+                                 box.extend(positions_[v]);
+                             ++part.added;
+                         }
+                     coalesceRanges(gathered, own);
+                     part.ranges.insert(part.ranges.end(), own.begin(), own.end());
+                     part.counts.push_back(uint32_t(own.size()));
+                     part.bounds.push_back(box);
+                 }
+             });
     covers.range_offsets.push_back(0);
     for (const Closure& part : parts)
     {

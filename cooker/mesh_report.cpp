@@ -180,25 +180,65 @@ MeshReport analyzeMesh(const Mesh& mesh)
     return r;
 }
 
-std::vector<uint32_t> triangleComponents(const Mesh& mesh)
+namespace
 {
-    DisjointSets sets(mesh.positions.size());
-    const size_t triangles = mesh.triangleCount();
-    for (size_t t = 0; t < triangles; ++t)
+
+// Numbers the components of triangles first .. last (each an index t of indices[3t..3t+2]) in the
+// order of each component's first triangle; out(t, number).
+template <typename Triangles, typename Out>
+void numberComponents(size_t vertex_count, const uint32_t* indices, const Triangles& triangles,
+                      const Out& out)
+{
+    DisjointSets sets(vertex_count);
+    for (const uint32_t t : triangles)
     {
-        sets.unite(mesh.indices[t * 3], mesh.indices[t * 3 + 1]);
-        sets.unite(mesh.indices[t * 3], mesh.indices[t * 3 + 2]);
+        sets.unite(indices[size_t(t) * 3], indices[size_t(t) * 3 + 1]);
+        sets.unite(indices[size_t(t) * 3], indices[size_t(t) * 3 + 2]);
     }
-    std::vector<uint32_t> number(mesh.positions.size(), UINT32_MAX), component(triangles);
+    std::vector<uint32_t> number(vertex_count, UINT32_MAX);
     uint32_t count = 0;
-    for (size_t t = 0; t < triangles; ++t)
+    for (const uint32_t t : triangles)
     {
-        uint32_t& n = number[sets.find(mesh.indices[t * 3])];
+        uint32_t& n = number[sets.find(indices[size_t(t) * 3])];
         if (n == UINT32_MAX)
             n = count++;
-        component[t] = n;
+        out(t, n);
     }
+}
+
+// 0, 1, ..., n - 1 without storing them.
+struct Iota
+{
+    uint32_t n;
+    struct Iterator
+    {
+        uint32_t i;
+        uint32_t operator*() const { return i; }
+        Iterator& operator++()
+        {
+            ++i;
+            return *this;
+        }
+        bool operator!=(const Iterator& o) const { return i != o.i; }
+    };
+    Iterator begin() const { return {0}; }
+    Iterator end() const { return {n}; }
+};
+
+} // namespace
+
+std::vector<uint32_t> triangleComponents(const Mesh& mesh)
+{
+    std::vector<uint32_t> component(mesh.triangleCount());
+    numberComponents(mesh.positions.size(), mesh.indices.data(), Iota{uint32_t(component.size())},
+                     [&](uint32_t t, uint32_t n) { component[t] = n; });
     return component;
+}
+
+void triangleComponents(size_t vertex_count, const uint32_t* indices, const std::vector<uint32_t>& triangles,
+                        std::vector<uint32_t>& component)
+{
+    numberComponents(vertex_count, indices, triangles, [&](uint32_t t, uint32_t n) { component[t] = n; });
 }
 
 } // namespace wavelod

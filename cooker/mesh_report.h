@@ -40,5 +40,9 @@ MeshReport analyzeMesh(const Mesh& mesh);
 // Per triangle, its connected component (triangles sharing a vertex are connected), numbered 0, 1,
 // ... in the order of each component's first triangle. Indices must be in range.
 std::vector<uint32_t> triangleComponents(const Mesh& mesh);
+// The same over some of the triangles of `indices` (three per triangle) on vertex_count vertices:
+// into component (per triangle index), for the listed triangles only.
+void triangleComponents(size_t vertex_count, const uint32_t* indices, const std::vector<uint32_t>& triangles,
+                        std::vector<uint32_t>& component);
 
 } // namespace wavelod

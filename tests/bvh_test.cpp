@@ -178,3 +178,75 @@ TEST_CASE("bvh: a grouped tree answers within the group asked, by closest point 
     // A group that holds nothing finds nothing.
     CHECK(bvh.closestPoint({0, 0, 0}, INFINITY, nullptr, nullptr, 7).triangle == UINT32_MAX);
 }
+
+TEST_CASE("bvh: a tree built from sorted keys answers as the SAH tree does, whatever the keys")
+{
+    // The linear build splits runs by their keys' bits and never looks at the geometry until the
+    // boxes: it must give the exact answers for Morton codes (its use), for keys unrelated to the
+    // geometry, and for keys all equal (split at the middle, as deep as log2(n)), in groups and
+    // over a subset.
+    const Mesh bunny = readMesh(test::bunnyPath());
+    const uint32_t n = uint32_t(bunny.triangleCount());
+    std::vector<uint32_t> group_of(n), listed;
+    for (uint32_t t = 0; t < n; ++t)
+    {
+        group_of[t] = t % 2;
+        if (t % 5 != 0)
+            listed.push_back(t);
+    }
+    const TriangleBvh sah(bunny, listed, group_of);
+
+    auto spread = [](uint32_t x) // 10 bits to every third of 30
+    {
+        x &= 0x3ff;
+        x = (x | (x << 16)) & 0x30000ff;
+        x = (x | (x << 8)) & 0x300f00f;
+        x = (x | (x << 4)) & 0x30c30c3;
+        return (x | (x << 2)) & 0x9249249;
+    };
+    std::mt19937 rng(5);
+    for (const char* keying : {"morton", "random", "equal"})
+    {
+        CAPTURE(keying);
+        std::vector<std::pair<uint32_t, uint32_t>> keyed;
+        for (uint32_t t : listed)
+        {
+            const glm::vec3 c =
+                (bunny.positions[bunny.indices[t * 3]] + bunny.positions[bunny.indices[t * 3 + 1]] +
+                 bunny.positions[bunny.indices[t * 3 + 2]]) /
+                3.0f;
+            const glm::vec3 u = glm::clamp((c + 1.0f) / 2.0f, glm::vec3(0.0f), glm::vec3(1.0f)) * 1023.0f;
+            const uint32_t morton =
+                spread(uint32_t(u.x)) | (spread(uint32_t(u.y)) << 1) | (spread(uint32_t(u.z)) << 2);
+            const uint32_t key = keying[0] == 'm' ? morton : keying[0] == 'r' ? uint32_t(rng()) : 42u;
+            keyed.push_back({key, t});
+        }
+        std::sort(keyed.begin(), keyed.end());
+        std::vector<uint32_t> order, keys;
+        for (const auto& k : keyed)
+        {
+            keys.push_back(k.first);
+            order.push_back(k.second);
+        }
+        const TriangleBvh linear(bunny, order, keys, group_of);
+        std::uniform_real_distribution<float> u(-1.5f, 1.5f);
+        for (int i = 0; i < 100; ++i)
+        {
+            const glm::vec3 p(u(rng), u(rng), u(rng));
+            const uint32_t g = uint32_t(i % 2);
+            const TriangleBvh::Closest a = linear.closestPoint(p, INFINITY, nullptr, nullptr, g);
+            const TriangleBvh::Closest b = sah.closestPoint(p, INFINITY, nullptr, nullptr, g);
+            REQUIRE(a.triangle < n);
+            CHECK(group_of[a.triangle] == g);
+            CHECK(a.triangle % 5 != 0);
+            CHECK(a.distance_sq == b.distance_sq);
+            const glm::vec3 d = glm::vec3(0.0f, 0.1f, 0.0f) - p;
+            CHECK(linear.raycast(p, d, 0.0f, INFINITY, nullptr, nullptr, g).t ==
+                  sah.raycast(p, d, 0.0f, INFINITY, nullptr, nullptr, g).t);
+        }
+    }
+    // Nothing listed: an empty tree that finds nothing.
+    const TriangleBvh none(bunny, {}, {}, group_of);
+    CHECK(none.empty());
+    CHECK(none.closestPoint({0, 0, 0}).triangle == UINT32_MAX);
+}
