@@ -23,16 +23,6 @@ void append(std::vector<Range>& out, const Range& r)
         out.push_back(r);
 }
 
-// out = a | b, both sorted and coalesced: linear in their lengths.
-void unite(const std::vector<Range>& a, const std::vector<Range>& b, std::vector<Range>& out)
-{
-    out.clear();
-    out.reserve(a.size() + b.size());
-    size_t i = 0, j = 0;
-    while (i < a.size() || j < b.size())
-        append(out, j == b.size() || (i < a.size() && a[i].begin < b[j].begin) ? a[i++] : b[j++]);
-}
-
 } // namespace
 
 void coalesceRanges(std::vector<Range>& ranges, std::vector<Range>& out)
@@ -112,34 +102,62 @@ void CoverDag::mergeNext(unsigned q)
     std::vector<Range>& list = lists_[m];
     Bounds& box = bounds_[m];
 
-    // The leaf children, sorted, are one list; each merge child's list is another. Most nodes
-    // have a handful of children, so the lists are united pairwise, each step linear.
-    std::vector<Range>& scratch = queue.scratch;
-    scratch.clear();
+    // The leaf children, sorted, are one list; each merge child's list is another. They are united
+    // in one pass, the next range always the one with the smallest start among the lists' heads
+    // (a node has a handful of lists). United pairwise, the growing list was read again for every
+    // child: 95 million ranges read for 23 million written on a million triangles.
+    std::vector<Range>& leaves = queue.scratch;
+    leaves.clear();
     for (uint32_t i = first; i < last; ++i)
     {
         const uint32_t child = queue.children[i] & ~kLastUse;
         if (child < n)
-            scratch.push_back({(*position_)[child], (*position_)[child] + 1});
+            leaves.push_back({(*position_)[child], (*position_)[child] + 1});
     }
-    std::sort(scratch.begin(), scratch.end(),
-              [](const Range& a, const Range& b) { return a.begin < b.begin; });
-    for (const Range& r : scratch)
-        append(list, r);
+    std::sort(leaves.begin(), leaves.end(), [](const Range& a, const Range& b) { return a.begin < b.begin; });
+    std::vector<Head>& heads = queue.heads;
+    heads.clear();
+    size_t total = leaves.size();
+    if (!leaves.empty())
+        heads.push_back({leaves.data(), leaves.data() + leaves.size()});
     for (uint32_t i = first; i < last; ++i)
     {
         const uint32_t child = queue.children[i] & ~kLastUse;
         const Bounds child_box = boundsOf(child);
         box.extend(child_box.min);
         box.extend(child_box.max);
-        if (child < n)
-            continue;
-        unite(list, lists_[child - n], queue.merged_scratch);
-        list.swap(queue.merged_scratch);
-        if (queue.children[i] & kLastUse)
-            std::vector<Range>().swap(lists_[child - n]);
+        if (child >= n && !lists_[child - n].empty())
+        {
+            const std::vector<Range>& l = lists_[child - n];
+            heads.push_back({l.data(), l.data() + l.size()});
+            total += l.size();
+        }
     }
-    list.shrink_to_fit();
+    std::vector<Range>& united = queue.merged_scratch;
+    united.clear();
+    united.reserve(total);
+    size_t live = heads.size();
+    while (live > 1)
+    {
+        size_t best = 0;
+        for (size_t h = 1; h < live; ++h)
+            if (heads[h].at->begin < heads[best].at->begin)
+                best = h;
+        append(united, *heads[best].at);
+        if (++heads[best].at == heads[best].end)
+            heads[best] = heads[--live];
+    }
+    if (live == 1)
+        for (const Range* r = heads[0].at; r != heads[0].end; ++r)
+            append(united, *r);
+    list.assign(united.begin(), united.end());
+    for (uint32_t i = first; i < last; ++i)
+        if (queue.children[i] & kLastUse)
+        {
+            const uint32_t child = queue.children[i] & ~kLastUse;
+            if (child >= n)
+                std::vector<Range>().swap(lists_[child - n]);
+        }
     queue.merged.store(k + 1, std::memory_order_release);
 }
 

@@ -94,6 +94,11 @@ public:
     Bounds boundsOf(uint32_t node) const;
 
 private:
+    struct Head // of a list being united: its next range and its end
+    {
+        const Range* at;
+        const Range* end;
+    };
     struct Queue
     {
         AppendOnlyArray children; // node m's children: children[start[m] .. end[m])
@@ -103,6 +108,7 @@ private:
         std::atomic<size_t> published{0};
         std::atomic<size_t> merged{0};
         std::vector<Range> scratch, merged_scratch; // the merger's
+        std::vector<Head> heads;                    // the merger's: the lists being united
     };
     uint32_t leaf_count_ = 0;
     std::vector<uint32_t> start_, end_; // per node (id - leaf_count), into its queue's children
