@@ -1381,30 +1381,40 @@ private:
         return count;
     }
 
-    // Plans the removals of batch[0..count) into slots[0..count), on this thread and the measuring
-    // thread. prepare() only reads the mesh, and each plan is written by one thread, so the
-    // result does not depend on how the work was shared.
+    // Plans the removals of batch[0..count) into slots[0..count), on this thread and, when it is
+    // free, the other (part p's plans are posted as jobs_[p]; the other thread takes some when it
+    // has no work of its own: the measuring thread outside the halves' turns, and whichever
+    // thread is done with its half during them). prepare() only reads the mesh, and each plan is
+    // written by one thread, so the result does not depend on how the work was shared.
     void measure(const Part& part, const uint32_t* batch, Plan* const* slots, int count)
     {
-        if (part.alone || !worker_.joinable() || count < 2)
+        PlanScratch& scratch = scratch_[part.index];
+        if (!worker_.joinable() || count < 2)
         {
             for (int i = 0; i < count; ++i)
-                slots[i]->prepared =
-                    slots[i]->prepare(*this, VertexId{batch[i]}, slots[i]->why_not, scratch_[part.index]);
+                slots[i]->prepared = slots[i]->prepare(*this, VertexId{batch[i]}, slots[i]->why_not, scratch);
             return;
         }
-        std::copy(batch, batch + count, job_batch_.begin());
-        std::copy(slots, slots + count, job_slots_.begin());
-        done_.store(0, std::memory_order_relaxed);
-        const uint32_t job = ++job_;
-        job_state_.store((uint64_t(job) << 32) | (uint64_t(count) << 16), std::memory_order_release);
+        Jobs& jobs = jobs_[part.index];
+        std::copy(batch, batch + count, jobs.batch.begin());
+        std::copy(slots, slots + count, jobs.slots.begin());
+        jobs.done.store(0, std::memory_order_relaxed);
+        const uint32_t job = ++jobs.posted;
+        jobs.state.store((uint64_t(job) << 32) | (uint64_t(count) << 16), std::memory_order_release);
         int index;
-        while (claim(job, index))
+        while (claim(jobs, job, index))
         {
-            measureOne(index, scratch_[0]);
-            done_.fetch_add(1, std::memory_order_release);
+            measureOne(jobs, index, scratch);
+            jobs.done.fetch_add(1, std::memory_order_release);
         }
-        waitForWorker([&] { return done_.load(std::memory_order_acquire) == count; });
+        auto finished = [&]
+        {
+            return jobs.done.load(std::memory_order_acquire) == count;
+        };
+        if (part.index == 0)
+            waitForWorker(finished);
+        else
+            waitForMain(finished);
     }
 
     // Waits until done() holds; rethrows here what ended the measuring thread, if anything did
@@ -1425,6 +1435,24 @@ private:
         }
     }
 
+    // The worker's wait for items of its jobs the main thread took (during the halves' turns):
+    // the main thread may leave by an exception without finishing them, and then stops this one.
+    struct Stopped
+    {
+    };
+    template <typename Done> void waitForMain(const Done& done)
+    {
+        for (int spins = 0; !done(); ++spins)
+        {
+            if (stop_worker_.load(std::memory_order_relaxed))
+                throw Stopped();
+            if (spins < 4096)
+                spinPause();
+            else
+                std::this_thread::yield();
+        }
+    }
+
     static void spinPause()
     {
 #if defined(__x86_64__) || defined(__i386__)
@@ -1432,24 +1460,78 @@ private:
 #endif
     }
 
-    void measureOne(int i, PlanScratch& scratch)
+    struct Jobs;
+    void measureOne(Jobs& jobs, int i, PlanScratch& scratch)
     {
-        Plan& plan = *job_slots_[i];
-        plan.prepared = plan.prepare(*this, VertexId{job_batch_[i]}, plan.why_not, scratch);
+        Plan& plan = *jobs.slots[i];
+        plan.prepared = plan.prepare(*this, VertexId{jobs.batch[i]}, plan.why_not, scratch);
     }
 
     // Takes the next item of job `job`: the state packs (job, count, next) so that a claim made
     // for a finished job fails.
-    bool claim(uint32_t job, int& index)
+    static bool claim(Jobs& jobs, uint32_t job, int& index)
     {
-        uint64_t state = job_state_.load(std::memory_order_acquire);
+        uint64_t state = jobs.state.load(std::memory_order_acquire);
         while ((state >> 32) == job && (state & 0xffff) < ((state >> 16) & 0xffff))
-            if (job_state_.compare_exchange_weak(state, state + 1, std::memory_order_acq_rel))
+            if (jobs.state.compare_exchange_weak(state, state + 1, std::memory_order_acq_rel))
             {
                 index = int(state & 0xffff);
                 return true;
             }
         return false;
+    }
+
+    // Work of part p that another thread may do: the items of its latest job (if `seen`, the
+    // last job this thread found taken, is not it), else the merge of one node of queue p, under
+    // the queue's turn. Returns whether it did any.
+    bool help(unsigned p, uint32_t& seen, PlanScratch& scratch)
+    {
+        Jobs& jobs = jobs_[p];
+        const uint32_t job = uint32_t(jobs.state.load(std::memory_order_acquire) >> 32);
+        int index;
+        if (job != seen && claim(jobs, job, index))
+        {
+            do
+            {
+                measureOne(jobs, index, scratch);
+                jobs.done.fetch_add(1, std::memory_order_release);
+            } while (claim(jobs, job, index));
+            seen = job;
+            return true;
+        }
+        return mergeTurn(p);
+    }
+
+    // Merges the next node of queue q if it has one and no other thread holds its turn.
+    bool mergeTurn(unsigned q)
+    {
+        if (!dag_.hasWork(q) || merge_turn_[q].exchange(true, std::memory_order_acquire))
+            return false;
+        // Asked again with the turn held: the other thread may have merged it in between.
+        const bool work = dag_.hasWork(q);
+        if (work)
+            dag_.mergeNext(q);
+        merge_turn_[q].store(false, std::memory_order_release);
+        return work;
+    }
+
+    // Merges what queue q's writer (this thread, done writing) has left, turn by turn with a
+    // thread that may be helping.
+    void drain(unsigned q)
+    {
+        auto drained = [&]
+        {
+            while (mergeTurn(q))
+            {
+            }
+            return dag_.done(q);
+        };
+        // Queue q's writer is thread q: the main thread stops if the worker failed (perhaps
+        // holding the turn), the worker if the main thread left.
+        if (q == 0)
+            waitForWorker(drained);
+        else
+            waitForMain(drained);
     }
 
     // Removes measured vertex v with its plan (made again if the cache let it go), unless the
@@ -1609,7 +1691,7 @@ private:
     {
         // The second half may read covers made by the sweeps along the cut: merged first.
         if (worker_.joinable())
-            waitForWorker([&] { return dag_.done(0); });
+            drain(0);
         else
             dag_.mergeAll(0);
         if (pointsOverfull(0))
@@ -1629,7 +1711,16 @@ private:
             sweep_request_.store(request, std::memory_order_release);
             waitForWorker([&] { return sweep_taken_.load(std::memory_order_acquire) == request; });
             sweepHalf(parts_[0]);
-            waitForWorker([&] { return sweep_done_.load(std::memory_order_acquire) == request; });
+            // Done first, this thread plans and merges for the second half (the cores may run at
+            // different speeds: one of this machine's ran a third slower at times).
+            waitForWorker(
+                [&]
+                {
+                    while (sweep_done_.load(std::memory_order_acquire) != request)
+                        if (!help(1, main_seen_, scratch_[0]))
+                            return false;
+                    return true;
+                });
             sweep_closed_.store(request, std::memory_order_release);
         }
         else
@@ -1652,7 +1743,10 @@ private:
             sweep(part, 0, half_);
         else
             sweep(part, half_, n);
-        dag_.mergeAll(part.index);
+        if (worker_.joinable())
+            drain(part.index);
+        else
+            dag_.mergeAll(part.index);
     }
 
     // Sweeps the blocks of [begin, end) until none has a candidate; false once the part may
@@ -1818,6 +1912,10 @@ private:
         {
             work();
         }
+        catch (const Stopped&)
+        {
+            // The main thread has left (by an exception) and stopped this one mid-wait.
+        }
         catch (...)
         {
             worker_error_ = std::current_exception();
@@ -1838,10 +1936,14 @@ private:
                 sweep_taken_.store(request, std::memory_order_release);
                 sweepHalf(parts_[1]);
                 sweep_done_.store(request, std::memory_order_release);
+                // Done first, this thread plans and merges for the first half until it is done too.
                 for (int spins = 0; sweep_closed_.load(std::memory_order_acquire) != request &&
                                     !stop_worker_.load(std::memory_order_relaxed);
                      ++spins)
-                    spins < 4096 ? spinPause() : std::this_thread::yield();
+                    if (help(0, seen, scratch_[1]))
+                        spins = 0;
+                    else
+                        spins < 4096 ? spinPause() : std::this_thread::yield();
                 idle = 0;
                 continue;
             }
@@ -1853,26 +1955,8 @@ private:
                 index_ready_.store(true, std::memory_order_release);
                 continue;
             }
-            const uint32_t job = uint32_t(job_state_.load(std::memory_order_acquire) >> 32);
-            int index;
-            if (job != seen && claim(job, index))
+            if (help(0, seen, scratch_[1]))
             {
-                do
-                {
-                    measureOne(index, scratch_[1]);
-                    done_.fetch_add(1, std::memory_order_release);
-                } while (claim(job, index));
-                seen = job;
-                idle = 0;
-                continue;
-            }
-            if (dag_.hasWork(0) && !merging_.exchange(true, std::memory_order_acquire))
-            {
-                // Asked again with the turn held: the main thread may have taken the turn between
-                // the two and merged what was left (then it goes on to stop this thread).
-                if (dag_.hasWork(0))
-                    dag_.mergeNext(0);
-                merging_.store(false, std::memory_order_release);
                 idle = 0;
                 continue;
             }
@@ -2080,7 +2164,7 @@ private:
         uint64_t serial = 0;              // the next face's serial
         size_t removed = 0, plans_made = 0;
         size_t refused[kRefusalCount] = {};
-        bool alone = false; // removing its half beside the other (no shared measuring)
+        bool alone = false; // in the halves' turn: removing its own half only (sweepHalves)
     };
     Part parts_[2];
     uint32_t half_ = 0; // the first vertex of the second half (CornerTable's split)
@@ -2104,26 +2188,33 @@ private:
     }
 
     // The second half's turn beside the first: the main thread posts a request, the worker
-    // answers that it has taken it (from then on it merges no queue but its own), that it is
-    // done, and waits for the main thread to close the turn (so that it merges queue 0 again
-    // only once the main thread has stopped).
+    // answers that it has taken it (from then on it merges queue 0 and plans for part 0 only once
+    // its own half is done), that it is done, and waits for the main thread to close the turn
+    // (helping the first half meanwhile); the main thread, done first, helps the second.
     std::atomic<uint32_t> sweep_request_{0}, sweep_taken_{0}, sweep_done_{0}, sweep_closed_{0};
     uint32_t sweeps_posted_ = 0;
     bool nodes_shared_ = false; // the removals now make shared merge nodes (node_shared_)
-    // Outside the halves' turns queue 0 is merged by whichever thread holds this (the second
-    // between its jobs, the first at the end, while the second may be building the index).
-    std::atomic<bool> merging_{false};
+    // Queue q is merged by whichever thread holds merge_turn_[q] (mergeTurn): its writer, and
+    // the other thread when it is free.
+    std::atomic<bool> merge_turn_[2] = {false, false};
 
-    PlanScratch scratch_[2]; // this thread's, the measuring thread's
-    std::thread worker_;     // the measuring thread
-    std::atomic<uint64_t> job_state_{0};
-    std::atomic<int> done_{0};
+    // Part p's plans to be made, for either thread to take (measure).
+    struct Jobs
+    {
+        std::atomic<uint64_t> state{0}; // (job << 32) | (count << 16) | next item
+        std::atomic<int> done{0};       // items made
+        uint32_t posted = 0;            // the latest job; wraps with the 32 bits state keeps
+        std::vector<uint32_t> batch = std::vector<uint32_t>(kRegionalPlanCache);
+        std::vector<Plan*> slots = std::vector<Plan*>(kRegionalPlanCache);
+    };
+    Jobs jobs_[2];
+    uint32_t main_seen_ = 0; // the latest of part 1's jobs the main thread found all taken
+
+    PlanScratch scratch_[2]; // the main thread's, the worker's
+    std::thread worker_;     // the second thread
     std::atomic<bool> stop_worker_{false};
-    uint32_t job_ = 0; // wraps with the 32 bits job_state_ keeps
     std::atomic<bool> worker_failed_{false};
-    std::exception_ptr worker_error_; // written before worker_failed_ is set
-    std::vector<uint32_t> job_batch_ = std::vector<uint32_t>(kRegionalPlanCache);
-    std::vector<Plan*> job_slots_ = std::vector<Plan*>(kRegionalPlanCache);
+    std::exception_ptr worker_error_;                 // written before worker_failed_ is set
     size_t progress_start_ = 0, progress_target_ = 0; // faces, for progress
 
     VertexHeap queue_;
@@ -2393,11 +2484,8 @@ void Decimator::buildCoverSets(const std::vector<uint32_t>& alive, BaseMesh& bas
         waitForWorker(
             [&]
             {
-                if (!merging_.exchange(true, std::memory_order_acquire))
+                while (mergeTurn(0))
                 {
-                    while (dag_.hasWork(0))
-                        dag_.mergeNext(0);
-                    merging_.store(false, std::memory_order_release);
                 }
                 return index_ready_.load(std::memory_order_acquire) && dag_.done(0) && dag_.done(1);
             });

@@ -373,6 +373,39 @@ TEST_CASE("decimate: removing region by region keeps the topology, the bound and
     CHECK(r.relative(r.hausdorff) <= 0.002);
 }
 
+TEST_CASE("decimate: an exception from the progress callback leaves both threads cleanly, in any phase")
+{
+    // The callback runs on the main thread, also while the worker removes the other half of a
+    // regional round and the two plan and merge for each other: the exception must come out of
+    // decimate() (no hang, no crash, no other error), at each of its calls on the bunny region by
+    // region.
+    struct Cancelled
+    {
+    };
+    const Mesh bunny = readMesh(test::bunnyPath());
+    DecimateOptions options;
+    options.regional_min_vertices = 0;
+    options.target_triangles = 700;
+    int calls = 0, throw_at = 0;
+    options.progress = [&](double)
+    {
+        if (++calls == throw_at)
+            throw Cancelled();
+    };
+    decimate(bunny, options);
+    const int total = calls;
+    REQUIRE(total >= 3); // four when this was written
+    for (unsigned threads : {1u, 2u})
+        for (throw_at = 1; throw_at <= total; ++throw_at)
+        {
+            CAPTURE(threads);
+            CAPTURE(throw_at);
+            options.threads = threads;
+            calls = 0;
+            CHECK_THROWS_AS(decimate(bunny, options), Cancelled);
+        }
+}
+
 TEST_CASE("decimate: stops at the maximum error and says why")
 {
     const Mesh input = readMesh(test::fandiskPath());
