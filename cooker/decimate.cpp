@@ -643,8 +643,10 @@ private:
             // smallest corner (a counting sort, which keeps input order) and each bucket sorted by
             // the other two, so that a repeat follows its first.
             const uint32_t triangles = uint32_t(input.triangleCount());
-            std::vector<std::array<uint32_t, 3>> corners(triangles);
-            std::vector<uint32_t> bucket_start(input.positions.size() + 1, 0);
+            std::vector<std::array<uint32_t, 3>> corners;
+            assignHugePages(corners, triangles);
+            std::vector<uint32_t> bucket_start;
+            assignHugePages(bucket_start, input.positions.size() + 1, 0u);
             for (uint32_t t = 0; t < triangles; ++t)
             {
                 std::array<uint32_t, 3> v = {input.indices[t * 3], input.indices[t * 3 + 1],
@@ -669,14 +671,16 @@ private:
                     return b != o.b ? b < o.b : c != o.c ? c < o.c : t < o.t;
                 }
             };
-            std::vector<Entry> entries(triangles - degenerate);
+            std::vector<Entry> entries;
+            assignHugePages(entries, triangles - degenerate);
             {
                 std::vector<uint32_t> next(bucket_start.begin(), bucket_start.end() - 1);
                 for (uint32_t t = 0; t < triangles; ++t)
                     if (corners[t][0] != UINT32_MAX)
                         entries[next[corners[t][0]]++] = {corners[t][1], corners[t][2], t};
             }
-            std::vector<uint8_t> first(triangles, 0);
+            std::vector<uint8_t> first;
+            assignHugePages(first, triangles, uint8_t(0));
             for (size_t v = 0; v + 1 < bucket_start.size(); ++v)
             {
                 Entry* begin = entries.data() + bucket_start[v];
@@ -691,7 +695,7 @@ private:
                         first[e->t] = 1;
                 }
             }
-            kept.reserve(entries.size() - duplicate);
+            reserveHugePages(kept, entries.size() - duplicate);
             for (uint32_t t = 0; t < input.triangleCount(); ++t)
                 if (first[t])
                     kept.push_back(t);
@@ -724,12 +728,13 @@ private:
                               double(farthest));
                 throw Error(std::string("the mesh is too small for how far it lies from the origin") + what);
             }
-            std::vector<std::pair<uint32_t, uint32_t>> keyed(input.positions.size());
+            std::vector<std::pair<uint32_t, uint32_t>> keyed;
+            assignHugePages(keyed, input.positions.size());
             for (uint32_t v = 0; v < input.positions.size(); ++v)
                 keyed[v] = {mortonCode((input.positions[v] - box.min) / extent), v};
             std::sort(keyed.begin(), keyed.end());
-            internal_to_input_.resize(keyed.size());
-            input_to_internal_.resize(keyed.size());
+            assignHugePages(internal_to_input_, keyed.size());
+            assignHugePages(input_to_internal_, keyed.size());
             reserveHugePages(positions_, keyed.size());
             positions_.resize(keyed.size());
             for (uint32_t i = 0; i < keyed.size(); ++i)
@@ -752,15 +757,15 @@ private:
             throw Error("the mesh has no triangles with three distinct corners");
         half_ = uint32_t(positions_.size() / 2);
         vertex_faces_.reset(positions_.size(), half_);
-        feature_neighbours_.assign(positions_.size(), {});
+        assignHugePages(feature_neighbours_, positions_.size());
         has_features_.assign(positions_.size(), 0);
         removed_.assign(positions_.size(), 0);
         // Removals reuse their faces' slots, so the face arrays never outgrow the input's count.
         reserveHugePages(faces_, kept.size());
         reserveHugePages(face_data_, kept.size());
         reserveHugePages(face_serial_, kept.size());
-        input_faces_.resize(leaf_count_);
-        leaf_kept_.assign(leaf_count_, 0);
+        assignHugePages(input_faces_, leaf_count_);
+        assignHugePages(leaf_kept_, leaf_count_, uint8_t(0));
         for (uint32_t t = 0; t < leaf_count_; ++t)
             input_faces_[t] = {input_to_internal_[input.indices[t * 3]],
                                input_to_internal_[input.indices[t * 3 + 1]],
@@ -2404,7 +2409,8 @@ void Decimator::indexOrder()
     const uint32_t n = leaf_count_;
     // Morton order of the kept input triangles' centroids.
     Bounds centroid_box;
-    std::vector<glm::vec3> centroid(n);
+    std::vector<glm::vec3> centroid;
+    assignHugePages(centroid, n);
     for (uint32_t t = 0; t < n; ++t)
         if (leaf_kept_[t])
         {
@@ -2414,14 +2420,15 @@ void Decimator::indexOrder()
         }
     const glm::vec3 extent = glm::max(centroid_box.size(), glm::vec3(1e-30f));
     std::vector<std::pair<uint32_t, uint32_t>> keyed;
-    keyed.reserve(n);
+    reserveHugePages(keyed, n);
     for (uint32_t t = 0; t < n; ++t)
         if (leaf_kept_[t])
             keyed.push_back({mortonCode((centroid[t] - centroid_box.min) / extent), t});
     // By (code, triangle): a radix sort of the 30-bit codes in two stable passes of 15 bits (the
     // triangles are in order already), a tenth of std::sort's time on a million triangles.
     {
-        std::vector<std::pair<uint32_t, uint32_t>> sorted(keyed.size());
+        std::vector<std::pair<uint32_t, uint32_t>> sorted;
+        assignHugePages(sorted, keyed.size());
         std::vector<uint32_t> start(size_t(1) << 15);
         for (int shift = 0; shift < 30; shift += 15)
         {
@@ -2436,16 +2443,16 @@ void Decimator::indexOrder()
             keyed.swap(sorted);
         }
     }
-    input_index_.order.resize(keyed.size());
-    input_index_.code.resize(keyed.size());
-    input_index_.position.assign(n, UINT32_MAX);
+    assignHugePages(input_index_.order, keyed.size());
+    assignHugePages(input_index_.code, keyed.size());
+    assignHugePages(input_index_.position, n, UINT32_MAX);
     for (uint32_t p = 0; p < keyed.size(); ++p)
     {
         input_index_.order[p] = keyed[p].second;
         input_index_.code[p] = keyed[p].first;
         input_index_.position[keyed[p].second] = p;
     }
-    input_index_.leaf_bounds.resize(n);
+    assignHugePages(input_index_.leaf_bounds, n);
     for (uint32_t t = 0; t < n; ++t)
         input_index_.leaf_bounds[t] = leafBounds(t);
 }
@@ -2456,14 +2463,14 @@ void Decimator::indexSearch()
     static_assert(sizeof(input_faces_[0]) == 3 * sizeof(uint32_t), "the input faces as an index array");
     const TriangleView input(positions_.data(), input_faces_[0].data());
     std::vector<uint32_t> kept;
-    kept.reserve(input_index_.order.size());
+    reserveHugePages(kept, input_index_.order.size());
     for (uint32_t t = 0; t < n; ++t)
         if (leaf_kept_[t])
             kept.push_back(t);
     // A base triangle's cover closes over its own component: overlapping sheets (400 copies of
     // one grid) would otherwise make every search visit every copy, and pull covers across
     // separate parts that come close.
-    input_index_.component.assign(n, 0);
+    assignHugePages(input_index_.component, n, 0u);
     triangleComponents(positions_.size(), input.indices, kept, input_index_.component);
     // A linear BVH over the Morton order the merges use, on the decimation's own arrays: 0.1-0.2 s
     // where the SAH tree over a copy of the kept triangles took 0.35-0.6 s on 1.1M triangles. It is

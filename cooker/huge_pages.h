@@ -31,4 +31,14 @@ template <typename T> void reserveHugePages(std::vector<T>& v, size_t count)
 #endif
 }
 
+// v becomes `count` copies of `value`, on huge pages where they can be had. First touches of small
+// pages cost this machine's virtual memory about 2.5 ms per MB (a tenth of a second per 40 MB),
+// and the set-up's arrays are all touched at once.
+template <typename T> void assignHugePages(std::vector<T>& v, size_t count, const T& value = T())
+{
+    std::vector<T>().swap(v); // a reused vector's capacity would keep its old pages
+    reserveHugePages(v, count);
+    v.assign(count, value);
+}
+
 } // namespace wavelod
