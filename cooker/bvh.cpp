@@ -147,7 +147,9 @@ TriangleBvh::TriangleBvh(TriangleView mesh, std::vector<uint32_t> triangles, std
         ++begin[group_of[t] + 1];
     for (uint32_t g = 0; g < groups; ++g)
         begin[g + 1] += begin[g];
-    std::vector<uint32_t> sorted(triangles.size()), sorted_keys(triangles.size());
+    std::vector<uint32_t> sorted, sorted_keys;
+    assignHugePages(sorted, triangles.size());
+    assignHugePages(sorted_keys, triangles.size());
     std::vector<uint32_t> next(begin.begin(), begin.end() - 1);
     for (size_t i = 0; i < triangles.size(); ++i)
     {

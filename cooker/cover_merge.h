@@ -92,6 +92,10 @@ public:
     // After mergeAll: the cover of a node (leaf or merge node) and its box.
     void listOf(uint32_t node, std::vector<Range>& out) const;
     Bounds boundsOf(uint32_t node) const;
+    size_t listSize(uint32_t node) const
+    {
+        return node < leaf_count_ ? 1 : lists_[node - leaf_count_].size();
+    }
 
 private:
     struct Head // of a list being united: its next range and its end

@@ -2517,6 +2517,7 @@ void Decimator::buildCoverSets(const std::vector<uint32_t>& alive, BaseMesh& bas
     // is closed over its barycentric grid of step 1/4 (the vertices of two 1->4 subdivisions):
     // the input triangle nearest to each grid point joins the cover.
     constexpr int kGrid = 4;
+    constexpr size_t kGridPoints = (kGrid + 1) * (kGrid + 2) / 2;
     constexpr size_t kSmallCover = 16;
 
     // Each base triangle's cover is closed on its own: the triangles are split between the threads
@@ -2537,6 +2538,14 @@ void Decimator::buildCoverSets(const std::vector<uint32_t>& alive, BaseMesh& bas
                  std::vector<Range> gathered, own;
                  const size_t begin = alive.size() * part_index / part_count;
                  const size_t end = alive.size() * (part_index + 1) / part_count;
+                 // At most each cover's ranges and one per grid point: reserved at once, so that
+                 // the list (17 MB for the 1.1M bunny at 2,000) is neither moved nor touched twice.
+                 size_t most = 0;
+                 for (size_t i = begin; i < end; ++i)
+                     most += dag_.listSize(face_data_[alive[i]].cover) + kGridPoints;
+                 reserveHugePages(part.ranges, most);
+                 part.counts.reserve(end - begin);
+                 part.bounds.reserve(end - begin);
                  for (size_t i = begin; i < end; ++i)
                  {
                      const uint32_t f = alive[i];
@@ -2601,6 +2610,11 @@ void Decimator::buildCoverSets(const std::vector<uint32_t>& alive, BaseMesh& bas
                      part.bounds.push_back(box);
                  }
              });
+    size_t total = 0;
+    for (const Closure& part : parts)
+        total += part.ranges.size();
+    reserveHugePages(covers.ranges, total);
+    covers.range_offsets.reserve(alive.size() + 1);
     covers.range_offsets.push_back(0);
     for (const Closure& part : parts)
     {
