@@ -116,10 +116,14 @@ TriangleBvh::TriangleBvh(const Mesh& mesh, std::vector<uint32_t> triangles)
     build(mesh, std::move(triangles));
 }
 
-TriangleBvh::TriangleBvh(const Mesh& mesh, std::vector<uint32_t> triangles,
-                         const std::vector<uint32_t>& group_of)
+namespace
 {
-    // Counting sort by group, keeping the listed order within a group.
+
+// Where each group starts once the triangles are sorted by group (a counting sort): begin[g] ..
+// begin[g + 1], for groups 0 .. the largest listed.
+std::vector<uint32_t> groupStarts(const std::vector<uint32_t>& triangles,
+                                  const std::vector<uint32_t>& group_of)
+{
     uint32_t groups = 0;
     for (uint32_t t : triangles)
         groups = std::max(groups, group_of[t] + 1);
@@ -128,6 +132,16 @@ TriangleBvh::TriangleBvh(const Mesh& mesh, std::vector<uint32_t> triangles,
         ++begin[group_of[t] + 1];
     for (uint32_t g = 0; g < groups; ++g)
         begin[g + 1] += begin[g];
+    return begin;
+}
+
+} // namespace
+
+TriangleBvh::TriangleBvh(const Mesh& mesh, std::vector<uint32_t> triangles,
+                         const std::vector<uint32_t>& group_of)
+{
+    // Counting sort by group, keeping the listed order within a group.
+    const std::vector<uint32_t> begin = groupStarts(triangles, group_of);
     std::vector<uint32_t> sorted(triangles.size());
     std::vector<uint32_t> next(begin.begin(), begin.end() - 1);
     for (uint32_t t : triangles)
@@ -139,14 +153,7 @@ TriangleBvh::TriangleBvh(TriangleView mesh, std::vector<uint32_t> triangles, std
                          const std::vector<uint32_t>& group_of)
 {
     // Counting sort by group, keeping the key order within a group.
-    uint32_t groups = 0;
-    for (uint32_t t : triangles)
-        groups = std::max(groups, group_of[t] + 1);
-    std::vector<uint32_t> begin(size_t(groups) + 1, 0);
-    for (uint32_t t : triangles)
-        ++begin[group_of[t] + 1];
-    for (uint32_t g = 0; g < groups; ++g)
-        begin[g + 1] += begin[g];
+    std::vector<uint32_t> begin = groupStarts(triangles, group_of);
     std::vector<uint32_t> sorted, sorted_keys;
     assignHugePages(sorted, triangles.size());
     assignHugePages(sorted_keys, triangles.size());
