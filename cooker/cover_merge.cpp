@@ -126,6 +126,9 @@ void CoverDag::mergeNext(unsigned q)
         const Bounds child_box = boundsOf(child);
         box.extend(child_box.min);
         box.extend(child_box.max);
+        // A merge node's list is never empty until its last user frees it: an empty one here
+        // would be a child not yet merged (from the other queue) or already freed.
+        assert(child < n || !lists_[child - n].empty());
         if (child >= n && !lists_[child - n].empty())
         {
             const std::vector<Range>& l = lists_[child - n];

@@ -576,6 +576,7 @@ public:
         node_shared_.assign(positions_.size(), 0);
         if (threadCount(options_.threads, 2) > 1)
         {
+            two_threads_ = true; // before the worker starts: it reads it too
             try
             {
                 worker_ = std::thread([this] { workerLoop(); });
@@ -583,6 +584,7 @@ public:
             catch (const std::system_error&)
             {
                 // No thread to be had: everything runs on this one.
+                two_threads_ = false;
             }
         }
     }
@@ -1394,7 +1396,7 @@ private:
     void measure(const Part& part, const uint32_t* batch, Plan* const* slots, int count)
     {
         PlanScratch& scratch = scratch_[part.index];
-        if (!worker_.joinable() || count < 2)
+        if (!two_threads_ || count < 2)
         {
             for (int i = 0; i < count; ++i)
                 slots[i]->prepared = slots[i]->prepare(*this, VertexId{batch[i]}, slots[i]->why_not, scratch);
@@ -1695,7 +1697,7 @@ private:
     void sweepHalves(float threshold, const size_t* budget)
     {
         // The second half may read covers made by the sweeps along the cut: merged first.
-        if (worker_.joinable())
+        if (two_threads_)
             drain(0);
         else
             dag_.mergeAll(0);
@@ -1710,7 +1712,7 @@ private:
             st.budget = budget[p];
             parts_[p].alone = true;
         }
-        if (worker_.joinable())
+        if (two_threads_)
         {
             const uint32_t request = ++sweeps_posted_;
             sweep_request_.store(request, std::memory_order_release);
@@ -1748,7 +1750,7 @@ private:
             sweep(part, 0, half_);
         else
             sweep(part, half_, n);
-        if (worker_.joinable())
+        if (two_threads_)
             drain(part.index);
         else
             dag_.mergeAll(part.index);
@@ -2215,8 +2217,9 @@ private:
     Jobs jobs_[2];
     uint32_t main_seen_ = 0; // the latest of part 1's jobs the main thread found all taken
 
-    PlanScratch scratch_[2]; // the main thread's, the worker's
-    std::thread worker_;     // the second thread
+    PlanScratch scratch_[2];   // the main thread's, the worker's
+    std::thread worker_;       // the second thread
+    bool two_threads_ = false; // the worker was started (read by both threads; set before it starts)
     std::atomic<bool> stop_worker_{false};
     std::atomic<bool> worker_failed_{false};
     std::exception_ptr worker_error_;                 // written before worker_failed_ is set
