@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <tuple>
 
 namespace wavelod
 {
@@ -166,6 +167,19 @@ TriangleBvh::TriangleBvh(TriangleView mesh, std::vector<uint32_t> triangles, std
     }
     if (begin.size() == 1)
         begin.push_back(0);
+    // The depth bound (and so the queries' fixed stack) needs each group's keys ascending: a list
+    // that is not is sorted here rather than trusted.
+    for (size_t g = 0; g + 1 < begin.size(); ++g)
+        if (!std::is_sorted(sorted_keys.begin() + begin[g], sorted_keys.begin() + begin[g + 1]))
+        {
+            std::vector<std::pair<uint32_t, uint32_t>> keyed;
+            for (uint32_t i = begin[g]; i < begin[g + 1]; ++i)
+                keyed.push_back({sorted_keys[i], sorted[i]});
+            std::stable_sort(keyed.begin(), keyed.end(),
+                             [](const auto& a, const auto& b) { return a.first < b.first; });
+            for (uint32_t i = begin[g]; i < begin[g + 1]; ++i)
+                std::tie(sorted_keys[i], sorted[i]) = keyed[i - begin[g]];
+        }
     buildSorted(mesh, std::move(sorted), sorted_keys, begin);
 }
 

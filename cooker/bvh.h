@@ -97,9 +97,10 @@ public:
     // group it searches, and triangles of other groups cost it nothing, however they overlap.
     TriangleBvh(const Mesh& mesh, std::vector<uint32_t> triangles, const std::vector<uint32_t>& group_of);
     // The same, from triangles listed in ascending order of `keys` (keys[i] a Morton code of
-    // triangles[i]'s centre): each node splits its run where the keys first differ, at their
-    // highest differing bit (a linear BVH). No bins and no partitioning: a tenth of the time of
-    // the SAH tree above, for queries somewhat slower (docs/decimation.md).
+    // triangles[i]'s centre; a list out of order is sorted first): each node splits its run where
+    // the keys first differ, at their highest differing bit (a linear BVH). No bins and no
+    // partitioning: a quarter to a third of the time of the SAH tree above, for queries about a
+    // third slower (docs/decimation.md).
     TriangleBvh(TriangleView mesh, std::vector<uint32_t> triangles, std::vector<uint32_t> keys,
                 const std::vector<uint32_t>& group_of);
 

@@ -183,8 +183,9 @@ TEST_CASE("bvh: a tree built from sorted keys answers as the SAH tree does, what
 {
     // The linear build splits runs by their keys' bits and never looks at the geometry until the
     // boxes: it must give the exact answers for Morton codes (its use), for keys unrelated to the
-    // geometry, and for keys all equal (split at the middle, as deep as log2(n)), in groups and
-    // over a subset.
+    // geometry, for keys all equal (split at the middle, as deep as log2(n)) and for Morton codes
+    // not in order (sorted first: unsorted splits could go deeper than a query's stack), in
+    // groups and over a subset.
     const Mesh bunny = readMesh(test::bunnyPath());
     const uint32_t n = uint32_t(bunny.triangleCount());
     std::vector<uint32_t> group_of(n), listed;
@@ -205,7 +206,8 @@ TEST_CASE("bvh: a tree built from sorted keys answers as the SAH tree does, what
         return (x | (x << 2)) & 0x9249249;
     };
     std::mt19937 rng(5);
-    for (const char* keying : {"morton", "random", "equal"})
+    size_t morton_nodes = 0;
+    for (const char* keying : {"morton", "random", "equal", "unsorted"})
     {
         CAPTURE(keying);
         std::vector<std::pair<uint32_t, uint32_t>> keyed;
@@ -218,10 +220,13 @@ TEST_CASE("bvh: a tree built from sorted keys answers as the SAH tree does, what
             const glm::vec3 u = glm::clamp((c + 1.0f) / 2.0f, glm::vec3(0.0f), glm::vec3(1.0f)) * 1023.0f;
             const uint32_t morton =
                 spread(uint32_t(u.x)) | (spread(uint32_t(u.y)) << 1) | (spread(uint32_t(u.z)) << 2);
-            const uint32_t key = keying[0] == 'm' ? morton : keying[0] == 'r' ? uint32_t(rng()) : 42u;
+            const uint32_t key = keying[0] == 'm' || keying[0] == 'u' ? morton
+                                 : keying[0] == 'r'                   ? uint32_t(rng())
+                                                                      : 42u;
             keyed.push_back({key, t});
         }
-        std::sort(keyed.begin(), keyed.end());
+        if (keying[0] != 'u') // else given in triangle order: the tree must sort them itself
+            std::sort(keyed.begin(), keyed.end());
         std::vector<uint32_t> order, keys;
         for (const auto& k : keyed)
         {
@@ -229,6 +234,11 @@ TEST_CASE("bvh: a tree built from sorted keys answers as the SAH tree does, what
             order.push_back(k.second);
         }
         const TriangleBvh linear(bunny, order, keys, group_of);
+        // Sorted inside, the unsorted codes make the very tree the sorted ones do.
+        if (keying[0] == 'm')
+            morton_nodes = linear.nodeCount();
+        if (keying[0] == 'u')
+            CHECK(linear.nodeCount() == morton_nodes);
         std::uniform_real_distribution<float> u(-1.5f, 1.5f);
         for (int i = 0; i < 100; ++i)
         {
