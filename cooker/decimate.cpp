@@ -473,12 +473,7 @@ public:
             const float first = keys[keys.size() / 4];
             if (double(first) < max_error)
             {
-                // The halves merge their covers as they go: the input's Morton order first.
-                if (!dag_.merging())
-                {
-                    indexOrder();
-                    dag_.startMerging(&input_index_.position, &input_index_.leaf_bounds);
-                }
+                startMerges(); // the halves merge their covers as they go
                 queue_.flatten();
                 removeRegionally(first > 0.0f ? first : FLT_MIN, regional_end);
                 queue_.unflatten();
@@ -568,8 +563,8 @@ public:
     void startWorker()
     {
         dag_.reset(leaf_count_, positions_.size(), positions_.size() * kMaxRing);
-        if (!input_index_.order.empty())
-            dag_.startMerging(&input_index_.position, &input_index_.leaf_bounds);
+        if (!input_index_.order.empty()) // worked out during set-up
+            startMerges();
         reserveHugePages(node_faces_, positions_.size());
         node_faces_.assign(positions_.size(), 0);
         reserveHugePages(node_shared_, positions_.size());
@@ -1408,50 +1403,28 @@ private:
         jobs.done.store(0, std::memory_order_relaxed);
         const uint32_t job = ++jobs.posted;
         jobs.state.store((uint64_t(job) << 32) | (uint64_t(count) << 16), std::memory_order_release);
-        int index;
-        while (claim(jobs, job, index))
-        {
-            measureOne(jobs, index, scratch);
-            jobs.done.fetch_add(1, std::memory_order_release);
-        }
-        auto finished = [&]
-        {
-            return jobs.done.load(std::memory_order_acquire) == count;
-        };
-        if (part.index == 0)
-            waitForWorker(finished);
-        else
-            waitForMain(finished);
+        takeItems(jobs, job, scratch);
+        waitOn(part.index, [&] { return jobs.done.load(std::memory_order_acquire) == count; });
     }
 
-    // Waits until done() holds; rethrows here what ended the measuring thread, if anything did
-    // (it may have died holding a claimed item, so done() would never hold).
-    template <typename Done> void waitForWorker(const Done& done)
+    // Waits on thread `self` (0 the main thread, 1 the worker) until done() holds. The main thread
+    // rethrows what ended the worker, if anything did (it may have died holding a claimed item or a
+    // merge turn, so done() would never hold); the worker leaves (Stopped) if the main thread
+    // stopped it, having left by an exception perhaps without finishing items of the worker's
+    // jobs it took during the halves' turns.
+    struct Stopped
+    {
+    };
+    template <typename Done> void waitOn(unsigned self, const Done& done)
     {
         for (int spins = 0; !done(); ++spins)
         {
-            if (worker_failed_.load(std::memory_order_acquire))
+            if (self == 0 && worker_failed_.load(std::memory_order_acquire))
             {
                 worker_.join();
                 std::rethrow_exception(worker_error_);
             }
-            if (spins < 4096)
-                spinPause();
-            else
-                std::this_thread::yield();
-        }
-    }
-
-    // The worker's wait for items of its jobs the main thread took (during the halves' turns):
-    // the main thread may leave by an exception without finishing them, and then stops this one.
-    struct Stopped
-    {
-    };
-    template <typename Done> void waitForMain(const Done& done)
-    {
-        for (int spins = 0; !done(); ++spins)
-        {
-            if (stop_worker_.load(std::memory_order_relaxed))
+            if (self == 1 && stop_worker_.load(std::memory_order_relaxed))
                 throw Stopped();
             if (spins < 4096)
                 spinPause();
@@ -1459,6 +1432,7 @@ private:
                 std::this_thread::yield();
         }
     }
+    template <typename Done> void waitForWorker(const Done& done) { waitOn(0, done); }
 
     static void spinPause()
     {
@@ -1472,6 +1446,20 @@ private:
     {
         Plan& plan = *jobs.slots[i];
         plan.prepared = plan.prepare(*this, VertexId{jobs.batch[i]}, plan.why_not, scratch);
+    }
+
+    // Makes the plans of job `job` that no thread has taken yet; returns whether it made any.
+    bool takeItems(Jobs& jobs, uint32_t job, PlanScratch& scratch)
+    {
+        int index;
+        bool any = false;
+        while (claim(jobs, job, index))
+        {
+            measureOne(jobs, index, scratch);
+            jobs.done.fetch_add(1, std::memory_order_release);
+            any = true;
+        }
+        return any;
     }
 
     // Takes the next item of job `job`: the state packs (job, count, next) so that a claim made
@@ -1495,14 +1483,8 @@ private:
     {
         Jobs& jobs = jobs_[p];
         const uint32_t job = uint32_t(jobs.state.load(std::memory_order_acquire) >> 32);
-        int index;
-        if (job != seen && claim(jobs, job, index))
+        if (job != seen && takeItems(jobs, job, scratch))
         {
-            do
-            {
-                measureOne(jobs, index, scratch);
-                jobs.done.fetch_add(1, std::memory_order_release);
-            } while (claim(jobs, job, index));
             seen = job;
             return true;
         }
@@ -1522,23 +1504,20 @@ private:
         return work;
     }
 
-    // Merges what queue q's writer (this thread, done writing) has left, turn by turn with a
-    // thread that may be helping.
+    // Merges what queue q's writer (done writing) has left, turn by turn with a thread that may
+    // be helping. With two threads the writer of queue q is thread q.
     void drain(unsigned q)
     {
-        auto drained = [&]
-        {
-            while (mergeTurn(q))
-            {
-            }
-            return dag_.done(q);
-        };
-        // Queue q's writer is thread q: the main thread stops if the worker failed (perhaps
-        // holding the turn), the worker if the main thread left.
-        if (q == 0)
-            waitForWorker(drained);
-        else
-            waitForMain(drained);
+        if (!two_threads_)
+            return dag_.mergeAll(q);
+        waitOn(q,
+               [&]
+               {
+                   while (mergeTurn(q))
+                   {
+                   }
+                   return dag_.done(q);
+               });
     }
 
     // Removes measured vertex v with its plan (made again if the cache let it go), unless the
@@ -1697,10 +1676,7 @@ private:
     void sweepHalves(float threshold, const size_t* budget)
     {
         // The second half may read covers made by the sweeps along the cut: merged first.
-        if (two_threads_)
-            drain(0);
-        else
-            dag_.mergeAll(0);
+        drain(0);
         if (pointsOverfull(0))
             compactPoints();
         settleFaces(); // from here each part's `faces` counts its own removals
@@ -1750,10 +1726,7 @@ private:
             sweep(part, 0, half_);
         else
             sweep(part, half_, n);
-        if (two_threads_)
-            drain(part.index);
-        else
-            dag_.mergeAll(part.index);
+        drain(part.index);
     }
 
     // Sweeps the blocks of [begin, end) until none has a candidate; false once the part may
@@ -2146,7 +2119,16 @@ private:
         std::vector<uint32_t> component;       // per input triangle: its connected component
         std::unique_ptr<TriangleBvh> bvh;      // a tree per component (the BVH's groups)
     };
-    void indexOrder();  // order, position, leaf_bounds: what the merges need
+    void indexOrder(); // order, position, leaf_bounds: what the merges need
+    // Lets the cover merges begin, with the input's Morton order (worked out here if not yet).
+    void startMerges()
+    {
+        if (dag_.merging())
+            return;
+        if (input_index_.order.empty())
+            indexOrder();
+        dag_.startMerging(&input_index_.position, &input_index_.leaf_bounds);
+    }
     void indexSearch(); // component, bvh: what the closure needs
     void buildCoverSets(const std::vector<uint32_t>& alive, BaseMesh& base);
     InputIndex input_index_;
@@ -2503,11 +2485,7 @@ void Decimator::buildCoverSets(const std::vector<uint32_t>& alive, BaseMesh& bas
     }
     else
     {
-        if (!dag_.merging())
-        {
-            indexOrder();
-            dag_.startMerging(&input_index_.position, &input_index_.leaf_bounds);
-        }
+        startMerges();
         indexSearch();
         dag_.mergeAll(0);
         dag_.mergeAll(1);
