@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 #include <tuple>
 
 namespace wavelod
@@ -153,6 +154,8 @@ TriangleBvh::TriangleBvh(const Mesh& mesh, std::vector<uint32_t> triangles,
 TriangleBvh::TriangleBvh(TriangleView mesh, std::vector<uint32_t> triangles, std::vector<uint32_t> keys,
                          const std::vector<uint32_t>& group_of)
 {
+    if (keys.size() != triangles.size())
+        throw std::invalid_argument("TriangleBvh: one key per listed triangle");
     // Counting sort by group, keeping the key order within a group.
     std::vector<uint32_t> begin = groupStarts(triangles, group_of);
     std::vector<uint32_t> sorted, sorted_keys;

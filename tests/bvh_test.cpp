@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <stdexcept>
 
 using namespace wavelod;
 
@@ -255,6 +256,8 @@ TEST_CASE("bvh: a tree built from sorted keys answers as the SAH tree does, what
                   sah.raycast(p, d, 0.0f, INFINITY, nullptr, nullptr, g).t);
         }
     }
+    // Keys that do not match the list are refused, not read past.
+    CHECK_THROWS_AS(TriangleBvh(bunny, listed, std::vector<uint32_t>(3), group_of), std::invalid_argument);
     // Nothing listed: an empty tree that finds nothing.
     const TriangleBvh none(bunny, {}, {}, group_of);
     CHECK(none.empty());
