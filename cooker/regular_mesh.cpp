@@ -68,6 +68,41 @@ int32_t quantizeCoefficient(float value, float step)
     return int32_t(std::clamp(q, -double(detail::kMaxCoefficient), double(detail::kMaxCoefficient)));
 }
 
+// The sampled distance of a level's surface to the initial mesh (see RegularMeshReport::level_rms):
+// the area-weighted RMS distance of the centroids of evenly spread faces, each searched in its base
+// triangle's component. Per-face values are summed in face order, so the figure does not depend on
+// the thread count.
+double sampledRms(const std::vector<glm::vec3>& positions, const uint32_t* faces, size_t face_count,
+                  int owner_shift, const std::vector<uint32_t>& base_component, const TriangleBvh& bvh)
+{
+    constexpr size_t kSamples = 16384;
+    const size_t stride = std::max<size_t>(1, face_count / kSamples);
+    const size_t samples = (face_count + stride - 1) / stride;
+    std::vector<double> weighted(samples), area(samples);
+    runParts(threadCount(0, samples, 1024),
+             [&](size_t part, size_t parts)
+             {
+                 for (size_t i = part; i < samples; i += parts)
+                 {
+                     const size_t f = i * stride;
+                     const glm::vec3 a = positions[faces[f * 3]], b = positions[faces[f * 3 + 1]],
+                                     c = positions[faces[f * 3 + 2]];
+                     const glm::vec3 centroid = (a + b + c) / 3.0f;
+                     const uint32_t group = base_component[f >> owner_shift];
+                     const TriangleBvh::Closest near =
+                         bvh.closestPoint(centroid, INFINITY, nullptr, nullptr, group);
+                     const double d =
+                         near.triangle == UINT32_MAX ? 0.0 : double(glm::length(near.point - centroid));
+                     area[i] = 0.5 * double(glm::length(glm::cross(b - a, c - a)));
+                     weighted[i] = area[i] * d * d;
+                 }
+             });
+    double sum = 0.0, total = 0.0;
+    for (size_t i = 0; i < samples; ++i)
+        sum += weighted[i], total += area[i];
+    return total > 0.0 ? std::sqrt(sum / total) : 0.0;
+}
+
 } // namespace
 
 RegularMesh buildRegularMesh(const Mesh& initial, const BaseMesh& base, const RegularMeshOptions& options,
@@ -165,6 +200,10 @@ RegularMesh buildRegularMesh(const Mesh& initial, const BaseMesh& base, const Re
     }
 
     RegularMeshReport report;
+    const double diagonal = double(scale) > 0.0 ? double(scale) : 1.0;
+    report.level_rms.push_back(sampledRms(regular.positions, regular.base_indices.data(),
+                                          base.mesh.triangleCount(), 0, base_component, bvh) /
+                               diagonal);
     for (int level = 0; level < levels; ++level)
     {
         const detail::Level& coarse = regular.topology[size_t(level)];
@@ -291,13 +330,13 @@ RegularMesh buildRegularMesh(const Mesh& initial, const BaseMesh& base, const Re
             }
         };
         runParts(threadCount(0, count, 1024), work);
+        double energy = 0.0;
         for (size_t i = 0; i < count; ++i)
         {
             const Coefficient& c = next.coefficients[i];
             next.scalar_count += c.kind == CoefficientKind::Normal;
-            report.coefficient_energy += c.kind == CoefficientKind::Normal
-                                             ? double(c.scalar) * c.scalar
-                                             : double(glm::dot(c.vector, c.vector));
+            energy += c.kind == CoefficientKind::Normal ? double(c.scalar) * c.scalar
+                                                        : double(glm::dot(c.vector, c.vector));
         }
         regular.positions.insert(regular.positions.end(), moved.begin(), moved.end());
 
@@ -307,6 +346,24 @@ RegularMesh buildRegularMesh(const Mesh& initial, const BaseMesh& base, const Re
         next.face_owner.resize(fine.triangleCount());
         for (size_t f = 0; f < next.face_owner.size(); ++f)
             next.face_owner[f] = uint32_t(f >> (2 * (level + 1)));
+        const double rms = sampledRms(regular.positions, fine.faces.data(), fine.triangleCount(),
+                                      2 * (level + 1), base_component, bvh) /
+                           diagonal;
+        if (options.levels <= 0 && level > 0 && rms > report.level_rms.back())
+        {
+            // A level farther from the input than the one before: the finer ones would be predicted
+            // from it. Automatic levels stop before it; the level before becomes the finest. Level 1
+            // always stays: an asset has at least one level (and the base level keeps its edges,
+            // which the base coder reads).
+            regular.positions.resize(regular.positions.size() - count);
+            regular.topology.pop_back();
+            regular.topology.back().edges = {};
+            report.dropped_level = size_t(level) + 1;
+            report.dropped_rms = rms;
+            break;
+        }
+        report.level_rms.push_back(rms);
+        report.coefficient_energy += energy;
         report.scalar_coefficients += next.scalar_count;
         report.vector_coefficients += count - next.scalar_count;
         regular.levels.push_back(std::move(next));

@@ -44,7 +44,9 @@ struct RegularMeshOptions
     // With the butterfly: crease and boundary edges take the four-point rule along their curve
     // (detail::predictVertex, the format's kFlagCurves) rather than their midpoint.
     bool curves = true;
-    int levels = 0; // 0: the first level whose triangle count reaches the initial mesh's
+    // 0: the first level whose triangle count reaches the initial mesh's, or the last one before a
+    // level that would move the surface away from the input (RegularMeshReport::dropped_level).
+    int levels = 0;
     size_t max_triangles = size_t(1) << 24; // a cap on the finest level (memory)
     // A hit farther from the prediction than this many times the edge's length is implausible;
     // the vertex then takes a vector coefficient to the closest covered point.
@@ -101,6 +103,17 @@ struct RegularMeshReport
     size_t vertices = 0, triangles = 0; // of the finest level
     size_t scalar_coefficients = 0, vector_coefficients = 0;
     double coefficient_energy = 0.0; // sum of squared displacement lengths over all levels
+    // Per level 0..L, the sampled distance of its surface to the initial mesh (RMS over the
+    // diagonal, area-weighted at the centroids of up to 16,384 of its triangles): a check that
+    // each level follows the input more closely than the one before. On a base too coarse for the
+    // cover-set search, new vertices can land apart from each other and their triangles cut
+    // through space (fandisk at 64 base triangles: level 4 was farther from the input than level 3).
+    std::vector<double> level_rms;
+    // With automatic levels, the level that was built, found farther from the input than the one
+    // before, and left out (0: none; level 1 is always kept); level_rms then holds the kept levels
+    // and dropped_rms its RMS.
+    size_t dropped_level = 0;
+    double dropped_rms = 0.0;
     double seconds = 0.0;
 
     double scalarFraction() const

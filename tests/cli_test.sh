@@ -134,6 +134,14 @@ contains "cook json levels" "$tmp/out" '"levels":4'
 contains "cook json per level" "$tmp/out" '"per_level":[{"level":0'
 contains "cook json seconds" "$tmp/out" '"seconds":{"base_mesh":'
 contains "cook json manifold" "$tmp/out" '"never_selected":0'
+contains "cook json level check" "$tmp/out" '"dropped_level":0}'
+# A base too coarse for the remesh: the level that moves away from the input is left out, said
+check "cook coarse base" 0 "$wavelod" cook "$fandisk" -o "$tmp/fandisk64.wlod" --base-triangles 64 --json
+contains "cook coarse base levels" "$tmp/out" '"levels":3'
+contains "cook coarse base json" "$tmp/out" '"dropped_level":4}'
+contains "cook coarse base note" "$tmp/err" "note: level 4 left out: it was farther from the input than level 3"
+check "cook coarse base asked" 0 "$wavelod" cook "$fandisk" -o "$tmp/fandisk64.wlod" --base-triangles 64 --levels 4
+contains "cook coarse base warning" "$tmp/err" "warning: level 4 is farther from the input than level 3"
 check "cook text" 0 "$wavelod" cook "$fandisk" -o "$tmp/fandisk2.wlod"
 contains "cook summary" "$tmp/out" "bits per input vertex"
 # A non-manifold edge: what the runtime never selects is counted and said

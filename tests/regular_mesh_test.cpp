@@ -97,6 +97,52 @@ TEST_CASE("regular mesh: fandisk keeps its creases at every level")
     }
 }
 
+TEST_CASE("regular mesh: automatic levels stop before a level that moves away from the input")
+{
+    const Mesh fandisk = readMesh(test::fandiskPath());
+    // At 1% every level comes closer, and the check says so.
+    {
+        RegularMeshReport report;
+        buildRegularMesh(fandisk, baseAtOnePercent(fandisk), {}, &report);
+        CHECK(report.dropped_level == 0);
+        REQUIRE(report.level_rms.size() == report.levels + 1);
+        for (size_t level = 1; level <= report.levels; ++level)
+            CHECK(report.level_rms[level] < report.level_rms[level - 1]);
+    }
+    // At 64 base triangles the cover-set search lets level 4's new vertices land apart, and its
+    // triangles cut through space: asked for, it is farther from the input than level 3 (measured
+    // here the way every distance in the project is); left to itself, the remesh stops at 3.
+    DecimateOptions options;
+    options.target_triangles = 64;
+    const BaseMesh base = decimate(fandisk, options);
+    REQUIRE(base.mesh.triangleCount() == 64);
+    RegularMeshOptions four;
+    four.levels = 4;
+    RegularMeshReport asked, automatic;
+    const RegularMesh all = buildRegularMesh(fandisk, base, four, &asked);
+    const RegularMesh kept = buildRegularMesh(fandisk, base, {}, &automatic);
+    REQUIRE(asked.levels == 4);
+    CHECK(asked.dropped_level == 0);
+    CHECK(asked.level_rms[4] > asked.level_rms[3]);
+    const double level3 = compareMeshes(fandisk, all.mesh(3), {200000}).rms;
+    const double level4 = compareMeshes(fandisk, all.mesh(4), {200000}).rms;
+    MESSAGE("fandisk at 64 base triangles: RMS " << level3 << " at level 3, " << level4 << " at level 4");
+    CHECK(level4 > level3);
+
+    REQUIRE(automatic.levels == 3);
+    CHECK(automatic.dropped_level == 4);
+    CHECK(automatic.dropped_rms == asked.level_rms[4]);
+    CHECK(automatic.level_rms == std::vector<double>(asked.level_rms.begin(), asked.level_rms.end() - 1));
+    // The automatic mesh is the asked one without its last level, bit for bit, and closes up as a
+    // finest level (no edges left to split).
+    CHECK(kept.positions ==
+          std::vector<glm::vec3>(all.positions.begin(), all.positions.begin() + long(all.vertexCount(3))));
+    CHECK(kept.mesh(3).indices == all.mesh(3).indices);
+    REQUIRE(kept.topology.size() == 4);
+    CHECK(kept.topology.back().edges.empty());
+    CHECK(automatic.triangles == 64 * 64);
+}
+
 TEST_CASE("regular mesh: refuses a base mesh without its cover sets")
 {
     const Mesh cube = test::cube();

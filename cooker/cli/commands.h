@@ -6,6 +6,12 @@
 #include <string>
 #include <vector>
 
+namespace wavelod
+{
+class JsonWriter;
+struct RegularMeshReport;
+} // namespace wavelod
+
 namespace wavelod::cli
 {
 
@@ -42,6 +48,14 @@ std::string formatNumber(double x);
 // Says on stderr when fewer levels than `asked` were made (the cap on the finest level's
 // triangles cut them); 0 asked for means automatic.
 void noteLevelsCut(size_t made, int asked, size_t max_triangles);
+
+// Says on stderr when the regular mesh's check found a level farther from the input than the one
+// before (RegularMeshReport::level_rms): with automatic levels that level was left out, with
+// --levels it was kept as asked.
+void noteLevelsAwayFromInput(const RegularMeshReport& report);
+
+// The check's figures as a JSON field: {"level_rms": [...], "dropped_level": N}.
+void levelCheckJson(JsonWriter& j, const RegularMeshReport& report);
 
 // A one-line progress display on stderr ("base: 42%"), shown only when stderr is a terminal.
 class Progress

@@ -201,6 +201,7 @@ int runCook(const std::vector<std::string>& argv)
     }
     writeFileAtomic(out, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
     noteLevelsCut(report.levels, options.regular.levels, options.regular.max_triangles);
+    noteLevelsAwayFromInput(report.regular);
 
     // The summary comes from the asset as written, read back by the runtime.
     const AssetPointer asset = loadAssetFile(out);
@@ -211,6 +212,7 @@ int runCook(const std::vector<std::string>& argv)
     j.field("prediction", used);
     if (options.smallest_prediction)
         j.field("other_prediction_bytes", report.other_prediction_bytes);
+    levelCheckJson(j, report.regular);
     j.key("seconds").beginObject().field("base_mesh", report.seconds_base);
     j.field("regular_mesh", report.seconds_regular).field("encode", report.seconds_encode);
     j.field("total", report.seconds_total).endObject();

@@ -2,6 +2,8 @@
 #include "../error.h"
 #include "../heap.h"
 #include "../io/mesh_io.h"
+#include "../json.h"
+#include "../regular_mesh.h"
 #include "args.h"
 #include "commands.h"
 
@@ -85,7 +87,8 @@ const Command kCommands[] = {
      "\n"
      "Decimates IN to its base mesh (1% by default), splits it 1->4 L times (default, or 0: until\n"
      "the triangle count reaches the input's; fewer where the finest level would pass 2^24\n"
-     "triangles), moving each new vertex along its edge's mean normal onto\n"
+     "triangles, or where a level would lie farther from the input than the one before it, with a\n"
+     "note), moving each new vertex along its edge's mean normal onto\n"
      "the input through the cover sets, and writes the finest regular mesh. Prints per level the\n"
      "triangles and the share of scalar coefficients; --measure adds the distance to the input.\n"
      "New vertices are predicted by the butterfly stencil (default) or the edge midpoint.\n",
@@ -97,7 +100,9 @@ const Command kCommands[] = {
      "\n"
      "Decimates IN to its base mesh (1% of its triangles by default), builds the regular mesh of L\n"
      "levels (default, or 0: until the triangle count reaches the input's; fewer where the finest\n"
-     "level would pass 2^24 triangles, with a note) with coefficients quantized\n"
+     "level would pass 2^24 triangles or a level would lie farther from the input than the one\n"
+     "before it, with a note; with --levels such a level is kept, with a warning) with\n"
+     "coefficients quantized\n"
      "in a closed loop with the runtime's reconstruction, and writes the asset: base mesh first,\n"
      "then levels coarse to fine, so every level prefix is a valid coarser asset. P is the\n"
      "quantization step relative to the bounding-box diagonal (default 2^-12 = 0.000244).\n"
@@ -146,6 +151,33 @@ void noteLevelsCut(size_t made, int asked, size_t max_triangles)
     if (asked > 0 && made < size_t(asked))
         std::fprintf(stderr, "note: %zu levels made of the %d asked for: the next would pass %zu triangles\n",
                      made, asked, max_triangles);
+}
+
+void noteLevelsAwayFromInput(const RegularMeshReport& report)
+{
+    const char* advice = "a larger base (--base-ratio, --base-triangles) lets the remesh follow the input";
+    if (report.dropped_level > 0)
+        std::fprintf(
+            stderr,
+            "note: level %zu left out: it was farther from the input than level %zu (sampled RMS %.3g "
+            "against %.3g of the diagonal); %s\n",
+            report.dropped_level, report.dropped_level - 1, report.dropped_rms, report.level_rms.back(),
+            advice);
+    for (size_t level = 1; level < report.level_rms.size(); ++level)
+        if (report.level_rms[level] > report.level_rms[level - 1])
+            std::fprintf(
+                stderr,
+                "warning: level %zu is farther from the input than level %zu (sampled RMS %.3g against "
+                "%.3g of the diagonal); %s\n",
+                level, level - 1, report.level_rms[level], report.level_rms[level - 1], advice);
+}
+
+void levelCheckJson(JsonWriter& j, const RegularMeshReport& report)
+{
+    j.key("level_check").beginObject().key("level_rms").beginArray();
+    for (double rms : report.level_rms)
+        j.value(rms);
+    j.endArray().field("dropped_level", report.dropped_level).endObject();
 }
 
 Progress::Progress(const char* stage) : stage_(stage), terminal_(isatty(2) != 0) {}

@@ -51,6 +51,7 @@ int runRemesh(const std::vector<std::string>& argv)
         withContext(in, [&] { return buildRegularMesh(mesh, base, options, &report); });
     writeMesh(out, regular.mesh(report.levels));
     noteLevelsCut(report.levels, options.levels, options.max_triangles);
+    noteLevelsAwayFromInput(report);
 
     // Per level: triangles, scalar coefficients and, with --measure, the distance to the input of
     // the level as drawn (interpolating: coarse vertices on the surface) and of the lifted
@@ -64,6 +65,7 @@ int runRemesh(const std::vector<std::string>& argv)
         .field("scalar_fraction", report.scalarFraction())
         .field("seconds", report.seconds);
     j.field("prediction", prediction).field("coefficient_energy", report.coefficient_energy);
+    levelCheckJson(j, report);
     j.key("per_level").beginArray();
     if (!args.flag("json"))
     {
