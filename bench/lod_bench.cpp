@@ -10,7 +10,8 @@
 //   tolerance, beside the view-dependent mesh's.
 //
 //   build/bin/lod_bench [google benchmark flags]
-//   WAVELOD_BENCH_BASE_RATIO=0.001 build/bin/lod_bench   (the base at 0.1 % instead of the default 1 %)
+//   WAVELOD_BENCH_BASE_RATIO=0.001 build/bin/lod_bench   (the base at 0.1 % instead of the default: 1 %, at
+//   most 2,000)
 #include "bench_meshes.h"
 #include "bench_report.h"
 #include "cook.h"
@@ -58,7 +59,7 @@ Scene& scene()
         x.input = bench::subdividedBunny();
         CookOptions options;
         if (const char* ratio = std::getenv("WAVELOD_BENCH_BASE_RATIO")) // to try other bases
-            options.decimate.target_ratio = std::atof(ratio);
+            options.decimate.target_ratio = std::atof(ratio), options.max_base_triangles = 0;
         x.bytes = cookAsset(x.input, options);
         if (loadAsset(x.bytes.data(), x.bytes.size(), 0, &x.asset, nullptr) != Status::ok)
             std::abort();

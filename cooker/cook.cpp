@@ -140,6 +140,17 @@ BaseMesh orderForCoding(const BaseMesh& base)
     return out;
 }
 
+DecimateOptions cappedBaseTarget(DecimateOptions options, size_t input_triangles, size_t max_base_triangles)
+{
+    if (max_base_triangles > 0 && options.target_ratio > 0.0 &&
+        options.target_ratio * double(input_triangles) > double(max_base_triangles))
+    {
+        options.target_ratio = 0.0;
+        options.target_triangles = std::max(options.target_triangles, max_base_triangles);
+    }
+    return options;
+}
+
 std::vector<uint8_t> cookAsset(const Mesh& input, const CookOptions& options, CookReport* report_out,
                                RegularMesh* regular_out)
 {
@@ -156,7 +167,8 @@ std::vector<uint8_t> cookAsset(const Mesh& input, const CookOptions& options, Co
     report.input_triangles = input.triangleCount();
 
     // Base mesh, in coding order, its positions on the grid the runtime decodes.
-    DecimateOptions decimate_options = options.decimate;
+    DecimateOptions decimate_options =
+        cappedBaseTarget(options.decimate, input.triangleCount(), options.max_base_triangles);
     decimate_options.progress = [&](double f)
     {
         progress("base mesh", f);

@@ -625,6 +625,34 @@ TEST_CASE("asset: a flat plane, whose coefficients are all zero, packs densely a
     CHECK(levelTriangleCount(asset.get(), 8) == 131072);
 }
 
+TEST_CASE("asset: the default base is 1% of the input, at most 2,000 triangles; a ratio asked for is kept")
+{
+    // The rule itself.
+    DecimateOptions ratio;
+    ratio.target_ratio = 0.01;
+    CHECK(cappedBaseTarget(ratio, 100000, 2000).target_ratio == 0.01); // 1,000: under the cap
+    const DecimateOptions capped = cappedBaseTarget(ratio, 1000000, 2000);
+    CHECK(capped.target_ratio == 0.0);
+    CHECK(capped.target_triangles == 2000);
+    CHECK(cappedBaseTarget(ratio, 1000000, 0).target_ratio == 0.01); // no cap
+    DecimateOptions count;
+    count.target_triangles = 5000;
+    CHECK(cappedBaseTarget(count, 1000000, 2000).target_triangles == 5000); // a count is the user's
+
+    // Through the cook: a plane of 204,800 triangles, whose 1% would be 2,048.
+    const Mesh plane = test::gridPlane(320);
+    REQUIRE(plane.triangleCount() == 204800);
+    CookOptions options;
+    options.regular.levels = 1;
+    CookReport report;
+    cookAsset(plane, options, &report);
+    CHECK(report.base_triangles <= 2000);
+    CHECK(report.base_triangles >= 1990);
+    options.max_base_triangles = 0;
+    cookAsset(plane, options, &report);
+    CHECK(report.base_triangles >= 2040);
+}
+
 TEST_CASE("asset: repeated triangles cook as the mesh without the repeats")
 {
     // Each triangle of a sphere 30 times over. The repeats are dropped before decimation; the

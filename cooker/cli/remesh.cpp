@@ -1,3 +1,4 @@
+#include "../cook.h"
 #include "../decimate.h"
 #include "../distance.h"
 #include "../error.h"
@@ -44,6 +45,10 @@ int runRemesh(const std::vector<std::string>& argv)
         {
             progress(f);
         };
+        // The cook's default base (1%, at most kMaxDefaultBaseTriangles), unless a ratio is given.
+        if (!args.has("base-ratio"))
+            decimate_options =
+                cappedBaseTarget(decimate_options, mesh.triangleCount(), kMaxDefaultBaseTriangles);
         base = withContext(in, [&] { return decimate(mesh, decimate_options, &decimate_report); });
     }
     RegularMeshReport report;
