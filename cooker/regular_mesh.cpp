@@ -186,7 +186,9 @@ RegularMesh buildRegularMesh(const Mesh& initial, const BaseMesh& base, const Re
     const float scale = float(computeBounds(initial).diagonal());
 
     // The connectivity is the runtime's (subdivision.h): the same edge order, the same crease flags.
-    regular.topology.resize(size_t(levels) + 1);
+    // One entry per level built (the loop adds each; capacity for all, so `coarse` stays valid).
+    regular.topology.reserve(size_t(levels) + 1);
+    regular.topology.emplace_back();
     detail::Level& base_level = regular.topology[0];
     base_level.faces.assign(base.mesh.indices.begin(), base.mesh.indices.end());
     if (!detail::buildBaseLevel(base_level, uint32_t(base.mesh.positions.size())))
@@ -340,7 +342,7 @@ RegularMesh buildRegularMesh(const Mesh& initial, const BaseMesh& base, const Re
         }
         regular.positions.insert(regular.positions.end(), moved.begin(), moved.end());
 
-        detail::Level& fine = regular.topology[size_t(level) + 1];
+        detail::Level& fine = regular.topology.emplace_back();
         detail::subdivideLevel(coarse, fine, level + 1 < levels);
         next.indices.assign(fine.faces.begin(), fine.faces.end());
         next.face_owner.resize(fine.triangleCount());
@@ -349,7 +351,8 @@ RegularMesh buildRegularMesh(const Mesh& initial, const BaseMesh& base, const Re
         const double rms = sampledRms(regular.positions, fine.faces.data(), fine.triangleCount(),
                                       2 * (level + 1), base_component, bvh) /
                            diagonal;
-        if (options.levels <= 0 && level > 0 && rms > report.level_rms.back())
+        // Farther by more than rounding: a flat plane's levels differ by 1e-8 of the diagonal.
+        if (options.levels <= 0 && level > 0 && rms > report.level_rms.back() * 1.01 + 1e-6)
         {
             // A level farther from the input than the one before: the finer ones would be predicted
             // from it. Automatic levels stop before it; the level before becomes the finest. Level 1

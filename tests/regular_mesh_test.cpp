@@ -109,6 +109,16 @@ TEST_CASE("regular mesh: automatic levels stop before a level that moves away fr
         for (size_t level = 1; level <= report.levels; ++level)
             CHECK(report.level_rms[level] < report.level_rms[level - 1]);
     }
+    // A flat plane's levels all lie on it; rounding (1e-8 of the diagonal) is not moving away.
+    {
+        const Mesh plane = test::gridPlane(64);
+        RegularMeshReport report;
+        DecimateOptions options;
+        options.target_ratio = 0.01;
+        buildRegularMesh(plane, decimate(plane, options), {}, &report);
+        CHECK(report.levels == 4); // 82 * 4^4 >= 8,192
+        CHECK(report.dropped_level == 0);
+    }
     // At 64 base triangles the cover-set search lets level 4's new vertices land apart, and its
     // triangles cut through space: asked for, it is farther from the input than level 3 (measured
     // here the way every distance in the project is); left to itself, the remesh stops at 3.

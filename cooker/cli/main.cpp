@@ -166,7 +166,7 @@ void noteLevelsAwayFromInput(const RegularMeshReport& report)
             report.dropped_level, report.dropped_level - 1, report.dropped_rms, report.level_rms.back(),
             advice);
     for (size_t level = 1; level < report.level_rms.size(); ++level)
-        if (report.level_rms[level] > report.level_rms[level - 1])
+        if (report.level_rms[level] > report.level_rms[level - 1] * 1.01 + 1e-6) // as the remesh's rule
             std::fprintf(
                 stderr,
                 "warning: level %zu is farther from the input than level %zu (sampled RMS %.3g against "
