@@ -59,7 +59,10 @@ Scene& scene()
         x.input = bench::subdividedBunny();
         CookOptions options;
         if (const char* ratio = std::getenv("WAVELOD_BENCH_BASE_RATIO")) // to try other bases
-            options.decimate.target_ratio = std::atof(ratio), options.max_base_triangles = 0;
+        {
+            options.decimate.target_ratio = std::atof(ratio);
+            options.decimate.max_ratio_triangles = 0;
+        }
         x.bytes = cookAsset(x.input, options);
         if (loadAsset(x.bytes.data(), x.bytes.size(), 0, &x.asset, nullptr) != Status::ok)
             std::abort();

@@ -140,17 +140,6 @@ BaseMesh orderForCoding(const BaseMesh& base)
     return out;
 }
 
-DecimateOptions cappedBaseTarget(DecimateOptions options, size_t input_triangles, size_t max_base_triangles)
-{
-    if (max_base_triangles > 0 && options.target_ratio > 0.0 &&
-        options.target_ratio * double(input_triangles) > double(max_base_triangles))
-    {
-        options.target_ratio = 0.0;
-        options.target_triangles = std::max(options.target_triangles, max_base_triangles);
-    }
-    return options;
-}
-
 std::vector<uint8_t> cookAsset(const Mesh& input, const CookOptions& options, CookReport* report_out,
                                RegularMesh* regular_out)
 {
@@ -167,8 +156,7 @@ std::vector<uint8_t> cookAsset(const Mesh& input, const CookOptions& options, Co
     report.input_triangles = input.triangleCount();
 
     // Base mesh, in coding order, its positions on the grid the runtime decodes.
-    DecimateOptions decimate_options =
-        cappedBaseTarget(options.decimate, input.triangleCount(), options.max_base_triangles);
+    DecimateOptions decimate_options = options.decimate;
     decimate_options.progress = [&](double f)
     {
         progress("base mesh", f);
@@ -317,7 +305,9 @@ std::vector<uint8_t> cookAsset(const Mesh& input, const CookOptions& options, Co
             levelsWith(Prediction::Midpoint, other_report, other_regular, "regular mesh (midpoint)");
         report.other_prediction_bytes = other.size();
         other_report.other_prediction_bytes = out.size();
-        if (other.size() < out.size()) // ties keep the butterfly
+        // The smaller at the same levels (ties keep the butterfly); otherwise the deeper one.
+        const bool deeper = other_report.levels > report.levels;
+        if (deeper || (other_report.levels == report.levels && other.size() < out.size()))
         {
             out.swap(other);
             report = std::move(other_report);

@@ -20,31 +20,32 @@
 namespace wavelod
 {
 
-// The default base's cap. A bigger base only makes the asset larger and the far LOD dearer: the
-// 1.1M-triangle bunny cooked at 1% (11,146 base triangles) takes 117,974 bytes for 85.2 dB, at
-// 2,006 base triangles 95,397 bytes for 85.0 dB, its prefix of 78.7 dB 22,410 bytes (at 1%:
-// 22,433 bytes for 70.9 dB), and its far LOD 2,006 triangles instead of 11,146 (docs/benchmarks.md,
-// "Cooking a million triangles"). Inputs under 200,000 triangles are not affected at 1%.
+// The default base's cap (DecimateOptions::max_ratio_triangles). A bigger base only makes the
+// asset larger and the far LOD dearer: the 1.1M-triangle bunny cooked at 1% (11,146 base
+// triangles) takes 117,974 bytes for 85.2 dB, at 2,006 base triangles 95,397 bytes for 85.0 dB, its
+// prefix of 78.7 dB 22,410 bytes (at 1%: 22,433 bytes for 70.9 dB), and its far LOD 2,006
+// triangles instead of 11,146 (docs/benchmarks.md, "Cooking a million triangles"). Inputs with
+// under 200,000 triangles (once repeats and degenerate ones are dropped) are not affected at 1%.
 constexpr size_t kMaxDefaultBaseTriangles = 2000;
-
-// `options` with a ratio target that would pass `max_base_triangles` (0: no cap) for an input of
-// `input_triangles` turned into that many triangles; otherwise unchanged.
-DecimateOptions cappedBaseTarget(DecimateOptions options, size_t input_triangles, size_t max_base_triangles);
 
 struct CookOptions
 {
-    CookOptions() { decimate.target_ratio = 0.01; }
+    CookOptions()
+    {
+        decimate.target_ratio = 0.01;
+        decimate.max_ratio_triangles = kMaxDefaultBaseTriangles;
+    }
 
     DecimateOptions decimate; // base size (default 1% of the input's triangles) and feature angle
-    // With a ratio target, at most this many base triangles (0: no cap; see cappedBaseTarget).
-    size_t max_base_triangles = kMaxDefaultBaseTriangles;
     RegularMeshOptions regular;
     // Quantization step of base positions and coefficients, relative to the bounding-box diagonal.
     double precision = 1.0 / 4096.0;
     // Cook the levels with both predictions (butterfly and midpoint) and keep the smaller asset,
     // ignoring regular.prediction: the better one depends on the mesh (fandisk at a base of 2-3 %
     // of its triangles codes smaller with midpoints, the bunny always with the butterfly). The
-    // regular mesh and its coding, most of a cook after the base mesh, then run twice.
+    // regular mesh and its coding, most of a cook after the base mesh, then run twice. With
+    // automatic levels the two may stop at different levels (RegularMeshReport::dropped_level):
+    // then the one with more levels is kept, as it follows the input further.
     bool smallest_prediction = false;
     // Called with the stage name and the fraction of it done, for a progress display.
     std::function<void(const char* stage, double fraction)> progress;

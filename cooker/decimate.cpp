@@ -434,7 +434,12 @@ public:
         const double diagonal = diagonal_;
         size_t target = options_.target_triangles;
         if (options_.target_ratio > 0.0)
-            target = std::max(target, size_t(std::ceil(options_.target_ratio * double(alive_faces_))));
+        {
+            size_t by_ratio = size_t(std::ceil(options_.target_ratio * double(alive_faces_)));
+            if (options_.max_ratio_triangles > 0)
+                by_ratio = std::min(by_ratio, options_.max_ratio_triangles);
+            target = std::max(target, by_ratio);
+        }
         const double max_error = options_.max_error > 0.0 ? options_.max_error * diagonal : INFINITY;
         max_error_ = max_error;
         const size_t start_faces = alive_faces_;

@@ -41,7 +41,9 @@ struct DecimateOptions
     // Stop criteria; decimation stops at the first one met. 0 disables a criterion.
     size_t target_triangles = 0;
     double target_ratio = 0.0; // of the input's (cleaned) triangle count
-    double max_error = 0.0;    // error bound, relative to the input's bounding-box diagonal
+    // The ratio's count at most this (0: no cap); the cook's default base (CookOptions).
+    size_t max_ratio_triangles = 0;
+    double max_error = 0.0; // error bound, relative to the input's bounding-box diagonal
 
     // An edge whose dihedral angle exceeds this (degrees) is a feature edge and survives as a
     // chain of base edges.

@@ -19,6 +19,12 @@
 namespace wavelod
 {
 
+bool levelMovesAway(double rms, double previous)
+{
+    // Farther by more than rounding: a flat plane's levels differ by 1e-8 of the diagonal.
+    return rms > previous * 1.01 + 1e-6;
+}
+
 size_t RegularMesh::vertexCount(size_t level) const
 {
     size_t count = positions.size();
@@ -68,6 +74,9 @@ int32_t quantizeCoefficient(float value, float step)
     return int32_t(std::clamp(q, -double(detail::kMaxCoefficient), double(detail::kMaxCoefficient)));
 }
 
+// base_component of a base triangle with an empty cover set.
+constexpr uint32_t kUncovered = UINT32_MAX;
+
 // The sampled distance of a level's surface to the initial mesh (see RegularMeshReport::level_rms):
 // the area-weighted RMS distance of the centroids of evenly spread faces, each searched in its base
 // triangle's component. Per-face values are summed in face order, so the figure does not depend on
@@ -75,8 +84,11 @@ int32_t quantizeCoefficient(float value, float step)
 double sampledRms(const std::vector<glm::vec3>& positions, const uint32_t* faces, size_t face_count,
                   int owner_shift, const std::vector<uint32_t>& base_component, const TriangleBvh& bvh)
 {
+    // An odd stride: the children of face f are 4f..4f+3, and an even one would never land on a
+    // centre child (nor on child 1).
     constexpr size_t kSamples = 16384;
-    const size_t stride = std::max<size_t>(1, face_count / kSamples);
+    size_t stride = std::max<size_t>(1, (face_count + kSamples - 1) / kSamples);
+    stride += stride > 1 && stride % 2 == 0;
     const size_t samples = (face_count + stride - 1) / stride;
     std::vector<double> weighted(samples), area(samples);
     runParts(threadCount(0, samples, 1024),
@@ -89,6 +101,8 @@ double sampledRms(const std::vector<glm::vec3>& positions, const uint32_t* faces
                                      c = positions[faces[f * 3 + 2]];
                      const glm::vec3 centroid = (a + b + c) / 3.0f;
                      const uint32_t group = base_component[f >> owner_shift];
+                     if (group == kUncovered)
+                         continue; // no input triangle of its own to be measured against
                      const TriangleBvh::Closest near =
                          bvh.closestPoint(centroid, INFINITY, nullptr, nullptr, group);
                      const double d =
@@ -159,11 +173,16 @@ RegularMesh buildRegularMesh(const Mesh& initial, const BaseMesh& base, const Re
     // every copy (the cook took 72 s on 720,000 triangles, against 5.7 s on 100 copies).
     const std::vector<uint32_t> component = triangleComponents(initial);
     const TriangleBvh bvh(initial, base.covers.order, component);
-    std::vector<uint32_t> base_component(base.mesh.triangleCount(), 0);
+    // Per base triangle, the component of its cover set (searches of a triangle without one go to
+    // component 0, and the level check leaves it out).
+    std::vector<uint32_t> base_component(base.mesh.triangleCount(), kUncovered), sampled_component;
     for (size_t t = 0; t < base_component.size(); ++t)
         if (base.covers.range_offsets[t] < base.covers.range_offsets[t + 1])
             base_component[t] =
                 component[base.covers.order[base.covers.ranges[base.covers.range_offsets[t]].begin]];
+    sampled_component = base_component;
+    for (uint32_t& c : base_component)
+        c = c == kUncovered ? 0 : c;
     // The input's creases as degenerate triangles (a, b, b): a closest-point query on them is a
     // query on the crease segments. Grouped by component as well.
     Mesh crease_segments;
@@ -204,7 +223,7 @@ RegularMesh buildRegularMesh(const Mesh& initial, const BaseMesh& base, const Re
     RegularMeshReport report;
     const double diagonal = double(scale) > 0.0 ? double(scale) : 1.0;
     report.level_rms.push_back(sampledRms(regular.positions, regular.base_indices.data(),
-                                          base.mesh.triangleCount(), 0, base_component, bvh) /
+                                          base.mesh.triangleCount(), 0, sampled_component, bvh) /
                                diagonal);
     for (int level = 0; level < levels; ++level)
     {
@@ -349,10 +368,9 @@ RegularMesh buildRegularMesh(const Mesh& initial, const BaseMesh& base, const Re
         for (size_t f = 0; f < next.face_owner.size(); ++f)
             next.face_owner[f] = uint32_t(f >> (2 * (level + 1)));
         const double rms = sampledRms(regular.positions, fine.faces.data(), fine.triangleCount(),
-                                      2 * (level + 1), base_component, bvh) /
+                                      2 * (level + 1), sampled_component, bvh) /
                            diagonal;
-        // Farther by more than rounding: a flat plane's levels differ by 1e-8 of the diagonal.
-        if (options.levels <= 0 && level > 0 && rms > report.level_rms.back() * 1.01 + 1e-6)
+        if (options.levels <= 0 && level > 0 && levelMovesAway(rms, report.level_rms.back()))
         {
             // A level farther from the input than the one before: the finer ones would be predicted
             // from it. Automatic levels stop before it; the level before becomes the finest. Level 1
@@ -360,7 +378,9 @@ RegularMesh buildRegularMesh(const Mesh& initial, const BaseMesh& base, const Re
             // which the base coder reads).
             regular.positions.resize(regular.positions.size() - count);
             regular.topology.pop_back();
-            regular.topology.back().edges = {};
+            detail::Level& finest = regular.topology.back(); // as subdivideLevel leaves a finest level
+            detail::Vector<detail::Edge>().swap(finest.edges);
+            detail::Vector<uint32_t>().swap(finest.face_edges);
             report.dropped_level = size_t(level) + 1;
             report.dropped_rms = rms;
             break;

@@ -104,14 +104,15 @@ struct RegularMeshReport
     size_t scalar_coefficients = 0, vector_coefficients = 0;
     double coefficient_energy = 0.0; // sum of squared displacement lengths over all levels
     // Per level 0..L, the sampled distance of its surface to the initial mesh (RMS over the
-    // diagonal, area-weighted at the centroids of up to 16,384 of its triangles): a check that
+    // diagonal, area-weighted at the centroids of about 16,384 of its triangles, evenly spread;
+    // triangles of base triangles without a cover set left out): a check that
     // each level follows the input more closely than the one before. On a base too coarse for the
     // cover-set search, new vertices can land apart from each other and their triangles cut
     // through space (fandisk at 64 base triangles: level 4 was farther from the input than level 3).
     std::vector<double> level_rms;
     // With automatic levels, the level that was built, found farther from the input than the one
-    // before, and left out (0: none; level 1 is always kept); level_rms then holds the kept levels
-    // and dropped_rms its RMS.
+    // before (levelMovesAway), and left out (0: none; level 1 is always kept, farther or not);
+    // level_rms then holds the kept levels and dropped_rms its RMS.
     size_t dropped_level = 0;
     double dropped_rms = 0.0;
     double seconds = 0.0;
@@ -122,6 +123,10 @@ struct RegularMeshReport
         return n ? double(scalar_coefficients) / double(n) : 1.0;
     }
 };
+
+// The level check's rule: a level whose sampled RMS (RegularMeshReport::level_rms) is `rms` lies
+// farther from the input than the one before it, at `previous`, by more than rounding.
+bool levelMovesAway(double rms, double previous);
 
 // Builds the regular mesh of `base` (decimated from `initial`) and its coefficients.
 RegularMesh buildRegularMesh(const Mesh& initial, const BaseMesh& base, const RegularMeshOptions& options,

@@ -627,19 +627,7 @@ TEST_CASE("asset: a flat plane, whose coefficients are all zero, packs densely a
 
 TEST_CASE("asset: the default base is 1% of the input, at most 2,000 triangles; a ratio asked for is kept")
 {
-    // The rule itself.
-    DecimateOptions ratio;
-    ratio.target_ratio = 0.01;
-    CHECK(cappedBaseTarget(ratio, 100000, 2000).target_ratio == 0.01); // 1,000: under the cap
-    const DecimateOptions capped = cappedBaseTarget(ratio, 1000000, 2000);
-    CHECK(capped.target_ratio == 0.0);
-    CHECK(capped.target_triangles == 2000);
-    CHECK(cappedBaseTarget(ratio, 1000000, 0).target_ratio == 0.01); // no cap
-    DecimateOptions count;
-    count.target_triangles = 5000;
-    CHECK(cappedBaseTarget(count, 1000000, 2000).target_triangles == 5000); // a count is the user's
-
-    // Through the cook: a plane of 204,800 triangles, whose 1% would be 2,048.
+    // A plane of 204,800 triangles, whose 1% would be 2,048.
     const Mesh plane = test::gridPlane(320);
     REQUIRE(plane.triangleCount() == 204800);
     CookOptions options;
@@ -648,9 +636,29 @@ TEST_CASE("asset: the default base is 1% of the input, at most 2,000 triangles; 
     cookAsset(plane, options, &report);
     CHECK(report.base_triangles <= 2000);
     CHECK(report.base_triangles >= 1990);
-    options.max_base_triangles = 0;
+    options.decimate.max_ratio_triangles = 0;
     cookAsset(plane, options, &report);
     CHECK(report.base_triangles >= 2040);
+
+    // The cap is on the ratio's count of the triangles the decimation keeps: a plane of 20,000
+    // triangles given 11 times over (220,000 triangles, 20,000 once the repeats go) is 1% of 20,000.
+    Mesh repeated = test::gridPlane(100);
+    const std::vector<uint32_t> once = repeated.indices;
+    for (int copy = 1; copy < 11; ++copy)
+        repeated.indices.insert(repeated.indices.end(), once.begin(), once.end());
+    REQUIRE(repeated.triangleCount() == 220000);
+    cookAsset(repeated, CookOptions(), &report);
+    CHECK(report.base_triangles <= 200);
+    CHECK(report.base_triangles >= 190);
+
+    // A count asked for is the user's, cap or not.
+    options = CookOptions();
+    options.regular.levels = 1;
+    options.decimate.target_ratio = 0.0;
+    options.decimate.target_triangles = 5000;
+    cookAsset(plane, options, &report);
+    CHECK(report.base_triangles <= 5000);
+    CHECK(report.base_triangles >= 4990);
 }
 
 TEST_CASE("asset: repeated triangles cook as the mesh without the repeats")

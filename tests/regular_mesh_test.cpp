@@ -150,6 +150,7 @@ TEST_CASE("regular mesh: automatic levels stop before a level that moves away fr
     CHECK(kept.mesh(3).indices == all.mesh(3).indices);
     REQUIRE(kept.topology.size() == 4);
     CHECK(kept.topology.back().edges.empty());
+    CHECK(kept.topology.back().face_edges.empty());
     CHECK(automatic.triangles == 64 * 64);
 }
 

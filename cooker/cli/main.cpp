@@ -103,8 +103,8 @@ const Command kCommands[] = {
      "--base-ratio is given), builds the regular mesh of L\n"
      "levels (default, or 0: until the triangle count reaches the input's; fewer where the finest\n"
      "level would pass 2^24 triangles or a level would lie farther from the input than the one\n"
-     "before it, with a note; with --levels such a level is kept, with a warning) with\n"
-     "coefficients quantized\n"
+     "before it, with a note; level 1, and with --levels every level, is kept with a warning)\n"
+     "with coefficients quantized\n"
      "in a closed loop with the runtime's reconstruction, and writes the asset: base mesh first,\n"
      "then levels coarse to fine, so every level prefix is a valid coarser asset. P is the\n"
      "quantization step relative to the bounding-box diagonal (default 2^-12 = 0.000244).\n"
@@ -166,7 +166,7 @@ void noteLevelsAwayFromInput(const RegularMeshReport& report)
             report.dropped_level, report.dropped_level - 1, report.dropped_rms, report.level_rms.back(),
             advice);
     for (size_t level = 1; level < report.level_rms.size(); ++level)
-        if (report.level_rms[level] > report.level_rms[level - 1] * 1.01 + 1e-6) // as the remesh's rule
+        if (levelMovesAway(report.level_rms[level], report.level_rms[level - 1]))
             std::fprintf(
                 stderr,
                 "warning: level %zu is farther from the input than level %zu (sampled RMS %.3g against "

@@ -25,6 +25,8 @@ int runRemesh(const std::vector<std::string>& argv)
     decimate_options.target_triangles = args.sizeOption("base-triangles", 0, 1, UINT32_MAX);
     decimate_options.target_ratio =
         args.doubleOption("base-ratio", args.has("base-triangles") ? 0.0 : 0.01, 0.0, 1.0, true);
+    if (!args.has("base-ratio")) // the cook's default base: 1%, at most kMaxDefaultBaseTriangles
+        decimate_options.max_ratio_triangles = kMaxDefaultBaseTriangles;
     decimate_options.feature_angle =
         args.doubleOption("feature-angle", decimate_options.feature_angle, 0.0, 180.0);
     RegularMeshOptions options;
@@ -45,10 +47,6 @@ int runRemesh(const std::vector<std::string>& argv)
         {
             progress(f);
         };
-        // The cook's default base (1%, at most kMaxDefaultBaseTriangles), unless a ratio is given.
-        if (!args.has("base-ratio"))
-            decimate_options =
-                cappedBaseTarget(decimate_options, mesh.triangleCount(), kMaxDefaultBaseTriangles);
         base = withContext(in, [&] { return decimate(mesh, decimate_options, &decimate_report); });
     }
     RegularMeshReport report;
