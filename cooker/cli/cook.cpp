@@ -352,7 +352,7 @@ int runExtract(const std::vector<std::string>& argv)
         else
         {
             const size_t budget = args.has("triangles")
-                                      ? args.sizeOption("triangles", 0, 1, SIZE_MAX)
+                                      ? args.sizeOption("triangles", 0, 1, format::kMaxTriangles)
                                       : size_t(args.doubleOption("ratio", 1.0, 0.0, 1.0) * double(finest));
             stats = selectByTriangles(lod.get(), budget);
             mode = args.has("triangles") ? "triangles" : "ratio";
