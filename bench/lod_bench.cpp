@@ -154,7 +154,7 @@ void stillCameraFrame(benchmark::State& state)
     createLod(scene().asset, &lod, nullptr);
     const auto [eye, target] = flythrough(10, 60);
     const Camera camera = cameraAt(eye, target);
-    const size_t patches = levelTriangleCount(scene().asset, 0);
+    const size_t patches = lodPatchCount(scene().asset);
     std::vector<uint32_t> indices(lodPatchCapacity(scene().asset) * patches * 3), counts(patches);
     selectByView(lod, camera);
     emitPatches(lod, indices.data(), counts.data(), nullptr);
@@ -220,7 +220,7 @@ std::vector<Frame> timeFlythrough(int count, bool decide_all, bool approach = fa
     Lod* lod = nullptr;
     createLod(s.asset, &lod, nullptr);
     detail::setDecideEverything(lod, decide_all);
-    const size_t patches = levelTriangleCount(s.asset, 0);
+    const size_t patches = lodPatchCount(s.asset);
     std::vector<uint32_t> indices(lodPatchCapacity(s.asset) * patches * 3), counts(patches);
     std::vector<Frame> frames;
     for (int f = 0; f < count; ++f)

@@ -18,6 +18,7 @@
 #include <glm/mat4x4.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <map>
@@ -575,37 +576,112 @@ TEST_CASE("lod: detail follows the camera: nearer means more triangles, out of v
     CHECK(away.triangles == levelTriangleCount(b.asset, 0));
 }
 
+namespace
+{
+
+// The triangles of every patch's slot, sorted: what a renderer that uploaded only the dirty
+// patches would draw.
+std::vector<std::array<uint32_t, 3>> patchTriangles(const Asset* asset, const std::vector<uint32_t>& indices,
+                                                    const std::vector<uint32_t>& counts)
+{
+    std::vector<std::array<uint32_t, 3>> out;
+    for (size_t p = 0; p < counts.size(); ++p)
+        for (size_t t = 0; t < counts[p]; ++t)
+        {
+            const uint32_t* x = &indices[(p * lodPatchCapacity(asset) + t) * 3];
+            out.push_back({x[0], x[1], x[2]});
+        }
+    std::sort(out.begin(), out.end());
+    return out;
+}
+
+std::vector<std::array<uint32_t, 3>> compactTriangles(const Asset* asset, const Lod* lod)
+{
+    const Mesh m = output(asset, lod);
+    std::vector<std::array<uint32_t, 3>> out;
+    for (size_t t = 0; t < m.triangleCount(); ++t)
+        out.push_back({m.indices[t * 3], m.indices[t * 3 + 1], m.indices[t * 3 + 2]});
+    std::sort(out.begin(), out.end());
+    return out;
+}
+
+} // namespace
+
 TEST_CASE("lod: patch output matches the compact output and rewrites only dirty patches")
 {
-    Loaded& b = bunny();
-    const glm::vec3 c = center(b.asset);
-    const size_t patches = levelTriangleCount(b.asset, 0);
-    std::vector<uint32_t> indices(lodPatchCapacity(b.asset) * patches * 3), counts(patches);
+    // The bunny's 696 base triangles are few: its patches are the 11,136 faces of level 2.
+    Lod* lod = nullptr;
+    const Asset* asset = bunny().asset;
+    REQUIRE(createLod(asset, &lod, nullptr) == Status::ok);
+    const size_t patches = lodPatchCount(asset);
+    CHECK(patches == 696 * 16);
+    CHECK(lodPatchCapacity(asset) == 16);
+    const glm::vec3 c = center(asset);
+    std::vector<uint32_t> indices(lodPatchCapacity(asset) * patches * 3), counts(patches);
     std::vector<uint8_t> dirty(patches);
-    selectByView(b.lod, cameraAt(c + glm::vec3(0, 0, 4), c, 1.0f));
-    emitPatches(b.lod, indices.data(), counts.data(), dirty.data());
-    const LodStats moved = selectByView(b.lod, cameraAt(c + glm::vec3(0.3f, 0, 3.8f), c, 1.0f));
-    const size_t written = emitPatches(b.lod, indices.data(), counts.data(), dirty.data());
+    selectByView(lod, cameraAt(c + glm::vec3(0, 0, 4), c, 1.0f));
+    emitPatches(lod, indices.data(), counts.data(), dirty.data());
+    const LodStats moved = selectByView(lod, cameraAt(c + glm::vec3(0.3f, 0, 3.8f), c, 1.0f));
+    const size_t written = emitPatches(lod, indices.data(), counts.data(), dirty.data());
     const size_t rewritten = size_t(std::count(dirty.begin(), dirty.end(), uint8_t(1)));
     MESSAGE("camera moved: " << moved.activated << " activated, " << moved.deactivated << " deactivated, "
                              << rewritten << " of " << patches << " patches rewritten (" << written
                              << " triangles)");
     CHECK(rewritten == moved.dirty_patches);
-    CHECK(rewritten < patches);
+    CHECK(rewritten < patches / 4);
+    CHECK(patchTriangles(asset, indices, counts) == compactTriangles(asset, lod));
 
-    std::vector<std::array<uint32_t, 3>> from_patches, compact;
-    for (size_t p = 0; p < patches; ++p)
-        for (size_t t = 0; t < counts[p]; ++t)
+    // Through every kind of selection, coarse and fine, the slots rewritten only when dirty still
+    // hold exactly the selection: no patch missed its change.
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<float> unit(-1.0f, 1.0f);
+    const uint32_t levels = getAssetInfo(asset).level_count;
+    for (int step = 0; step < 40; ++step)
+    {
+        CAPTURE(step);
+        if (step % 10 == 3)
+            selectLevel(lod, uint32_t(step / 10) % (levels + 1));
+        else if (step % 10 == 7)
+            selectByTriangles(lod, size_t((unit(rng) + 1.0f) * 0.5f * float(lodTriangleBound(asset))));
+        else
         {
-            const uint32_t* x = &indices[(p * lodPatchCapacity(b.asset) + t) * 3];
-            from_patches.push_back({x[0], x[1], x[2]});
+            const glm::vec3 eye =
+                c + glm::vec3(unit(rng), 0.5f * unit(rng), unit(rng)) * (0.3f + 2.0f * (unit(rng) + 1.0f));
+            selectByView(lod, cameraAt(eye, c, step % 2 ? 1.0f : 4.0f));
         }
-    const Mesh m = output(b.asset, b.lod);
-    for (size_t t = 0; t < m.triangleCount(); ++t)
-        compact.push_back({m.indices[t * 3], m.indices[t * 3 + 1], m.indices[t * 3 + 2]});
-    std::sort(from_patches.begin(), from_patches.end());
-    std::sort(compact.begin(), compact.end());
-    CHECK(from_patches == compact);
+        emitPatches(lod, indices.data(), counts.data(), nullptr);
+        REQUIRE(patchTriangles(asset, indices, counts) == compactTriangles(asset, lod));
+    }
+    destroyLod(lod);
+}
+
+TEST_CASE("lod: patches of a level not streamed yet hold the faces drawn over them")
+{
+    // Base and level 1 of the bunny: its patches are faces of level 2, not loaded yet.
+    const std::vector<uint8_t>& bytes = bunny().bytes;
+    Asset* asset = nullptr;
+    REQUIRE(loadAsset(bytes.data(), levelPrefixBytes(bytes.data(), bytes.size(), 1), kLoadPrefix, &asset,
+                      nullptr) == Status::ok);
+    Lod* lod = nullptr;
+    REQUIRE(createLod(asset, &lod, nullptr) == Status::ok);
+    const size_t patches = lodPatchCount(asset);
+    std::vector<uint32_t> indices(lodPatchCapacity(asset) * patches * 3), counts(patches);
+    const glm::vec3 c = center(asset);
+    for (float distance : {3.0f, 0.8f, 20.0f})
+    {
+        const LodStats stats = selectByView(lod, cameraAt(c + glm::vec3(0, 0, distance), c, 0.5f));
+        emitPatches(lod, indices.data(), counts.data(), nullptr);
+        const auto from_patches = patchTriangles(asset, indices, counts);
+        CHECK(from_patches.size() == stats.triangles);
+        CHECK(from_patches == compactTriangles(asset, lod));
+    }
+    REQUIRE(streamAsset(asset, bytes.data(), bytes.size(), nullptr) == Status::ok);
+    const LodStats fine = selectByView(lod, cameraAt(c + glm::vec3(0, 0, 0.8f), c, 0.5f));
+    emitPatches(lod, indices.data(), counts.data(), nullptr);
+    CHECK(patchTriangles(asset, indices, counts).size() == fine.triangles);
+    CHECK(patchTriangles(asset, indices, counts) == compactTriangles(asset, lod));
+    destroyLod(lod);
+    destroyAsset(asset);
 }
 
 TEST_CASE("lod: a streamed asset refines as its levels arrive, with the same Lod")
@@ -802,7 +878,7 @@ TEST_CASE("lod: selecting and emitting never allocate, even when everything is w
     Loaded& b = bunny();
     const glm::vec3 c = center(b.asset);
     std::vector<uint32_t> indices(lodTriangleBound(b.asset) * 3);
-    const size_t patches = levelTriangleCount(b.asset, 0);
+    const size_t patches = lodPatchCount(b.asset);
     std::vector<uint32_t> patch_indices(lodPatchCapacity(b.asset) * patches * 3), counts(patches);
     std::vector<uint32_t> changed(lodVertexBound(b.asset));
     g_allocations = 0;

@@ -221,7 +221,7 @@ void uploadAsset(Renderer& r, const Asset* asset, GpuMesh& mesh)
     std::memcpy(mesh.origins.mapped, assetMorphOrigins(asset), vertices * 12);
     std::fill_n(static_cast<float*>(mesh.weights.mapped), vertices, 1.0f);
     mesh.morphed.resize(lodVertexBound(asset));
-    mesh.patches = info.base_triangle_count;
+    mesh.patches = uint32_t(lodPatchCount(asset));
     mesh.patch_capacity = lodPatchCapacity(asset);
     mesh.indices = createBuffer(r.device, VkDeviceSize(mesh.patch_capacity) * mesh.patches * 12,
                                 VK_BUFFER_USAGE_INDEX_BUFFER_BIT);

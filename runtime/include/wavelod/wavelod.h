@@ -209,11 +209,16 @@ size_t lodTriangleBound(const Asset* asset);
 // holds at least 3 * lodTriangleBound(asset) entries.
 size_t emitTriangles(const Lod* lod, uint32_t* indices);
 
-// Per-patch output for renderers that upload only what changed: patch p (base triangle p) owns
-// indices [3 * p * lodPatchCapacity(asset), 3 * (p + 1) * lodPatchCapacity(asset)), and its first
-// counts[p] triangles are valid. Rewrites only the patches changed since the last call on this Lod
-// (all of them the first time), marks them in `dirty` (one byte per patch, optional) and returns
-// how many triangles it wrote. `indices` holds 3 * lodPatchCapacity * base triangles entries.
+// Per-patch output for renderers that upload only what changed. The lodPatchCount(asset) patches
+// are the faces of one level: the base triangles when there are at least 4,096 of them, otherwise
+// the first finer level with that many faces (at most the level above the finest), so that a
+// small change rewrites a small patch. Patch p owns indices [3 * p * lodPatchCapacity(asset),
+// 3 * (p + 1) * lodPatchCapacity(asset)), and its first counts[p] triangles are valid (a patch
+// inside a coarser face that is drawn whole holds none: the first patch of that face draws it).
+// Rewrites only the patches changed since the last call on this Lod (all of them the first time),
+// marks them in `dirty` (one byte per patch, optional) and returns how many triangles it wrote.
+// `indices` holds 3 * lodPatchCapacity * lodPatchCount entries, `counts` lodPatchCount.
+size_t lodPatchCount(const Asset* asset);
 size_t lodPatchCapacity(const Asset* asset);
 size_t emitPatches(Lod* lod, uint32_t* indices, uint32_t* counts, uint8_t* dirty);
 
