@@ -667,6 +667,37 @@ void touchPatch(Lod& lod, LodStats& stats, uint32_t p)
     }
 }
 
+// Marks the patches whose triangles change when vertex v of level j turns on or off: those its
+// edge's faces lie in, and for a face coarser than the patches, the first patch of its region
+// (which draws the face while it is not split), or all of them when the face is split before or
+// after (its two other edge vertices active in `before` or in `after`). forPatches gives every
+// patch that v's state counts for; most of those keep their triangles.
+void touchChangedPatches(Lod& lod, LodStats& stats, uint32_t v, uint32_t j, const uint8_t* before,
+                         const uint8_t* after)
+{
+    const Asset& a = *lod.asset;
+    const uint32_t p = patchLevel(a), level = j - 1;
+    if (level >= p)
+    {
+        forPatches(a, v, j, [&](uint32_t q) { touchPatch(lod, stats, q); });
+        return;
+    }
+    const Edge& e = edgeOf(a, v, j);
+    const int shift = int(2 * (p - level));
+    for (int i = 0; i < 2; ++i)
+    {
+        const uint32_t face = e.face[i];
+        if (face == kNone)
+            continue;
+        const int side = e.side[i];
+        const uint32_t m1 = midOf(a, level, face, (side + 1) % 3), m2 = midOf(a, level, face, (side + 2) % 3);
+        const bool split = ((before[m1] & before[m2]) | (after[m1] & after[m2])) & kActive;
+        const uint32_t first = face << shift, end = split ? (face + 1) << shift : first + 1;
+        for (uint32_t q = first; q < end; ++q)
+            touchPatch(lod, stats, q);
+    }
+}
+
 // Makes `next` the selection in force: what changed, the patches it touches, the triangle count.
 LodStats finish(Lod& lod)
 {
@@ -678,12 +709,8 @@ LodStats finish(Lod& lod)
         if (!(lod.next[v] & kActive))
         {
             ++stats.deactivated;
-            forPatches(a, v, levelOf(a, v),
-                       [&](uint32_t p)
-                       {
-                           touchPatch(lod, stats, p);
-                           ++lod.patch_inactive[p];
-                       });
+            forPatches(a, v, levelOf(a, v), [&](uint32_t p) { ++lod.patch_inactive[p]; });
+            touchChangedPatches(lod, stats, v, levelOf(a, v), lod.active.data(), lod.next.data());
         }
     uint64_t triangles = a.levels[0].triangleCount();
     for (uint32_t v : lod.next_list)
@@ -694,12 +721,8 @@ LodStats finish(Lod& lod)
         {
             ++stats.activated;
             startMorph(lod, v);
-            forPatches(a, v, j,
-                       [&](uint32_t p)
-                       {
-                           touchPatch(lod, stats, p);
-                           --lod.patch_inactive[p];
-                       });
+            forPatches(a, v, j, [&](uint32_t p) { --lod.patch_inactive[p]; });
+            touchChangedPatches(lod, stats, v, j, lod.active.data(), lod.next.data());
         }
     }
     for (uint32_t v : lod.active_list)
@@ -883,10 +906,25 @@ void emitFace(const Asset& a, const uint8_t* active, uint32_t levels, uint32_t j
     }
 }
 
+// The triangles of patch q when its face exists (every face above it split, its level loaded); a
+// patch refined all the way down is its finest faces, copied as they are.
+uint32_t* emitPatchFace(const Lod& lod, uint32_t q, uint32_t* out)
+{
+    const Asset& a = *lod.asset;
+    const uint32_t levels = loadedLevels(lod), p = patchLevel(a);
+    if (lod.levels_seen == levels && lod.patch_inactive[q] == 0)
+    {
+        const size_t count = size_t(3) << (2 * (levels - p));
+        std::memcpy(out, &a.levels[levels].faces[q * count], count * sizeof(uint32_t));
+        return out + count;
+    }
+    emitFace(a, lod.active.data(), levels, p, q, out);
+    return out;
+}
+
 // A patch's triangles (patch q is face q of level patchLevel): its face's, when every face above
 // it is split; otherwise those of the coarsest unsplit face above it, written by the first patch
-// of that face's region (the others write none). A patch refined all the way down is its finest
-// faces, copied as they are.
+// of that face's region (the others write none).
 uint32_t* emitPatch(const Lod& lod, uint32_t q, uint32_t* out)
 {
     const Asset& a = *lod.asset;
@@ -911,13 +949,24 @@ uint32_t* emitPatch(const Lod& lod, uint32_t q, uint32_t* out)
             emitFace(a, active, levels, levels, face, out);
         return out;
     }
-    if (lod.levels_seen == levels && lod.patch_inactive[q] == 0)
+    return emitPatchFace(lod, q, out);
+}
+
+// The triangles of face f of level j and below, every face above it split: the whole selection
+// from the base faces, at a cost that follows the output (not the patch count).
+uint32_t* emitRegion(const Lod& lod, uint32_t j, uint32_t f, uint32_t* out)
+{
+    const Asset& a = *lod.asset;
+    const uint32_t levels = loadedLevels(lod), p = patchLevel(a);
+    if (j == p && p <= levels)
+        return emitPatchFace(lod, f, out);
+    if (j == levels || !isSplit(a, lod.active.data(), j, f))
     {
-        const size_t count = size_t(3) << (2 * (levels - p));
-        std::memcpy(out, &a.levels[levels].faces[q * count], count * sizeof(uint32_t));
-        return out + count;
+        emitFace(a, lod.active.data(), levels, j, f, out);
+        return out;
     }
-    emitFace(a, active, levels, p, q, out);
+    for (uint32_t c = 0; c < 4; ++c)
+        out = emitRegion(lod, j + 1, f * 4 + c, out);
     return out;
 }
 
@@ -1102,12 +1151,8 @@ void activateInPlace(Lod& lod, LodStats& stats, uint32_t v)
     ++stats.activated;
     startMorph(lod, v);
     lod.triangles += trianglesAdded(a, v, j);
-    forPatches(a, v, j,
-               [&](uint32_t p)
-               {
-                   touchPatch(lod, stats, p);
-                   --lod.patch_inactive[p];
-               });
+    forPatches(a, v, j, [&](uint32_t p) { --lod.patch_inactive[p]; });
+    touchChangedPatches(lod, stats, v, j, lod.active.data(), lod.active.data());
     expireFacesOf(lod, v, j);
     queueSplitChildren(lod, lod.active.data(), v, j);
 }
@@ -1123,12 +1168,8 @@ void deactivateInPlace(Lod& lod, LodStats& stats, uint32_t v)
     lod.active_list.pop_back();
     ++stats.deactivated;
     lod.triangles -= trianglesAdded(a, v, j);
-    forPatches(a, v, j,
-               [&](uint32_t p)
-               {
-                   touchPatch(lod, stats, p);
-                   ++lod.patch_inactive[p];
-               });
+    forPatches(a, v, j, [&](uint32_t p) { ++lod.patch_inactive[p]; });
+    touchChangedPatches(lod, stats, v, j, lod.active.data(), lod.active.data());
     expireFacesOf(lod, v, j);
 }
 
@@ -1470,8 +1511,8 @@ size_t emitTriangles(const Lod* lod, uint32_t* indices)
 {
     assert(lod && "a Lod from createLod");
     uint32_t* out = indices;
-    for (uint32_t q = 0, patches = uint32_t(lodPatchCount(lod->asset)); q < patches; ++q)
-        out = emitPatch(*lod, q, out);
+    for (uint32_t f = 0; f < lod->asset->levels[0].triangleCount(); ++f)
+        out = emitRegion(*lod, 0, f, out);
     return size_t(out - indices) / 3;
 }
 

@@ -137,7 +137,7 @@ const float* assetNormals(const Asset* asset);
 // has no cracks and no T-junctions, for any selection.
 //
 // Output triangles index the asset's vertex arrays (assetPositions, assetNormals): upload those
-// once, and per frame only the index ranges of the patches (base triangles) that changed.
+// once, and per frame only the index ranges of the patches (emitPatches) that changed.
 // createLod allocates everything an instance needs; selecting and emitting never allocate.
 
 struct Lod;
@@ -210,8 +210,9 @@ size_t lodTriangleBound(const Asset* asset);
 size_t emitTriangles(const Lod* lod, uint32_t* indices);
 
 // Per-patch output for renderers that upload only what changed. The lodPatchCount(asset) patches
-// are the faces of one level: the base triangles when there are at least 4,096 of them, otherwise
-// the first finer level with that many faces (at most the level above the finest), so that a
+// are the faces of one level: the base triangles when there are at least 4,096 of them (or no
+// level above them), otherwise the first finer level with that many faces (at most the level
+// above the finest), so that a
 // small change rewrites a small patch. Patch p owns indices [3 * p * lodPatchCapacity(asset),
 // 3 * (p + 1) * lodPatchCapacity(asset)), and its first counts[p] triangles are valid (a patch
 // inside a coarser face that is drawn whole holds none: the first patch of that face draws it).
