@@ -595,6 +595,15 @@ std::vector<std::array<uint32_t, 3>> patchTriangles(const Asset* asset, const st
     return out;
 }
 
+// The bunny's asset loaded from its prefix up to `level` (kLoadPrefix), and a Lod on it.
+void loadBunnyPrefix(uint32_t level, Asset** asset, Lod** lod)
+{
+    const std::vector<uint8_t>& bytes = bunny().bytes;
+    REQUIRE(loadAsset(bytes.data(), levelPrefixBytes(bytes.data(), bytes.size(), level), kLoadPrefix, asset,
+                      nullptr) == Status::ok);
+    REQUIRE(createLod(*asset, lod, nullptr) == Status::ok);
+}
+
 std::vector<std::array<uint32_t, 3>> compactTriangles(const Asset* asset, const Lod* lod)
 {
     const Mesh m = output(asset, lod);
@@ -660,10 +669,8 @@ TEST_CASE("lod: patches of a level not streamed yet hold the faces drawn over th
     // Base and level 1 of the bunny: its patches are faces of level 2, not loaded yet.
     const std::vector<uint8_t>& bytes = bunny().bytes;
     Asset* asset = nullptr;
-    REQUIRE(loadAsset(bytes.data(), levelPrefixBytes(bytes.data(), bytes.size(), 1), kLoadPrefix, &asset,
-                      nullptr) == Status::ok);
     Lod* lod = nullptr;
-    REQUIRE(createLod(asset, &lod, nullptr) == Status::ok);
+    loadBunnyPrefix(1, &asset, &lod);
     const size_t patches = lodPatchCount(asset);
     std::vector<uint32_t> indices(lodPatchCapacity(asset) * patches * 3), counts(patches);
     const glm::vec3 c = center(asset);
@@ -688,10 +695,8 @@ TEST_CASE("lod: a streamed asset refines as its levels arrive, with the same Lod
 {
     const std::vector<uint8_t>& bytes = bunny().bytes;
     Asset* asset = nullptr;
-    REQUIRE(loadAsset(bytes.data(), levelPrefixBytes(bytes.data(), bytes.size(), 1), kLoadPrefix, &asset,
-                      nullptr) == Status::ok);
     Lod* lod = nullptr;
-    REQUIRE(createLod(asset, &lod, nullptr) == Status::ok);
+    loadBunnyPrefix(1, &asset, &lod);
     const glm::vec3 c = center(asset);
     const Camera camera = cameraAt(c + glm::vec3(0, 0, 3), c, 0.5f);
     const LodStats coarse = selectByView(lod, camera);
