@@ -865,13 +865,6 @@ void emitFace(const Asset& a, const uint8_t* active, uint32_t levels, uint32_t j
     const int count = int(on[0]) + int(on[1]) + int(on[2]);
     if (count == 3)
     {
-        if (j + 1 == levels)
-        {
-            // The four children are finest faces, next to each other in their level's array.
-            std::memcpy(out, &a.levels[levels].faces[size_t(f) * 12], 12 * sizeof(uint32_t));
-            out += 12;
-            return;
-        }
         for (uint32_t c = 0; c < 4; ++c)
             emitFace(a, active, levels, j + 1, f * 4 + c, out);
         return;
