@@ -358,6 +358,7 @@ struct Lod
     detail::Vector<uint32_t> patch_inactive; // per output patch: the loaded vertices it needs, not active
     detail::Vector<uint8_t> patch_view;      // per base triangle, this frame: kOutside, kInside or 0
     uint32_t levels_seen = 0;                // levels loaded when patch_inactive was counted
+    uint32_t patch_level = 0;                // the level whose faces are the output patches
     uint32_t triangles = 0;                  // of the selection in force
     bool emitted = false;
     bool has_camera = false;
@@ -468,11 +469,6 @@ uint32_t patchLevelOf(const format::Header& h)
     return p;
 }
 
-uint32_t patchLevel(const Asset& a)
-{
-    return patchLevelOf(a.header);
-}
-
 uint32_t levelOf(const Asset& a, uint32_t v)
 {
     return a.vertex_level[v];
@@ -496,14 +492,14 @@ bool isSplit(const Asset& a, const uint8_t* state, uint32_t j, uint32_t f)
            (state[midOf(a, j, f, 2)] & kActive);
 }
 
-// Calls f(patch) for each output patch (a face of level patchLevel) whose triangles vertex v of
+// Calls f(patch) for each output patch (a face of level Lod::patch_level) whose triangles vertex v of
 // level j can change: the patches its edge's faces (level j - 1) lie in, or, for a face coarser
 // than the patches, every patch of that face's region (its triangles are drawn by the first of
 // them while it is not split, and by all of them once it is).
-template <typename F> void forPatches(const Asset& a, uint32_t v, uint32_t j, F&& f)
+template <typename F> void forPatches(const Lod& lod, uint32_t v, uint32_t j, F&& f)
 {
-    const Edge& e = edgeOf(a, v, j);
-    const uint32_t p = patchLevel(a), level = j - 1;
+    const Edge& e = edgeOf(*lod.asset, v, j);
+    const uint32_t p = lod.patch_level, level = j - 1;
     if (level >= p)
     {
         const int shift = int(2 * (level - p));
@@ -533,7 +529,7 @@ void countPatches(Lod& lod)
     for (uint32_t j = 1; j <= loadedLevels(lod); ++j)
         for (uint32_t v = a.levels[j].first_vertex; v < a.levels[j].vertex_count; ++v)
             if (!(lod.active[v] & kActive))
-                forPatches(a, v, j, [&](uint32_t p) { ++lod.patch_inactive[p]; });
+                forPatches(lod, v, j, [&](uint32_t p) { ++lod.patch_inactive[p]; });
     lod.levels_seen = loadedLevels(lod);
 }
 
@@ -676,10 +672,10 @@ void touchChangedPatches(Lod& lod, LodStats& stats, uint32_t v, uint32_t j, cons
                          const uint8_t* after)
 {
     const Asset& a = *lod.asset;
-    const uint32_t p = patchLevel(a), level = j - 1;
+    const uint32_t p = lod.patch_level, level = j - 1;
     if (level >= p)
     {
-        forPatches(a, v, j, [&](uint32_t q) { touchPatch(lod, stats, q); });
+        forPatches(lod, v, j, [&](uint32_t q) { touchPatch(lod, stats, q); });
         return;
     }
     const Edge& e = edgeOf(a, v, j);
@@ -709,7 +705,7 @@ LodStats finish(Lod& lod)
         if (!(lod.next[v] & kActive))
         {
             ++stats.deactivated;
-            forPatches(a, v, levelOf(a, v), [&](uint32_t p) { ++lod.patch_inactive[p]; });
+            forPatches(lod, v, levelOf(a, v), [&](uint32_t p) { ++lod.patch_inactive[p]; });
             touchChangedPatches(lod, stats, v, levelOf(a, v), lod.active.data(), lod.next.data());
         }
     uint64_t triangles = a.levels[0].triangleCount();
@@ -721,7 +717,7 @@ LodStats finish(Lod& lod)
         {
             ++stats.activated;
             startMorph(lod, v);
-            forPatches(a, v, j, [&](uint32_t p) { --lod.patch_inactive[p]; });
+            forPatches(lod, v, j, [&](uint32_t p) { --lod.patch_inactive[p]; });
             touchChangedPatches(lod, stats, v, j, lod.active.data(), lod.next.data());
         }
     }
@@ -904,7 +900,7 @@ void emitFace(const Asset& a, const uint8_t* active, uint32_t levels, uint32_t j
 uint32_t* emitPatchFace(const Lod& lod, uint32_t q, uint32_t* out)
 {
     const Asset& a = *lod.asset;
-    const uint32_t levels = loadedLevels(lod), p = patchLevel(a);
+    const uint32_t levels = loadedLevels(lod), p = lod.patch_level;
     if (lod.levels_seen == levels && lod.patch_inactive[q] == 0)
     {
         const size_t count = size_t(3) << (2 * (levels - p));
@@ -915,13 +911,13 @@ uint32_t* emitPatchFace(const Lod& lod, uint32_t q, uint32_t* out)
     return out;
 }
 
-// A patch's triangles (patch q is face q of level patchLevel): its face's, when every face above
+// A patch's triangles (patch q is face q of level Lod::patch_level): its face's, when every face above
 // it is split; otherwise those of the coarsest unsplit face above it, written by the first patch
 // of that face's region (the others write none).
 uint32_t* emitPatch(const Lod& lod, uint32_t q, uint32_t* out)
 {
     const Asset& a = *lod.asset;
-    const uint32_t levels = loadedLevels(lod), p = patchLevel(a);
+    const uint32_t levels = loadedLevels(lod), p = lod.patch_level;
     const uint8_t* active = lod.active.data();
     const uint32_t top = std::min(p, levels);
     for (uint32_t j = 0; j < top; ++j)
@@ -950,7 +946,7 @@ uint32_t* emitPatch(const Lod& lod, uint32_t q, uint32_t* out)
 uint32_t* emitRegion(const Lod& lod, uint32_t j, uint32_t f, uint32_t* out)
 {
     const Asset& a = *lod.asset;
-    const uint32_t levels = loadedLevels(lod), p = patchLevel(a);
+    const uint32_t levels = loadedLevels(lod), p = lod.patch_level;
     if (j == p && p <= levels)
         return emitPatchFace(lod, f, out);
     if (j == levels || !isSplit(a, lod.active.data(), j, f))
@@ -997,6 +993,7 @@ Status createLod(const Asset* asset, Lod** out, ErrorInfo* error)
         lod->pending.reserve(non_base);
         for (uint32_t j = 0; j < asset->header.level_count; ++j)
             lod->level_queue[j].reserve(size_t(asset->header.base_triangle_count) << (2 * j));
+        lod->patch_level = patchLevelOf(asset->header);
         lod->patch_dirty.assign(lodPatchCount(asset), 1);
         lod->patch_inactive.assign(lodPatchCount(asset), 0);
         lod->patch_view.assign(asset->header.base_triangle_count, 0);
@@ -1144,7 +1141,7 @@ void activateInPlace(Lod& lod, LodStats& stats, uint32_t v)
     ++stats.activated;
     startMorph(lod, v);
     lod.triangles += trianglesAdded(a, v, j);
-    forPatches(a, v, j, [&](uint32_t p) { --lod.patch_inactive[p]; });
+    forPatches(lod, v, j, [&](uint32_t p) { --lod.patch_inactive[p]; });
     touchChangedPatches(lod, stats, v, j, lod.active.data(), lod.active.data());
     expireFacesOf(lod, v, j);
     queueSplitChildren(lod, lod.active.data(), v, j);
@@ -1161,7 +1158,7 @@ void deactivateInPlace(Lod& lod, LodStats& stats, uint32_t v)
     lod.active_list.pop_back();
     ++stats.deactivated;
     lod.triangles -= trianglesAdded(a, v, j);
-    forPatches(a, v, j, [&](uint32_t p) { ++lod.patch_inactive[p]; });
+    forPatches(lod, v, j, [&](uint32_t p) { ++lod.patch_inactive[p]; });
     touchChangedPatches(lod, stats, v, j, lod.active.data(), lod.active.data());
     expireFacesOf(lod, v, j);
 }
