@@ -36,7 +36,7 @@ struct CookOptions
         decimate.max_ratio_triangles = kMaxDefaultBaseTriangles;
     }
 
-    DecimateOptions decimate; // base size (default 1% of the input's triangles) and feature angle
+    DecimateOptions decimate; // base size (default 1% of the input's triangles, at most 2,000), feature angle
     RegularMeshOptions regular;
     // Quantization step of base positions and coefficients, relative to the bounding-box diagonal.
     double precision = 1.0 / 4096.0;

@@ -9,6 +9,7 @@
 namespace wavelod
 {
 class JsonWriter;
+struct DecimateOptions;
 struct RegularMeshReport;
 } // namespace wavelod
 
@@ -48,6 +49,12 @@ std::string formatNumber(double x);
 // Says on stderr when fewer levels than `asked` were made (the cap on the finest level's
 // triangles cut them); 0 asked for means automatic.
 void noteLevelsCut(size_t made, int asked, size_t max_triangles);
+
+class Args;
+
+// The base size from --base-triangles N (1 to max_triangles) or --base-ratio R; neither gives the
+// cook's default, 1% of the input at most kMaxDefaultBaseTriangles (a ratio given is not capped).
+void readBaseTarget(const Args& args, size_t max_triangles, DecimateOptions& options);
 
 // Says on stderr when the regular mesh's check found a level farther from the input than the one
 // before (RegularMeshReport::level_rms): with automatic levels that level was left out, with

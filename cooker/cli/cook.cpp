@@ -152,11 +152,7 @@ int runCook(const std::vector<std::string>& argv)
     const std::string out = assetOutputPath(args);
 
     CookOptions options;
-    options.decimate.target_triangles = args.sizeOption("base-triangles", 0, 1, format::kMaxBaseTriangles);
-    options.decimate.target_ratio =
-        args.doubleOption("base-ratio", args.has("base-triangles") ? 0.0 : 0.01, 0.0, 1.0, true);
-    if (args.has("base-ratio"))
-        options.decimate.max_ratio_triangles = 0; // a ratio asked for is what the user wants
+    readBaseTarget(args, format::kMaxBaseTriangles, options.decimate);
     options.decimate.feature_angle =
         args.doubleOption("feature-angle", options.decimate.feature_angle, 0.0, 180.0);
     options.regular.levels = int(args.sizeOption("levels", 0, 0, format::kMaxLevels));

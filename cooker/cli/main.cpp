@@ -1,4 +1,5 @@
 // wavelod: the cooker's command-line tool. `wavelod help` lists the commands.
+#include "../cook.h"
 #include "../error.h"
 #include "../heap.h"
 #include "../io/mesh_io.h"
@@ -153,6 +154,14 @@ void noteLevelsCut(size_t made, int asked, size_t max_triangles)
     if (asked > 0 && made < size_t(asked))
         std::fprintf(stderr, "note: %zu levels made of the %d asked for: the next would pass %zu triangles\n",
                      made, asked, max_triangles);
+}
+
+void readBaseTarget(const Args& args, size_t max_triangles, DecimateOptions& options)
+{
+    options.target_triangles = args.sizeOption("base-triangles", 0, 1, max_triangles);
+    options.target_ratio =
+        args.doubleOption("base-ratio", args.has("base-triangles") ? 0.0 : 0.01, 0.0, 1.0, true);
+    options.max_ratio_triangles = args.has("base-ratio") ? 0 : kMaxDefaultBaseTriangles;
 }
 
 void noteLevelsAwayFromInput(const RegularMeshReport& report)

@@ -1,4 +1,3 @@
-#include "../cook.h"
 #include "../decimate.h"
 #include "../distance.h"
 #include "../error.h"
@@ -22,11 +21,7 @@ int runRemesh(const std::vector<std::string>& argv)
     const std::string out = meshOutputPath(args);
 
     DecimateOptions decimate_options;
-    decimate_options.target_triangles = args.sizeOption("base-triangles", 0, 1, UINT32_MAX);
-    decimate_options.target_ratio =
-        args.doubleOption("base-ratio", args.has("base-triangles") ? 0.0 : 0.01, 0.0, 1.0, true);
-    if (!args.has("base-ratio")) // the cook's default base: 1%, at most kMaxDefaultBaseTriangles
-        decimate_options.max_ratio_triangles = kMaxDefaultBaseTriangles;
+    readBaseTarget(args, UINT32_MAX, decimate_options);
     decimate_options.feature_angle =
         args.doubleOption("feature-angle", decimate_options.feature_angle, 0.0, 180.0);
     RegularMeshOptions options;
