@@ -3,7 +3,7 @@
 //   bytes, in the same run;
 // - a flythrough from close to far: per frame the view-dependent update (selection and the
 //   rewrite of the dirty patches), its median time and triangles; the same path at five times the
-//   frame rate, and from far to close;
+//   frame rate, and from far to close at both rates;
 // - a still camera's frame against a full rebuild;
 // - along the same path, the triangles of the coarsest meshoptimizer LOD (meshopt_simplify at
 //   halving ratios) whose measured error (two-sided Hausdorff to the input) passes the same pixel
@@ -267,6 +267,8 @@ void flythroughTable()
     const std::vector<Frame> slow_all = timeFlythrough(5 * kFrames, true);
     const std::vector<Frame> closer = timeFlythrough(kFrames, false, true);
     const std::vector<Frame> closer_all = timeFlythrough(kFrames, true, true);
+    const std::vector<Frame> slow_closer = timeFlythrough(5 * kFrames, false, true);
+    const std::vector<Frame> slow_closer_all = timeFlythrough(5 * kFrames, true, true);
 
     const std::vector<DiscreteLod> chain = lodChain(s.input);
     {
@@ -317,7 +319,8 @@ void flythroughTable()
     // The figure: frames with about 200,000 triangles, against deciding everything again.
     for (const auto& [run, all, label] : {std::tuple(&frames, &frames_all, "120 frames (2 s at 60 Hz)"),
                                           std::tuple(&slow, &slow_all, "600 frames (10 s at 60 Hz)"),
-                                          std::tuple(&closer, &closer_all, "120 frames, far to close")})
+                                          std::tuple(&closer, &closer_all, "120 frames, far to close"),
+                                          std::tuple(&slow_closer, &slow_closer_all, "600 frames, far to close")})
     {
         size_t count = 0;
         const double incremental = medianNear200k(*run, &count), full = medianNear200k(*all);

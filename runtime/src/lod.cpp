@@ -392,6 +392,9 @@ struct Lod
     detail::Vector<uint32_t> list_pos;   // per active vertex: its place in active_list
     detail::Vector<uint32_t> candidates; // active vertices found unwanted this frame
     double motion[4] = {};               // per kind, since the last reset
+    // Per frustum plane, since the last reset: plane distances (slacks and motion alike) are
+    // measured in units of this weight, see planeWeights.
+    float plane_weight[5] = {1.0f, 1.0f, 1.0f, 1.0f, 1.0f};
     detail::Frustum frustum{};           // of the last view update
     float depth_unit = 0.0f;             // tolerance / projection scale of the last view update
     bool decide_everything = false;      // tests: every view update decides everything
@@ -741,6 +744,7 @@ struct ViewTest
     float depth_unit; // tolerance / scale: a depth in these units is compared with the error bound
     float depth_margin;
     float plane_margin;
+    float plane_unit[5]; // 1 / Lod::plane_weight: a plane distance times this is a slack
 };
 
 // Whether a region (a sphere around p reaching `reach`) with error bound `error` is wanted: the
@@ -761,7 +765,8 @@ bool decideRegion(const ViewTest& t, Vec3 p, float reach, float error, float thr
         const float d = plane[0] * p.x + plane[1] * p.y + plane[2] * p.z + plane[3];
         if (d < -reach)
         {
-            slack.across = std::max(0.0f, -reach - d - t.plane_margin); // until this plane's distance grows
+            // Until this plane's distance grows.
+            slack.across = std::max(0.0f, (-reach - d - t.plane_margin) * t.plane_unit[i]);
             return false;
         }
     }
@@ -781,9 +786,12 @@ bool decideRegion(const ViewTest& t, Vec3 p, float reach, float error, float thr
         // How far inside every plane, the untested ones too: a plane the patch lies inside now
         // may be tested later.
         float inside = INFINITY;
-        for (const float* plane : f.plane)
-            inside = std::min(inside, plane[0] * p.x + plane[1] * p.y + plane[2] * p.z + plane[3] + reach);
-        inside -= t.plane_margin;
+        for (int i = 0; i < 5; ++i)
+        {
+            const float* plane = f.plane[i];
+            const float d = plane[0] * p.x + plane[1] * p.y + plane[2] * p.z + plane[3] + reach;
+            inside = std::min(inside, (d - t.plane_margin) * t.plane_unit[i]);
+        }
         slack.across = inside > 0.0f ? inside : 0.0f; // until a plane's distance shrinks
         slack.depth_kind = kFarther;
         slack.across_kind = kPlaneFall;
@@ -1202,8 +1210,9 @@ void addMotion(Lod& lod, const Frustum& now, float depth_unit)
             n[k] = double(now.plane[i][k]) - double(was.plane[i][k]);
         const double change = n[0] * c.x + n[1] * c.y + n[2] * c.z + n[3];
         const double swing = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]) * r;
-        rise = std::max(rise, change + swing);
-        fall = std::max(fall, swing - change);
+        const double unit = 1.0 / double(lod.plane_weight[i]);
+        rise = std::max(rise, (change + swing) * unit);
+        fall = std::max(fall, (swing - change) * unit);
     }
     // In depth units, where a new unit moves every depth too: a depth d (in world units, as the
     // last frame saw it) becomes d' u' from d u, that is (d' - d) u' + d (u' - u), with d within
@@ -1220,6 +1229,26 @@ void addMotion(Lod& lod, const Frustum& now, float depth_unit)
     lod.motion[kPlaneRise] += rise * 1.0001;
     lod.motion[kPlaneFall] += fall * 1.0001;
     lod.motion[kFarther] += (std::max(0.0, spread + at_center) * depth_unit + std::max(0.0, rises)) * 1.0001;
+}
+
+// The unit each frustum plane's distances are measured in, until the next reset: how fast that
+// distance changes, against the others', when the camera moves straight ahead (the cosine between
+// the plane's normal and the view direction; 1 for the plane through the eye). A decision on
+// plane i holds while the distance it had to go has not been used up; with every distance in its
+// plane's unit and each frame's motion the largest over the planes in those units, one motion
+// total bounds them all: sum(change_i) <= weight_i * total for every i. Any positive weights are
+// correct; these make the common motion, ahead or back, a tight bound for every plane, where one
+// unit for all would charge a vertex near the top plane (half the eye plane's rate at a 60-degree
+// field of view) the eye plane's motion and decide it again twice as often.
+void planeWeights(Lod& lod, const Frustum& f)
+{
+    const float* ahead = f.plane[4];
+    for (int i = 0; i < 5; ++i)
+    {
+        const float* n = f.plane[i];
+        const float w = n[0] * ahead[0] + n[1] * ahead[1] + n[2] * ahead[2];
+        lod.plane_weight[i] = std::isfinite(w) ? std::clamp(w, 0.0625f, 1.0f) : 1.0f;
+    }
 }
 
 // Forgets what the last view updates knew: every decision is made again.
@@ -1262,7 +1291,7 @@ LodStats selectByView(Lod* lod, const Camera& camera)
     // decisions stays below their slack (see Lod::Expiry). Another hysteresis, a selection made
     // otherwise, new levels, or a tolerance or scale that is not a positive number decide
     // everything again.
-    ViewTest test{makeFrustum(camera), camera.tolerance, 0.0f, 0.0f, 0.0f};
+    ViewTest test{makeFrustum(camera), camera.tolerance, 0.0f, 0.0f, 0.0f, {1.0f, 1.0f, 1.0f, 1.0f, 1.0f}};
     test.depth_unit = camera.tolerance / test.f.scale;
     // Motion is measured only between cameras whose planes and depth unit are numbers: the bounds'
     // maxima would drop a NaN (std::max keeps its other argument) and keep stale decisions.
@@ -1290,7 +1319,12 @@ LodStats selectByView(Lod* lod, const Camera& camera)
         !(std::max(lod->motion[kCloser], lod->motion[kFarther]) < depth_limit &&
           std::max(lod->motion[kPlaneRise], lod->motion[kPlaneFall]) < 1e6 * double(a.sphere_radius));
     if (everything)
+    {
         resetView(*lod);
+        planeWeights(*lod, test.f);
+    }
+    for (int i = 0; i < 5; ++i)
+        test.plane_unit[i] = 1.0f / lod->plane_weight[i];
     lod->frustum = test.f;
     lod->depth_unit = unit_usable ? test.depth_unit : 0.0f;
     {
