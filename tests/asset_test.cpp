@@ -292,9 +292,12 @@ TEST_CASE("asset: a flipped byte anywhere gets a distinct error, trailing bytes 
     ErrorInfo error;
     Asset* asset = nullptr;
     std::vector<uint8_t> future = bytes;
-    future[4] = 2;
+    future[4] = 3;
     CHECK(loadAsset(future.data(), future.size(), 0, &asset, &error) == Status::unknown_version);
-    CHECK(std::string(error.message).find("version 2") != std::string::npos);
+    CHECK(std::string(error.message).find("version 3") != std::string::npos);
+    std::vector<uint8_t> past = bytes; // version 1 coded levels otherwise (docs/format.md)
+    past[4] = 1;
+    CHECK(loadAsset(past.data(), past.size(), 0, &asset, &error) == Status::unknown_version);
     CHECK(loadAsset(nullptr, 0, 0, &asset, &error) == Status::invalid_argument);
     CHECK(loadAsset(bytes.data(), bytes.size(), 0, nullptr, &error) == Status::invalid_argument);
 }

@@ -95,16 +95,20 @@ int64_t clampGrid(int64_t x, uint32_t bits)
 
 // ---- levels ----------------------------------------------------------------------------------
 //
-// Per new vertex, in edge order: a kind bit (context: crease edge), then the scalar (context: the
-// magnitude class of the edge's end vertices, which predicts the size of the detail) or the three
-// vector components.
+// Per new vertex, in edge order: a kind bit (context: crease edge), then the scalar or the three
+// vector components. A scalar's zero flag and magnitude are coded in one of 16 contexts: the
+// magnitude class of the edge's end vertices (the coarser details, which predict the size of this
+// one) against that of the new vertices of the edge's faces already coded (the same level's
+// neighbours); its sign in one of three more per context, by the signs of those same vertices'
+// scalars (a curved part of the surface bends the same way along it).
 
 constexpr int kMagnitudeClasses = 4;
 
 struct LevelModels
 {
     BitModel kind[2];
-    IntModel scalar[kMagnitudeClasses];
+    IntModel scalar[kMagnitudeClasses * kMagnitudeClasses];
+    BitModel sign[kMagnitudeClasses * kMagnitudeClasses][3];
     IntModel vector[3];
 };
 
@@ -122,16 +126,57 @@ uint8_t magnitudeOf(const QuantizedCoefficient& c)
     return bits;
 }
 
-int magnitudeContext(const CodingState& state, const Edge& e)
+int8_t signOf(const QuantizedCoefficient& c)
 {
-    uint8_t ma = state.magnitude[e.a], mb = state.magnitude[e.b];
-    if (ma == CodingState::kUnknown && mb == CodingState::kUnknown)
-        return kMagnitudeClasses - 1;
-    if (ma == CodingState::kUnknown)
-        ma = mb;
-    if (mb == CodingState::kUnknown)
-        mb = ma;
-    return std::min((ma + mb + 1) / 2, kMagnitudeClasses - 1);
+    return int8_t(c.vector || c.q[0] == 0 ? 0 : c.q[0] < 0 ? -1 : 1);
+}
+
+struct ScalarContext
+{
+    int magnitude; // index of the scalar's IntModel and sign models
+    int sign;      // 0: the neighbours' scalars lean negative, 1: neither way, 2: positive
+};
+
+// The contexts of the scalar of new vertex `i` (on edge e of `coarse`), from what the decoder knows
+// before it: the end vertices' coefficients and those of the new vertices already coded on the
+// edges of e's faces (the state holds kUnknown for the others).
+ScalarContext scalarContext(const Level& coarse, const CodingState& state, size_t i)
+{
+    const Edge& e = coarse.edges[i];
+    int ends = 0, end_count = 0, near = 0, near_count = 0, lean = 0;
+    for (uint32_t v : {e.a, e.b})
+        if (state.magnitude[v] != CodingState::kUnknown)
+        {
+            ends += state.magnitude[v];
+            ++end_count;
+            lean += state.sign[v];
+        }
+    for (uint32_t f : e.face)
+    {
+        if (f == kNone)
+            continue;
+        for (int k = 0; k < 3; ++k)
+        {
+            const uint32_t other = coarse.face_edges[size_t(f) * 3 + size_t(k)];
+            const uint32_t v = coarse.vertex_count + other;
+            if (other == i || state.magnitude[v] == CodingState::kUnknown)
+                continue;
+            near += state.magnitude[v];
+            ++near_count;
+            lean += state.sign[v];
+        }
+    }
+    // Each class: the rounded mean magnitude, 0 for none known, capped.
+    auto classOf = [](int sum, int count)
+    { return count == 0 ? 0 : std::min((sum + count / 2) / count + 1, kMagnitudeClasses - 1); };
+    return {classOf(ends, end_count) * kMagnitudeClasses + classOf(near, near_count),
+            lean < 0 ? 0 : lean == 0 ? 1 : 2};
+}
+
+void prepareLevel(CodingState& state, size_t vertices)
+{
+    state.magnitude.resize(vertices, CodingState::kUnknown);
+    state.sign.resize(vertices, 0);
 }
 
 } // namespace
@@ -314,7 +359,7 @@ void encodeLevel(const Level& coarse, const QuantizedCoefficient* coefficients, 
     LevelModels models;
     const size_t count = coarse.edges.size();
     const size_t first = coarse.vertex_count;
-    state.magnitude.resize(first + count, CodingState::kUnknown);
+    prepareLevel(state, first + count);
     for (size_t i = 0; i < count; ++i)
     {
         const Edge& e = coarse.edges[i];
@@ -324,8 +369,19 @@ void encodeLevel(const Level& coarse, const QuantizedCoefficient* coefficients, 
             for (int k = 0; k < 3; ++k)
                 models.vector[k].encode(rc, c.q[k]);
         else
-            models.scalar[magnitudeContext(state, e)].encode(rc, c.q[0]);
+        {
+            const ScalarContext x = scalarContext(coarse, state, i);
+            IntModel& m = models.scalar[x.magnitude];
+            const int32_t v = c.q[0];
+            rc.bit(m.zero, v != 0);
+            if (v != 0)
+            {
+                rc.bit(models.sign[x.magnitude][x.sign], v < 0);
+                m.magnitude.encode(rc, uint32_t(v < 0 ? -int64_t(v) : int64_t(v)) - 1);
+            }
+        }
         state.magnitude[first + i] = magnitudeOf(c);
+        state.sign[first + i] = signOf(c);
     }
     rc.finish();
 }
@@ -337,7 +393,7 @@ bool decodeLevel(const uint8_t* data, size_t size, const Level& coarse, Quantize
     LevelModels models;
     const size_t count = coarse.edges.size();
     const size_t first = coarse.vertex_count;
-    state.magnitude.resize(first + count, CodingState::kUnknown);
+    prepareLevel(state, first + count);
     const char* failure = nullptr;
     for (size_t i = 0; i < count && !failure; ++i)
     {
@@ -350,7 +406,17 @@ bool decodeLevel(const uint8_t* data, size_t size, const Level& coarse, Quantize
                 ok = ok && models.vector[k].decode(rc, c.q[k]);
         else
         {
-            ok = models.scalar[magnitudeContext(state, e)].decode(rc, c.q[0]);
+            const ScalarContext x = scalarContext(coarse, state, i);
+            IntModel& m = models.scalar[x.magnitude];
+            c.q[0] = 0;
+            if (rc.bit(m.zero))
+            {
+                const uint32_t negative = rc.bit(models.sign[x.magnitude][x.sign]);
+                uint32_t magnitude;
+                ok = m.magnitude.decode(rc, magnitude) && magnitude < 0x7FFFFFFFu;
+                if (ok)
+                    c.q[0] = negative ? -int32_t(magnitude + 1) : int32_t(magnitude + 1);
+            }
             c.q[1] = c.q[2] = 0;
         }
         for (int k = 0; k < 3; ++k)
@@ -358,6 +424,7 @@ bool decodeLevel(const uint8_t* data, size_t size, const Level& coarse, Quantize
         if (!ok)
             failure = "a coefficient is out of range";
         state.magnitude[first + i] = magnitudeOf(c);
+        state.sign[first + i] = signOf(c);
         // A hostile stream can claim millions of vertices in a few bytes: stop at the first overrun.
         if ((i & 1023) == 0 && rc.overrun())
             failure = "the level stream ends early";

@@ -26,12 +26,14 @@ struct QuantizedCoefficient
     int32_t q[3] = {0, 0, 0};
 };
 
-// What the coders carry from level to level: a small magnitude class of every vertex's coefficient
-// (base vertices have none: kUnknown).
+// What the coders carry from level to level, per vertex: the bit length of its coefficient's
+// largest component (base vertices have none: kUnknown), and the sign of its scalar (0 for none,
+// a zero or a vector).
 struct CodingState
 {
     static constexpr uint8_t kUnknown = 255;
     Vector<uint8_t> magnitude;
+    Vector<int8_t> sign;
 };
 
 // Reorders nothing: the faces must already be in coding order with vertices numbered by first use

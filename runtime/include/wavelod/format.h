@@ -1,4 +1,4 @@
-// The .wlod asset format, version 1. docs/format.md is the specification; this header is the same
+// The .wlod asset format, version 2. docs/format.md is the specification; this header is the same
 // layout in code, and the static_asserts below hold it to the bytes the document describes.
 //
 //   Header            96 bytes, at offset 0
@@ -21,7 +21,9 @@ namespace wavelod::format
 {
 
 constexpr char kMagic[4] = {'W', 'L', 'O', 'D'};
-constexpr uint16_t kVersionMajor = 1; // a reader refuses any other major version
+// Version 2 (2026-12-24): the level streams' scalars take their neighbours' contexts (format.md,
+// "Level stream"); version 1 files are refused as unknown_version.
+constexpr uint16_t kVersionMajor = 2; // a reader refuses any other major version
 // Minor versions stay readable by every reader of the same major version: they may only add what
 // such a reader can ignore. Anything that changes the reconstruction takes a flag bit (which
 // older readers refuse) or a new major version.
@@ -56,7 +58,7 @@ struct Header
     float bounds_max[3];
     float position_step;    // base positions are bounds_min + q * position_step, q < 2^position_bits
     float coefficient_step; // a quantized coefficient q means the displacement q * coefficient_step
-    uint32_t reserved;      // zero (refused otherwise: version 1.0 gives it no meaning)
+    uint32_t reserved;      // zero (refused otherwise: version 2.0 gives it no meaning)
     uint32_t level_count;   // levels above the base, each 4x the triangles of the one before
     uint32_t base_vertex_count;
     uint32_t base_triangle_count;
