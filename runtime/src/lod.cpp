@@ -372,7 +372,8 @@ struct Lod
     // its distance to a frustum plane may have grown or shrunk. A decision made with some slack
     // holds until the motion of its kinds has grown by that slack. Depths are in units of
     // tolerance / projection scale, in which a vertex's error bound is its threshold: so a new
-    // tolerance or a zoom is motion too.
+    // tolerance or a zoom is motion too. Plane distances are in each plane's unit (planeWeights):
+    // a frame's plane motion is the largest change over weight among the planes.
     struct Expiry
     {
         float at[4]; // per kind: the decisions hold while the motion total is below this
@@ -1187,7 +1188,8 @@ bool hasActiveDependent(const Asset& a, const uint8_t* state, uint32_t v, uint32
 
 // Adds the camera's motion since the last view update to lod.motion: bounds, over the sphere
 // that holds every region, on how much a region's nearest depth came closer or went farther, and
-// on how much its distance to any frustum plane grew or shrank.
+// on how much its distance to any frustum plane grew or shrank, in that plane's unit
+// (planeWeights: the largest change / weight over the planes).
 void addMotion(Lod& lod, const Frustum& now, float depth_unit)
 {
     const Frustum& was = lod.frustum;
@@ -1239,7 +1241,9 @@ void addMotion(Lod& lod, const Frustum& now, float depth_unit)
 // total bounds them all: sum(change_i) <= weight_i * total for every i. Any positive weights are
 // correct; these make the common motion, ahead or back, a tight bound for every plane, where one
 // unit for all would charge a vertex near the top plane (half the eye plane's rate at a 60-degree
-// field of view) the eye plane's motion and decide it again twice as often.
+// field of view) the eye plane's motion and decide it again twice as often. An orthographic camera
+// has no plane through the eye (its w row has a zero normal): every weight is then the floor,
+// the same unit for all planes, as before the weights.
 void planeWeights(Lod& lod, const Frustum& f)
 {
     const float* ahead = f.plane[4];
@@ -1247,6 +1251,7 @@ void planeWeights(Lod& lod, const Frustum& f)
     {
         const float* n = f.plane[i];
         const float w = n[0] * ahead[0] + n[1] * ahead[1] + n[2] * ahead[2];
+        // Defensive: cameras that are not numbers take the base mesh before any weight is made.
         lod.plane_weight[i] = std::isfinite(w) ? std::clamp(w, 0.0625f, 1.0f) : 1.0f;
     }
 }
@@ -1312,7 +1317,9 @@ LodStats selectByView(Lod* lod, const Camera& camera)
         countPatches(*lod);
     if (same_thresholds)
         addMotion(*lod, test.f, test.depth_unit);
-    // Everything decided again: every face that exists is visited, every edge vertex decided.
+    // Everything decided again: every face that exists is visited, every edge vertex decided. (The
+    // plane limit counts in the planes' units, up to 16 times the world distance: still far past
+    // any path's motion.)
     const double depth_limit = 1e6 * double(a.sphere_radius) * double(test.depth_unit);
     const bool everything =
         lod->decide_everything || !same_thresholds ||
