@@ -321,21 +321,32 @@ void computeErrorBounds(const Level* levels, size_t count, const Vec3* p, float*
             // with m_k active alone, as (v_k, m_k, v_k+2) and (m_k, v_k+1, v_k+2). Against the
             // face split in four, both piecewise linear over the same parameters, the two differ
             // most at a vertex of their overlay: an inactive m (by |d|), or where the new edge
-            // m_k v_k+2 crosses m_k+1 m_k+2, by |d_k - d_k+1 - d_k+2| / 2. With two active, the
-            // quad's diagonal crosses the same segments at the same points, whichever diagonal.
-            // The four-way split is within `below` of the finest surface, so the face's inactive
-            // vertices take the larger: equal displacements (a smooth surface) add nothing, and
-            // it is at most 1.5 times the largest (a helper's fuzz found selections 1.04-1.43
-            // times the bound of what they left out, on fix triangles).
-            float fix = largest;
+            // from an active m_k to v_k+2 crosses m_k+1 m_k+2, by c_k = |d_k - d_k+1 - d_k+2| / 2.
+            // With two active, the quad's diagonal crosses one of those segments at its middle:
+            // c of either active vertex, whichever diagonal. (A helper's fuzz found selections
+            // 1.04-1.43 times the largest |d| they left out, on such triangles.) The four-way
+            // split is within `below` of the finest surface.
+            //
+            // A vertex's bound need not cover every way the face is drawn, only enough that each
+            // way is covered by one of the vertices it leaves out: if all of those project under
+            // the tolerance, so does the face. So each way goes to the largest |d| it leaves out.
+            // Left out alone, m_j must cover c of the two others (both active); left out with
+            // another, the larger of the two covers its own |d| and c of the one active (of the
+            // same two); all three left out, the largest covers its own |d|. So m_j's bound is
+            // max(|d_j|, c_a, c_b) over the other two, a and b: next to one large displacement a
+            // small one takes about half of it (c), not all of it, as with the largest and every
+            // c for all three.
+            float c[3];
             for (int k = 0; k < 3; ++k)
             {
-                const Vec3 &a = d[k], &b = d[(k + 1) % 3], &c = d[(k + 2) % 3];
-                fix = std::max(fix, 0.5f * length(Vec3{a.x - b.x - c.x, a.y - b.y - c.y, a.z - b.z - c.z}));
+                const Vec3 &x = d[k], &y = d[(k + 1) % 3], &z = d[(k + 2) % 3];
+                c[k] = 0.5f * length(Vec3{x.x - y.x - z.x, x.y - y.y - z.y, x.z - y.z - z.z});
             }
-            const float partial = fix + below;
             for (int k = 0; k < 3; ++k)
-                bounds[first + e[k]] = std::max(bounds[first + e[k]], partial);
+            {
+                const float own = std::max({length(d[k]), c[(k + 1) % 3], c[(k + 2) % 3]});
+                bounds[first + e[k]] = std::max(bounds[first + e[k]], own + below);
+            }
         }
         std::swap(finer, here);
     }
