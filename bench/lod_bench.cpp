@@ -3,7 +3,7 @@
 //   bytes, in the same run;
 // - a flythrough from close to far: per frame the view-dependent update (selection and the
 //   rewrite of the dirty patches), its median time and triangles; the same path at five times the
-//   frame rate, and from far to close at both rates;
+//   frame rate, and from far to close at both rates; all four at 2560x1440 too;
 // - a still camera's frame against a full rebuild;
 // - along the same path, the triangles of the coarsest meshoptimizer LOD (meshopt_simplify at
 //   halving ratios) whose measured error (two-sided Hausdorff to the input) passes the same pixel
@@ -74,13 +74,15 @@ Scene& scene()
     return s;
 }
 
-Camera cameraAt(const glm::vec3& eye, const glm::vec3& target)
+// A viewport of `height` lines (16:9).
+Camera cameraAt(const glm::vec3& eye, const glm::vec3& target, float height = kHeight)
 {
     const Scene& s = scene();
+    const float width = height * (kWidth / kHeight);
     const glm::mat4 vp =
-        glm::perspective(glm::radians(kFov), kWidth / kHeight, s.diagonal * 1e-4f, s.diagonal * 1e3f) *
+        glm::perspective(glm::radians(kFov), width / height, s.diagonal * 1e-4f, s.diagonal * 1e3f) *
         glm::lookAt(eye, target, glm::vec3(0, 1, 0));
-    return makeCamera(&vp[0][0], kWidth, kHeight, kTolerance);
+    return makeCamera(&vp[0][0], width, height, kTolerance);
 }
 
 // Frame f of n: from 0.35 diagonals in front of the model (close, off-centre) out to 12 diagonals,
@@ -214,7 +216,7 @@ struct Frame
 // The flythrough in `count` frames, each timed: the view-dependent update and the rewrite of the
 // dirty patches. With `decide_all`, every frame decides every vertex again (as after a camera
 // cut): the baseline the incremental update is measured against, with the same selections.
-std::vector<Frame> timeFlythrough(int count, bool decide_all, bool approach = false)
+std::vector<Frame> timeFlythrough(int count, bool decide_all, bool approach = false, float height = kHeight)
 {
     Scene& s = scene();
     Lod* lod = nullptr;
@@ -226,7 +228,7 @@ std::vector<Frame> timeFlythrough(int count, bool decide_all, bool approach = fa
     for (int f = 0; f < count; ++f)
     {
         const auto [eye, target] = flythrough(f, count, approach);
-        const Camera camera = cameraAt(eye, target);
+        const Camera camera = cameraAt(eye, target, height);
         const auto start = std::chrono::steady_clock::now();
         const LodStats stats = selectByView(lod, camera);
         emitPatches(lod, indices.data(), counts.data(), nullptr);
@@ -269,6 +271,17 @@ void flythroughTable()
     const std::vector<Frame> closer_all = timeFlythrough(kFrames, true, true);
     const std::vector<Frame> slow_closer = timeFlythrough(5 * kFrames, false, true);
     const std::vector<Frame> slow_closer_all = timeFlythrough(5 * kFrames, true, true);
+    // At 1080 lines the path from far to close never reaches 150,000 triangles at 1 px: the same
+    // four paths at 1440 lines, whose frames pass through 200,000 triangles both ways.
+    constexpr float kTall = 1440.0f;
+    const std::vector<Frame> tall = timeFlythrough(kFrames, false, false, kTall);
+    const std::vector<Frame> tall_all = timeFlythrough(kFrames, true, false, kTall);
+    const std::vector<Frame> tall_slow = timeFlythrough(5 * kFrames, false, false, kTall);
+    const std::vector<Frame> tall_slow_all = timeFlythrough(5 * kFrames, true, false, kTall);
+    const std::vector<Frame> tall_closer = timeFlythrough(kFrames, false, true, kTall);
+    const std::vector<Frame> tall_closer_all = timeFlythrough(kFrames, true, true, kTall);
+    const std::vector<Frame> tall_slow_closer = timeFlythrough(5 * kFrames, false, true, kTall);
+    const std::vector<Frame> tall_slow_closer_all = timeFlythrough(5 * kFrames, true, true, kTall);
 
     const std::vector<DiscreteLod> chain = lodChain(s.input);
     {
@@ -320,10 +333,20 @@ void flythroughTable()
     for (const auto& [run, all, label] : {std::tuple(&frames, &frames_all, "120 frames (2 s at 60 Hz)"),
                                           std::tuple(&slow, &slow_all, "600 frames (10 s at 60 Hz)"),
                                           std::tuple(&closer, &closer_all, "120 frames, far to close"),
-                                          std::tuple(&slow_closer, &slow_closer_all, "600 frames, far to close")})
+                                          std::tuple(&slow_closer, &slow_closer_all, "600 frames, far to close"),
+                                          std::tuple(&tall, &tall_all, "2560x1440, 120 frames"),
+                                          std::tuple(&tall_slow, &tall_slow_all, "2560x1440, 600 frames"),
+                                          std::tuple(&tall_closer, &tall_closer_all, "2560x1440, 120 frames, far to close"),
+                                          std::tuple(&tall_slow_closer, &tall_slow_closer_all,
+                                                     "2560x1440, 600 frames, far to close")})
     {
         size_t count = 0;
         const double incremental = medianNear200k(*run, &count), full = medianNear200k(*all);
+        if (count == 0)
+        {
+            std::printf("%s: no frame with 150,000-250,000 triangles\n", label);
+            continue;
+        }
         std::printf("%s: %zu frames with 150,000-250,000 triangles, median update %.3f ms; deciding every "
                     "vertex again %.3f ms (ratio %.2f)\n",
                     label, count, incremental, full, incremental / full);
