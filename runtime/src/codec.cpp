@@ -104,11 +104,41 @@ int64_t clampGrid(int64_t x, uint32_t bits)
 
 constexpr int kMagnitudeClasses = 4;
 
+// A scalar in one magnitude context: a zero flag, a sign in one of three sign contexts, then
+// |v| - 1 (IntModel's layout, with the sign split by context).
+struct ScalarModel
+{
+    BitModel zero;
+    BitModel sign[3];
+    UIntModel magnitude;
+
+    void encode(RangeEncoder& rc, int32_t v, int sign_context)
+    {
+        rc.bit(zero, v != 0);
+        if (v == 0)
+            return;
+        rc.bit(sign[sign_context], v < 0);
+        magnitude.encode(rc, uint32_t(v < 0 ? -int64_t(v) : int64_t(v)) - 1);
+    }
+
+    bool decode(RangeDecoder& rc, int32_t& v, int sign_context)
+    {
+        v = 0;
+        if (!rc.bit(zero))
+            return true;
+        const uint32_t negative = rc.bit(sign[sign_context]);
+        uint32_t m;
+        if (!magnitude.decode(rc, m) || m >= 0x7FFFFFFFu)
+            return false;
+        v = negative ? -int32_t(m + 1) : int32_t(m + 1);
+        return true;
+    }
+};
+
 struct LevelModels
 {
     BitModel kind[2];
-    IntModel scalar[kMagnitudeClasses * kMagnitudeClasses];
-    BitModel sign[kMagnitudeClasses * kMagnitudeClasses][3];
+    ScalarModel scalar[kMagnitudeClasses * kMagnitudeClasses];
     IntModel vector[3];
 };
 
@@ -173,9 +203,13 @@ ScalarContext scalarContext(const Level& coarse, const CodingState& state, size_
             lean < 0 ? 0 : lean == 0 ? 1 : 2};
 }
 
-void prepareLevel(CodingState& state, size_t vertices)
+// The state for a level that adds vertices [first, vertices): those unknown (also after an
+// earlier attempt at the same level that failed: the contexts read them).
+void prepareLevel(CodingState& state, size_t first, size_t vertices)
 {
+    state.magnitude.resize(first, CodingState::kUnknown);
     state.magnitude.resize(vertices, CodingState::kUnknown);
+    state.sign.resize(first);
     state.sign.resize(vertices, 0);
 }
 
@@ -359,7 +393,7 @@ void encodeLevel(const Level& coarse, const QuantizedCoefficient* coefficients, 
     LevelModels models;
     const size_t count = coarse.edges.size();
     const size_t first = coarse.vertex_count;
-    prepareLevel(state, first + count);
+    prepareLevel(state, first, first + count);
     for (size_t i = 0; i < count; ++i)
     {
         const Edge& e = coarse.edges[i];
@@ -371,14 +405,7 @@ void encodeLevel(const Level& coarse, const QuantizedCoefficient* coefficients, 
         else
         {
             const ScalarContext x = scalarContext(coarse, state, i);
-            IntModel& m = models.scalar[x.magnitude];
-            const int32_t v = c.q[0];
-            rc.bit(m.zero, v != 0);
-            if (v != 0)
-            {
-                rc.bit(models.sign[x.magnitude][x.sign], v < 0);
-                m.magnitude.encode(rc, uint32_t(v < 0 ? -int64_t(v) : int64_t(v)) - 1);
-            }
+            models.scalar[x.magnitude].encode(rc, c.q[0], x.sign);
         }
         state.magnitude[first + i] = magnitudeOf(c);
         state.sign[first + i] = signOf(c);
@@ -393,7 +420,7 @@ bool decodeLevel(const uint8_t* data, size_t size, const Level& coarse, Quantize
     LevelModels models;
     const size_t count = coarse.edges.size();
     const size_t first = coarse.vertex_count;
-    prepareLevel(state, first + count);
+    prepareLevel(state, first, first + count);
     const char* failure = nullptr;
     for (size_t i = 0; i < count && !failure; ++i)
     {
@@ -407,16 +434,7 @@ bool decodeLevel(const uint8_t* data, size_t size, const Level& coarse, Quantize
         else
         {
             const ScalarContext x = scalarContext(coarse, state, i);
-            IntModel& m = models.scalar[x.magnitude];
-            c.q[0] = 0;
-            if (rc.bit(m.zero))
-            {
-                const uint32_t negative = rc.bit(models.sign[x.magnitude][x.sign]);
-                uint32_t magnitude;
-                ok = m.magnitude.decode(rc, magnitude) && magnitude < 0x7FFFFFFFu;
-                if (ok)
-                    c.q[0] = negative ? -int32_t(magnitude + 1) : int32_t(magnitude + 1);
-            }
+            ok = models.scalar[x.magnitude].decode(rc, c.q[0], x.sign);
             c.q[1] = c.q[2] = 0;
         }
         for (int k = 0; k < 3; ++k)
