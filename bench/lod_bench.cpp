@@ -75,14 +75,14 @@ Scene& scene()
 }
 
 // A viewport of `height` lines (16:9).
-Camera cameraAt(const glm::vec3& eye, const glm::vec3& target, float height = kHeight)
+Camera cameraAt(const glm::vec3& eye, const glm::vec3& target, float height = kHeight, float hysteresis = 0.8f)
 {
     const Scene& s = scene();
     const float width = height * (kWidth / kHeight);
     const glm::mat4 vp =
         glm::perspective(glm::radians(kFov), width / height, s.diagonal * 1e-4f, s.diagonal * 1e3f) *
         glm::lookAt(eye, target, glm::vec3(0, 1, 0));
-    return makeCamera(&vp[0][0], width, height, kTolerance);
+    return makeCamera(&vp[0][0], width, height, kTolerance, hysteresis);
 }
 
 // Frame f of n: from 0.35 diagonals in front of the model (close, off-centre) out to 12 diagonals,
@@ -216,7 +216,8 @@ struct Frame
 // The flythrough in `count` frames, each timed: the view-dependent update and the rewrite of the
 // dirty patches. With `decide_all`, every frame decides every vertex again (as after a camera
 // cut): the baseline the incremental update is measured against, with the same selections.
-std::vector<Frame> timeFlythrough(int count, bool decide_all, bool approach = false, float height = kHeight)
+std::vector<Frame> timeFlythrough(int count, bool decide_all, bool approach = false, float height = kHeight,
+                                  float hysteresis = 0.8f)
 {
     Scene& s = scene();
     Lod* lod = nullptr;
@@ -228,7 +229,7 @@ std::vector<Frame> timeFlythrough(int count, bool decide_all, bool approach = fa
     for (int f = 0; f < count; ++f)
     {
         const auto [eye, target] = flythrough(f, count, approach);
-        const Camera camera = cameraAt(eye, target, height);
+        const Camera camera = cameraAt(eye, target, height, hysteresis);
         const auto start = std::chrono::steady_clock::now();
         const LodStats stats = selectByView(lod, camera);
         emitPatches(lod, indices.data(), counts.data(), nullptr);
@@ -264,6 +265,9 @@ void flythroughTable()
     // (activations instead of removals, frustum planes closing in instead of moving out).
     constexpr int kFrames = 120;
     const std::vector<Frame> frames = timeFlythrough(kFrames, false);
+    // The same path without hysteresis (1: a vertex goes as soon as its error projects under the
+    // tolerance), as the chain is judged: the default's 0.8 keeps detail longer while receding.
+    const std::vector<Frame> frames_no_hysteresis = timeFlythrough(kFrames, false, false, kHeight, 1.0f);
     const std::vector<Frame> frames_all = timeFlythrough(kFrames, true);
     const std::vector<Frame> slow = timeFlythrough(5 * kFrames, false);
     const std::vector<Frame> slow_all = timeFlythrough(5 * kFrames, true);
@@ -298,9 +302,10 @@ void flythroughTable()
 
     std::printf("\nflythrough, %d frames, %gx%g, tolerance %g px (every 10th frame shown):\n", kFrames,
                 kWidth, kHeight, kTolerance);
-    std::printf("%6s %10s %12s %12s %10s %14s %10s %14s %8s\n", "frame", "distance", "wavelod", "meshopt LOD",
-                "ratio", "(by estimate)", "update ms", "dirty patches", "changed");
-    size_t worse = 0, worse_by_estimate = 0;
+    std::printf("%6s %10s %12s %12s %10s %14s %10s %14s %8s %14s\n", "frame", "distance", "wavelod",
+                "meshopt LOD", "ratio", "(by estimate)", "update ms", "dirty patches", "changed",
+                "no hysteresis");
+    size_t worse = 0, worse_by_estimate = 0, worse_no_hysteresis = 0;
     std::vector<double> frame_ms;
     std::vector<size_t> frame_triangles;
     for (int f = 0; f < kFrames; ++f)
@@ -321,13 +326,15 @@ void flythroughTable()
             if (l.estimate * pixels_per_unit / d <= kTolerance)
                 by_estimate = l.triangles;
         }
+        const uint32_t plain = frames_no_hysteresis[size_t(f)].stats.triangles;
         worse += stats.triangles * 2 > discrete;
         worse_by_estimate += stats.triangles * 2 > by_estimate;
+        worse_no_hysteresis += plain * 2 > discrete;
         if (f % 10 == 0 || f == kFrames - 1)
-            std::printf("%6d %10.2f %12u %12zu %10.2f %14zu %10.3f %14u %8u\n", f,
+            std::printf("%6d %10.2f %12u %12zu %10.2f %14zu %10.3f %14u %8u %14u\n", f,
                         glm::length(frame.eye - s.center) / s.diagonal, stats.triangles, discrete,
                         double(stats.triangles) / double(discrete), by_estimate, frame.ms,
-                        stats.dirty_patches, stats.activated + stats.deactivated);
+                        stats.dirty_patches, stats.activated + stats.deactivated, plain);
     }
     // The figure: frames with about 200,000 triangles, against deciding everything again.
     for (const auto& [run, all, label] : {std::tuple(&frames, &frames_all, "120 frames (2 s at 60 Hz)"),
@@ -357,8 +364,10 @@ void flythroughTable()
     std::sort(tris.begin(), tris.end());
     std::printf(
         "median frame update %.3f ms (max %.3f), median %zu triangles; frames where wavelod uses more than "
-        "half the discrete LOD's triangles: %zu of %d (%zu by meshoptimizer's estimate)\n",
-        sorted[sorted.size() / 2], sorted.back(), tris[tris.size() / 2], worse, kFrames, worse_by_estimate);
+        "half the discrete LOD's triangles: %zu of %d (%zu by meshoptimizer's estimate; %zu without "
+        "hysteresis)\n",
+        sorted[sorted.size() / 2], sorted.back(), tris[tris.size() / 2], worse, kFrames, worse_by_estimate,
+        worse_no_hysteresis);
 }
 
 } // namespace
