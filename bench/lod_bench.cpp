@@ -264,28 +264,35 @@ void flythroughTable()
     // incremental update's cost follows the camera's motion per frame), and from far to close
     // (activations instead of removals, frustum planes closing in instead of moving out).
     constexpr int kFrames = 120;
-    const std::vector<Frame> frames = timeFlythrough(kFrames, false);
+    // At 1080 lines the paths from far to close never reach 150,000 triangles at 1 px: the same
+    // four paths at 1440 lines too, whose frames pass through 200,000 triangles both ways.
+    struct TimedPath
+    {
+        const char* label;
+        int count;
+        bool approach;
+        float height;
+        std::vector<Frame> incremental, all;
+    };
+    std::vector<TimedPath> timed = {
+        {"120 frames (2 s at 60 Hz)", kFrames, false, kHeight, {}, {}},
+        {"600 frames (10 s at 60 Hz)", 5 * kFrames, false, kHeight, {}, {}},
+        {"120 frames, far to close", kFrames, true, kHeight, {}, {}},
+        {"600 frames, far to close", 5 * kFrames, true, kHeight, {}, {}},
+        {"2560x1440, 120 frames", kFrames, false, 1440.0f, {}, {}},
+        {"2560x1440, 600 frames", 5 * kFrames, false, 1440.0f, {}, {}},
+        {"2560x1440, 120 frames, far to close", kFrames, true, 1440.0f, {}, {}},
+        {"2560x1440, 600 frames, far to close", 5 * kFrames, true, 1440.0f, {}, {}},
+    };
+    for (TimedPath& t : timed)
+    {
+        t.incremental = timeFlythrough(t.count, false, t.approach, t.height);
+        t.all = timeFlythrough(t.count, true, t.approach, t.height);
+    }
+    const std::vector<Frame>& frames = timed[0].incremental; // the table's path
     // The same path without hysteresis (1: a vertex goes as soon as its error projects under the
     // tolerance), as the chain is judged: the default's 0.8 keeps detail longer while receding.
     const std::vector<Frame> frames_no_hysteresis = timeFlythrough(kFrames, false, false, kHeight, 1.0f);
-    const std::vector<Frame> frames_all = timeFlythrough(kFrames, true);
-    const std::vector<Frame> slow = timeFlythrough(5 * kFrames, false);
-    const std::vector<Frame> slow_all = timeFlythrough(5 * kFrames, true);
-    const std::vector<Frame> closer = timeFlythrough(kFrames, false, true);
-    const std::vector<Frame> closer_all = timeFlythrough(kFrames, true, true);
-    const std::vector<Frame> slow_closer = timeFlythrough(5 * kFrames, false, true);
-    const std::vector<Frame> slow_closer_all = timeFlythrough(5 * kFrames, true, true);
-    // At 1080 lines the path from far to close never reaches 150,000 triangles at 1 px: the same
-    // four paths at 1440 lines, whose frames pass through 200,000 triangles both ways.
-    constexpr float kTall = 1440.0f;
-    const std::vector<Frame> tall = timeFlythrough(kFrames, false, false, kTall);
-    const std::vector<Frame> tall_all = timeFlythrough(kFrames, true, false, kTall);
-    const std::vector<Frame> tall_slow = timeFlythrough(5 * kFrames, false, false, kTall);
-    const std::vector<Frame> tall_slow_all = timeFlythrough(5 * kFrames, true, false, kTall);
-    const std::vector<Frame> tall_closer = timeFlythrough(kFrames, false, true, kTall);
-    const std::vector<Frame> tall_closer_all = timeFlythrough(kFrames, true, true, kTall);
-    const std::vector<Frame> tall_slow_closer = timeFlythrough(5 * kFrames, false, true, kTall);
-    const std::vector<Frame> tall_slow_closer_all = timeFlythrough(5 * kFrames, true, true, kTall);
 
     const std::vector<DiscreteLod> chain = lodChain(s.input);
     {
@@ -337,26 +344,18 @@ void flythroughTable()
                         stats.dirty_patches, stats.activated + stats.deactivated, plain);
     }
     // The figure: frames with about 200,000 triangles, against deciding everything again.
-    for (const auto& [run, all, label] : {std::tuple(&frames, &frames_all, "120 frames (2 s at 60 Hz)"),
-                                          std::tuple(&slow, &slow_all, "600 frames (10 s at 60 Hz)"),
-                                          std::tuple(&closer, &closer_all, "120 frames, far to close"),
-                                          std::tuple(&slow_closer, &slow_closer_all, "600 frames, far to close"),
-                                          std::tuple(&tall, &tall_all, "2560x1440, 120 frames"),
-                                          std::tuple(&tall_slow, &tall_slow_all, "2560x1440, 600 frames"),
-                                          std::tuple(&tall_closer, &tall_closer_all, "2560x1440, 120 frames, far to close"),
-                                          std::tuple(&tall_slow_closer, &tall_slow_closer_all,
-                                                     "2560x1440, 600 frames, far to close")})
+    for (const TimedPath& t : timed)
     {
         size_t count = 0;
-        const double incremental = medianNear200k(*run, &count), full = medianNear200k(*all);
+        const double incremental = medianNear200k(t.incremental, &count), full = medianNear200k(t.all);
         if (count == 0)
         {
-            std::printf("%s: no frame with 150,000-250,000 triangles\n", label);
+            std::printf("%s: no frame with 150,000-250,000 triangles\n", t.label);
             continue;
         }
         std::printf("%s: %zu frames with 150,000-250,000 triangles, median update %.3f ms; deciding every "
                     "vertex again %.3f ms (ratio %.2f)\n",
-                    label, count, incremental, full, incremental / full);
+                    t.label, count, incremental, full, incremental / full);
     }
     std::vector<double> sorted = frame_ms;
     std::sort(sorted.begin(), sorted.end());
