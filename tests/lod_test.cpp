@@ -25,6 +25,7 @@
 #include <memory>
 #include <new>
 #include <random>
+#include <string>
 
 using namespace wavelod;
 
@@ -36,10 +37,9 @@ struct Loaded
     std::vector<uint8_t> bytes;
     Asset* asset = nullptr;
     Lod* lod = nullptr;
-    Loaded()
+    explicit Loaded(std::vector<uint8_t> cooked, uint32_t flags = 0) : bytes(std::move(cooked))
     {
-        bytes = cookAsset(readMesh(test::bunnyPath()), CookOptions());
-        REQUIRE(loadAsset(bytes.data(), bytes.size(), 0, &asset, nullptr) == Status::ok);
+        REQUIRE(loadAsset(bytes.data(), bytes.size(), flags, &asset, nullptr) == Status::ok);
         REQUIRE(createLod(asset, &lod, nullptr) == Status::ok);
     }
     Loaded(const Loaded&) = delete;
@@ -54,8 +54,26 @@ struct Loaded
 // The bunny, cooked with the defaults (696 base triangles, 4 levels), loaded, one Lod on it.
 Loaded& bunny()
 {
-    static Loaded loaded;
+    static Loaded loaded(cookAsset(readMesh(test::bunnyPath()), CookOptions()));
     return loaded;
+}
+
+// The same asset loaded with kLoadExactBounds.
+Loaded& bunnyExact()
+{
+    static Loaded loaded(bunny().bytes, kLoadExactBounds);
+    return loaded;
+}
+
+// Both, for the properties that must hold whichever bounds the selection goes by.
+std::array<Loaded*, 2> bothBounds()
+{
+    return {&bunny(), &bunnyExact()};
+}
+
+bool exactBounds(const Loaded& b)
+{
+    return &b == &bunnyExact();
 }
 
 Mesh output(const Asset* asset, const Lod* lod)
@@ -70,6 +88,13 @@ Mesh output(const Asset* asset, const Lod* lod)
         m.positions[v] = glm::vec3(p[v * 3], p[v * 3 + 1], p[v * 3 + 2]);
     m.indices = std::move(indices);
     return m;
+}
+
+std::vector<uint32_t> triangles(const Asset* asset, const Lod* lod)
+{
+    std::vector<uint32_t> indices(lodTriangleBound(asset) * 3);
+    indices.resize(emitTriangles(lod, indices.data()) * 3);
+    return indices;
 }
 
 // Closed, edge-manifold, consistently oriented, no triangle repeating a vertex: no crack, no
@@ -180,19 +205,93 @@ TEST_CASE(
 
 TEST_CASE("lod: the RMS error falls monotonically with the triangle ratio (Fig. 7: 0, 20, 40, 60, 100%)")
 {
-    Loaded& b = bunny();
     const Mesh input = readMesh(test::bunnyPath());
-    const size_t finest = levelTriangleCount(b.asset, getAssetInfo(b.asset).level_count);
-    double previous = INFINITY;
-    for (double ratio : {0.0, 0.2, 0.4, 0.6, 1.0})
+    for (Loaded* loaded : bothBounds())
     {
-        selectByTriangles(b.lod, std::max(levelTriangleCount(b.asset, 0), size_t(ratio * double(finest))));
-        const Mesh m = output(b.asset, b.lod);
-        const DistanceReport r = compareMeshes(input, m, {100000});
-        MESSAGE("ratio " << ratio << ": " << m.triangleCount() << " triangles, RMS " << r.relative(r.rms)
-                         << " of the diagonal, " << r.psnr() << " dB");
-        CHECK(r.rms < previous);
-        previous = r.rms;
+        Loaded& b = *loaded;
+        CAPTURE(exactBounds(b));
+        const size_t finest = levelTriangleCount(b.asset, getAssetInfo(b.asset).level_count);
+        double previous = INFINITY;
+        for (double ratio : {0.0, 0.2, 0.4, 0.6, 1.0})
+        {
+            selectByTriangles(b.lod,
+                              std::max(levelTriangleCount(b.asset, 0), size_t(ratio * double(finest))));
+            const Mesh m = output(b.asset, b.lod);
+            const DistanceReport r = compareMeshes(input, m, {100000});
+            MESSAGE(std::string(exactBounds(b) ? "exact bounds, " : "")
+                    << "ratio " << ratio << ": " << m.triangleCount() << " triangles, RMS "
+                    << r.relative(r.rms) << " of the diagonal, " << r.psnr() << " dB");
+            CHECK(r.rms < previous);
+            previous = r.rms;
+        }
+    }
+}
+
+TEST_CASE("lod: a budget selection stays within the largest error bound it leaves out")
+{
+    // Against the finest level, in world space: each face drawn short of its split is covered by
+    // an edge vertex it leaves out, so no point of the finest surface is farther from the
+    // selection than the largest bound of an inactive vertex; and measured bounds are never
+    // larger than the summed ones, since each way of drawing a face goes to the same vertex.
+    const AssetInfo info = getAssetInfo(bunny().asset);
+    const float diagonal = glm::length(glm::vec3(info.bounds_max[0], info.bounds_max[1], info.bounds_max[2]) -
+                                       glm::vec3(info.bounds_min[0], info.bounds_min[1], info.bounds_min[2]));
+    const size_t vertices = levelVertexCount(bunny().asset, info.level_count);
+    const float* summed = vertexErrorBounds(bunny().asset);
+    const float* measured = vertexErrorBounds(bunnyExact().asset);
+    double sum_ratio = 0.0;
+    size_t counted = 0, larger = 0;
+    for (size_t v = levelVertexCount(bunny().asset, 0); v < vertices; ++v)
+    {
+        larger += measured[v] > summed[v] * (1.0f + 1e-5f) + diagonal * 1e-6f; // rounding of flat faces
+        if (summed[v] > 0.0f)
+        {
+            sum_ratio += double(measured[v] / summed[v]);
+            ++counted;
+        }
+    }
+    MESSAGE("measured bounds are " << sum_ratio / double(counted) << " of the summed ones on average");
+    CHECK(larger == 0);
+    CHECK(counted > 0);
+    CHECK(sum_ratio / double(counted) < 0.9);
+
+    for (Loaded* loaded : bothBounds())
+    {
+        Loaded& b = *loaded;
+        CAPTURE(exactBounds(b));
+        selectLevel(b.lod, info.level_count);
+        const Mesh finest = output(b.asset, b.lod);
+        const float* bounds = vertexErrorBounds(b.asset);
+        for (double ratio : {0.02, 0.05, 0.1, 0.2, 0.4, 0.7})
+        {
+            CAPTURE(ratio);
+            selectByTriangles(b.lod, size_t(ratio * double(finest.triangleCount())));
+            const std::vector<uint32_t> selected = triangles(b.asset, b.lod);
+            std::vector<uint8_t> used(vertices, 0);
+            for (uint32_t v : selected)
+                used[v] = 1;
+            // The active vertices are those the output uses (every active vertex is a corner of
+            // some triangle of it); the largest bound of the others.
+            float left_out = 0.0f;
+            for (size_t v = 0; v < vertices; ++v)
+                if (!used[v])
+                    left_out = std::max(left_out, bounds[v]);
+            const Mesh m = output(b.asset, b.lod);
+            const TriangleBvh bvh(m);
+            float worst = 0.0f;
+            for (size_t t = 0; t < finest.triangleCount(); ++t)
+            {
+                const glm::vec3 corner[3] = {finest.positions[finest.indices[t * 3]],
+                                             finest.positions[finest.indices[t * 3 + 1]],
+                                             finest.positions[finest.indices[t * 3 + 2]]};
+                for (const glm::vec3& s : {corner[0], (corner[0] + corner[1] + corner[2]) / 3.0f})
+                    worst = std::max(worst, glm::length(bvh.closestPoint(s, INFINITY).point - s));
+            }
+            MESSAGE(std::string(exactBounds(b) ? "exact bounds, " : "")
+                    << m.triangleCount() << " triangles: farthest " << worst / diagonal
+                    << " of the diagonal, bound " << left_out / diagonal);
+            CHECK(worst <= left_out * 1.0001f + diagonal * 1e-6f);
+        }
     }
 }
 
@@ -284,39 +383,44 @@ TEST_CASE("lod: a non-manifold edge never opens, for any level, budget or camera
 
 TEST_CASE("lod: random cameras give closed, consistent meshes; a still camera changes nothing")
 {
-    Loaded& b = bunny();
-    const glm::vec3 c = center(b.asset);
-    const AssetInfo info = getAssetInfo(b.asset);
-    const float diagonal = glm::length(glm::vec3(info.bounds_max[0], info.bounds_max[1], info.bounds_max[2]) -
-                                       glm::vec3(info.bounds_min[0], info.bounds_min[1], info.bounds_min[2]));
-    std::mt19937 rng(3);
-    std::uniform_real_distribution<float> unit(-1.0f, 1.0f);
-    for (int trial = 0; trial < 40; ++trial)
+    for (Loaded* loaded : bothBounds())
     {
-        CAPTURE(trial);
-        glm::vec3 direction(unit(rng), unit(rng), unit(rng));
-        if (glm::length(direction) < 0.1f)
-            direction = glm::vec3(0, 0, 1);
-        const float distance = diagonal * (0.3f + 3.0f * (unit(rng) + 1.0f));
-        const glm::vec3 eye = c + glm::normalize(direction) * distance;
-        const glm::vec3 target = c + glm::vec3(unit(rng), unit(rng), unit(rng)) * diagonal * 0.3f;
-        const float tolerance = 0.25f + 4.0f * (unit(rng) + 1.0f);
-        const Camera camera = cameraAt(eye, target, tolerance);
-        const LodStats first = selectByView(b.lod, camera);
-        const Mesh m = output(b.asset, b.lod);
-        CHECK(m.triangleCount() == first.triangles);
-        checkWatertight(m);
-        // The same camera returns at once; a camera that differs only in a bit of the hysteresis
-        // is evaluated in full, and must change nothing either.
-        Camera same = camera, evaluated = camera;
-        evaluated.hysteresis = std::nextafter(camera.hysteresis, 1.0f);
-        for (const Camera& repeat : {same, evaluated})
+        Loaded& b = *loaded;
+        CAPTURE(exactBounds(b));
+        const glm::vec3 c = center(b.asset);
+        const AssetInfo info = getAssetInfo(b.asset);
+        const float diagonal =
+            glm::length(glm::vec3(info.bounds_max[0], info.bounds_max[1], info.bounds_max[2]) -
+                        glm::vec3(info.bounds_min[0], info.bounds_min[1], info.bounds_min[2]));
+        std::mt19937 rng(3);
+        std::uniform_real_distribution<float> unit(-1.0f, 1.0f);
+        for (int trial = 0; trial < 40; ++trial)
         {
-            const LodStats again = selectByView(b.lod, repeat);
-            CHECK(again.activated == 0);
-            CHECK(again.deactivated == 0);
-            CHECK(again.dirty_patches == 0);
-            CHECK(again.triangles == first.triangles);
+            CAPTURE(trial);
+            glm::vec3 direction(unit(rng), unit(rng), unit(rng));
+            if (glm::length(direction) < 0.1f)
+                direction = glm::vec3(0, 0, 1);
+            const float distance = diagonal * (0.3f + 3.0f * (unit(rng) + 1.0f));
+            const glm::vec3 eye = c + glm::normalize(direction) * distance;
+            const glm::vec3 target = c + glm::vec3(unit(rng), unit(rng), unit(rng)) * diagonal * 0.3f;
+            const float tolerance = 0.25f + 4.0f * (unit(rng) + 1.0f);
+            const Camera camera = cameraAt(eye, target, tolerance);
+            const LodStats first = selectByView(b.lod, camera);
+            const Mesh m = output(b.asset, b.lod);
+            CHECK(m.triangleCount() == first.triangles);
+            checkWatertight(m);
+            // The same camera returns at once; a camera that differs only in a bit of the hysteresis
+            // is evaluated in full, and must change nothing either.
+            Camera same = camera, evaluated = camera;
+            evaluated.hysteresis = std::nextafter(camera.hysteresis, 1.0f);
+            for (const Camera& repeat : {same, evaluated})
+            {
+                const LodStats again = selectByView(b.lod, repeat);
+                CHECK(again.activated == 0);
+                CHECK(again.deactivated == 0);
+                CHECK(again.dirty_patches == 0);
+                CHECK(again.triangles == first.triangles);
+            }
         }
     }
 }
@@ -384,60 +488,57 @@ std::vector<Camera> flightPath(const Asset* asset, float tolerance, float hyster
     return path;
 }
 
-std::vector<uint32_t> triangles(const Asset* asset, const Lod* lod)
-{
-    std::vector<uint32_t> indices(lodTriangleBound(asset) * 3);
-    indices.resize(emitTriangles(lod, indices.data()) * 3);
-    return indices;
-}
-
 TEST_CASE("lod: the incremental view update selects what deciding every vertex again selects")
 {
-    Loaded& b = bunny();
-    SUBCASE("no hysteresis: each frame equals a fresh Lod's first frame")
+    for (Loaded* loaded : bothBounds())
     {
-        Lod* path = nullptr;
-        REQUIRE(createLod(b.asset, &path, nullptr) == Status::ok);
-        size_t changed = 0;
-        for (const Camera& camera : flightPath(b.asset, 1.0f, 1.0f))
+        Loaded& b = *loaded;
+        CAPTURE(exactBounds(b));
+        SUBCASE("no hysteresis: each frame equals a fresh Lod's first frame")
         {
-            Lod* fresh = nullptr;
-            REQUIRE(createLod(b.asset, &fresh, nullptr) == Status::ok);
-            const LodStats s = selectByView(path, camera);
-            const LodStats f = selectByView(fresh, camera);
-            changed += s.activated + s.deactivated;
-            CHECK(s.triangles == f.triangles);
-            CHECK(s.active_vertices == f.active_vertices);
-            CHECK(triangles(b.asset, path) == triangles(b.asset, fresh));
-            destroyLod(fresh);
-        }
-        CHECK(changed > 1000); // the path does change the selection
-        destroyLod(path);
-    }
-    SUBCASE("hysteresis 0.8: equals a Lod told to decide everything again every frame")
-    {
-        for (bool zoom : {false, true}) // a zoom and a new tolerance are motion too
-        {
-            CAPTURE(zoom);
-            Lod *path = nullptr, *full = nullptr;
+            Lod* path = nullptr;
             REQUIRE(createLod(b.asset, &path, nullptr) == Status::ok);
-            REQUIRE(createLod(b.asset, &full, nullptr) == Status::ok);
-            detail::setDecideEverything(full, true);
-            int frame = 0;
-            for (const Camera& camera : flightPath(b.asset, 1.0f, 0.8f, zoom))
+            size_t changed = 0;
+            for (const Camera& camera : flightPath(b.asset, 1.0f, 1.0f))
             {
-                CAPTURE(frame++);
+                Lod* fresh = nullptr;
+                REQUIRE(createLod(b.asset, &fresh, nullptr) == Status::ok);
                 const LodStats s = selectByView(path, camera);
-                const LodStats f = selectByView(full, camera);
+                const LodStats f = selectByView(fresh, camera);
+                changed += s.activated + s.deactivated;
                 CHECK(s.triangles == f.triangles);
-                CHECK(s.activated == f.activated);
-                CHECK(s.deactivated == f.deactivated);
-                CHECK(s.dirty_patches == f.dirty_patches);
-                CHECK(triangles(b.asset, path) == triangles(b.asset, full));
-                checkWatertight(output(b.asset, path));
+                CHECK(s.active_vertices == f.active_vertices);
+                CHECK(triangles(b.asset, path) == triangles(b.asset, fresh));
+                destroyLod(fresh);
             }
+            CHECK(changed > 1000); // the path does change the selection
             destroyLod(path);
-            destroyLod(full);
+        }
+        SUBCASE("hysteresis 0.8: equals a Lod told to decide everything again every frame")
+        {
+            for (bool zoom : {false, true}) // a zoom and a new tolerance are motion too
+            {
+                CAPTURE(zoom);
+                Lod *path = nullptr, *full = nullptr;
+                REQUIRE(createLod(b.asset, &path, nullptr) == Status::ok);
+                REQUIRE(createLod(b.asset, &full, nullptr) == Status::ok);
+                detail::setDecideEverything(full, true);
+                int frame = 0;
+                for (const Camera& camera : flightPath(b.asset, 1.0f, 0.8f, zoom))
+                {
+                    CAPTURE(frame++);
+                    const LodStats s = selectByView(path, camera);
+                    const LodStats f = selectByView(full, camera);
+                    CHECK(s.triangles == f.triangles);
+                    CHECK(s.activated == f.activated);
+                    CHECK(s.deactivated == f.deactivated);
+                    CHECK(s.dirty_patches == f.dirty_patches);
+                    CHECK(triangles(b.asset, path) == triangles(b.asset, full));
+                    checkWatertight(output(b.asset, path));
+                }
+                destroyLod(path);
+                destroyLod(full);
+            }
         }
     }
 }
@@ -709,58 +810,89 @@ TEST_CASE("lod: a streamed asset refines as its levels arrive, with the same Lod
     destroyAsset(asset);
 }
 
+TEST_CASE("lod: measured bounds of a streamed asset are those of the asset loaded whole")
+{
+    // Each level that arrives measures every coarser vertex again, against the new finest level.
+    const std::vector<uint8_t>& bytes = bunny().bytes;
+    const Asset* whole = bunnyExact().asset;
+    const uint32_t levels = getAssetInfo(whole).level_count;
+    const size_t vertices = levelVertexCount(whole, levels);
+    Asset* asset = nullptr;
+    REQUIRE(loadAsset(bytes.data(), levelPrefixBytes(bytes.data(), bytes.size(), 1),
+                      kLoadPrefix | kLoadExactBounds, &asset, nullptr) == Status::ok);
+    const std::vector<float> coarse(vertexErrorBounds(asset),
+                                    vertexErrorBounds(asset) + levelVertexCount(asset, 1));
+    for (uint32_t j = 2; j <= levels; ++j)
+        REQUIRE(streamAsset(asset, bytes.data(), levelPrefixBytes(bytes.data(), bytes.size(), j), nullptr) ==
+                Status::ok);
+    const float* streamed = vertexErrorBounds(asset);
+    CHECK(std::memcmp(streamed, vertexErrorBounds(whole), vertices * sizeof(float)) == 0);
+    // Against a finer surface the level-1 vertices' bounds change (and most grow).
+    size_t changed = 0;
+    for (size_t v = levelVertexCount(asset, 0); v < coarse.size(); ++v)
+        changed += coarse[v] != streamed[v];
+    CHECK(changed > coarse.size() / 2);
+    destroyAsset(asset);
+}
+
 TEST_CASE("lod: the view-dependent mesh stays within the pixel tolerance of the finest level")
 {
-    Loaded& b = bunny();
-    const AssetInfo info = getAssetInfo(b.asset);
-    const glm::vec3 c = center(b.asset);
-    const float diagonal = glm::length(glm::vec3(info.bounds_max[0], info.bounds_max[1], info.bounds_max[2]) -
-                                       glm::vec3(info.bounds_min[0], info.bounds_min[1], info.bounds_min[2]));
-    // Sample points of the finest level: its vertices and its triangles' centroids.
-    selectLevel(b.lod, info.level_count);
-    const Mesh finest = output(b.asset, b.lod);
-    std::vector<glm::vec3> samples = finest.positions;
-    for (size_t t = 0; t < finest.triangleCount(); ++t)
-        samples.push_back((finest.positions[finest.indices[t * 3]] +
-                           finest.positions[finest.indices[t * 3 + 1]] +
-                           finest.positions[finest.indices[t * 3 + 2]]) /
-                          3.0f);
-    std::mt19937 rng(11);
-    std::uniform_real_distribution<float> unit(-1.0f, 1.0f);
-    for (int trial = 0; trial < 10; ++trial)
+    for (Loaded* loaded : bothBounds())
     {
-        CAPTURE(trial);
-        glm::vec3 direction(unit(rng), 0.5f * unit(rng), unit(rng));
-        const float distance = diagonal * (0.6f + 2.0f * (unit(rng) + 1.0f));
-        const glm::vec3 eye = c + glm::normalize(direction) * distance;
-        const float tolerance = trial % 2 ? 1.0f : 3.0f;
-        const Camera camera =
-            cameraAt(eye, c + glm::vec3(unit(rng), unit(rng), 0.0f) * diagonal * 0.2f, tolerance);
-        const LodStats stats = selectByView(b.lod, camera);
-        const Mesh coarse = output(b.asset, b.lod);
-        const TriangleBvh bvh(coarse);
-        glm::mat4 vp;
-        std::memcpy(&vp[0][0], camera.view_projection, sizeof(camera.view_projection));
-        const float scale =
-            std::max(glm::length(glm::vec3(vp[0][0], vp[1][0], vp[2][0])) * camera.viewport_width,
-                     glm::length(glm::vec3(vp[0][1], vp[1][1], vp[2][1])) * camera.viewport_height) *
-            0.5f;
-        float worst = 0.0f;
-        size_t seen = 0;
-        for (const glm::vec3& s : samples)
+        Loaded& b = *loaded;
+        CAPTURE(exactBounds(b));
+        const AssetInfo info = getAssetInfo(b.asset);
+        const glm::vec3 c = center(b.asset);
+        const float diagonal =
+            glm::length(glm::vec3(info.bounds_max[0], info.bounds_max[1], info.bounds_max[2]) -
+                        glm::vec3(info.bounds_min[0], info.bounds_min[1], info.bounds_min[2]));
+        // Sample points of the finest level: its vertices and its triangles' centroids.
+        selectLevel(b.lod, info.level_count);
+        const Mesh finest = output(b.asset, b.lod);
+        std::vector<glm::vec3> samples = finest.positions;
+        for (size_t t = 0; t < finest.triangleCount(); ++t)
+            samples.push_back((finest.positions[finest.indices[t * 3]] +
+                               finest.positions[finest.indices[t * 3 + 1]] +
+                               finest.positions[finest.indices[t * 3 + 2]]) /
+                              3.0f);
+        std::mt19937 rng(11);
+        std::uniform_real_distribution<float> unit(-1.0f, 1.0f);
+        for (int trial = 0; trial < 16; ++trial)
         {
-            const glm::vec4 clip = vp * glm::vec4(s, 1.0f);
-            if (clip.w <= 0.0f || std::abs(clip.x) > clip.w || std::abs(clip.y) > clip.w)
-                continue; // outside the view
-            ++seen;
-            const TriangleBvh::Closest closest = bvh.closestPoint(s, INFINITY);
-            const float d = glm::length(closest.point - s);
-            worst = std::max(worst, d * scale / std::max(clip.w - d, 1e-6f));
+            CAPTURE(trial);
+            glm::vec3 direction(unit(rng), 0.5f * unit(rng), unit(rng));
+            const float distance = diagonal * (0.6f + (trial < 10 ? 2.0f : 5.0f) * (unit(rng) + 1.0f));
+            const glm::vec3 eye = c + glm::normalize(direction) * distance;
+            const float tolerance = trial % 2 ? 1.0f : 3.0f;
+            const Camera camera =
+                cameraAt(eye, c + glm::vec3(unit(rng), unit(rng), 0.0f) * diagonal * 0.2f, tolerance);
+            const LodStats stats = selectByView(b.lod, camera);
+            const Mesh coarse = output(b.asset, b.lod);
+            const TriangleBvh bvh(coarse);
+            glm::mat4 vp;
+            std::memcpy(&vp[0][0], camera.view_projection, sizeof(camera.view_projection));
+            const float scale =
+                std::max(glm::length(glm::vec3(vp[0][0], vp[1][0], vp[2][0])) * camera.viewport_width,
+                         glm::length(glm::vec3(vp[0][1], vp[1][1], vp[2][1])) * camera.viewport_height) *
+                0.5f;
+            float worst = 0.0f;
+            size_t seen = 0;
+            for (const glm::vec3& s : samples)
+            {
+                const glm::vec4 clip = vp * glm::vec4(s, 1.0f);
+                if (clip.w <= 0.0f || std::abs(clip.x) > clip.w || std::abs(clip.y) > clip.w)
+                    continue; // outside the view
+                ++seen;
+                const TriangleBvh::Closest closest = bvh.closestPoint(s, INFINITY);
+                const float d = glm::length(closest.point - s);
+                worst = std::max(worst, d * scale / std::max(clip.w - d, 1e-6f));
+            }
+            MESSAGE(std::string(exactBounds(b) ? "exact bounds, " : "")
+                    << "camera " << trial << ": " << stats.triangles << " triangles, " << seen
+                    << " samples in view, worst " << worst << " px (tolerance " << tolerance << ")");
+            CHECK(seen > 0);
+            CHECK(worst <= tolerance * 1.001f + 1e-4f);
         }
-        MESSAGE("camera " << trial << ": " << stats.triangles << " triangles, " << seen
-                          << " samples in view, worst " << worst << " px (tolerance " << tolerance << ")");
-        CHECK(seen > 0);
-        CHECK(worst <= tolerance * 1.001f + 1e-4f);
     }
 }
 

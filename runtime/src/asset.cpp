@@ -197,7 +197,8 @@ void reserveDerived(Asset& asset)
     asset.positions.reserve(vertices);
     asset.errors.reserve(vertices);
     asset.state.magnitude.reserve(vertices);
-    asset.bounds_scratch.reserve(finest_faces * 2);
+    if (!asset.exact_bounds)
+        asset.bounds_scratch.reserve(finest_faces * 2);
     detail::reserveLodData(asset);
 }
 
@@ -304,8 +305,12 @@ void updateDerived(Asset& asset)
 {
     const uint32_t vertices = asset.levels.back().vertex_count;
     asset.errors.resize(vertices);
-    detail::computeErrorBounds(asset.levels.data(), asset.levels.size(), asset.positions.data(),
-                               asset.errors.data(), asset.bounds_scratch);
+    if (asset.exact_bounds)
+        detail::measureErrorBounds(asset.levels.data(), asset.levels.size(), asset.positions.data(),
+                                   asset.errors.data());
+    else
+        detail::computeErrorBounds(asset.levels.data(), asset.levels.size(), asset.positions.data(),
+                                   asset.errors.data(), asset.bounds_scratch);
     detail::markUnused(asset);
     for (uint32_t j = 1; j < asset.levels.size(); ++j)
     {
@@ -442,6 +447,7 @@ Status loadAsset(const void* data, size_t size, uint32_t flags, Asset** out, Err
                 if (size < needed)
                     return discard(fail(error, Status::truncated, "truncated: %zu bytes, %s needs %llu", size,
                                         prefix ? "the base mesh" : "the asset", (unsigned long long)needed));
+                asset->exact_bounds = (flags & kLoadExactBounds) != 0;
                 s = decodeBaseSection(*asset, bytes, error);
                 if (s == Status::ok)
                     s = decodeAvailable(*asset, bytes, size, error);

@@ -21,8 +21,9 @@ struct Asset
     detail::Vector<float> errors;
     detail::CodingState state;
     detail::Vector<LevelInfo> level_info;
-    detail::Vector<float> bounds_scratch; // computeErrorBounds' two floats per finest face
+    detail::Vector<float> bounds_scratch; // computeErrorBounds' two floats per finest face (not exact)
     uint32_t levels_loaded = 0;
+    bool exact_bounds = false;       // kLoadExactBounds: measureErrorBounds instead of computeErrorBounds
     uint32_t total_vertex_count = 0; // of the whole asset, all levels (from the section table)
 
     // For LOD selection (lod.cpp), per vertex of the loaded levels:

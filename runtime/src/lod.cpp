@@ -396,9 +396,9 @@ struct Lod
     // Per frustum plane, since the last reset: plane distances (slacks and motion alike) are
     // measured in units of this weight, see planeWeights.
     float plane_weight[5] = {1.0f, 1.0f, 1.0f, 1.0f, 1.0f};
-    detail::Frustum frustum{};           // of the last view update
-    float depth_unit = 0.0f;             // tolerance / projection scale of the last view update
-    bool decide_everything = false;      // tests: every view update decides everything
+    detail::Frustum frustum{};      // of the last view update
+    float depth_unit = 0.0f;        // tolerance / projection scale of the last view update
+    bool decide_everything = false; // tests: every view update decides everything
 };
 
 namespace
@@ -892,7 +892,7 @@ void emitFace(const Asset& a, const uint8_t* active, uint32_t levels, uint32_t j
     const uint32_t a0 = v[k], b0 = v[(k + 1) % 3], c0 = v[(k + 2) % 3], mk = m[k], mk1 = m[(k + 1) % 3];
     emitTriangle(out, mk, b0, mk1);
     const Vec3* p = a.positions.data();
-    if (distance(p[a0], p[mk1]) <= distance(p[mk], p[c0]))
+    if (detail::quadSplitsAtCorner(p[a0], p[mk], p[mk1], p[c0]))
     {
         emitTriangle(out, a0, mk, mk1);
         emitTriangle(out, a0, mk1, c0);

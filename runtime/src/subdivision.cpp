@@ -3,6 +3,8 @@
 // interpolation with tension control").
 #include "subdivision.h"
 
+#include "wavelod/format.h"
+
 #include <algorithm>
 #include <cmath>
 
@@ -285,6 +287,180 @@ Vec3 edgeNormal(const Level& level, const Vec3* p, uint32_t edge)
     return len > 0.0f ? Vec3{sum.x / len, sum.y / len, sum.z / len} : Vec3{0.0f, 0.0f, 0.0f};
 }
 
+namespace
+{
+
+void closeErrorBounds(const Level* levels, size_t count, float* bounds)
+{
+    // Dependency closure, finest first so that it carries all the way up: the vertex on an edge of
+    // level j (j >= 1) needs that edge's faces to exist, that is the three edge vertices of each
+    // face's parent (level j-1) to be active; those take at least its bound.
+    for (size_t j = count - 1; j-- > 1;)
+    {
+        const Level& level = levels[j];
+        const Level& parent = levels[j - 1];
+        for (size_t e = 0; e < level.edges.size(); ++e)
+        {
+            const float b = bounds[level.vertex_count + e];
+            for (uint32_t face : level.edges[e].face)
+            {
+                if (face == kNone)
+                    continue;
+                const uint32_t* mids = &parent.face_edges[size_t(face >> 2) * 3];
+                for (int k = 0; k < 3; ++k)
+                {
+                    float& needed = bounds[level.first_vertex + mids[k]];
+                    needed = std::max(needed, b);
+                }
+            }
+        }
+    }
+}
+
+// Face f of level j drawn with the edge vertices of S active (S not all three, emitFace's crack
+// fix): over f's parameters w (barycentric, w_0 + w_1 + w_2 = 1) the surface is
+//   T_S(w) = flat(w) + sum over k in S of h_k(w) d_k,   d_k = p(m_k) - midpoint of side k,
+// flat(w) the triangle f itself and h_k the hat function of m_k in the triangulation drawn:
+//   S = {k}:        2 min(w_k, w_k+1)                 (split along the median m_k v_k+2)
+//   S = {k, k+1}:   the corner triangle (m_k, v_k+1, m_k+1) where 2 w_k+1 >= 1: h_k = 2 w_k,
+//                   h_k+1 = 2 w_k+2; below it the quad (v_k, m_k, m_k+1, v_k+2), split along
+//                   v_k m_k+1 (w_k+1 = w_k+2) or m_k v_k+2 (w_k = w_k+1), as quadSplitsAtCorner says.
+// `largest` keeps, per way of drawing f, the largest squared distance from the finest surface
+// seen so far: [0] S = {}, [1 + k] S = {k}, [4 + k] S = {k, k+1}.
+struct FaceWays
+{
+    Vec3 corner[3];
+    Vec3 d[3];
+    bool at_corner[3]; // for S = {k, k+1}: the quad splits along v_k m_k+1
+    float largest[7];
+};
+
+float squaredLength(float x, float y, float z)
+{
+    return x * x + y * y + z * z;
+}
+
+// One point of the finest surface, q at parameters w of f.
+void measure(FaceWays& f, const float w[3], Vec3 q)
+{
+    const Vec3 *c = f.corner, *d = f.d;
+    const float rx = q.x - (c[0].x * w[0] + c[1].x * w[1] + c[2].x * w[2]);
+    const float ry = q.y - (c[0].y * w[0] + c[1].y * w[1] + c[2].y * w[2]);
+    const float rz = q.z - (c[0].z * w[0] + c[1].z * w[1] + c[2].z * w[2]);
+    f.largest[0] = std::max(f.largest[0], squaredLength(rx, ry, rz));
+    for (int k = 0; k < 3; ++k)
+    {
+        const int k1 = (k + 1) % 3, k2 = (k + 2) % 3;
+        const float h = 2.0f * std::min(w[k], w[k1]);
+        f.largest[1 + k] =
+            std::max(f.largest[1 + k], squaredLength(rx - h * d[k].x, ry - h * d[k].y, rz - h * d[k].z));
+        float hk, hk1;
+        if (2.0f * w[k1] >= 1.0f)
+        {
+            hk = 2.0f * w[k];
+            hk1 = 2.0f * w[k2];
+        }
+        else if (f.at_corner[k])
+        {
+            hk = w[k1] >= w[k2] ? 2.0f * (w[k1] - w[k2]) : 0.0f;
+            hk1 = 2.0f * std::min(w[k1], w[k2]);
+        }
+        else
+        {
+            hk = 2.0f * std::min(w[k], w[k1]);
+            hk1 = w[k1] >= w[k] ? 2.0f * (w[k1] - w[k]) : 0.0f;
+        }
+        f.largest[4 + k] = std::max(f.largest[4 + k], squaredLength(rx - hk * d[k].x - hk1 * d[k1].x,
+                                                                    ry - hk * d[k].y - hk1 * d[k1].y,
+                                                                    rz - hk * d[k].z - hk1 * d[k1].z));
+    }
+}
+
+// Measures every way of drawing face f of level j against the finest of levels[0..count): both
+// surfaces are piecewise linear over f's parameters, so their distance is largest at a vertex of
+// the two triangulations' overlay: a finer vertex inside f, or where a median that a way draws
+// crosses an edge of the finest level.
+void measureFace(const Level* levels, size_t count, const Vec3* p, size_t j, uint32_t face, FaceWays& ways)
+{
+    // Parameters as integers over 2^depth, exact: the corners of a face at `depth` below f. Each
+    // point is measured once: of two faces with a side in common, one owns it (bit k of `owned`:
+    // side k), and measures its middle, or where a median crosses it. f owns its sides, the centre
+    // child its three, and a corner child the halves of its parent's sides that its parent owns.
+    struct Item
+    {
+        uint32_t face;
+        uint32_t depth;
+        uint32_t owned;
+        int32_t w[3][3];
+    };
+    // Per corner child: the sides that halve its parent's (bit k, side k of either), the others
+    // shared with the centre child.
+    static const uint32_t kHalves[3] = {1u | 4u, 1u | 2u, 2u | 4u};
+    const uint32_t depth_max = uint32_t(count - 1 - j);
+    const int32_t one = int32_t(1) << depth_max;
+    const float unit = 1.0f / float(one);
+    Item stack[3 * 16 + 1]; // each face pops one and pushes four: at most 3 per level below f
+    size_t top = 0;
+    stack[top++] = {face, 0, 7, {{one, 0, 0}, {0, one, 0}, {0, 0, one}}};
+    while (top > 0)
+    {
+        const Item t = stack[--top];
+        const Level& level = levels[j + t.depth];
+        const uint32_t* v = &level.faces[size_t(t.face) * 3];
+        if (t.depth == depth_max)
+        {
+            // A finest face: where a median w_k = w_k+1 crosses one of its edges.
+            for (int k = 0; k < 3; ++k)
+            {
+                int32_t s[3];
+                for (int c = 0; c < 3; ++c)
+                    s[c] = t.w[c][k] - t.w[c][(k + 1) % 3];
+                for (int c = 0; c < 3; ++c)
+                {
+                    const int n = (c + 1) % 3;
+                    if (!(t.owned & (1u << c)) || !((s[c] < 0 && s[n] > 0) || (s[c] > 0 && s[n] < 0)))
+                        continue;
+                    const float a = float(s[c]) / float(s[c] - s[n]);
+                    float w[3];
+                    for (int i = 0; i < 3; ++i)
+                        w[i] = (float(t.w[c][i]) + a * float(t.w[n][i] - t.w[c][i])) * unit;
+                    const Vec3 x = p[v[c]], y = p[v[n]];
+                    measure(ways, w, {x.x + a * (y.x - x.x), x.y + a * (y.y - x.y), x.z + a * (y.z - x.z)});
+                }
+            }
+            continue;
+        }
+        const uint32_t first = levels[j + t.depth + 1].first_vertex;
+        int32_t m[3][3];
+        for (int k = 0; k < 3; ++k)
+        {
+            float w[3];
+            for (int i = 0; i < 3; ++i)
+            {
+                m[k][i] = (t.w[k][i] + t.w[(k + 1) % 3][i]) / 2; // even: depth < depth_max
+                w[i] = float(m[k][i]) * unit;
+            }
+            if (t.owned & (1u << k))
+                measure(ways, w, p[first + level.face_edges[size_t(t.face) * 3 + size_t(k)]]);
+        }
+        const int32_t(*corner)[3] = t.w;
+        const int32_t* children[4][3] = {
+            {corner[0], m[0], m[2]}, {m[0], corner[1], m[1]}, {m[2], m[1], corner[2]}, {m[0], m[1], m[2]}};
+        for (uint32_t c = 0; c < 4; ++c)
+        {
+            Item& child = stack[top++];
+            child.face = t.face * 4 + c;
+            child.depth = t.depth + 1;
+            child.owned = c == 3 ? 7u : t.owned & kHalves[c];
+            for (int k = 0; k < 3; ++k)
+                for (int i = 0; i < 3; ++i)
+                    child.w[k][i] = children[c][k][i];
+        }
+    }
+}
+
+} // namespace
+
 void computeErrorBounds(const Level* levels, size_t count, const Vec3* p, float* bounds,
                         Vector<float>& scratch)
 {
@@ -350,29 +526,55 @@ void computeErrorBounds(const Level* levels, size_t count, const Vec3* p, float*
         }
         std::swap(finer, here);
     }
-    // Dependency closure, finest first so that it carries all the way up: the vertex on an edge of
-    // level j (j >= 1) needs that edge's faces to exist, that is the three edge vertices of each
-    // face's parent (level j-1) to be active; those take at least its bound.
-    for (size_t j = count - 1; j-- > 1;)
+    closeErrorBounds(levels, count, bounds);
+}
+
+void measureErrorBounds(const Level* levels, size_t count, const Vec3* p, float* bounds)
+{
+    static_assert(format::kMaxLevels < 16, "measureFace's stack holds 3 faces per level below the face");
+    const size_t vertices = levels[count - 1].vertex_count;
+    std::fill(bounds, bounds + vertices, 0.0f);
+    for (size_t j = 0; j + 1 < count; ++j)
     {
-        const Level& level = levels[j];
-        const Level& parent = levels[j - 1];
-        for (size_t e = 0; e < level.edges.size(); ++e)
+        const Level& coarse = levels[j];
+        const uint32_t first = coarse.vertex_count;
+        for (uint32_t f = 0; f < coarse.triangleCount(); ++f)
         {
-            const float b = bounds[level.vertex_count + e];
-            for (uint32_t face : level.edges[e].face)
+            FaceWays ways{};
+            const uint32_t* v = &coarse.faces[size_t(f) * 3];
+            const uint32_t* e = &coarse.face_edges[size_t(f) * 3];
+            float size[3];
+            for (int k = 0; k < 3; ++k)
             {
-                if (face == kNone)
-                    continue;
-                const uint32_t* mids = &parent.face_edges[size_t(face >> 2) * 3];
-                for (int k = 0; k < 3; ++k)
-                {
-                    float& needed = bounds[level.first_vertex + mids[k]];
-                    needed = std::max(needed, b);
-                }
+                const Vec3 a = p[v[k]], b = p[v[(k + 1) % 3]], m = p[first + e[k]];
+                ways.corner[k] = a;
+                ways.d[k] = {m.x - (a.x + b.x) * 0.5f, m.y - (a.y + b.y) * 0.5f, m.z - (a.z + b.z) * 0.5f};
+                size[k] = length(ways.d[k]);
+            }
+            for (int k = 0; k < 3; ++k)
+                ways.at_corner[k] = quadSplitsAtCorner(p[v[k]], p[first + e[k]], p[first + e[(k + 1) % 3]],
+                                                       p[v[(k + 2) % 3]]);
+            measureFace(levels, count, p, j, f, ways);
+            // Each way of drawing f must be covered by one of the edge vertices it leaves out: if
+            // every vertex left out projects under the tolerance, so does the face. Each way goes
+            // to the one with the largest displacement (the first on a tie), which the selection
+            // takes first.
+            auto cover = [&](int k, float squared)
+            {
+                float& b = bounds[first + e[k]];
+                b = std::max(b, std::sqrt(squared));
+            };
+            const int largest = size[0] >= size[1] && size[0] >= size[2] ? 0 : size[1] >= size[2] ? 1 : 2;
+            cover(largest, ways.largest[0]);
+            for (int k = 0; k < 3; ++k)
+            {
+                const int a = (k + 1) % 3, b = (k + 2) % 3;
+                cover(size[a] >= size[b] ? a : b, ways.largest[1 + k]); // S = {k}
+                cover(b, ways.largest[4 + k]);                          // S = {k, k+1}
             }
         }
     }
+    closeErrorBounds(levels, count, bounds);
 }
 
 } // namespace wavelod::detail

@@ -100,6 +100,17 @@ inline Vec3 applyVector(Vec3 prediction, const int32_t q[3], float step)
             prediction.z + float(q[2]) * step};
 }
 
+// The crack fix's quad: face (v_k, v_k+1, v_k+2) drawn through m_k and m_k+1 (the edge vertices of
+// sides k and k+1) is the corner triangle (m_k, v_k+1, m_k+1) and the quad (v_k, m_k, m_k+1, v_k+2),
+// split along its shorter diagonal: true for v_k m_k+1, false for m_k v_k+2. The LOD output and
+// the error bounds both ask this, so that the bounds measure the triangles drawn.
+inline bool quadSplitsAtCorner(Vec3 vk, Vec3 mk, Vec3 mk1, Vec3 vk2)
+{
+    const float ax = vk.x - mk1.x, ay = vk.y - mk1.y, az = vk.z - mk1.z;
+    const float bx = mk.x - vk2.x, by = mk.y - vk2.y, bz = mk.z - vk2.z;
+    return std::sqrt(ax * ax + ay * ay + az * az) <= std::sqrt(bx * bx + by * by + bz * bz);
+}
+
 // Per vertex of levels[0..count), a bound of how far the surface moves when the vertex and all that
 // depends on it are left out (0 for base vertices); `bounds` has levels[count - 1].vertex_count
 // entries. With B_j(f) the bound of the finest given surface over face f of level j from the flat
@@ -115,5 +126,18 @@ inline Vec3 applyVector(Vec3 prediction, const int32_t q[3], float step)
 // of the finest level.
 void computeErrorBounds(const Level* levels, size_t count, const Vec3* positions, float* bounds,
                         Vector<float>& scratch);
+
+// The same bounds measured (kLoadExactBounds), with count at most format::kMaxLevels + 1: each face
+// f of a level with edge vertices can be drawn seven ways short of its split in four, through
+// none, one or two of its edge vertices (the crack fix, quadSplitsAtCorner). Each way's largest
+// distance from the finest given surface, over the parameters they share, is measured exactly:
+// both are piecewise linear, so it is largest at a finer vertex inside f or where a median the
+// way draws crosses an edge of the finest level. Each way then goes to the edge vertex with the
+// largest displacement (from its edge's midpoint) among those it leaves out: if every vertex left
+// out projects under the tolerance, so does the face, however it is drawn. Then the same
+// dependency closure. About half of computeErrorBounds' bounds on the bunny (the sum of each
+// level's largest displacement overstates how far the levels move the surface together), at the
+// cost of visiting every finer vertex once per level above it.
+void measureErrorBounds(const Level* levels, size_t count, const Vec3* positions, float* bounds);
 
 } // namespace wavelod::detail

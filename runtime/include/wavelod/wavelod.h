@@ -52,6 +52,14 @@ struct Asset; // opaque; many renderer instances may share one
 enum LoadFlags : uint32_t
 {
     kLoadPrefix = 1u << 0, // accept a prefix of the file: decode the levels it holds completely
+    // Measure the vertices' error bounds (vertexErrorBounds, the view-dependent and budget
+    // selections) instead of summing each level's largest displacement: the largest distance of
+    // every way the crack fix draws a face from the finest loaded surface, exactly. About half as
+    // large, so the selections use the tolerance fully: on the bunny, half the triangles for the
+    // same pixel tolerance, the measured worst screen error 0.93-0.98 of the tolerance instead of
+    // 0.66-0.97. Still a bound, never exceeded. Costs every finer vertex visited once per level
+    // above it at load and at every streamed level (docs/runtime.md, "Error bounds").
+    kLoadExactBounds = 1u << 1,
 };
 
 // Parses, checks and decodes an asset from memory. The data is not referenced after return.
