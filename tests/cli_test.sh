@@ -170,6 +170,12 @@ check "extract camera" 0 "$wavelod" extract "$tmp/fandisk.wlod" --camera "eye=0,
 contains "extract camera mode" "$tmp/out" '"mode":"camera"'
 check "extract camera closed" 0 "$wavelod" info "$tmp/fandisk-view.obj" --json
 contains "extract camera is closed" "$tmp/out" '"boundary_edges":0'
+check "extract camera exact bounds" 0 "$wavelod" extract "$tmp/fandisk.wlod" --camera "eye=0,0,3 fov=50 size=640x480" \
+  --tolerance 0.5 --exact-bounds -o "$tmp/fandisk-exact.obj" --json
+contains "extract exact bounds mode" "$tmp/out" '"mode":"camera"'
+check "extract exact bounds closed" 0 "$wavelod" info "$tmp/fandisk-exact.obj" --json
+contains "extract exact bounds is closed" "$tmp/out" '"boundary_edges":0'
+check "extract exact bounds alone" 2 "$wavelod" extract "$tmp/fandisk.wlod" --exact-bounds -o "$tmp/x.obj"
 check "extract camera without eye" 2 "$wavelod" extract "$tmp/fandisk.wlod" --camera "fov=50" -o "$tmp/x.obj"
 check "extract camera bad key" 2 "$wavelod" extract "$tmp/fandisk.wlod" --camera "eye=0,0,3 zoom=2" -o "$tmp/x.obj"
 check "extract camera key twice" 2 "$wavelod" extract "$tmp/fandisk.wlod" --camera "eye=0,0,3 eye=1,1,1" -o "$tmp/x.obj"

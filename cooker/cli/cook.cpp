@@ -38,12 +38,12 @@ struct AssetDeleter
 };
 using AssetPointer = std::unique_ptr<Asset, AssetDeleter>;
 
-AssetPointer loadAssetFile(const std::string& path)
+AssetPointer loadAssetFile(const std::string& path, uint32_t flags = 0)
 {
     const std::string bytes = readFile(path);
     Asset* asset = nullptr;
     ErrorInfo error;
-    if (loadAsset(bytes.data(), bytes.size(), 0, &asset, &error) != Status::ok)
+    if (loadAsset(bytes.data(), bytes.size(), flags, &asset, &error) != Status::ok)
         throw wavelod::Error(path + ": " + error.message);
     return AssetPointer(asset);
 }
@@ -314,7 +314,8 @@ struct LodDeleter
 
 int runExtract(const std::vector<std::string>& argv)
 {
-    Args args(argv, {"json"}, {"o", "output", "level", "ratio", "triangles", "camera", "tolerance"});
+    Args args(argv, {"json", "exact-bounds"},
+              {"o", "output", "level", "ratio", "triangles", "camera", "tolerance"});
     args.expectPositional(1, "one .wlod asset");
     const std::string& in = args.positional()[0];
     const std::string out = meshOutputPath(args);
@@ -324,7 +325,9 @@ int runExtract(const std::vector<std::string>& argv)
         throw UsageError("choose one of --level, --ratio, --triangles and --camera");
     if (args.has("tolerance") && !args.has("camera"))
         throw UsageError("--tolerance goes with --camera");
-    const AssetPointer asset = loadAssetFile(in);
+    if (args.flag("exact-bounds") && !(args.has("ratio") || args.has("triangles") || args.has("camera")))
+        throw UsageError("--exact-bounds goes with --ratio, --triangles or --camera");
+    const AssetPointer asset = loadAssetFile(in, args.flag("exact-bounds") ? kLoadExactBounds : 0u);
     const AssetInfo info = getAssetInfo(asset.get());
     const size_t finest = levelTriangleCount(asset.get(), info.level_count);
 

@@ -120,7 +120,7 @@ const Command kCommands[] = {
      "usage: wavelod extract ASSET -o OUT [--level J|max | --ratio R | --triangles N |\n"
      "                       --camera \"eye=X,Y,Z target=X,Y,Z up=X,Y,Z fov=DEG size=WxH\" [--tolerance "
      "PX]]\n"
-     "                       [--json]\n"
+     "                       [--exact-bounds] [--json]\n"
      "\n"
      "Loads ASSET through the runtime and writes, in the format OUT's extension names (.obj, .ply,\n"
      "  .glb, .gltf, .off):\n"
@@ -131,7 +131,10 @@ const Command kCommands[] = {
      "  --camera ...   the view-dependent mesh for that camera: every vertex whose error projects\n"
      "                 above the tolerance (default 1 pixel) is in, the rest of the view and what\n"
      "                 lies outside it stay coarse. target defaults to the model's centre, up to\n"
-     "                 +y, fov to 60 degrees, size to 1280x720.\n",
+     "                 +y, fov to 60 degrees, size to 1280x720.\n"
+     "  --exact-bounds  with --ratio, --triangles or --camera: measure the error bounds exactly\n"
+     "                 (the runtime's kLoadExactBounds): about half the triangles for the same\n"
+     "                 tolerance, the error still bounded; slower to load.\n",
      runExtract},
 };
 const size_t kCommandCount = sizeof(kCommands) / sizeof(kCommands[0]);
