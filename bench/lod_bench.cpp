@@ -7,7 +7,9 @@
 // - a still camera's frame against a full rebuild;
 // - along the same path, the triangles of the coarsest meshoptimizer LOD (meshopt_simplify at
 //   halving ratios) whose measured error (two-sided Hausdorff to the input) passes the same pixel
-//   tolerance, beside the view-dependent mesh's.
+//   tolerance, beside the view-dependent mesh's;
+// - the same flythrough with the asset loaded with kLoadExactBounds (measured error bounds), and
+//   its timed paths at 3840x2160, where its frames pass through 200,000 triangles.
 //
 //   build/bin/lod_bench [google benchmark flags]
 //   WAVELOD_BENCH_BASE_RATIO=0.001 build/bin/lod_bench   (the base at 0.1 % instead of the default: 1 %, at
@@ -47,6 +49,8 @@ struct Scene
     Mesh input;
     std::vector<uint8_t> bytes;
     Asset* asset = nullptr;
+    Asset* exact = nullptr; // the same bytes loaded with kLoadExactBounds
+    double load_ms = 0.0, exact_load_ms = 0.0;
     glm::vec3 center{0.0f};
     float diagonal = 0.0f;
 };
@@ -64,8 +68,19 @@ Scene& scene()
             options.decimate.max_ratio_triangles = 0;
         }
         x.bytes = cookAsset(x.input, options);
-        if (loadAsset(x.bytes.data(), x.bytes.size(), 0, &x.asset, nullptr) != Status::ok)
-            std::abort();
+        for (int round = 0; round < 2; ++round) // the first round warms the heap: the second counts
+            for (Asset** a : {&x.asset, &x.exact})
+            {
+                if (*a)
+                    destroyAsset(*a);
+                const auto start = std::chrono::steady_clock::now();
+                if (loadAsset(x.bytes.data(), x.bytes.size(), a == &x.exact ? kLoadExactBounds : 0u, a,
+                              nullptr) != Status::ok)
+                    std::abort();
+                (a == &x.exact ? x.exact_load_ms : x.load_ms) =
+                    std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+                        .count();
+            }
         const Bounds b = computeBounds(x.input);
         x.center = (b.min + b.max) * 0.5f;
         x.diagonal = float(b.diagonal());
@@ -75,7 +90,8 @@ Scene& scene()
 }
 
 // A viewport of `height` lines (16:9).
-Camera cameraAt(const glm::vec3& eye, const glm::vec3& target, float height = kHeight, float hysteresis = 0.8f)
+Camera cameraAt(const glm::vec3& eye, const glm::vec3& target, float height = kHeight,
+                float hysteresis = 0.8f)
 {
     const Scene& s = scene();
     const float width = height * (kWidth / kHeight);
@@ -216,15 +232,14 @@ struct Frame
 // The flythrough in `count` frames, each timed: the view-dependent update and the rewrite of the
 // dirty patches. With `decide_all`, every frame decides every vertex again (as after a camera
 // cut): the baseline the incremental update is measured against, with the same selections.
-std::vector<Frame> timeFlythrough(int count, bool decide_all, bool approach = false, float height = kHeight,
-                                  float hysteresis = 0.8f)
+std::vector<Frame> timeFlythrough(const Asset* asset, int count, bool decide_all, bool approach = false,
+                                  float height = kHeight, float hysteresis = 0.8f)
 {
-    Scene& s = scene();
     Lod* lod = nullptr;
-    createLod(s.asset, &lod, nullptr);
+    createLod(asset, &lod, nullptr);
     detail::setDecideEverything(lod, decide_all);
-    const size_t patches = lodPatchCount(s.asset);
-    std::vector<uint32_t> indices(lodPatchCapacity(s.asset) * patches * 3), counts(patches);
+    const size_t patches = lodPatchCount(asset);
+    std::vector<uint32_t> indices(lodPatchCapacity(asset) * patches * 3), counts(patches);
     std::vector<Frame> frames;
     for (int f = 0; f < count; ++f)
     {
@@ -266,33 +281,46 @@ void flythroughTable()
     constexpr int kFrames = 120;
     // At 1080 lines the paths from far to close never reach 150,000 triangles at 1 px: the same
     // four paths at 1440 lines too, whose frames pass through 200,000 triangles both ways.
+    // With measured bounds (kLoadExactBounds) the frames at 1080 and 1440 lines stay under
+    // 150,000 triangles: its paths at 2160 lines.
     struct TimedPath
     {
         const char* label;
         int count;
         bool approach;
         float height;
+        bool exact;
         std::vector<Frame> incremental, all;
     };
     std::vector<TimedPath> timed = {
-        {"120 frames (2 s at 60 Hz)", kFrames, false, kHeight, {}, {}},
-        {"600 frames (10 s at 60 Hz)", 5 * kFrames, false, kHeight, {}, {}},
-        {"120 frames, far to close", kFrames, true, kHeight, {}, {}},
-        {"600 frames, far to close", 5 * kFrames, true, kHeight, {}, {}},
-        {"2560x1440, 120 frames", kFrames, false, 1440.0f, {}, {}},
-        {"2560x1440, 600 frames", 5 * kFrames, false, 1440.0f, {}, {}},
-        {"2560x1440, 120 frames, far to close", kFrames, true, 1440.0f, {}, {}},
-        {"2560x1440, 600 frames, far to close", 5 * kFrames, true, 1440.0f, {}, {}},
+        {"120 frames (2 s at 60 Hz)", kFrames, false, kHeight, false, {}, {}},
+        {"600 frames (10 s at 60 Hz)", 5 * kFrames, false, kHeight, false, {}, {}},
+        {"120 frames, far to close", kFrames, true, kHeight, false, {}, {}},
+        {"600 frames, far to close", 5 * kFrames, true, kHeight, false, {}, {}},
+        {"2560x1440, 120 frames", kFrames, false, 1440.0f, false, {}, {}},
+        {"2560x1440, 600 frames", 5 * kFrames, false, 1440.0f, false, {}, {}},
+        {"2560x1440, 120 frames, far to close", kFrames, true, 1440.0f, false, {}, {}},
+        {"2560x1440, 600 frames, far to close", 5 * kFrames, true, 1440.0f, false, {}, {}},
+        {"exact bounds, 3840x2160, 120 frames", kFrames, false, 2160.0f, true, {}, {}},
+        {"exact bounds, 3840x2160, 600 frames", 5 * kFrames, false, 2160.0f, true, {}, {}},
+        {"exact bounds, 3840x2160, 120 frames, far to close", kFrames, true, 2160.0f, true, {}, {}},
+        {"exact bounds, 3840x2160, 600 frames, far to close", 5 * kFrames, true, 2160.0f, true, {}, {}},
     };
     for (TimedPath& t : timed)
     {
-        t.incremental = timeFlythrough(t.count, false, t.approach, t.height);
-        t.all = timeFlythrough(t.count, true, t.approach, t.height);
+        const Asset* asset = t.exact ? s.exact : s.asset;
+        t.incremental = timeFlythrough(asset, t.count, false, t.approach, t.height);
+        t.all = timeFlythrough(asset, t.count, true, t.approach, t.height);
     }
     const std::vector<Frame>& frames = timed[0].incremental; // the table's path
     // The same path without hysteresis (1: a vertex goes as soon as its error projects under the
     // tolerance), as the chain is judged: the default's 0.8 keeps detail longer while receding.
-    const std::vector<Frame> frames_no_hysteresis = timeFlythrough(kFrames, false, false, kHeight, 1.0f);
+    const std::vector<Frame> frames_no_hysteresis =
+        timeFlythrough(s.asset, kFrames, false, false, kHeight, 1.0f);
+    // Both with measured bounds.
+    const std::vector<Frame> exact = timeFlythrough(s.exact, kFrames, false);
+    const std::vector<Frame> exact_no_hysteresis =
+        timeFlythrough(s.exact, kFrames, false, false, kHeight, 1.0f);
 
     const std::vector<DiscreteLod> chain = lodChain(s.input);
     {
@@ -309,10 +337,10 @@ void flythroughTable()
 
     std::printf("\nflythrough, %d frames, %gx%g, tolerance %g px (every 10th frame shown):\n", kFrames,
                 kWidth, kHeight, kTolerance);
-    std::printf("%6s %10s %12s %12s %10s %14s %10s %14s %8s %14s\n", "frame", "distance", "wavelod",
-                "meshopt LOD", "ratio", "(by estimate)", "update ms", "dirty patches", "changed",
-                "no hysteresis");
-    size_t worse = 0, worse_by_estimate = 0, worse_no_hysteresis = 0;
+    std::printf("%6s %10s %12s %12s %10s %14s %10s %14s %8s %14s %10s %8s %14s\n", "frame", "distance",
+                "wavelod", "meshopt LOD", "ratio", "(by estimate)", "update ms", "dirty patches", "changed",
+                "no hysteresis", "exact", "ratio", "no hysteresis");
+    size_t worse = 0, worse_by_estimate = 0, worse_no_hysteresis = 0, worse_exact = 0, worse_exact_plain = 0;
     std::vector<double> frame_ms;
     std::vector<size_t> frame_triangles;
     for (int f = 0; f < kFrames; ++f)
@@ -334,14 +362,19 @@ void flythroughTable()
                 by_estimate = l.triangles;
         }
         const uint32_t plain = frames_no_hysteresis[size_t(f)].stats.triangles;
+        const uint32_t measured = exact[size_t(f)].stats.triangles,
+                       measured_plain = exact_no_hysteresis[size_t(f)].stats.triangles;
         worse += stats.triangles * 2 > discrete;
         worse_by_estimate += stats.triangles * 2 > by_estimate;
         worse_no_hysteresis += plain * 2 > discrete;
+        worse_exact += measured * 2 > discrete;
+        worse_exact_plain += measured_plain * 2 > discrete;
         if (f % 10 == 0 || f == kFrames - 1)
-            std::printf("%6d %10.2f %12u %12zu %10.2f %14zu %10.3f %14u %8u %14u\n", f,
+            std::printf("%6d %10.2f %12u %12zu %10.2f %14zu %10.3f %14u %8u %14u %10u %8.2f %14u\n", f,
                         glm::length(frame.eye - s.center) / s.diagonal, stats.triangles, discrete,
                         double(stats.triangles) / double(discrete), by_estimate, frame.ms,
-                        stats.dirty_patches, stats.activated + stats.deactivated, plain);
+                        stats.dirty_patches, stats.activated + stats.deactivated, plain, measured,
+                        double(measured) / double(discrete), measured_plain);
     }
     // The figure: frames with about 200,000 triangles, against deciding everything again.
     for (const TimedPath& t : timed)
@@ -367,6 +400,10 @@ void flythroughTable()
         "hysteresis)\n",
         sorted[sorted.size() / 2], sorted.back(), tris[tris.size() / 2], worse, kFrames, worse_by_estimate,
         worse_no_hysteresis);
+    std::printf(
+        "with exact bounds (kLoadExactBounds): more than half the discrete LOD's triangles in %zu of %d "
+        "frames (%zu without hysteresis); load %.0f ms against %.0f ms\n",
+        worse_exact, kFrames, worse_exact_plain, s.exact_load_ms, s.load_ms);
 }
 
 } // namespace
@@ -387,5 +424,6 @@ int main(int argc, char** argv)
     flythroughTable();
     benchmark::Shutdown();
     destroyAsset(scene().asset);
+    destroyAsset(scene().exact);
     return 0;
 }

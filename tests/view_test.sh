@@ -14,6 +14,15 @@ grep -q '"validation":true,"validation_messages":0' "$tmp/out" \
   || fail "validation on and silent: $(head -c 300 "$tmp/out")"
 [ "$(grep -o '"triangles":' "$tmp/out" | wc -l)" -eq 3 ] || fail "three frames expected in --json"
 [ -f "$tmp/orbit/frame_0002.png" ] || fail "frame_0002.png missing"
+# Measured bounds: fewer triangles for the same camera and tolerance.
+"$view" "$asset" --out "$tmp/exact" --camera "eye=0,0,3 fov=40" --size 320x240 --json >"$tmp/summed" 2>/dev/null \
+  || fail "camera, summed bounds"
+"$view" "$asset" --out "$tmp/exact" --camera "eye=0,0,3 fov=40" --size 320x240 --exact-bounds --json >"$tmp/measured" \
+  2>/dev/null || fail "camera, --exact-bounds"
+summed=$(grep -o '"triangles":[0-9]*' "$tmp/summed" | head -1 | cut -d: -f2)
+measured=$(grep -o '"triangles":[0-9]*' "$tmp/measured" | head -1 | cut -d: -f2)
+[ -n "$summed" ] && [ -n "$measured" ] && [ "$measured" -lt "$summed" ] \
+  || fail "--exact-bounds: $measured triangles, not fewer than $summed"
 "$view" "$asset" --out "$tmp/fig" --figure7 --size 64x64 >/dev/null 2>&1 || fail "figure7"
 [ -f "$tmp/fig/figure7.png" ] || fail "figure7.png missing"
 "$view" "$asset" --out "$tmp/cam" --camera "eye=0,0,3 fov=40" --wireframe >/dev/null 2>&1 || fail "camera"

@@ -443,6 +443,25 @@ void measureFace(const Level* levels, size_t count, const Vec3* p, size_t j, uin
             if (t.owned & (1u << k))
                 measure(ways, w, p[first + level.face_edges[size_t(t.face) * 3 + size_t(k)]]);
         }
+        if (t.depth + 1 == depth_max)
+        {
+            // The finest faces have nothing to measure but median crossings: none unless a median
+            // passes through this face (its corners strictly on both sides of it).
+            bool crossed = false;
+            for (int k = 0; k < 3 && !crossed; ++k)
+            {
+                int32_t lo = INT32_MAX, hi = INT32_MIN;
+                for (int c = 0; c < 3; ++c)
+                {
+                    const int32_t sc = t.w[c][k] - t.w[c][(k + 1) % 3];
+                    lo = std::min(lo, sc);
+                    hi = std::max(hi, sc);
+                }
+                crossed = lo < 0 && hi > 0;
+            }
+            if (!crossed)
+                continue;
+        }
         const int32_t(*corner)[3] = t.w;
         const int32_t* children[4][3] = {
             {corner[0], m[0], m[2]}, {m[0], corner[1], m[1]}, {m[2], m[1], corner[2]}, {m[0], m[1], m[2]}};

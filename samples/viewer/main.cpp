@@ -28,7 +28,7 @@ const char* kUsage =
     "usage: wavelod-view ASSET --out DIR [--camera \"eye=X,Y,Z target=X,Y,Z up=X,Y,Z fov=DEG\" | --orbit N "
     "|\n"
     "                    --flythrough N [--strip] | --figure7] [--size WxH] [--tolerance PX] [--wireframe]\n"
-    "                    [--validation] [--json]\n"
+    "                    [--exact-bounds] [--validation] [--json]\n"
     "       wavelod-view ASSET --window [--size WxH] [--tolerance PX] [--wireframe] [--morph N] [--frames N] "
     "[--json]\n"
     "\n"
@@ -44,6 +44,8 @@ const char* kUsage =
     "  --size WxH    image size (default 800x600; per panel with --figure7)\n"
     "  --morph N     geomorphs: a new vertex glides from its edge's midpoint to its place over N\n"
     "                frames (default: 1, it appears in place; 8 in a window)\n"
+    "  --exact-bounds  load with measured error bounds (the runtime's kLoadExactBounds): about half\n"
+    "                the triangles for the same tolerance, slower to load\n"
     "  --validation  enable the Khronos validation layer (on by default in debug builds)\n"
     "  --window      interactive, where a display exists: drag to orbit, scroll to zoom, + and - change\n"
     "                the tolerance, W toggles the wireframe, Esc quits; --frames N stops after N frames\n"
@@ -124,7 +126,7 @@ int main(int argc, char** argv)
     std::string asset_path, out, camera_text;
     int orbit = 0, flythrough = 0, window_frames = 0, morph_frames = 0; // 0: the mode's default
     bool window = false;
-    bool figure7 = false, wireframe = false, json = false, strip = false;
+    bool figure7 = false, wireframe = false, json = false, strip = false, exact_bounds = false;
 #ifdef NDEBUG
     bool validation = false;
 #else
@@ -172,6 +174,8 @@ int main(int argc, char** argv)
             wireframe = true;
         else if (a == "--validation")
             validation = true;
+        else if (a == "--exact-bounds")
+            exact_bounds = true;
         else if (a == "--json")
             json = true;
         else if (a == "--tolerance")
@@ -216,7 +220,8 @@ int main(int argc, char** argv)
         options.frames = window_frames;
         options.morph_frames = morph_frames > 0 ? morph_frames : 8;
         WindowReport report;
-        if (!loadScene(asset_path, scene, &error) || !runWindow(scene, options, report, &error))
+        if (!loadScene(asset_path, scene, &error, exact_bounds ? kLoadExactBounds : 0u) ||
+            !runWindow(scene, options, report, &error))
         {
             std::fprintf(stderr, "wavelod-view: %s\n", error.c_str());
             return 1;
@@ -250,7 +255,7 @@ int main(int argc, char** argv)
 
     Scene scene;
     std::string error;
-    if (!loadScene(asset_path, scene, &error))
+    if (!loadScene(asset_path, scene, &error, exact_bounds ? kLoadExactBounds : 0u))
     {
         std::fprintf(stderr, "wavelod-view: %s\n", error.c_str());
         return 1;

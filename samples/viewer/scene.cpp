@@ -19,7 +19,7 @@ Scene::~Scene()
     destroyAsset(asset);
 }
 
-bool loadScene(const std::string& path, Scene& scene, std::string* error)
+bool loadScene(const std::string& path, Scene& scene, std::string* error, uint32_t flags)
 {
     std::ifstream file(path, std::ios::binary);
     if (!file)
@@ -29,7 +29,7 @@ bool loadScene(const std::string& path, Scene& scene, std::string* error)
     }
     scene.bytes.assign(std::istreambuf_iterator<char>(file), std::istreambuf_iterator<char>());
     ErrorInfo info;
-    if (loadAsset(scene.bytes.data(), scene.bytes.size(), 0, &scene.asset, &info) != Status::ok ||
+    if (loadAsset(scene.bytes.data(), scene.bytes.size(), flags, &scene.asset, &info) != Status::ok ||
         createLod(scene.asset, &scene.lod, &info) != Status::ok)
     {
         *error = path + ": " + info.message;

@@ -28,8 +28,9 @@ struct Scene
     ~Scene();
 };
 
-// Loads `path` and creates its Lod; false with a one-line message naming the file otherwise.
-bool loadScene(const std::string& path, Scene& scene, std::string* error);
+// Loads `path` (with the runtime's LoadFlags `flags`) and creates its Lod; false with a one-line
+// message naming the file otherwise.
+bool loadScene(const std::string& path, Scene& scene, std::string* error, uint32_t flags = 0);
 
 struct View
 {
