@@ -54,11 +54,11 @@ enum LoadFlags : uint32_t
     kLoadPrefix = 1u << 0, // accept a prefix of the file: decode the levels it holds completely
     // Measure the vertices' error bounds (vertexErrorBounds, the view-dependent and budget
     // selections) instead of summing each level's largest displacement: the largest distance of
-    // every way the crack fix draws a face from the finest loaded surface, exactly. About half as
-    // large, so the selections use the tolerance fully: on the bunny, half the triangles for the
-    // same pixel tolerance, the measured worst screen error 0.93-0.98 of the tolerance instead of
-    // 0.66-0.97. Still a bound, never exceeded. Costs every finer vertex visited once per level
-    // above it at load and at every streamed level (docs/runtime.md, "Error bounds").
+    // every way the crack fix draws a face from the finest loaded surface, exactly. Smaller, so the
+    // selections use the tolerance fully: on the bunny, 1.6-2.6 times fewer triangles for the same
+    // pixel tolerance, the measured worst screen error 0.77-0.99 of a 1 px tolerance instead of
+    // 0.54-0.99. Still a bound, never exceeded. Costs every finer vertex visited once per level
+    // above it, at load and at every streamed level (docs/runtime.md, "Error bounds").
     kLoadExactBounds = 1u << 1,
 };
 
