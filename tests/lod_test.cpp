@@ -291,6 +291,11 @@ TEST_CASE("lod: a budget selection stays within the largest error bound it leave
                     << m.triangleCount() << " triangles: farthest " << worst / diagonal
                     << " of the diagonal, bound " << left_out / diagonal);
             CHECK(worst <= left_out * 1.0001f + diagonal * 1e-6f);
+            // Measured bounds are also attained: the bound left out is the distance of some way
+            // a face is drawn, largest at a point the samples come close to (the summed ones are
+            // 30-50 % above the farthest point on the two coarsest budgets).
+            if (exactBounds(b))
+                CHECK(worst >= left_out * 0.95f);
         }
     }
 }
