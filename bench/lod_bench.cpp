@@ -301,10 +301,10 @@ void flythroughTable()
         {"2560x1440, 600 frames", 5 * kFrames, false, 1440.0f, false, {}, {}},
         {"2560x1440, 120 frames, far to close", kFrames, true, 1440.0f, false, {}, {}},
         {"2560x1440, 600 frames, far to close", 5 * kFrames, true, 1440.0f, false, {}, {}},
-        {"exact bounds, 3840x2160, 120 frames", kFrames, false, 2160.0f, true, {}, {}},
-        {"exact bounds, 3840x2160, 600 frames", 5 * kFrames, false, 2160.0f, true, {}, {}},
-        {"exact bounds, 3840x2160, 120 frames, far to close", kFrames, true, 2160.0f, true, {}, {}},
-        {"exact bounds, 3840x2160, 600 frames, far to close", 5 * kFrames, true, 2160.0f, true, {}, {}},
+        {"measured bounds, 3840x2160, 120 frames", kFrames, false, 2160.0f, true, {}, {}},
+        {"measured bounds, 3840x2160, 600 frames", 5 * kFrames, false, 2160.0f, true, {}, {}},
+        {"measured bounds, 3840x2160, 120 frames, far to close", kFrames, true, 2160.0f, true, {}, {}},
+        {"measured bounds, 3840x2160, 600 frames, far to close", 5 * kFrames, true, 2160.0f, true, {}, {}},
     };
     for (TimedPath& t : timed)
     {
@@ -339,7 +339,7 @@ void flythroughTable()
                 kWidth, kHeight, kTolerance);
     std::printf("%6s %10s %12s %12s %10s %14s %10s %14s %8s %14s %10s %8s %14s\n", "frame", "distance",
                 "wavelod", "meshopt LOD", "ratio", "(by estimate)", "update ms", "dirty patches", "changed",
-                "no hysteresis", "exact", "ratio", "no hysteresis");
+                "no hysteresis", "measured", "m. ratio", "no hysteresis");
     size_t worse = 0, worse_by_estimate = 0, worse_no_hysteresis = 0, worse_exact = 0, worse_exact_plain = 0;
     std::vector<double> frame_ms;
     std::vector<size_t> frame_triangles;
@@ -401,7 +401,7 @@ void flythroughTable()
         sorted[sorted.size() / 2], sorted.back(), tris[tris.size() / 2], worse, kFrames, worse_by_estimate,
         worse_no_hysteresis);
     std::printf(
-        "with exact bounds (kLoadExactBounds): more than half the discrete LOD's triangles in %zu of %d "
+        "with measured bounds (kLoadExactBounds): more than half the discrete LOD's triangles in %zu of %d "
         "frames (%zu without hysteresis); load %.0f ms against %.0f ms\n",
         worse_exact, kFrames, worse_exact_plain, s.exact_load_ms, s.load_ms);
 }

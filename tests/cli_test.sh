@@ -168,11 +168,13 @@ contains "extract ratio is closed" "$tmp/out" '"boundary_edges":0'
 check "extract camera" 0 "$wavelod" extract "$tmp/fandisk.wlod" --camera "eye=0,0,3 fov=50 size=640x480" \
   --tolerance 0.5 -o "$tmp/fandisk-view.obj" --json
 contains "extract camera mode" "$tmp/out" '"mode":"camera"'
+summed_triangles=$(json_number triangles)
 check "extract camera closed" 0 "$wavelod" info "$tmp/fandisk-view.obj" --json
 contains "extract camera is closed" "$tmp/out" '"boundary_edges":0'
 check "extract camera exact bounds" 0 "$wavelod" extract "$tmp/fandisk.wlod" --camera "eye=0,0,3 fov=50 size=640x480" \
   --tolerance 0.5 --exact-bounds -o "$tmp/fandisk-exact.obj" --json
 contains "extract exact bounds mode" "$tmp/out" '"mode":"camera"'
+below "extract --exact-bounds: fewer triangles" "$(json_number triangles)" "$summed_triangles"
 check "extract exact bounds closed" 0 "$wavelod" info "$tmp/fandisk-exact.obj" --json
 contains "extract exact bounds is closed" "$tmp/out" '"boundary_edges":0'
 check "extract exact bounds alone" 2 "$wavelod" extract "$tmp/fandisk.wlod" --exact-bounds -o "$tmp/x.obj"

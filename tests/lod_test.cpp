@@ -227,12 +227,10 @@ TEST_CASE("lod: the RMS error falls monotonically with the triangle ratio (Fig. 
     }
 }
 
-TEST_CASE("lod: a budget selection stays within the largest error bound it leaves out")
+TEST_CASE("lod: measured error bounds are never above the summed ones, and mostly below")
 {
-    // Against the finest level, in world space: each face drawn short of its split is covered by
-    // an edge vertex it leaves out, so no point of the finest surface is farther from the
-    // selection than the largest bound of an inactive vertex; and measured bounds are never
-    // larger than the summed ones, since each way of drawing a face goes to the same vertex.
+    // Each way of drawing a face goes to the same vertex in both, and its measured distance is at
+    // most the summed rule's term for it.
     const AssetInfo info = getAssetInfo(bunny().asset);
     const float diagonal = glm::length(glm::vec3(info.bounds_max[0], info.bounds_max[1], info.bounds_max[2]) -
                                        glm::vec3(info.bounds_min[0], info.bounds_min[1], info.bounds_min[2]));
@@ -254,7 +252,17 @@ TEST_CASE("lod: a budget selection stays within the largest error bound it leave
     CHECK(larger == 0);
     CHECK(counted > 0);
     CHECK(sum_ratio / double(counted) < 0.9);
+}
 
+TEST_CASE("lod: a budget selection stays within the largest error bound it leaves out")
+{
+    // Against the finest level, in world space: each face drawn short of its split is covered by
+    // an edge vertex it leaves out, so no point of the finest surface is farther from the
+    // selection than the largest bound of an inactive vertex.
+    const AssetInfo info = getAssetInfo(bunny().asset);
+    const float diagonal = glm::length(glm::vec3(info.bounds_max[0], info.bounds_max[1], info.bounds_max[2]) -
+                                       glm::vec3(info.bounds_min[0], info.bounds_min[1], info.bounds_min[2]));
+    const size_t vertices = levelVertexCount(bunny().asset, info.level_count);
     for (Loaded* loaded : bothBounds())
     {
         Loaded& b = *loaded;
@@ -278,15 +286,19 @@ TEST_CASE("lod: a budget selection stays within the largest error bound it leave
                     left_out = std::max(left_out, bounds[v]);
             const Mesh m = output(b.asset, b.lod);
             const TriangleBvh bvh(m);
+            // Samples: every vertex of the finest level and every triangle's centroid.
             float worst = 0.0f;
-            for (size_t t = 0; t < finest.triangleCount(); ++t)
+            auto sample = [&](const glm::vec3& s)
             {
-                const glm::vec3 corner[3] = {finest.positions[finest.indices[t * 3]],
-                                             finest.positions[finest.indices[t * 3 + 1]],
-                                             finest.positions[finest.indices[t * 3 + 2]]};
-                for (const glm::vec3& s : {corner[0], (corner[0] + corner[1] + corner[2]) / 3.0f})
-                    worst = std::max(worst, glm::length(bvh.closestPoint(s, INFINITY).point - s));
-            }
+                worst = std::max(worst, glm::length(bvh.closestPoint(s, INFINITY).point - s));
+            };
+            for (const glm::vec3& x : finest.positions)
+                sample(x);
+            for (size_t t = 0; t < finest.triangleCount(); ++t)
+                sample((finest.positions[finest.indices[t * 3]] +
+                        finest.positions[finest.indices[t * 3 + 1]] +
+                        finest.positions[finest.indices[t * 3 + 2]]) /
+                       3.0f);
             MESSAGE(std::string(exactBounds(b) ? "exact bounds, " : "")
                     << m.triangleCount() << " triangles: farthest " << worst / diagonal
                     << " of the diagonal, bound " << left_out / diagonal);
@@ -832,7 +844,7 @@ TEST_CASE("lod: measured bounds of a streamed asset are those of the asset loade
                 Status::ok);
     const float* streamed = vertexErrorBounds(asset);
     CHECK(std::memcmp(streamed, vertexErrorBounds(whole), vertices * sizeof(float)) == 0);
-    // Against a finer surface the level-1 vertices' bounds change (and most grow).
+    // Against a finer surface the level-1 vertices' bounds change.
     size_t changed = 0;
     for (size_t v = levelVertexCount(asset, 0); v < coarse.size(); ++v)
         changed += coarse[v] != streamed[v];

@@ -15,7 +15,7 @@ grep -q '"validation":true,"validation_messages":0' "$tmp/out" \
 [ "$(grep -o '"triangles":' "$tmp/out" | wc -l)" -eq 3 ] || fail "three frames expected in --json"
 [ -f "$tmp/orbit/frame_0002.png" ] || fail "frame_0002.png missing"
 # Measured bounds: fewer triangles for the same camera and tolerance.
-"$view" "$asset" --out "$tmp/exact" --camera "eye=0,0,3 fov=40" --size 320x240 --json >"$tmp/summed" 2>/dev/null \
+"$view" "$asset" --out "$tmp/summed_frames" --camera "eye=0,0,3 fov=40" --size 320x240 --json >"$tmp/summed" 2>/dev/null \
   || fail "camera, summed bounds"
 "$view" "$asset" --out "$tmp/exact" --camera "eye=0,0,3 fov=40" --size 320x240 --exact-bounds --json >"$tmp/measured" \
   2>/dev/null || fail "camera, --exact-bounds"

@@ -132,9 +132,10 @@ const Command kCommands[] = {
      "                 above the tolerance (default 1 pixel) is in, the rest of the view and what\n"
      "                 lies outside it stay coarse. target defaults to the model's centre, up to\n"
      "                 +y, fov to 60 degrees, size to 1280x720.\n"
-     "  --exact-bounds  with --ratio, --triangles or --camera: measure the error bounds exactly\n"
-     "                 (the runtime's kLoadExactBounds): about half the triangles for the same\n"
-     "                 tolerance, the error still bounded; slower to load.\n",
+     "  --exact-bounds with --ratio, --triangles or --camera: measure the error bounds instead of\n"
+     "                 summing them (the runtime's kLoadExactBounds). --camera then takes 1.6-2.9\n"
+     "                 times fewer triangles for the same tolerance, still within it; the budgets\n"
+     "                 choose their vertices by the measured bounds. Slower to load.\n",
      runExtract},
 };
 const size_t kCommandCount = sizeof(kCommands) / sizeof(kCommands[0]);

@@ -21,7 +21,8 @@ struct Asset
     detail::Vector<float> errors;
     detail::CodingState state;
     detail::Vector<LevelInfo> level_info;
-    detail::Vector<float> bounds_scratch; // computeErrorBounds' two floats per finest face (not exact)
+    detail::Vector<float>
+        bounds_scratch; // computeErrorBounds' two floats per finest face (unused with kLoadExactBounds)
     uint32_t levels_loaded = 0;
     bool exact_bounds = false;       // kLoadExactBounds: measureErrorBounds instead of computeErrorBounds
     uint32_t total_vertex_count = 0; // of the whole asset, all levels (from the section table)
@@ -65,7 +66,8 @@ Status fail(ErrorInfo* error, Status status, const char* format, ...);
 // Fills radius, normals, by_error and the rest from the loaded levels, within the capacity that
 // reserveLodData gave them (no allocation).
 void computeLodData(Asset& asset);
-// Marks the unused vertices and sets their error bounds to 0 (after computeErrorBounds).
+// Marks the unused vertices and sets their error bounds to 0 (after computeErrorBounds or
+// measureErrorBounds).
 void markUnused(Asset& asset);
 void reserveLodData(Asset& asset);
 } // namespace detail

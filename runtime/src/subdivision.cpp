@@ -6,6 +6,7 @@
 #include "wavelod/format.h"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 
 namespace wavelod::detail
@@ -290,6 +291,12 @@ Vec3 edgeNormal(const Level& level, const Vec3* p, uint32_t edge)
 namespace
 {
 
+// A new vertex's displacement d from the midpoint of its edge (a, b), as both bounds take it.
+Vec3 offsetFromMidpoint(Vec3 m, Vec3 a, Vec3 b)
+{
+    return {m.x - (a.x + b.x) * 0.5f, m.y - (a.y + b.y) * 0.5f, m.z - (a.z + b.z) * 0.5f};
+}
+
 void closeErrorBounds(const Level* levels, size_t count, float* bounds)
 {
     // Dependency closure, finest first so that it carries all the way up: the vertex on an edge of
@@ -399,7 +406,7 @@ void measureFace(const Level* levels, size_t count, const Vec3* p, size_t j, uin
     const uint32_t depth_max = uint32_t(count - 1 - j);
     const int32_t one = int32_t(1) << depth_max;
     const float unit = 1.0f / float(one);
-    Item stack[3 * 16 + 1]; // each face pops one and pushes four: at most 3 per level below f
+    Item stack[3 * format::kMaxLevels + 1]; // a face pops one and pushes four: 3 per level below f
     size_t top = 0;
     stack[top++] = {face, 0, 7, {{one, 0, 0}, {0, one, 0}, {0, 0, one}}};
     while (top > 0)
@@ -504,7 +511,7 @@ void computeErrorBounds(const Level* levels, size_t count, const Vec3* p, float*
             {
                 const Edge& edge = coarse.edges[e[k]];
                 const Vec3 a = p[edge.a], b = p[edge.b], m = p[first + e[k]];
-                d[k] = {m.x - (a.x + b.x) * 0.5f, m.y - (a.y + b.y) * 0.5f, m.z - (a.z + b.z) * 0.5f};
+                d[k] = offsetFromMidpoint(m, a, b);
                 largest = std::max(largest, length(d[k]));
             }
             float below = 0.0f;
@@ -550,7 +557,7 @@ void computeErrorBounds(const Level* levels, size_t count, const Vec3* p, float*
 
 void measureErrorBounds(const Level* levels, size_t count, const Vec3* p, float* bounds)
 {
-    static_assert(format::kMaxLevels < 16, "measureFace's stack holds 3 faces per level below the face");
+    assert(count <= format::kMaxLevels + 1 && "measureFace's stack holds 3 faces per level below the face");
     const size_t vertices = levels[count - 1].vertex_count;
     std::fill(bounds, bounds + vertices, 0.0f);
     for (size_t j = 0; j + 1 < count; ++j)
@@ -567,7 +574,7 @@ void measureErrorBounds(const Level* levels, size_t count, const Vec3* p, float*
             {
                 const Vec3 a = p[v[k]], b = p[v[(k + 1) % 3]], m = p[first + e[k]];
                 ways.corner[k] = a;
-                ways.d[k] = {m.x - (a.x + b.x) * 0.5f, m.y - (a.y + b.y) * 0.5f, m.z - (a.z + b.z) * 0.5f};
+                ways.d[k] = offsetFromMidpoint(m, a, b);
                 size[k] = length(ways.d[k]);
             }
             for (int k = 0; k < 3; ++k)
@@ -575,9 +582,10 @@ void measureErrorBounds(const Level* levels, size_t count, const Vec3* p, float*
                                                        p[v[(k + 2) % 3]]);
             measureFace(levels, count, p, j, f, ways);
             // Each way of drawing f must be covered by one of the edge vertices it leaves out: if
-            // every vertex left out projects under the tolerance, so does the face. Each way goes
-            // to the one with the largest displacement (the first on a tie), which the selection
-            // takes first.
+            // every vertex left out projects under the tolerance, so does the face. Any of them
+            // would do; each way goes to the one with the largest displacement (on a tie, the
+            // first in side order), as with the summed bounds, so that no bound here exceeds the
+            // summed one.
             auto cover = [&](int k, float squared)
             {
                 float& b = bounds[first + e[k]];

@@ -135,11 +135,11 @@ void computeErrorBounds(const Level* levels, size_t count, const Vec3* positions
 // way draws crosses an edge of the finest level. Each way then goes to the edge vertex with the
 // largest displacement (from its edge's midpoint) among those it leaves out: if every vertex left
 // out projects under the tolerance, so does the face, however it is drawn. Then the same
-// dependency closure. Never above computeErrorBounds' (each way's distance is at most the summed
-// rule's term for it, given to the same vertex) and mostly well below at the coarse levels: the
-// levels do not move the surface as far together as the sum of their largest displacements (on
-// the bunny's default cook, a flat face's distance from the finest level is 0.57-0.72 of its
-// summed bound at levels 0-2). Costs every finer vertex visited once per level above it.
+// dependency closure. Never above computeErrorBounds' but by rounding (each way's distance is at most the
+// summed rule's term for it, given to the same vertex) and mostly well below at the coarse levels: the levels
+// do not move the surface as far together as the sum of their largest displacements (on the bunny's default
+// cook, a flat face's distance from the finest level is 0.57-0.72 of its summed bound at levels 0-2). Costs
+// every finer vertex visited once per level above it.
 void measureErrorBounds(const Level* levels, size_t count, const Vec3* positions, float* bounds);
 
 } // namespace wavelod::detail

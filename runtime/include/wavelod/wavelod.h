@@ -57,8 +57,8 @@ enum LoadFlags : uint32_t
     // every way the crack fix draws a face from the finest loaded surface, exactly. Smaller, so the
     // selections use the tolerance fully: on the bunny, 1.6-2.6 times fewer triangles for the same
     // pixel tolerance, the measured worst screen error 0.77-0.99 of a 1 px tolerance instead of
-    // 0.54-0.99. Still a bound, never exceeded. Costs every finer vertex visited once per level
-    // above it, at load and at every streamed level (docs/runtime.md, "Error bounds").
+    // 0.54-0.99. Still a bound (up to float rounding, about 1e-7 of the size). Costs every finer vertex
+    // visited once per level above it, at load and at every streamed level (docs/runtime.md, "Error bounds").
     kLoadExactBounds = 1u << 1,
 };
 
