@@ -34,7 +34,8 @@ struct Fixture
     GpuMesh mesh;
     std::string error;
 
-    explicit Fixture(bool validation = false)
+    // `flags`: the runtime's LoadFlags.
+    explicit Fixture(bool validation = false, uint32_t flags = 0)
     {
         // The bunny cooked with the defaults, through the file path an application would use.
         const std::vector<uint8_t> bytes = cookAsset(readMesh(test::bunnyPath()), CookOptions());
@@ -43,7 +44,7 @@ struct Fixture
             std::string(WAVELOD_TEST_OUTPUT_DIR) + "/frame_test_bunny_" + std::to_string(getpid()) + ".wlod";
         std::ofstream(path, std::ios::binary)
             .write(reinterpret_cast<const char*>(bytes.data()), long(bytes.size()));
-        REQUIRE_MESSAGE(loadScene(path, scene, &error), error);
+        REQUIRE_MESSAGE(loadScene(path, scene, &error, flags), error);
         std::remove(path.c_str());
         REQUIRE_MESSAGE(createRenderer(renderer, kSize, kSize, validation, &error), error);
         uploadAsset(renderer, scene.asset, mesh);
@@ -93,15 +94,12 @@ std::vector<View> testViews(const Scene& scene)
     return views;
 }
 
-} // namespace
-
-TEST_CASE("frame: no back face shows through the view-dependent bunny, from 24 cameras and two tolerances")
+// The crack test: from 24 cameras at each tolerance, no back-face pixel (a hole or a crack).
+void checkNoBackFace(Fixture& f, std::initializer_list<float> tolerances, const char* name)
 {
-    Fixture f;
-    MESSAGE("device: " << f.renderer.device.name);
     const Pass facing{WAVELOD_MODE_FACING, {1, 1, 1, 1}, false};
     int index = 0;
-    for (float tolerance : {1.0f, 4.0f})
+    for (float tolerance : tolerances)
         for (const View& v : testViews(f.scene))
         {
             ++index;
@@ -113,11 +111,27 @@ TEST_CASE("frame: no back face shows through the view-dependent bunny, from 24 c
             REQUIRE(countPixels(image, 255, 255, 255) > 1000); // the model is in view
             const size_t back = countPixels(image, 255, 0, 0);
             if (back > 0) // kept for a look: red pixels are where the surface is open
-                writePng(std::string(WAVELOD_TEST_OUTPUT_DIR) + "/crack_" + std::to_string(index) + ".png",
+                writePng(std::string(WAVELOD_TEST_OUTPUT_DIR) + "/" + name + "_" + std::to_string(index) +
+                             ".png",
                          kSize, kSize, image);
             CAPTURE(index);
             CHECK(back == 0); // and shows no back face
         }
+}
+
+} // namespace
+
+TEST_CASE("frame: no back face shows through the view-dependent bunny, from 24 cameras and two tolerances")
+{
+    Fixture f;
+    MESSAGE("device: " << f.renderer.device.name);
+    checkNoBackFace(f, {1.0f, 4.0f}, "crack");
+}
+
+TEST_CASE("frame: no back face shows through the bunny with measured error bounds (kLoadExactBounds) either")
+{
+    Fixture f(false, kLoadExactBounds);
+    checkNoBackFace(f, {1.0f}, "crack_exact");
 }
 
 TEST_CASE("frame: geomorphing vertices leave no crack either")
