@@ -323,79 +323,84 @@ TEST_CASE("lod: a non-manifold edge never opens, for any level, budget or camera
     options.regular.levels = 3;
     const Mesh input = readMesh(test::testDataPath("fin_octahedron.obj"));
     const std::vector<uint8_t> bytes = cookAsset(input, options);
-    Asset* asset = nullptr;
-    Lod* lod = nullptr;
-    REQUIRE(loadAsset(bytes.data(), bytes.size(), 0, &asset, nullptr) == Status::ok);
-    REQUIRE(createLod(asset, &lod, nullptr) == Status::ok);
-    REQUIRE(getAssetInfo(asset).level_count == 3);
-    // The fin's corners as the asset has them (on its position grid).
-    const float* grid = assetPositions(asset);
-    auto inAsset = [&](const glm::vec3& p)
+    // With either kind of error bound (the shared edge's vertices have none in both).
+    for (uint32_t flags : {0u, uint32_t(kLoadExactBounds)})
     {
-        glm::vec3 best(INFINITY);
-        for (size_t v = 0; v < levelVertexCount(asset, 0); ++v)
+        CAPTURE(flags);
+        Asset* asset = nullptr;
+        Lod* lod = nullptr;
+        REQUIRE(loadAsset(bytes.data(), bytes.size(), flags, &asset, nullptr) == Status::ok);
+        REQUIRE(createLod(asset, &lod, nullptr) == Status::ok);
+        REQUIRE(getAssetInfo(asset).level_count == 3);
+        // The fin's corners as the asset has them (on its position grid).
+        const float* grid = assetPositions(asset);
+        auto inAsset = [&](const glm::vec3& p)
         {
-            const glm::vec3 q(grid[v * 3], grid[v * 3 + 1], grid[v * 3 + 2]);
-            if (glm::length(q - p) < glm::length(best - p))
-                best = q;
-        }
-        return best;
-    };
-    REQUIRE(input.triangleCount() == 9); // the fin is the last triangle: (shared, shared, tip)
-    const glm::vec3 fin_a = inAsset(input.positions[input.indices[24]]),
-                    fin_b = inAsset(input.positions[input.indices[25]]),
-                    fin_tip = inAsset(input.positions[input.indices[26]]);
-    auto onSegment = [](const glm::vec3& p, const glm::vec3& a, const glm::vec3& b)
-    {
-        const glm::vec3 d = b - a;
-        const float t = std::clamp(glm::dot(p - a, d) / glm::dot(d, d), 0.0f, 1.0f);
-        return glm::length(p - (a + d * t)) < 1e-4f;
-    };
-    size_t checked = 0;
-    auto check = [&](const std::string& what, int which)
-    {
-        CAPTURE(what);
-        CAPTURE(which);
-        const Mesh m = output(asset, lod);
-        std::map<std::pair<uint32_t, uint32_t>, int> uses;
-        for (size_t t = 0; t < m.triangleCount(); ++t)
-            for (int k = 0; k < 3; ++k)
+            glm::vec3 best(INFINITY);
+            for (size_t v = 0; v < levelVertexCount(asset, 0); ++v)
             {
-                const uint32_t a = m.indices[t * 3 + size_t(k)], b = m.indices[t * 3 + size_t(k + 1) % 3];
-                ++uses[{std::min(a, b), std::max(a, b)}];
+                const glm::vec3 q(grid[v * 3], grid[v * 3 + 1], grid[v * 3 + 2]);
+                if (glm::length(q - p) < glm::length(best - p))
+                    best = q;
             }
-        size_t open = 0;
-        for (const auto& [edge, count] : uses)
+            return best;
+        };
+        REQUIRE(input.triangleCount() == 9); // the fin is the last triangle: (shared, shared, tip)
+        const glm::vec3 fin_a = inAsset(input.positions[input.indices[24]]),
+                        fin_b = inAsset(input.positions[input.indices[25]]),
+                        fin_tip = inAsset(input.positions[input.indices[26]]);
+        auto onSegment = [](const glm::vec3& p, const glm::vec3& a, const glm::vec3& b)
         {
-            const glm::vec3 mid = (m.positions[edge.first] + m.positions[edge.second]) * 0.5f;
-            const bool fin_side = onSegment(mid, fin_tip, fin_a) || onSegment(mid, fin_tip, fin_b);
-            open += (count == 1) != fin_side;
+            const glm::vec3 d = b - a;
+            const float t = std::clamp(glm::dot(p - a, d) / glm::dot(d, d), 0.0f, 1.0f);
+            return glm::length(p - (a + d * t)) < 1e-4f;
+        };
+        size_t checked = 0;
+        auto check = [&](const std::string& what, int which)
+        {
+            CAPTURE(what);
+            CAPTURE(which);
+            const Mesh m = output(asset, lod);
+            std::map<std::pair<uint32_t, uint32_t>, int> uses;
+            for (size_t t = 0; t < m.triangleCount(); ++t)
+                for (int k = 0; k < 3; ++k)
+                {
+                    const uint32_t a = m.indices[t * 3 + size_t(k)], b = m.indices[t * 3 + size_t(k + 1) % 3];
+                    ++uses[{std::min(a, b), std::max(a, b)}];
+                }
+            size_t open = 0;
+            for (const auto& [edge, count] : uses)
+            {
+                const glm::vec3 mid = (m.positions[edge.first] + m.positions[edge.second]) * 0.5f;
+                const bool fin_side = onSegment(mid, fin_tip, fin_a) || onSegment(mid, fin_tip, fin_b);
+                open += (count == 1) != fin_side;
+            }
+            CHECK(open == 0);
+            ++checked;
+        };
+        for (uint32_t level = 0; level <= 3; ++level)
+        {
+            selectLevel(lod, level);
+            check("level", int(level));
         }
-        CHECK(open == 0);
-        ++checked;
-    };
-    for (uint32_t level = 0; level <= 3; ++level)
-    {
-        selectLevel(lod, level);
-        check("level", int(level));
+        for (size_t budget = 9; budget <= levelTriangleCount(asset, 3) + 1; budget += 2)
+        {
+            selectByTriangles(lod, budget);
+            check("budget", int(budget));
+        }
+        std::mt19937 rng(5);
+        std::uniform_real_distribution<float> unit(-1.0f, 1.0f);
+        for (int trial = 0; trial < 60; ++trial)
+        {
+            const glm::vec3 eye = glm::normalize(glm::vec3(unit(rng), unit(rng), unit(rng)) + 0.01f) *
+                                  (1.5f + 4.0f * (unit(rng) + 1.0f));
+            selectByView(lod, cameraAt(eye, glm::vec3(0.0f), 0.1f + unit(rng) + 1.0f));
+            check("camera", trial);
+        }
+        MESSAGE(checked << " selections checked");
+        destroyLod(lod);
+        destroyAsset(asset);
     }
-    for (size_t budget = 9; budget <= levelTriangleCount(asset, 3) + 1; budget += 2)
-    {
-        selectByTriangles(lod, budget);
-        check("budget", int(budget));
-    }
-    std::mt19937 rng(5);
-    std::uniform_real_distribution<float> unit(-1.0f, 1.0f);
-    for (int trial = 0; trial < 60; ++trial)
-    {
-        const glm::vec3 eye = glm::normalize(glm::vec3(unit(rng), unit(rng), unit(rng)) + 0.01f) *
-                              (1.5f + 4.0f * (unit(rng) + 1.0f));
-        selectByView(lod, cameraAt(eye, glm::vec3(0.0f), 0.1f + unit(rng) + 1.0f));
-        check("camera", trial);
-    }
-    MESSAGE(checked << " selections checked");
-    destroyLod(lod);
-    destroyAsset(asset);
 }
 
 TEST_CASE("lod: random cameras give closed, consistent meshes; a still camera changes nothing")
