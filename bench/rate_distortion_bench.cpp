@@ -48,9 +48,16 @@ double psnrOf(const Mesh& reference, const Mesh& candidate)
     return compareMeshes(reference, candidate, options).psnr();
 }
 
-std::vector<Point> assetCurve(const Mesh& input, const CookOptions& options, const char* label)
+// The default cook of one input, shared by the tables below.
+struct Cooked
 {
-    const std::vector<uint8_t> bytes = cookAsset(input, options);
+    std::vector<uint8_t> bytes;
+    CookReport report;
+    RegularMesh regular;
+};
+
+std::vector<Point> assetCurve(const Mesh& input, const std::vector<uint8_t>& bytes, const char* label)
+{
     Asset* asset = nullptr;
     if (loadAsset(bytes.data(), bytes.size(), 0, &asset, nullptr) != Status::ok)
         throw Error("the cooked asset does not load");
@@ -71,9 +78,8 @@ std::vector<Point> assetCurve(const Mesh& input, const CookOptions& options, con
 // decoded, the others at their predictions (butterfly and curves as the asset says), for x = 0
 // (the prefix of level j drawn one level finer by prediction alone), 1/4, 1/2 and 3/4; the bytes
 // are level j's prefix and x of level j+1's section. Then the finest level as it is.
-std::vector<Point> partlyDecodedCurve(const Mesh& input, const CookOptions& options)
+std::vector<Point> partlyDecodedCurve(const Mesh& input, const std::vector<uint8_t>& bytes)
 {
-    const std::vector<uint8_t> bytes = cookAsset(input, options);
     Asset* asset = nullptr;
     if (loadAsset(bytes.data(), bytes.size(), 0, &asset, nullptr) != Status::ok)
         throw Error("the cooked asset does not load");
@@ -171,11 +177,10 @@ const Point* cheapest(const std::vector<Point>& curve, double psnr)
 // at best, before the cost of its tables) and the base section against meshoptimizer's codecs
 // (meshopt_encodeIndexBuffer on the same triangle order, meshopt_encodeVertexBuffer on the same
 // grid coordinates as 16-bit x, y, z, w).
-void coderTable(const Mesh& input)
+void coderTable(const Mesh& input, const Cooked& cooked)
 {
-    RegularMesh regular;
-    CookReport report;
-    const std::vector<uint8_t> bytes = cookAsset(input, CookOptions(), &report, &regular);
+    const CookReport& report = cooked.report;
+    const RegularMesh& regular = cooked.regular;
     auto entropy = [](const std::map<int64_t, size_t>& histogram)
     {
         double total = 0.0, bits = 0.0;
@@ -259,7 +264,9 @@ int main(int argc, char** argv)
         {
             const Mesh input = readMesh(path);
             std::printf("%s: %zu triangles\n", fileName(path).c_str(), input.triangleCount());
-            const std::vector<Point> ours = assetCurve(input, CookOptions(), "wavelod");
+            Cooked cooked;
+            cooked.bytes = cookAsset(input, CookOptions(), &cooked.report, &cooked.regular);
+            const std::vector<Point> ours = assetCurve(input, cooked.bytes, "wavelod");
             const std::vector<Point> draco = dracoCurve(input, dir);
             printCurve("wavelod asset (defaults), every level prefix:", ours);
             printCurve("draco of meshopt_simplify, every ratio and -qp:", draco);
@@ -281,8 +288,8 @@ int main(int argc, char** argv)
                 }
             };
             ratios(ours);
-            coderTable(input);
-            const std::vector<Point> what_if = partlyDecodedCurve(input, CookOptions());
+            coderTable(input, cooked);
+            const std::vector<Point> what_if = partlyDecodedCurve(input, cooked.bytes);
             printCurve(
                 "what if (not an asset the runtime reads yet): levels partly decoded, the rest predicted",
                 what_if);
