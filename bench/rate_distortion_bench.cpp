@@ -3,9 +3,9 @@
 // beside the smallest Draco file (draco_encoder from Debian's `draco`, positions only, -cl 10,
 // -qp 8..16) of the input simplified by meshopt_simplify to halving ratios (1 .. 1/128) that reaches
 // the same PSNR. Prints both curves and, per target PSNR, the ratio of the bytes (goal: <= 0.5).
-// Then a what-if curve that no asset gives yet (docs/benchmarks.md, "Two levers measured, not
-// built"): prefixes ending inside a level, its first vertices in coding order decoded and the
-// others at their predictions, and each complete prefix drawn one level finer by prediction alone.
+// With kLoadPartialLevels, each prefix also gives the next level at its predictions. Then a what-if
+// curve that no asset gives yet (docs/benchmarks.md, "Two levers measured"): prefixes ending
+// inside a level, its first vertices in coding order decoded and the others at their predictions.
 //
 //   build/bin/rate_distortion_bench [--samples N] [MESH ...]     (default: the bunny and fandisk)
 #include "asset_data.h"
@@ -56,7 +56,11 @@ struct Cooked
     RegularMesh regular;
 };
 
-std::vector<Point> assetCurve(const Mesh& input, const std::vector<uint8_t>& bytes, const char* label)
+// Every level prefix of the asset: its bytes, and the PSNR of the level it ends with; with
+// `partial`, also the prefix loaded with kLoadPartialLevels, whose finest level is the next one at
+// its predictions (the same bytes, a surface one level finer).
+std::vector<Point> assetCurve(const Mesh& input, const std::vector<uint8_t>& bytes, const char* label,
+                              bool partial)
 {
     Asset* asset = nullptr;
     if (loadAsset(bytes.data(), bytes.size(), 0, &asset, nullptr) != Status::ok)
@@ -65,10 +69,22 @@ std::vector<Point> assetCurve(const Mesh& input, const std::vector<uint8_t>& byt
     const AssetInfo info = getAssetInfo(asset);
     for (uint32_t j = 0; j <= info.level_count; ++j)
     {
+        const double prefix = double(levelPrefixBytes(bytes.data(), bytes.size(), j));
         const Mesh m = levelMesh(asset, j);
         char what[96];
         std::snprintf(what, sizeof(what), "%s level %u (%zu triangles)", label, j, m.triangleCount());
-        curve.push_back({double(levelPrefixBytes(bytes.data(), bytes.size(), j)), psnrOf(input, m), what});
+        curve.push_back({prefix, psnrOf(input, m), what});
+        if (!partial || j == info.level_count)
+            continue;
+        Asset* part = nullptr;
+        if (loadAsset(bytes.data(), size_t(prefix), kLoadPrefix | kLoadPartialLevels, &part, nullptr) !=
+            Status::ok)
+            throw Error("a prefix of the cooked asset does not load");
+        const Mesh predicted = levelMesh(part, j + 1);
+        std::snprintf(what, sizeof(what), "%s level %u, level %u predicted (%zu triangles)", label, j, j + 1,
+                      predicted.triangleCount());
+        curve.push_back({prefix, psnrOf(input, predicted), what});
+        destroyAsset(part);
     }
     destroyAsset(asset);
     return curve;
@@ -266,9 +282,10 @@ int main(int argc, char** argv)
             std::printf("%s: %zu triangles\n", fileName(path).c_str(), input.triangleCount());
             Cooked cooked;
             cooked.bytes = cookAsset(input, CookOptions(), &cooked.report, &cooked.regular);
-            const std::vector<Point> ours = assetCurve(input, cooked.bytes, "wavelod");
+            const std::vector<Point> ours = assetCurve(input, cooked.bytes, "wavelod", false);
+            const std::vector<Point> partial = assetCurve(input, cooked.bytes, "wavelod", true);
             const std::vector<Point> draco = dracoCurve(input, dir);
-            printCurve("wavelod asset (defaults), every level prefix:", ours);
+            printCurve("wavelod asset (defaults), every level prefix, and with kLoadPartialLevels:", partial);
             printCurve("draco of meshopt_simplify, every ratio and -qp:", draco);
             std::printf("  %-8s %12s %12s %8s   %s\n", "PSNR", "wavelod", "draco", "ratio",
                         "(goal: ratio <= 0.5)");
@@ -287,11 +304,14 @@ int main(int argc, char** argv)
                                     b ? std::to_string(long(b->bytes)).c_str() : "-", "-");
                 }
             };
+            std::printf("  as coded (each prefix's own finest level):\n");
             ratios(ours);
+            std::printf("  with kLoadPartialLevels (each prefix also drawn one level finer by prediction):\n");
+            ratios(partial);
             coderTable(input, cooked);
             const std::vector<Point> what_if = partlyDecodedCurve(input, cooked.bytes);
             printCurve(
-                "what if (not an asset the runtime reads yet): levels partly decoded, the rest predicted",
+                "what if (x > 0 is not an asset the runtime reads yet): levels partly decoded, the rest predicted",
                 what_if);
             std::printf("  %-8s %12s %12s %8s   %s\n", "PSNR", "what if", "draco", "ratio",
                         "(bytes pro rata of the sections)");

@@ -268,6 +268,96 @@ TEST_CASE("asset: a streamed asset equals one loaded whole")
     CHECK(streamAsset(streamed.get(), other.data(), other.size(), nullptr) == Status::invalid_argument);
 }
 
+TEST_CASE("asset: with partial levels a prefix draws the next level at its predictions, nearer the input")
+{
+    // The same bytes, one level finer: the level after the prefix at its predictions (zero
+    // coefficients) is a better surface than the prefix's own finest level.
+    const Mesh fandisk = readMesh(test::fandiskPath());
+    const std::vector<uint8_t> bytes = cookAsset(fandisk, {});
+    AssetPointer whole = load(bytes, bytes.size(), 0);
+    REQUIRE(whole);
+    const uint32_t levels = getAssetInfo(whole.get()).level_count;
+    REQUIRE(levels >= 3);
+    for (uint32_t j = 0; j < levels; ++j)
+    {
+        CAPTURE(j);
+        const size_t size = size_t(levelPrefixBytes(bytes.data(), bytes.size(), j));
+        AssetPointer plain = load(bytes, size, kLoadPrefix);
+        AssetPointer partial = load(bytes, size, kLoadPrefix | kLoadPartialLevels);
+        REQUIRE(plain);
+        REQUIRE(partial);
+        const AssetInfo info = getAssetInfo(partial.get());
+        CHECK(info.levels_loaded == j + 1);
+        CHECK(info.levels_complete == j);
+        CHECK(getAssetInfo(plain.get()).levels_complete == j);
+        LevelInfo predicted, coded;
+        REQUIRE(getLevelInfo(partial.get(), j + 1, &predicted));
+        REQUIRE(getLevelInfo(whole.get(), j + 1, &coded));
+        CHECK(predicted.decoded_vertices == 0);
+        CHECK(coded.decoded_vertices == coded.new_vertices);
+        CHECK(predicted.new_vertices == coded.new_vertices);
+        CHECK(predicted.prefix_bytes == size);
+        CHECK(predicted.section_bytes == 0);
+        // The levels the prefix holds are the whole asset's, bit for bit; the predicted one differs
+        // where a coefficient is not zero (fandisk's flat sides have few).
+        const size_t coarse = levelVertexCount(whole.get(), j), fine = levelVertexCount(whole.get(), j + 1);
+        REQUIRE(levelVertexCount(partial.get(), j + 1) == fine);
+        CHECK(std::memcmp(assetPositions(partial.get()), assetPositions(whole.get()), coarse * 12) == 0);
+        size_t moved = 0;
+        for (size_t v = coarse; v < fine; ++v)
+            moved += std::memcmp(assetPositions(partial.get()) + v * 3, assetPositions(whole.get()) + v * 3,
+                                 12) != 0;
+        CHECK(moved > (fine - coarse) / 20);
+        const DistanceReport before = compareMeshes(fandisk, levelMesh(plain.get(), j), {100000});
+        const DistanceReport after = compareMeshes(fandisk, levelMesh(partial.get(), j + 1), {100000});
+        MESSAGE("fandisk prefix of level " << j << " (" << size << " B): " << before.psnr() << " dB, "
+                                           << after.psnr() << " dB with level " << j + 1 << " predicted");
+        CHECK(after.rms < before.rms);
+    }
+    // A whole asset has no partial level.
+    AssetPointer full = load(bytes, bytes.size(), kLoadPrefix | kLoadPartialLevels);
+    REQUIRE(full);
+    CHECK(getAssetInfo(full.get()).levels_complete == levels);
+    CHECK(getAssetInfo(full.get()).levels_loaded == levels);
+}
+
+TEST_CASE("asset: streamed with partial levels, the predicted level moves into place and ends as the whole")
+{
+    const std::vector<uint8_t>& bytes = smallAsset();
+    const uint32_t levels = headerOf(bytes).level_count;
+    for (uint32_t bounds : {0u, uint32_t(kLoadExactBounds)})
+    {
+        CAPTURE(bounds);
+        AssetPointer whole = load(bytes, bytes.size(), bounds);
+        const uint64_t base_end = levelPrefixBytes(bytes.data(), bytes.size(), 0);
+        AssetPointer streamed = load(bytes, size_t(base_end), kLoadPrefix | kLoadPartialLevels | bounds);
+        REQUIRE(streamed);
+        uint32_t revision = getAssetInfo(streamed.get()).revision, complete = 0;
+        for (size_t size = size_t(base_end); size <= bytes.size(); size = std::min(size + 97, bytes.size()))
+        {
+            CAPTURE(size);
+            REQUIRE(streamAsset(streamed.get(), bytes.data(), size, nullptr) == Status::ok);
+            uint32_t now = 0;
+            while (now < levels && levelPrefixBytes(bytes.data(), bytes.size(), now + 1) <= size)
+                ++now;
+            const AssetInfo info = getAssetInfo(streamed.get());
+            REQUIRE(info.levels_complete == now);
+            REQUIRE(info.levels_loaded == std::min(now + 1, levels));
+            // The revision moves exactly when the decoded data does.
+            CHECK((info.revision != revision) == (now != complete));
+            revision = info.revision;
+            complete = now;
+            if (size == bytes.size())
+                break;
+        }
+        const size_t vertices = levelVertexCount(whole.get(), levels);
+        CHECK(std::memcmp(assetPositions(whole.get()), assetPositions(streamed.get()), vertices * 12) == 0);
+        CHECK(std::memcmp(assetNormals(whole.get()), assetNormals(streamed.get()), vertices * 12) == 0);
+        CHECK(std::memcmp(vertexErrorBounds(whole.get()), vertexErrorBounds(streamed.get()), vertices * 4) ==
+              0);
+    }
+}
+
 TEST_CASE("asset: a flipped byte anywhere gets a distinct error, trailing bytes too")
 {
     const std::vector<uint8_t>& bytes = smallAsset();
@@ -544,6 +634,70 @@ TEST_CASE("asset: a stream that runs out of memory leaves the asset usable at th
     destroyLod(lod);
 }
 
+std::atomic<size_t> g_allowed{0};
+void* allocateSome(size_t n)
+{
+    if (g_allowed == 0)
+        return nullptr;
+    --g_allowed;
+    return std::malloc(n);
+}
+
+TEST_CASE("asset: memory that runs out at any allocation of a stream leaves a consistent asset")
+{
+    // Streaming from the base to the whole, the hook failing after k allocations for every k: the
+    // levels decoded before the failure keep their derived data, and a second stream completes.
+    const std::vector<uint8_t>& bytes = smallAsset();
+    AssetPointer whole = load(bytes, bytes.size(), 0);
+    const uint32_t levels = getAssetInfo(whole.get()).level_count;
+    const size_t vertices = levelVertexCount(whole.get(), levels);
+    const size_t base_end = size_t(levelPrefixBytes(bytes.data(), bytes.size(), 0));
+    for (uint32_t partial : {0u, uint32_t(kLoadPartialLevels)})
+    {
+        size_t failures = 0;
+        for (size_t k = 0; k < 400; ++k)
+        {
+            CAPTURE(partial);
+            CAPTURE(k);
+            AssetPointer asset = load(bytes, base_end, kLoadPrefix | partial);
+            REQUIRE(asset);
+            g_allowed = k;
+            setAllocator(allocateSome, std::free);
+            const Status s = streamAsset(asset.get(), bytes.data(), bytes.size(), nullptr);
+            setAllocator(nullptr, nullptr);
+            const AssetInfo info = getAssetInfo(asset.get());
+            if (s == Status::ok)
+            {
+                REQUIRE(info.levels_complete == levels);
+                break;
+            }
+            ++failures;
+            REQUIRE(s == Status::out_of_memory);
+            // Bounds of every loaded vertex, from the levels it has.
+            LevelInfo l;
+            for (uint32_t j = 1; j <= info.levels_loaded; ++j)
+            {
+                REQUIRE(getLevelInfo(asset.get(), j, &l));
+                REQUIRE(l.max_error_bound > 0.0f);
+            }
+            AssetPointer expected =
+                load(bytes, size_t(levelPrefixBytes(bytes.data(), bytes.size(), info.levels_complete)),
+                     kLoadPrefix | (info.levels_loaded > info.levels_complete ? partial : 0u));
+            REQUIRE(getAssetInfo(expected.get()).levels_loaded == info.levels_loaded);
+            const size_t loaded = levelVertexCount(asset.get(), info.levels_loaded);
+            CHECK(std::memcmp(assetPositions(asset.get()), assetPositions(expected.get()), loaded * 12) == 0);
+            CHECK(std::memcmp(vertexErrorBounds(asset.get()), vertexErrorBounds(expected.get()), loaded * 4) ==
+                  0);
+            REQUIRE(streamAsset(asset.get(), bytes.data(), bytes.size(), nullptr) == Status::ok);
+            CHECK(std::memcmp(assetPositions(asset.get()), assetPositions(whole.get()), vertices * 12) == 0);
+            CHECK(std::memcmp(vertexErrorBounds(asset.get()), vertexErrorBounds(whole.get()), vertices * 4) ==
+                  0);
+        }
+        MESSAGE("a stream of " << levels << " levels failed at " << failures << " allocations");
+        CHECK(failures > 3);
+    }
+}
+
 TEST_CASE("asset: the bunny's finest level is within 2^-11 of the diagonal (RMS)")
 {
     const Mesh bunny = readMesh(test::bunnyPath());
@@ -705,4 +859,20 @@ TEST_CASE("asset: a stream that fails on a later level keeps the levels before i
     REQUIRE(getLevelInfo(asset.get(), 1, &l));
     CHECK(l.max_error_bound > 0.0f); // bounds were recomputed for level 1
     CHECK(!getLevelInfo(asset.get(), 2, &l));
+
+    // With partial levels, the failed level stays at its predictions.
+    AssetPointer partial =
+        load(bytes, levelPrefixBytes(bytes.data(), bytes.size(), 0), kLoadPrefix | kLoadPartialLevels);
+    REQUIRE(partial);
+    CHECK(streamAsset(partial.get(), bytes.data(), bytes.size(), &error) == Status::checksum_mismatch);
+    CHECK(getAssetInfo(partial.get()).levels_complete == 1);
+    REQUIRE(getAssetInfo(partial.get()).levels_loaded == 2);
+    REQUIRE(getLevelInfo(partial.get(), 2, &l));
+    CHECK(l.decoded_vertices == 0);
+    const size_t coarse = levelVertexCount(partial.get(), 1), fine = levelVertexCount(partial.get(), 2);
+    AssetPointer expected =
+        load(bytes, levelPrefixBytes(bytes.data(), bytes.size(), 1), kLoadPrefix | kLoadPartialLevels);
+    REQUIRE(expected);
+    CHECK(std::memcmp(assetPositions(partial.get()), assetPositions(expected.get()), fine * 12) == 0);
+    CHECK(coarse < fine);
 }

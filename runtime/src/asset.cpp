@@ -244,9 +244,69 @@ Status decodeBaseSection(Asset& asset, const uint8_t* data, ErrorInfo* error)
     return Status::ok;
 }
 
-Status decodeLevelSection(Asset& asset, const uint8_t* data, uint32_t j, ErrorInfo* error)
+// Level j's vertices from the level below: each at its prediction, moved by its coefficient for
+// the first `decoded` of them (coding order; all of a complete level, none of a level still to
+// come, which kLoadPartialLevels draws at its predictions). Level j is new, or the partial level
+// already loaded, whose vertices move; nothing changes when a vertex fails.
+Status placeLevel(Asset& asset, uint32_t j, const detail::QuantizedCoefficient* coefficients, size_t decoded,
+                  uint64_t decoded_bytes, ErrorInfo* error)
 {
     const format::Header& h = asset.header;
+    const format::SectionEntry& entry = asset.table[j];
+    const detail::Level& coarse = asset.levels[j - 1];
+    const size_t count = coarse.edges.size();
+    const bool butterfly = (h.flags & format::kFlagButterfly) != 0;
+    detail::Vector<uint32_t> curve_neighbours;
+    if (h.flags & format::kFlagCurves)
+        detail::findCurveNeighbours(coarse, curve_neighbours);
+    const uint32_t* curves = curve_neighbours.empty() ? nullptr : curve_neighbours.data();
+    const Vec3* p = asset.positions.data();
+    LevelInfo info{};
+    info.vertex_count = coarse.vertex_count + uint32_t(count);
+    info.triangle_count = uint32_t(coarse.triangleCount() * 4);
+    info.section_bytes = decoded_bytes;
+    info.prefix_bytes = entry.offset + decoded_bytes;
+    info.new_vertices = uint32_t(count);
+    info.decoded_vertices = uint32_t(decoded);
+    detail::Vector<Vec3> placed(count);
+    for (size_t e = 0; e < count; ++e)
+    {
+        const Vec3 prediction = detail::predictVertex(coarse, p, uint32_t(e), butterfly, curves);
+        if (e < decoded)
+        {
+            const detail::QuantizedCoefficient& c = coefficients[e];
+            placed[e] = c.vector ? detail::applyVector(prediction, c.q, h.coefficient_step)
+                                 : detail::applyScalar(prediction, detail::edgeNormal(coarse, p, uint32_t(e)),
+                                                       c.q[0], h.coefficient_step);
+            info.scalar_count += c.vector ? 0u : 1u;
+        }
+        else
+        {
+            placed[e] = prediction; // a zero scalar, until its coefficient arrives
+            info.scalar_count += 1;
+        }
+        const Vec3 q = placed[e];
+        if (!std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z))
+            return fail(error, Status::malformed, "level %u section: a vertex lands outside the float range",
+                        j);
+    }
+    if (j > asset.levels_loaded)
+    {
+        detail::Level fine;
+        detail::subdivideLevel(coarse, fine, j < h.level_count);
+        asset.positions.resize(fine.vertex_count);
+        asset.level_info.push_back(info);
+        asset.levels.push_back(std::move(fine));
+        asset.levels_loaded = j;
+    }
+    else
+        asset.level_info[j] = info;
+    std::copy(placed.begin(), placed.end(), asset.positions.begin() + coarse.vertex_count);
+    return Status::ok;
+}
+
+Status decodeLevelSection(Asset& asset, const uint8_t* data, uint32_t j, ErrorInfo* error)
+{
     const format::SectionEntry& entry = asset.table[j];
     const uint8_t* bytes = data + entry.offset;
     if (detail::crc32(bytes, size_t(entry.size)) != entry.crc)
@@ -262,40 +322,10 @@ Status decodeLevelSection(Asset& asset, const uint8_t* data, uint32_t j, ErrorIn
     const char* message = "";
     if (!detail::decodeLevel(bytes, size_t(entry.size), coarse, coefficients.data(), asset.state, &message))
         return fail(error, Status::malformed, "level %u section: %s", j, message);
-
-    detail::Level fine;
-    detail::subdivideLevel(coarse, fine, j < h.level_count);
-    const bool butterfly = (h.flags & format::kFlagButterfly) != 0;
-    detail::Vector<uint32_t> curve_neighbours;
-    if (h.flags & format::kFlagCurves)
-        detail::findCurveNeighbours(coarse, curve_neighbours);
-    const uint32_t* curves = curve_neighbours.empty() ? nullptr : curve_neighbours.data();
-    asset.positions.resize(fine.vertex_count);
-    const Vec3* p = asset.positions.data();
-    LevelInfo info{};
-    info.vertex_count = fine.vertex_count;
-    info.triangle_count = uint32_t(fine.triangleCount());
-    info.section_bytes = entry.size;
-    info.prefix_bytes = entry.offset + entry.size;
-    info.new_vertices = uint32_t(count);
-    for (size_t e = 0; e < count; ++e)
-    {
-        const Vec3 prediction = detail::predictVertex(coarse, p, uint32_t(e), butterfly, curves);
-        const detail::QuantizedCoefficient& c = coefficients[e];
-        asset.positions[coarse.vertex_count + e] =
-            c.vector ? detail::applyVector(prediction, c.q, h.coefficient_step)
-                     : detail::applyScalar(prediction, detail::edgeNormal(coarse, p, uint32_t(e)), c.q[0],
-                                           h.coefficient_step);
-        info.scalar_count += c.vector ? 0u : 1u;
-        const Vec3 q = asset.positions[coarse.vertex_count + e];
-        if (!std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z))
-            return fail(error, Status::malformed, "level %u section: a vertex lands outside the float range",
-                        j);
-    }
-    asset.level_info.push_back(info);
-    asset.levels.push_back(std::move(fine));
-    asset.levels_loaded = j;
-    return Status::ok;
+    const Status s = placeLevel(asset, j, coefficients.data(), count, entry.size, error);
+    if (s == Status::ok)
+        asset.levels_complete = j;
+    return s;
 }
 
 // What follows from the decoded levels (asset_data.h): error bounds, radii, normals and the order
@@ -327,21 +357,43 @@ void updateDerived(Asset& asset)
     detail::computeLodData(asset);
 }
 
-// Decodes every level whose bytes lie within `size` and are not decoded yet. A level that fails
-// stops the run; the levels decoded before it stay, with their derived data.
+// Decodes every level whose bytes lie within `size` and are not decoded yet (into the partial
+// level's place, if it is there), then, with kLoadPartialLevels, loads the next level predicted.
+// A level that fails, for bad data or memory, stops the run; the levels decoded before it stay,
+// with their derived data. (A level changes the asset only once it has decoded: a failure leaves
+// the level it was decoding as it was, and the predicted level is still drawn, since it needs
+// none of the failed bytes.)
 Status decodeAvailable(Asset& asset, const uint8_t* data, size_t size, ErrorInfo* error)
 {
-    const uint32_t before = asset.levels_loaded;
+    const uint32_t before = asset.levels_complete, loaded_before = asset.levels_loaded;
     Status s = Status::ok;
-    for (uint32_t j = asset.levels_loaded + 1; j <= asset.header.level_count && s == Status::ok; ++j)
+    try
     {
-        const format::SectionEntry& entry = asset.table[j];
-        if (entry.offset + entry.size > size)
-            break;
-        s = decodeLevelSection(asset, data, j, error);
+        for (uint32_t j = asset.levels_complete + 1; j <= asset.header.level_count && s == Status::ok; ++j)
+        {
+            const format::SectionEntry& entry = asset.table[j];
+            if (entry.offset + entry.size > size)
+                break;
+            s = decodeLevelSection(asset, data, j, error);
+        }
+        if (s != Status::out_of_memory && asset.partial_levels && asset.levels_loaded == asset.levels_complete &&
+            asset.levels_complete < asset.header.level_count)
+        {
+            const Status placed = placeLevel(asset, asset.levels_complete + 1, nullptr, 0, 0,
+                                             s == Status::ok ? error : nullptr);
+            if (s == Status::ok)
+                s = placed;
+        }
     }
-    if (asset.levels_loaded != before || asset.errors.empty())
+    catch (const std::bad_alloc&)
+    {
+        s = fail(error, Status::out_of_memory, "out of memory");
+    }
+    if (asset.levels_complete != before || asset.levels_loaded != loaded_before || asset.errors.empty())
+    {
         updateDerived(asset);
+        ++asset.revision;
+    }
     return s;
 }
 
@@ -448,6 +500,7 @@ Status loadAsset(const void* data, size_t size, uint32_t flags, Asset** out, Err
                     return discard(fail(error, Status::truncated, "truncated: %zu bytes, %s needs %llu", size,
                                         prefix ? "the base mesh" : "the asset", (unsigned long long)needed));
                 asset->exact_bounds = (flags & kLoadExactBounds) != 0;
+                asset->partial_levels = prefix && (flags & kLoadPartialLevels) != 0;
                 s = decodeBaseSection(*asset, bytes, error);
                 if (s == Status::ok)
                     s = decodeAvailable(*asset, bytes, size, error);
@@ -524,6 +577,8 @@ AssetInfo getAssetInfo(const Asset* asset)
         return info;
     info = infoFromHeader(asset->header);
     info.levels_loaded = asset->levels_loaded;
+    info.levels_complete = asset->levels_complete;
+    info.revision = asset->revision;
     return info;
 }
 

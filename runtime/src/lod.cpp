@@ -357,7 +357,7 @@ struct Lod
     detail::Vector<uint8_t> patch_dirty;     // per output patch: changed since the last emitPatches
     detail::Vector<uint32_t> patch_inactive; // per output patch: the loaded vertices it needs, not active
     detail::Vector<uint8_t> patch_view;      // per base triangle, this frame: kOutside, kInside or 0
-    uint32_t levels_seen = 0;                // levels loaded when patch_inactive was counted
+    uint32_t revision_seen = 0;              // Asset::revision when patch_inactive was counted
     uint32_t patch_level = 0;                // the level whose faces are the output patches
     uint32_t triangles = 0;                  // of the selection in force
     bool emitted = false;
@@ -534,7 +534,7 @@ void countPatches(Lod& lod)
         for (uint32_t v = a.levels[j].first_vertex; v < a.levels[j].vertex_count; ++v)
             if (!(lod.active[v] & kActive))
                 forPatches(lod, v, j, [&](uint32_t p) { ++lod.patch_inactive[p]; });
-    lod.levels_seen = loadedLevels(lod);
+    lod.revision_seen = lod.asset->revision;
 }
 
 // The view update visits faces scattered over big arrays and is bound by memory latency, not
@@ -702,7 +702,7 @@ void touchChangedPatches(Lod& lod, LodStats& stats, uint32_t v, uint32_t j, cons
 LodStats finish(Lod& lod)
 {
     const Asset& a = *lod.asset;
-    if (lod.levels_seen != loadedLevels(lod))
+    if (lod.revision_seen != lod.asset->revision)
         countPatches(lod);
     LodStats stats{};
     for (uint32_t v : lod.active_list)
@@ -910,7 +910,7 @@ uint32_t* emitPatchFace(const Lod& lod, uint32_t q, uint32_t* out)
 {
     const Asset& a = *lod.asset;
     const uint32_t levels = loadedLevels(lod), p = lod.patch_level;
-    if (lod.levels_seen == levels && lod.patch_inactive[q] == 0)
+    if (lod.revision_seen == lod.asset->revision && lod.patch_inactive[q] == 0)
     {
         const size_t count = size_t(3) << (2 * (levels - p));
         std::memcpy(out, &a.levels[levels].faces[q * count], count * sizeof(uint32_t));
@@ -1042,7 +1042,7 @@ LodStats selectLevel(Lod* lod, uint32_t level)
     assert(lod && "a Lod from createLod");
     const Asset& a = *lod->asset;
     level = std::min(level, loadedLevels(*lod));
-    if (level == loadedLevels(*lod) && lod->levels_seen == level && a.unused_count == 0)
+    if (level == loadedLevels(*lod) && lod->revision_seen == a.revision && a.unused_count == 0)
     {
         // Everything: no closure to compute, and every patch is either unchanged or refined all
         // the way down.
@@ -1280,7 +1280,7 @@ LodStats selectByView(Lod* lod, const Camera& camera)
     assert(lod && "a Lod from createLod");
     const Asset& a = *lod->asset;
     // A still camera over unchanged data changes nothing: nothing to recompute.
-    if (lod->has_camera && sameCamera(camera, lod->camera) && lod->levels_seen == loadedLevels(*lod))
+    if (lod->has_camera && sameCamera(camera, lod->camera) && lod->revision_seen == a.revision)
     {
         LodStats stats{};
         stats.active_vertices = uint32_t(lod->active_list.size());
@@ -1310,10 +1310,10 @@ LodStats selectByView(Lod* lod, const Camera& camera)
         return selectLevel(lod, 0);
     }
     const bool same_thresholds =
-        lod->has_camera && lod->levels_seen == levels && unit_usable &&
+        lod->has_camera && lod->revision_seen == a.revision && unit_usable &&
         stay / camera.tolerance == stayThreshold(lod->camera) / lod->camera.tolerance &&
         std::isfinite(lod->depth_unit) && lod->depth_unit > 0.0f;
-    if (lod->levels_seen != levels)
+    if (lod->revision_seen != a.revision)
         countPatches(*lod);
     if (same_thresholds)
         addMotion(*lod, test.f, test.depth_unit);

@@ -60,6 +60,13 @@ enum LoadFlags : uint32_t
     // 0.54-0.99. Still a bound (up to float rounding, about 1e-7 of the size). Costs every finer vertex
     // visited once per level above it, at load and at every streamed level (docs/runtime.md, "Error bounds").
     kLoadExactBounds = 1u << 1,
+    // With kLoadPrefix (and streamAsset): also load the level after the last complete one, its
+    // vertices at their predictions (the subdivision's smoothing, zero coefficients) until their
+    // coefficients arrive. The prefix then draws a surface one level finer for the same bytes
+    // (bunny: 50.3 dB instead of 48.2 from the base section; docs/runtime.md, "Streaming"). When
+    // its section arrives its vertices move to their coded places: after a stream call that
+    // changed the asset (AssetInfo::revision), upload positions and normals again.
+    kLoadPartialLevels = 1u << 2,
 };
 
 // Parses, checks and decodes an asset from memory. The data is not referenced after return.
@@ -89,6 +96,12 @@ struct AssetInfo
     float bounds_min[3], bounds_max[3];
     float coefficient_step; // quantization step of the coefficients
     uint64_t file_size;     // of the whole asset
+    // Of levels_loaded, those whose every coefficient has arrived: levels_loaded less one when
+    // the finest loaded level is partial (kLoadPartialLevels), else levels_loaded.
+    uint32_t levels_complete;
+    // Counts the changes to the decoded data (load, then every stream call that changed it):
+    // positions, normals and error bounds are the same while it is.
+    uint32_t revision;
 };
 
 // Reads only the header and the section table: enough to plan a streamed download.
@@ -119,6 +132,9 @@ struct LevelInfo
     uint32_t unused_count;  // of its new vertices, how many no selection takes (on an edge of the
                             // base that three or more triangles share, or needing one: 0 when
                             // the base is manifold; see vertexErrorBounds)
+    uint32_t decoded_vertices; // of its new vertices, those whose coefficients have arrived: all but
+                               // in a partial level (kLoadPartialLevels), whose others sit at
+                               // their predictions
 };
 
 // Statistics of a loaded level; false when `level` is not loaded.
