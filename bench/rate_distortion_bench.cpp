@@ -76,15 +76,25 @@ std::vector<Point> assetCurve(const Mesh& input, const std::vector<uint8_t>& byt
         curve.push_back({prefix, psnrOf(input, m), what});
         if (!partial || j == info.level_count)
             continue;
-        Asset* part = nullptr;
-        if (loadAsset(bytes.data(), size_t(prefix), kLoadPrefix | kLoadPartialLevels, &part, nullptr) !=
-            Status::ok)
-            throw Error("a prefix of the cooked asset does not load");
-        const Mesh predicted = levelMesh(part, j + 1);
-        std::snprintf(what, sizeof(what), "%s level %u, level %u predicted (%zu triangles)", label, j, j + 1,
-                      predicted.triangleCount());
-        curve.push_back({prefix, psnrOf(input, predicted), what});
-        destroyAsset(part);
+        // The prefix itself, then each chunk of level j + 1 but its last (which completes it).
+        uint64_t chunk_ends[format::kMaxChunks];
+        const uint32_t chunks =
+            levelChunkPrefixBytes(bytes.data(), bytes.size(), j + 1, chunk_ends, format::kMaxChunks);
+        for (uint32_t k = 0; k < chunks; ++k)
+        {
+            const uint64_t size = k == 0 ? uint64_t(prefix) : chunk_ends[k - 1];
+            Asset* part = nullptr;
+            if (loadAsset(bytes.data(), size_t(size), kLoadPrefix | kLoadPartialLevels, &part, nullptr) !=
+                Status::ok)
+                throw Error("a prefix of the cooked asset does not load");
+            const Mesh predicted = levelMesh(part, j + 1);
+            LevelInfo l{};
+            getLevelInfo(part, j + 1, &l);
+            std::snprintf(what, sizeof(what), "%s level %u + %u/%u of level %u, rest predicted", label, j, k,
+                          chunks, j + 1);
+            curve.push_back({double(size), psnrOf(input, predicted), what});
+            destroyAsset(part);
+        }
     }
     destroyAsset(asset);
     return curve;
@@ -306,13 +316,14 @@ int main(int argc, char** argv)
             };
             std::printf("  as coded (each prefix's own finest level):\n");
             ratios(ours);
-            std::printf("  with kLoadPartialLevels (each prefix also drawn one level finer by prediction):\n");
+            std::printf(
+                "  with kLoadPartialLevels (each prefix also drawn one level finer by prediction):\n");
             ratios(partial);
             coderTable(input, cooked);
             const std::vector<Point> what_if = partlyDecodedCurve(input, cooked.bytes);
-            printCurve(
-                "what if (x > 0 is not an asset the runtime reads yet): levels partly decoded, the rest predicted",
-                what_if);
+            printCurve("what if (x > 0 is not an asset the runtime reads yet): levels partly decoded, the "
+                       "rest predicted",
+                       what_if);
             std::printf("  %-8s %12s %12s %8s   %s\n", "PSNR", "what if", "draco", "ratio",
                         "(bytes pro rata of the sections)");
             ratios(what_if);

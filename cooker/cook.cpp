@@ -34,6 +34,35 @@ uint64_t sideKey(uint32_t a, uint32_t b)
     return (uint64_t(a) << 32) | b;
 }
 
+// How many chunks level j's section comes in: one per kMinChunkBytes of its single stream, at
+// most CookOptions::max_chunks and one per new vertex.
+uint32_t levelChunkCount(size_t stream_bytes, size_t vertices, const CookOptions& options)
+{
+    const size_t by_bytes = options.min_chunk_bytes > 0 ? stream_bytes / options.min_chunk_bytes : 1;
+    const size_t most = std::min<size_t>({options.max_chunks, format::kMaxChunks, vertices});
+    return uint32_t(std::clamp<size_t>(by_bytes, 1, std::max<size_t>(most, 1)));
+}
+
+// A kSectionLevelChunks section: the chunk directory (count, sizes and CRCs, its own CRC), then the
+// chunks (runtime/include/wavelod/format.h).
+std::vector<uint8_t> chunkedSection(const std::vector<std::vector<uint8_t>>& chunks)
+{
+    const uint32_t n = uint32_t(chunks.size());
+    std::vector<uint8_t> out(format::chunkDirectoryBytes(n));
+    std::memcpy(out.data(), &n, 4);
+    for (uint32_t k = 0; k < n; ++k)
+    {
+        const format::ChunkEntry e{uint32_t(chunks[k].size()),
+                                   detail::crc32(chunks[k].data(), chunks[k].size())};
+        std::memcpy(out.data() + 4 + size_t(k) * sizeof(e), &e, sizeof(e));
+    }
+    const uint32_t crc = detail::crc32(out.data(), out.size() - 4);
+    std::memcpy(out.data() + out.size() - 4, &crc, 4);
+    for (const std::vector<uint8_t>& c : chunks)
+        out.insert(out.end(), c.begin(), c.end());
+    return out;
+}
+
 } // namespace
 
 Mesh levelMesh(const Asset* asset, uint32_t level)
@@ -211,6 +240,7 @@ std::vector<uint8_t> cookAsset(const Mesh& input, const CookOptions& options, Co
         const auto encode_start = Clock::now();
         const size_t levels = regular.levels.size();
         std::vector<std::vector<uint8_t>> sections(levels + 1);
+        std::vector<uint32_t> kinds(levels + 1, format::kSectionBase);
         detail::encodeBase(grid, regular.topology[0], position_bits, sections[0]);
         detail::CodingState state;
         state.magnitude.assign(base.mesh.positions.size(), detail::CodingState::kUnknown);
@@ -225,7 +255,15 @@ std::vector<uint8_t> cookAsset(const Mesh& input, const CookOptions& options, Co
                 q[i].vector = c.kind == CoefficientKind::Vector;
                 std::copy(c.quantized.begin(), c.quantized.end(), q[i].q);
             }
-            detail::encodeLevel(coarse, q.data(), state, sections[j]);
+            // One stream first; a level large enough to pay for its directory is coded again in
+            // chunks (the state before this level is the same: coding a level sets only its own).
+            std::vector<std::vector<uint8_t>> chunks;
+            detail::encodeLevel(coarse, q.data(), state, 1, chunks);
+            const uint32_t n = levelChunkCount(chunks[0].size(), q.size(), options);
+            if (n > 1)
+                detail::encodeLevel(coarse, q.data(), state, n, chunks);
+            sections[j] = n > 1 ? chunkedSection(chunks) : std::move(chunks[0]);
+            kinds[j] = n > 1 ? format::kSectionLevelChunks : format::kSectionLevel;
             progress("encode", double(j) / double(levels));
         }
 
@@ -256,7 +294,7 @@ std::vector<uint8_t> cookAsset(const Mesh& input, const CookOptions& options, Co
         uint64_t offset = sizeof(format::Header) + table.size() * sizeof(format::SectionEntry);
         for (size_t s = 0; s < table.size(); ++s)
         {
-            table[s].kind = s == 0 ? format::kSectionBase : format::kSectionLevel;
+            table[s].kind = kinds[s];
             table[s].level = uint32_t(s);
             table[s].offset = offset;
             table[s].size = sections[s].size();

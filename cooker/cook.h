@@ -47,6 +47,12 @@ struct CookOptions
     // automatic levels the two may stop at different levels (RegularMeshReport::dropped_level):
     // then the one with more levels is kept, as it follows the input further.
     bool smallest_prediction = false;
+    // Levels in chunks, each a prefix point that a stream with kLoadPartialLevels draws (the rest
+    // of the level at its predictions): a level comes in one chunk per min_chunk_bytes of its
+    // stream, at most max_chunks (1: every level one stream). A chunk costs 8 bytes of directory
+    // and its coder's flush, about 4; the surfaces are the same.
+    uint32_t max_chunks = 4;
+    size_t min_chunk_bytes = 256;
     // Called with the stage name and the fraction of it done, for a progress display.
     std::function<void(const char* stage, double fraction)> progress;
 };

@@ -65,6 +65,29 @@ const std::vector<uint8_t>& smallAsset()
     return bytes;
 }
 
+// The same icosphere with every level in chunks (one per 16 bytes, at most 8).
+const std::vector<uint8_t>& chunkedAsset()
+{
+    static const std::vector<uint8_t> bytes = []
+    {
+        CookOptions options;
+        options.decimate.target_triangles = 40;
+        options.decimate.target_ratio = 0.0;
+        options.min_chunk_bytes = 16;
+        options.max_chunks = 8;
+        return cookAsset(test::icosphere(3), options);
+    }();
+    return bytes;
+}
+
+// The prefix points inside level j, from the whole file.
+std::vector<uint64_t> chunkEnds(const std::vector<uint8_t>& bytes, uint32_t j)
+{
+    std::vector<uint64_t> ends(format::kMaxChunks);
+    ends.resize(levelChunkPrefixBytes(bytes.data(), bytes.size(), j, ends.data(), format::kMaxChunks));
+    return ends;
+}
+
 format::Header headerOf(const std::vector<uint8_t>& bytes)
 {
     format::Header h;
@@ -323,38 +346,225 @@ TEST_CASE("asset: with partial levels a prefix draws the next level at its predi
 
 TEST_CASE("asset: streamed with partial levels, the predicted level moves into place and ends as the whole")
 {
-    const std::vector<uint8_t>& bytes = smallAsset();
-    const uint32_t levels = headerOf(bytes).level_count;
-    for (uint32_t bounds : {0u, uint32_t(kLoadExactBounds)})
-    {
-        CAPTURE(bounds);
-        AssetPointer whole = load(bytes, bytes.size(), bounds);
-        const uint64_t base_end = levelPrefixBytes(bytes.data(), bytes.size(), 0);
-        AssetPointer streamed = load(bytes, size_t(base_end), kLoadPrefix | kLoadPartialLevels | bounds);
-        REQUIRE(streamed);
-        uint32_t revision = getAssetInfo(streamed.get()).revision, complete = 0;
-        for (size_t size = size_t(base_end); size <= bytes.size(); size = std::min(size + 97, bytes.size()))
+    for (const std::vector<uint8_t>* asset_bytes : {&smallAsset(), &chunkedAsset()})
+        for (uint32_t bounds : {0u, uint32_t(kLoadExactBounds)})
         {
-            CAPTURE(size);
-            REQUIRE(streamAsset(streamed.get(), bytes.data(), size, nullptr) == Status::ok);
-            uint32_t now = 0;
-            while (now < levels && levelPrefixBytes(bytes.data(), bytes.size(), now + 1) <= size)
-                ++now;
-            const AssetInfo info = getAssetInfo(streamed.get());
-            REQUIRE(info.levels_complete == now);
-            REQUIRE(info.levels_loaded == std::min(now + 1, levels));
-            // The revision moves exactly when the decoded data does.
-            CHECK((info.revision != revision) == (now != complete));
-            revision = info.revision;
-            complete = now;
-            if (size == bytes.size())
-                break;
+            const std::vector<uint8_t>& bytes = *asset_bytes;
+            const uint32_t levels = headerOf(bytes).level_count;
+            CAPTURE(bytes.size());
+            CAPTURE(bounds);
+            AssetPointer whole = load(bytes, bytes.size(), bounds);
+            const uint64_t base_end = levelPrefixBytes(bytes.data(), bytes.size(), 0);
+            AssetPointer streamed = load(bytes, size_t(base_end), kLoadPrefix | kLoadPartialLevels | bounds);
+            REQUIRE(streamed);
+            uint32_t revision = getAssetInfo(streamed.get()).revision, complete = 0, decoded = 0;
+            size_t revisions = 0;
+            for (size_t size = size_t(base_end); size <= bytes.size();
+                 size = std::min(size + 29, bytes.size()))
+            {
+                CAPTURE(size);
+                REQUIRE(streamAsset(streamed.get(), bytes.data(), size, nullptr) == Status::ok);
+                uint32_t now = 0;
+                while (now < levels && levelPrefixBytes(bytes.data(), bytes.size(), now + 1) <= size)
+                    ++now;
+                const AssetInfo info = getAssetInfo(streamed.get());
+                REQUIRE(info.levels_complete == now);
+                REQUIRE(info.levels_loaded == std::min(now + 1, levels));
+                LevelInfo l{};
+                if (now < levels)
+                    REQUIRE(getLevelInfo(streamed.get(), now + 1, &l));
+                // The revision moves exactly when the decoded data does.
+                CHECK((info.revision != revision) == (now != complete || l.decoded_vertices != decoded));
+                revisions += info.revision != revision;
+                revision = info.revision;
+                complete = now;
+                decoded = l.decoded_vertices;
+                if (size == bytes.size())
+                    break;
+            }
+            MESSAGE(revisions << " revisions over " << levels << " levels");
+            const size_t vertices = levelVertexCount(whole.get(), levels);
+            CHECK(std::memcmp(assetPositions(whole.get()), assetPositions(streamed.get()), vertices * 12) ==
+                  0);
+            CHECK(std::memcmp(assetNormals(whole.get()), assetNormals(streamed.get()), vertices * 12) == 0);
+            CHECK(std::memcmp(vertexErrorBounds(whole.get()), vertexErrorBounds(streamed.get()),
+                              vertices * 4) == 0);
         }
-        const size_t vertices = levelVertexCount(whole.get(), levels);
-        CHECK(std::memcmp(assetPositions(whole.get()), assetPositions(streamed.get()), vertices * 12) == 0);
-        CHECK(std::memcmp(assetNormals(whole.get()), assetNormals(streamed.get()), vertices * 12) == 0);
-        CHECK(std::memcmp(vertexErrorBounds(whole.get()), vertexErrorBounds(streamed.get()), vertices * 4) ==
-              0);
+}
+
+TEST_CASE("asset: levels in chunks rebuild the same surfaces, and each chunk is a prefix point")
+{
+    const Mesh fandisk = readMesh(test::fandiskPath());
+    CookOptions single, chunked;
+    single.max_chunks = 1;
+    chunked.min_chunk_bytes = 64;
+    chunked.max_chunks = 8;
+    const std::vector<uint8_t> one = cookAsset(fandisk, single), many = cookAsset(fandisk, chunked);
+    AssetPointer a = load(one, one.size(), 0), b = load(many, many.size(), 0);
+    REQUIRE(a);
+    REQUIRE(b);
+    const uint32_t levels = getAssetInfo(a.get()).level_count;
+    const size_t vertices = levelVertexCount(a.get(), levels);
+    CHECK(std::memcmp(assetPositions(a.get()), assetPositions(b.get()), vertices * 12) == 0);
+    CHECK(std::memcmp(vertexErrorBounds(a.get()), vertexErrorBounds(b.get()), vertices * 4) == 0);
+    MESSAGE("fandisk: " << one.size() << " bytes in single streams, " << many.size() << " in chunks");
+    CHECK(many.size() > one.size());
+    CHECK(many.size() < one.size() + levels * 120);
+    for (uint32_t j = 1; j <= levels; ++j)
+    {
+        CAPTURE(j);
+        CHECK(sectionOf(one, j).kind == format::kSectionLevel);
+        CHECK(sectionOf(many, j).kind == format::kSectionLevelChunks);
+        CHECK(chunkEnds(one, j) == std::vector<uint64_t>{levelPrefixBytes(one.data(), one.size(), j)});
+        const std::vector<uint64_t> ends = chunkEnds(many, j);
+        REQUIRE(ends.size() >= 2);
+        CHECK(ends.back() == levelPrefixBytes(many.data(), many.size(), j));
+        LevelInfo whole_info;
+        REQUIRE(getLevelInfo(b.get(), j, &whole_info));
+        CHECK(whole_info.chunk_count == ends.size());
+        // Each chunk's prefix: its vertices and those before at their coded places, the rest at
+        // their predictions (the level-boundary prefix's), nearer the input than with fewer.
+        const size_t size0 = size_t(levelPrefixBytes(many.data(), many.size(), j - 1));
+        AssetPointer predicted = load(many, size0, kLoadPrefix | kLoadPartialLevels);
+        REQUIRE(predicted);
+        const size_t first = levelVertexCount(b.get(), j - 1), end = levelVertexCount(b.get(), j);
+        const size_t count = end - first;
+        double first_rms = compareMeshes(fandisk, levelMesh(predicted.get(), j), {50000}).rms, last_rms = 0.0;
+        for (uint32_t k = 0; k + 1 < ends.size(); ++k)
+        {
+            CAPTURE(k);
+            AssetPointer part = load(many, size_t(ends[k]), kLoadPrefix | kLoadPartialLevels);
+            REQUIRE(part);
+            REQUIRE(getAssetInfo(part.get()).levels_complete == j - 1);
+            REQUIRE(getAssetInfo(part.get()).levels_loaded == j);
+            LevelInfo l;
+            REQUIRE(getLevelInfo(part.get(), j, &l));
+            const size_t decoded = size_t(uint64_t(count) * (k + 1) / ends.size());
+            CHECK(l.decoded_vertices == decoded);
+            CHECK(l.prefix_bytes == ends[k]);
+            CHECK(l.chunk_count == ends.size());
+            const float* p = assetPositions(part.get());
+            CHECK(std::memcmp(p, assetPositions(b.get()), (first + decoded) * 12) == 0);
+            CHECK(std::memcmp(p + (first + decoded) * 3,
+                              assetPositions(predicted.get()) + (first + decoded) * 3,
+                              (count - decoded) * 12) == 0);
+            // One byte short of the chunk's end is the chunk before.
+            AssetPointer shorter = load(many, size_t(ends[k]) - 1, kLoadPrefix | kLoadPartialLevels);
+            REQUIRE(shorter);
+            REQUIRE(getLevelInfo(shorter.get(), j, &l));
+            CHECK(l.decoded_vertices == size_t(uint64_t(count) * k / ends.size()));
+            last_rms = compareMeshes(fandisk, levelMesh(part.get(), j), {50000}).rms;
+        }
+        CHECK(last_rms < first_rms);
+    }
+}
+
+TEST_CASE("asset: every truncation of an asset in chunks loads the chunks it holds")
+{
+    const std::vector<uint8_t>& bytes = chunkedAsset();
+    const uint32_t levels = headerOf(bytes).level_count;
+    const uint64_t base_end = levelPrefixBytes(bytes.data(), bytes.size(), 0);
+    for (uint32_t j = 1; j <= levels; ++j)
+        REQUIRE(sectionOf(bytes, j).kind == format::kSectionLevelChunks);
+    for (size_t size = size_t(base_end); size < bytes.size(); ++size)
+    {
+        CAPTURE(size);
+        REQUIRE(loadStatus(bytes, size) == Status::truncated);
+        Status s;
+        AssetPointer part = load(bytes, size, kLoadPrefix | kLoadPartialLevels, &s);
+        REQUIRE(s == Status::ok);
+        uint32_t complete = 0;
+        while (complete < levels && levelPrefixBytes(bytes.data(), bytes.size(), complete + 1) <= size)
+            ++complete;
+        const AssetInfo info = getAssetInfo(part.get());
+        REQUIRE(info.levels_complete == complete);
+        REQUIRE(info.levels_loaded == complete + 1);
+        const std::vector<uint64_t> ends = chunkEnds(bytes, complete + 1);
+        const uint32_t held =
+            uint32_t(std::count_if(ends.begin(), ends.end(), [&](uint64_t e) { return e <= size; }));
+        LevelInfo l;
+        REQUIRE(getLevelInfo(part.get(), complete + 1, &l));
+        REQUIRE(l.decoded_vertices == size_t(uint64_t(l.new_vertices) * held / ends.size()));
+        // Without partial levels the chunks wait for their level.
+        AssetPointer plain = load(bytes, size, kLoadPrefix);
+        REQUIRE(getAssetInfo(plain.get()).levels_loaded == complete);
+    }
+}
+
+TEST_CASE("asset: a damaged chunk or chunk directory is named, and a bad directory is malformed")
+{
+    const std::vector<uint8_t>& bytes = chunkedAsset();
+    const format::SectionEntry level2 = sectionOf(bytes, 2);
+    const std::vector<uint64_t> ends = chunkEnds(bytes, 2);
+    uint32_t n;
+    std::memcpy(&n, bytes.data() + level2.offset, 4);
+    REQUIRE(n == ends.size());
+    const size_t directory = format::chunkDirectoryBytes(n);
+    ErrorInfo error;
+    for (size_t i = size_t(level2.offset); i < size_t(level2.offset + level2.size); ++i)
+    {
+        CAPTURE(i);
+        std::vector<uint8_t> damaged = bytes;
+        damaged[i] ^= 0x5A;
+        // Whole, the section's checksum; as a prefix that ends inside the level, the part's own.
+        REQUIRE(loadStatus(damaged, damaged.size()) == Status::checksum_mismatch);
+        const bool in_directory = i < level2.offset + directory;
+        size_t k = 0;
+        while (!in_directory && ends[k] <= i)
+            ++k;
+        const size_t size = in_directory ? size_t(level2.offset + directory) : size_t(ends[k]);
+        if (size == size_t(ends.back()))
+            continue; // the last chunk completes the level: the section's checksum, as above
+        Asset* asset = nullptr;
+        const Status s = loadAsset(damaged.data(), size, kLoadPrefix | kLoadPartialLevels, &asset, &error);
+        destroyAsset(asset);
+        // A damaged count byte may also make the count itself impossible, or move the directory.
+        if (in_directory && i < level2.offset + 4 && s == Status::malformed)
+            continue;
+        REQUIRE(s == Status::checksum_mismatch);
+        const std::string expected =
+            in_directory ? "level 2 section: chunk directory checksum mismatch"
+                         : "level 2 section: chunk " + std::to_string(k) + " checksum mismatch";
+        REQUIRE(std::string(error.message) == expected);
+        // Without partial levels nothing of level 2 is read yet.
+        REQUIRE(loadStatus(damaged, size, kLoadPrefix) == Status::ok);
+    }
+    // Directories that no cooker writes, resealed so that only their content is off.
+    auto reseal = [&](std::vector<uint8_t>& b, uint32_t count_written)
+    {
+        const size_t dir = format::chunkDirectoryBytes(count_written);
+        const uint32_t crc = detail::crc32(b.data() + level2.offset, dir - 4);
+        std::memcpy(b.data() + level2.offset + dir - 4, &crc, 4);
+        format::SectionEntry e = level2;
+        e.crc = detail::crc32(b.data() + level2.offset, size_t(level2.size));
+        std::memcpy(b.data() + sizeof(format::Header) + 2 * sizeof(e), &e, sizeof(e));
+        resealTable(b);
+    };
+    for (uint32_t count : {0u, 1u, format::kMaxChunks + 1, level2.item_count + 1})
+    {
+        CAPTURE(count);
+        std::vector<uint8_t> b = bytes;
+        std::memcpy(b.data() + level2.offset, &count, 4);
+        format::SectionEntry e = level2;
+        e.crc = detail::crc32(b.data() + level2.offset, size_t(level2.size));
+        std::memcpy(b.data() + sizeof(format::Header) + 2 * sizeof(e), &e, sizeof(e));
+        resealTable(b);
+        CHECK(loadStatus(b, b.size()) == Status::malformed);
+        Asset* scratch = nullptr;
+        loadAsset(b.data(), b.size(), 0, &scratch, &error);
+        CHECK(std::string(error.message).find("chunks for") != std::string::npos);
+    }
+    {
+        std::vector<uint8_t> b = bytes;
+        format::ChunkEntry e;
+        std::memcpy(&e, b.data() + level2.offset + 4, sizeof(e));
+        e.size += 1;
+        std::memcpy(b.data() + level2.offset + 4, &e, sizeof(e));
+        reseal(b, n);
+        CHECK(loadStatus(b, b.size()) == Status::malformed);
+        Asset* scratch = nullptr;
+        loadAsset(b.data(), b.size(), 0, &scratch, &error);
+        CHECK(std::string(error.message).find("chunks of") != std::string::npos);
     }
 }
 
@@ -686,8 +896,8 @@ TEST_CASE("asset: memory that runs out at any allocation of a stream leaves a co
             REQUIRE(getAssetInfo(expected.get()).levels_loaded == info.levels_loaded);
             const size_t loaded = levelVertexCount(asset.get(), info.levels_loaded);
             CHECK(std::memcmp(assetPositions(asset.get()), assetPositions(expected.get()), loaded * 12) == 0);
-            CHECK(std::memcmp(vertexErrorBounds(asset.get()), vertexErrorBounds(expected.get()), loaded * 4) ==
-                  0);
+            CHECK(std::memcmp(vertexErrorBounds(asset.get()), vertexErrorBounds(expected.get()),
+                              loaded * 4) == 0);
             REQUIRE(streamAsset(asset.get(), bytes.data(), bytes.size(), nullptr) == Status::ok);
             CHECK(std::memcmp(assetPositions(asset.get()), assetPositions(whole.get()), vertices * 12) == 0);
             CHECK(std::memcmp(vertexErrorBounds(asset.get()), vertexErrorBounds(whole.get()), vertices * 4) ==

@@ -390,6 +390,7 @@ TEST_CASE("corpus: damaged assets, resealed or not, never crash the runtime's re
     CookOptions options;
     options.decimate.target_ratio = 0.02;
     options.regular.levels = 3;
+    options.min_chunk_bytes = 64; // levels in chunks, each with its own checksum
     const std::vector<uint8_t> asset = cookAsset(readMesh(test::fandiskPath()), options);
     format::Header header;
     std::memcpy(&header, asset.data(), sizeof(header));
@@ -417,6 +418,28 @@ TEST_CASE("corpus: damaged assets, resealed or not, never crash the runtime's re
             {
                 format::SectionEntry e;
                 std::memcpy(&e, b.data() + sizeof(header) + s * sizeof(e), sizeof(e));
+                uint32_t n = 0;
+                if (e.kind == format::kSectionLevelChunks && e.offset + 4 <= b.size())
+                    std::memcpy(&n, b.data() + e.offset, 4);
+                if (n >= 2 && n <= format::kMaxChunks &&
+                    e.offset + format::chunkDirectoryBytes(n) <= b.size())
+                {
+                    // A chunked level: each chunk's CRC, then the directory's.
+                    uint8_t* d = b.data() + e.offset;
+                    const size_t directory = format::chunkDirectoryBytes(n);
+                    uint64_t at = e.offset + directory;
+                    for (uint32_t k = 0; k < n; ++k)
+                    {
+                        format::ChunkEntry c;
+                        std::memcpy(&c, d + 4 + k * sizeof(c), sizeof(c));
+                        if (at + c.size <= b.size())
+                            c.crc = detail::crc32(b.data() + at, c.size);
+                        std::memcpy(d + 4 + k * sizeof(c), &c, sizeof(c));
+                        at += c.size;
+                    }
+                    const uint32_t crc = detail::crc32(d, directory - 4);
+                    std::memcpy(d + directory - 4, &crc, 4);
+                }
                 if (e.offset < b.size() && e.size <= b.size() - e.offset)
                 {
                     e.crc = detail::crc32(b.data() + e.offset, size_t(e.size));
@@ -431,7 +454,7 @@ TEST_CASE("corpus: damaged assets, resealed or not, never crash the runtime's re
             h.header_crc = detail::crc32(&h, sizeof(h));
             std::memcpy(b.data(), &h, sizeof(h));
         }
-        for (uint32_t flags : {0u, uint32_t(kLoadPrefix)})
+        for (uint32_t flags : {0u, uint32_t(kLoadPrefix), uint32_t(kLoadPrefix | kLoadPartialLevels)})
         {
             Asset* loaded = nullptr;
             ErrorInfo error;

@@ -8,6 +8,7 @@
 #include "io/mesh_io.h"
 #include "lod_internal.h"
 #include "mesh_report.h"
+#include "wavelod/format.h"
 #include "wavelod/wavelod.h"
 
 #include <doctest/doctest.h>
@@ -726,23 +727,25 @@ std::vector<glm::vec3> finestSamples(const Asset* asset, Lod* lod)
     const Mesh finest = output(asset, lod);
     std::vector<glm::vec3> samples = finest.positions;
     for (size_t t = 0; t < finest.triangleCount(); ++t)
-        samples.push_back((finest.positions[finest.indices[t * 3]] + finest.positions[finest.indices[t * 3 + 1]] +
+        samples.push_back((finest.positions[finest.indices[t * 3]] +
+                           finest.positions[finest.indices[t * 3 + 1]] +
                            finest.positions[finest.indices[t * 3 + 2]]) /
                           3.0f);
     return samples;
 }
 
 // The largest screen-space distance (pixels) from a sample in view to the Lod's mesh.
-float worstPixels(const Asset* asset, const Lod* lod, const std::vector<glm::vec3>& samples, const Camera& camera,
-                  size_t* seen)
+float worstPixels(const Asset* asset, const Lod* lod, const std::vector<glm::vec3>& samples,
+                  const Camera& camera, size_t* seen)
 {
     const Mesh coarse = output(asset, lod);
     const TriangleBvh bvh(coarse);
     glm::mat4 vp;
     std::memcpy(&vp[0][0], camera.view_projection, sizeof(camera.view_projection));
-    const float scale = std::max(glm::length(glm::vec3(vp[0][0], vp[1][0], vp[2][0])) * camera.viewport_width,
-                                 glm::length(glm::vec3(vp[0][1], vp[1][1], vp[2][1])) * camera.viewport_height) *
-                        0.5f;
+    const float scale =
+        std::max(glm::length(glm::vec3(vp[0][0], vp[1][0], vp[2][0])) * camera.viewport_width,
+                 glm::length(glm::vec3(vp[0][1], vp[1][1], vp[2][1])) * camera.viewport_height) *
+        0.5f;
     float worst = 0.0f;
     *seen = 0;
     for (const glm::vec3& s : samples)
@@ -897,52 +900,58 @@ TEST_CASE("lod: measured bounds of a streamed asset are those of the asset loade
     destroyAsset(asset);
 }
 
-TEST_CASE("lod: a predicted level is drawn watertight within the tolerance, and refines in place as it arrives")
+TEST_CASE("lod: a partly decoded level is drawn watertight within the tolerance, and refines in place as it "
+          "arrives")
 {
-    // The bunny's prefix of level 2 with kLoadPartialLevels: level 3 at its predictions.
+    // The bunny's prefix of level 2 with kLoadPartialLevels (level 3 at its predictions), and
+    // that prefix with two of level 3's four chunks (half of it decoded).
     const std::vector<uint8_t>& bytes = bunny().bytes;
-    for (Loaded* whole : bothBounds())
-    {
-        const uint32_t bounds = exactBounds(*whole) ? uint32_t(kLoadExactBounds) : 0u;
-        CAPTURE(bounds);
-        Asset* asset = nullptr;
-        Lod* lod = nullptr;
-        REQUIRE(loadAsset(bytes.data(), levelPrefixBytes(bytes.data(), bytes.size(), 2),
-                          kLoadPrefix | kLoadPartialLevels | bounds, &asset, nullptr) == Status::ok);
-        REQUIRE(getAssetInfo(asset).levels_loaded == 3);
-        REQUIRE(createLod(asset, &lod, nullptr) == Status::ok);
-        const std::vector<glm::vec3> samples = finestSamples(asset, lod);
-        const glm::vec3 c = center(asset);
-        std::mt19937 rng(3);
-        std::uniform_real_distribution<float> unit(-1.0f, 1.0f);
-        Camera camera{};
-        for (int trial = 0; trial < 8; ++trial)
+    uint64_t chunk_ends[format::kMaxChunks];
+    REQUIRE(levelChunkPrefixBytes(bytes.data(), bytes.size(), 3, chunk_ends, format::kMaxChunks) == 4);
+    for (uint64_t size : {levelPrefixBytes(bytes.data(), bytes.size(), 2), chunk_ends[1]})
+        for (Loaded* whole : bothBounds())
         {
-            CAPTURE(trial);
-            const glm::vec3 eye = c + glm::normalize(glm::vec3(unit(rng), 0.5f * unit(rng), unit(rng))) *
-                                          (0.4f + 1.5f * (unit(rng) + 1.0f));
-            camera = cameraAt(eye, c, trial % 2 ? 1.0f : 0.5f);
-            camera.hysteresis = 1.0f;
-            const LodStats stats = selectByView(lod, camera);
-            CHECK(stats.active_vertices > 0);
-            checkWatertight(output(asset, lod));
-            size_t seen = 0;
-            const float worst = worstPixels(asset, lod, samples, camera, &seen);
-            CHECK(seen > 0);
-            CHECK(worst <= camera.tolerance * 1.001f + 1e-4f);
+            const uint32_t bounds = exactBounds(*whole) ? uint32_t(kLoadExactBounds) : 0u;
+            CAPTURE(bounds);
+            CAPTURE(size);
+            Asset* asset = nullptr;
+            Lod* lod = nullptr;
+            REQUIRE(loadAsset(bytes.data(), size_t(size), kLoadPrefix | kLoadPartialLevels | bounds, &asset,
+                              nullptr) == Status::ok);
+            REQUIRE(getAssetInfo(asset).levels_loaded == 3);
+            REQUIRE(createLod(asset, &lod, nullptr) == Status::ok);
+            const std::vector<glm::vec3> samples = finestSamples(asset, lod);
+            const glm::vec3 c = center(asset);
+            std::mt19937 rng(3);
+            std::uniform_real_distribution<float> unit(-1.0f, 1.0f);
+            Camera camera{};
+            for (int trial = 0; trial < 8; ++trial)
+            {
+                CAPTURE(trial);
+                const glm::vec3 eye = c + glm::normalize(glm::vec3(unit(rng), 0.5f * unit(rng), unit(rng))) *
+                                              (0.4f + 1.5f * (unit(rng) + 1.0f));
+                camera = cameraAt(eye, c, trial % 2 ? 1.0f : 0.5f);
+                camera.hysteresis = 1.0f;
+                const LodStats stats = selectByView(lod, camera);
+                CHECK(stats.active_vertices > 0);
+                checkWatertight(output(asset, lod));
+                size_t seen = 0;
+                const float worst = worstPixels(asset, lod, samples, camera, &seen);
+                CHECK(seen > 0);
+                CHECK(worst <= camera.tolerance * 1.001f + 1e-4f);
+            }
+            // The rest arrives: the same Lod selects what a Lod on the whole asset does.
+            REQUIRE(streamAsset(asset, bytes.data(), bytes.size(), nullptr) == Status::ok);
+            REQUIRE(getAssetInfo(asset).levels_complete == getAssetInfo(asset).level_count);
+            selectByView(lod, camera);
+            Lod* fresh = nullptr;
+            REQUIRE(createLod(whole->asset, &fresh, nullptr) == Status::ok);
+            selectByView(fresh, camera);
+            CHECK(triangles(asset, lod) == triangles(whole->asset, fresh));
+            destroyLod(fresh);
+            destroyLod(lod);
+            destroyAsset(asset);
         }
-        // The rest arrives: the same Lod selects what a Lod on the whole asset does.
-        REQUIRE(streamAsset(asset, bytes.data(), bytes.size(), nullptr) == Status::ok);
-        REQUIRE(getAssetInfo(asset).levels_complete == getAssetInfo(asset).level_count);
-        selectByView(lod, camera);
-        Lod* fresh = nullptr;
-        REQUIRE(createLod(whole->asset, &fresh, nullptr) == Status::ok);
-        selectByView(fresh, camera);
-        CHECK(triangles(asset, lod) == triangles(whole->asset, fresh));
-        destroyLod(fresh);
-        destroyLod(lod);
-        destroyAsset(asset);
-    }
 }
 
 TEST_CASE("lod: the view-dependent mesh stays within the pixel tolerance of the finest level")

@@ -38,9 +38,11 @@ struct AssetDeleter
 };
 using AssetPointer = std::unique_ptr<Asset, AssetDeleter>;
 
-AssetPointer loadAssetFile(const std::string& path, uint32_t flags = 0)
+AssetPointer loadAssetFile(const std::string& path, uint32_t flags = 0, std::string* file_bytes = nullptr)
 {
-    const std::string bytes = readFile(path);
+    std::string read;
+    std::string& bytes = file_bytes ? *file_bytes : read;
+    bytes = readFile(path);
     Asset* asset = nullptr;
     ErrorInfo error;
     if (loadAsset(bytes.data(), bytes.size(), flags, &asset, &error) != Status::ok)
@@ -49,7 +51,7 @@ AssetPointer loadAssetFile(const std::string& path, uint32_t flags = 0)
 }
 
 // The summary of `cook` and `info`: sizes per section, rate, coefficients and error bound.
-void describeAsset(JsonWriter& j, const Asset* asset, bool print)
+void describeAsset(JsonWriter& j, const Asset* asset, const std::string& bytes, bool print)
 {
     const AssetInfo info = getAssetInfo(asset);
     const double diagonal = std::sqrt(
@@ -66,7 +68,8 @@ void describeAsset(JsonWriter& j, const Asset* asset, bool print)
     j.field("coefficient_step", info.coefficient_step).field("diagonal", diagonal);
     j.key("per_level").beginArray();
     if (print)
-        std::printf("  level  triangles    vertices  section bytes  prefix bytes  scalar  error bound\n");
+        std::printf(
+            "  level  triangles    vertices  section bytes  prefix bytes  chunks  scalar  error bound\n");
     for (uint32_t level = 0; level <= info.levels_loaded; ++level)
     {
         LevelInfo l{};
@@ -81,9 +84,19 @@ void describeAsset(JsonWriter& j, const Asset* asset, bool print)
             .field("vertices", l.vertex_count);
         j.field("section_bytes", l.section_bytes).field("prefix_bytes", l.prefix_bytes);
         if (level > 0)
+        {
             j.field("scalar_coefficients", l.scalar_count)
                 .field("max_error_bound", l.max_error_bound)
                 .field("never_selected", l.unused_count);
+            // The prefix points inside the level (kLoadPartialLevels draws each).
+            uint64_t ends[format::kMaxChunks];
+            const uint32_t chunks =
+                levelChunkPrefixBytes(bytes.data(), bytes.size(), level, ends, format::kMaxChunks);
+            j.field("chunks", chunks).key("chunk_prefix_bytes").beginArray();
+            for (uint32_t k = 0; k < chunks; ++k)
+                j.value(ends[k]);
+            j.endArray();
+        }
         j.endObject();
         if (print)
         {
@@ -91,10 +104,11 @@ void describeAsset(JsonWriter& j, const Asset* asset, bool print)
                 std::printf("  %5u %10u %11u %14llu %13llu\n", level, l.triangle_count, l.vertex_count,
                             (unsigned long long)l.section_bytes, (unsigned long long)l.prefix_bytes);
             else
-                std::printf(
-                    "  %5u %10u %11u %14llu %13llu %6.1f%%  %.3g\n", level, l.triangle_count, l.vertex_count,
-                    (unsigned long long)l.section_bytes, (unsigned long long)l.prefix_bytes,
-                    100.0 * l.scalar_count / std::max<uint32_t>(1, l.new_vertices), l.max_error_bound);
+                std::printf("  %5u %10u %11u %14llu %13llu %7u %6.1f%%  %.3g\n", level, l.triangle_count,
+                            l.vertex_count, (unsigned long long)l.section_bytes,
+                            (unsigned long long)l.prefix_bytes, l.chunk_count,
+                            100.0 * l.scalar_count / std::max<uint32_t>(1, l.new_vertices),
+                            l.max_error_bound);
         }
     }
     j.endArray();
@@ -130,12 +144,13 @@ std::string assetOutputPath(const Args& args)
 
 int assetInfo(const std::string& path, bool json)
 {
-    const AssetPointer asset = loadAssetFile(path);
+    std::string bytes;
+    const AssetPointer asset = loadAssetFile(path, 0, &bytes);
     JsonWriter j;
     j.beginObject().field("file", path).field("format", "wlod");
     if (!json)
         std::printf("%s: wavelod asset\n", path.c_str());
-    describeAsset(j, asset.get(), !json);
+    describeAsset(j, asset.get(), bytes, !json);
     j.endObject();
     if (json)
         std::printf("%s\n", j.str().c_str());
@@ -146,7 +161,7 @@ int runCook(const std::vector<std::string>& argv)
 {
     Args args(argv, {"json"},
               {"o", "output", "base-triangles", "base-ratio", "levels", "precision", "feature-angle",
-               "prediction"});
+               "prediction", "chunks"});
     args.expectPositional(1, "one input mesh");
     const std::string& in = args.positional()[0];
     const std::string out = assetOutputPath(args);
@@ -157,6 +172,7 @@ int runCook(const std::vector<std::string>& argv)
         args.doubleOption("feature-angle", options.decimate.feature_angle, 0.0, 180.0);
     options.regular.levels = int(args.sizeOption("levels", 0, 0, format::kMaxLevels));
     options.precision = args.doubleOption("precision", options.precision, 1e-7, 0.5);
+    options.max_chunks = uint32_t(args.sizeOption("chunks", options.max_chunks, 1, format::kMaxChunks));
     const std::string prediction = args.option("prediction", "butterfly");
     if (prediction == "midpoint")
         options.regular.prediction = Prediction::Midpoint;
@@ -202,10 +218,11 @@ int runCook(const std::vector<std::string>& argv)
     noteLevelsAwayFromInput(report.regular);
 
     // The summary comes from the asset as written, read back by the runtime.
-    const AssetPointer asset = loadAssetFile(out);
+    std::string written;
+    const AssetPointer asset = loadAssetFile(out, 0, &written);
     JsonWriter j;
     j.beginObject().field("input", in).field("output", out);
-    describeAsset(j, asset.get(), false);
+    describeAsset(j, asset.get(), written, false);
     const char* used = report.prediction == Prediction::Butterfly ? "butterfly" : "midpoint";
     j.field("prediction", used);
     if (options.smallest_prediction)
@@ -221,7 +238,7 @@ int runCook(const std::vector<std::string>& argv)
     {
         std::printf("%s -> %s\n", in.c_str(), out.c_str());
         JsonWriter unused;
-        describeAsset(unused, asset.get(), true);
+        describeAsset(unused, asset.get(), written, true);
         if (options.smallest_prediction)
             std::printf("  prediction: %s, the smaller (%s: %llu bytes)\n", used,
                         report.prediction == Prediction::Butterfly ? "midpoint" : "butterfly",

@@ -98,7 +98,7 @@ const Command kCommands[] = {
     {"cook", "cook a mesh into a .wlod asset (base mesh and quantized coefficients)",
      "usage: wavelod cook IN -o OUT.wlod [--base-triangles N | --base-ratio R] [--levels L]\n"
      "                    [--precision P] [--feature-angle DEG] [--prediction butterfly|midpoint|smallest]\n"
-     "                    [--json]\n"
+     "                    [--chunks N] [--json]\n"
      "\n"
      "Decimates IN to its base mesh (1% of its triangles by default, at most 2,000 unless\n"
      "--base-ratio is given), builds the regular mesh of L\n"
@@ -111,6 +111,8 @@ const Command kCommands[] = {
      "quantization step relative to the bounding-box diagonal (default 2^-12 = 0.000244).\n"
      "New vertices are predicted by the butterfly stencil (default) or the edge midpoint;\n"
      "'smallest' cooks the levels with both and keeps the smaller asset (the regular mesh twice).\n"
+     "A level comes in up to N chunks (default 4, one per 256 bytes of it; 1: none), each a\n"
+     "prefix point that a streaming runtime draws with the rest of the level predicted.\n"
      "The same input and options always give the same bytes. Prints bytes per section, bits per\n"
      "input vertex, the share of scalar coefficients, the error bound and the time per stage.\n"
      "IN may be a .conf of range images: the initial mesh is then reconstructed first, as by\n"

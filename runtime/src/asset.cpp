@@ -146,9 +146,10 @@ Status readTable(const uint8_t* data, size_t size, format::Header& header,
     {
         SectionEntry entry;
         std::memcpy(&entry, data + sizeof(Header) + size_t(s) * sizeof(SectionEntry), sizeof(entry));
-        const uint32_t kind = s == 0 ? kSectionBase : kSectionLevel;
-        if (entry.kind != kind)
-            return fail(error, Status::malformed, "section %u: kind %u, expected %u", s, entry.kind, kind);
+        if (s == 0 ? entry.kind != kSectionBase
+                   : entry.kind != kSectionLevel && entry.kind != kSectionLevelChunks)
+            return fail(error, Status::malformed, "section %u: kind %u, expected %s", s, entry.kind,
+                        s == 0 ? "1" : "2 or 3");
         if (entry.level != s)
             return fail(error, Status::malformed, "section %u: names level %u", s, entry.level);
         if (entry.offset != end)
@@ -249,7 +250,7 @@ Status decodeBaseSection(Asset& asset, const uint8_t* data, ErrorInfo* error)
 // come, which kLoadPartialLevels draws at its predictions). Level j is new, or the partial level
 // already loaded, whose vertices move; nothing changes when a vertex fails.
 Status placeLevel(Asset& asset, uint32_t j, const detail::QuantizedCoefficient* coefficients, size_t decoded,
-                  uint64_t decoded_bytes, ErrorInfo* error)
+                  uint64_t decoded_bytes, uint32_t chunks, ErrorInfo* error)
 {
     const format::Header& h = asset.header;
     const format::SectionEntry& entry = asset.table[j];
@@ -268,6 +269,7 @@ Status placeLevel(Asset& asset, uint32_t j, const detail::QuantizedCoefficient* 
     info.prefix_bytes = entry.offset + decoded_bytes;
     info.new_vertices = uint32_t(count);
     info.decoded_vertices = uint32_t(decoded);
+    info.chunk_count = chunks;
     detail::Vector<Vec3> placed(count);
     for (size_t e = 0; e < count; ++e)
     {
@@ -305,11 +307,82 @@ Status placeLevel(Asset& asset, uint32_t j, const detail::QuantizedCoefficient* 
     return Status::ok;
 }
 
-Status decodeLevelSection(Asset& asset, const uint8_t* data, uint32_t j, ErrorInfo* error)
+// The chunks of level j's section within the first `size` bytes, checked: `chunks` gets the
+// complete ones (*available of them, *bytes of the section up to their end) out of *total (0
+// while a chunked section's directory has not arrived). A section in one stream is one chunk,
+// checked by the section's CRC once it is complete.
+Status levelChunks(const Asset& asset, const uint8_t* data, size_t size, uint32_t j,
+                   detail::LevelChunk* chunks, uint32_t* total, uint32_t* available, uint64_t* bytes,
+                   ErrorInfo* error)
 {
     const format::SectionEntry& entry = asset.table[j];
-    const uint8_t* bytes = data + entry.offset;
-    if (detail::crc32(bytes, size_t(entry.size)) != entry.crc)
+    *total = *available = 0;
+    *bytes = 0;
+    if (entry.kind == format::kSectionLevel)
+    {
+        *total = 1;
+        if (entry.offset + entry.size <= size)
+        {
+            chunks[0] = {data + entry.offset, size_t(entry.size)};
+            *available = 1;
+            *bytes = entry.size;
+        }
+        return Status::ok;
+    }
+    if (entry.offset + 4 > size)
+        return Status::ok;
+    uint32_t n;
+    std::memcpy(&n, data + entry.offset, 4);
+    if (n < 2 || n > format::kMaxChunks || n > entry.item_count)
+        return fail(error, Status::malformed, "level %u section: %u chunks for %u vertices (2 to %u)", j, n,
+                    entry.item_count, format::kMaxChunks);
+    const uint64_t directory = format::chunkDirectoryBytes(n);
+    if (directory >= entry.size)
+        return fail(error, Status::malformed, "level %u section: %llu bytes, its chunk directory alone %llu",
+                    j, (unsigned long long)entry.size, (unsigned long long)directory);
+    *total = n;
+    if (entry.offset + directory > size)
+        return Status::ok;
+    const uint8_t* d = data + entry.offset;
+    uint32_t crc;
+    std::memcpy(&crc, d + directory - 4, 4);
+    if (detail::crc32(d, size_t(directory) - 4) != crc)
+        return fail(error, Status::checksum_mismatch, "level %u section: chunk directory checksum mismatch",
+                    j);
+    uint64_t sum = 0;
+    format::ChunkEntry e[format::kMaxChunks];
+    for (uint32_t k = 0; k < n; ++k)
+    {
+        std::memcpy(&e[k], d + 4 + size_t(k) * sizeof(format::ChunkEntry), sizeof(format::ChunkEntry));
+        sum += e[k].size;
+    }
+    if (sum != entry.size - directory)
+        return fail(error, Status::malformed,
+                    "level %u section: chunks of %llu bytes in %llu after the directory", j,
+                    (unsigned long long)sum, (unsigned long long)(entry.size - directory));
+    uint64_t at = entry.offset + directory;
+    for (uint32_t k = 0; k < n && at + e[k].size <= size; ++k)
+    {
+        if (detail::crc32(data + at, e[k].size) != e[k].crc)
+            return fail(error, Status::checksum_mismatch, "level %u section: chunk %u checksum mismatch", j,
+                        k);
+        chunks[k] = {data + at, e[k].size};
+        at += e[k].size;
+        *available = k + 1;
+    }
+    *bytes = *available > 0 ? at - entry.offset : 0;
+    return Status::ok;
+}
+
+// Decodes what level j's section holds within `size` bytes: all of it, or (the partial level) its
+// complete chunks, the other vertices at their predictions. `changed` is set when the level was
+// placed or moved.
+Status decodeLevelSection(Asset& asset, const uint8_t* data, size_t size, uint32_t j, bool* changed,
+                          ErrorInfo* error)
+{
+    const format::SectionEntry& entry = asset.table[j];
+    const bool complete = entry.offset + entry.size <= size;
+    if (complete && detail::crc32(data + entry.offset, size_t(entry.size)) != entry.crc)
         return fail(error, Status::checksum_mismatch, "level %u section: checksum mismatch", j);
     const detail::Level& coarse = asset.levels[j - 1];
     const size_t count = coarse.edges.size();
@@ -317,15 +390,26 @@ Status decodeLevelSection(Asset& asset, const uint8_t* data, uint32_t j, ErrorIn
         return fail(error, Status::malformed,
                     "level %u section: %u vertices, the mesh has %zu edges to split", j, entry.item_count,
                     count);
-
+    detail::LevelChunk chunks[format::kMaxChunks];
+    uint32_t total, available;
+    uint64_t bytes;
+    Status s = levelChunks(asset, data, size, j, chunks, &total, &available, &bytes, error);
+    if (s != Status::ok)
+        return s;
+    const size_t decoded = available == 0 ? 0 : detail::chunkBegin(count, total, available);
+    if (j <= asset.levels_loaded && asset.level_info[j].decoded_vertices == decoded)
+        return Status::ok; // nothing new
     detail::Vector<detail::QuantizedCoefficient> coefficients(count);
     const char* message = "";
-    if (!detail::decodeLevel(bytes, size_t(entry.size), coarse, coefficients.data(), asset.state, &message))
+    if (!detail::decodeLevel(chunks, available, total, coarse, coefficients.data(), asset.state, &message))
         return fail(error, Status::malformed, "level %u section: %s", j, message);
-    const Status s = placeLevel(asset, j, coefficients.data(), count, entry.size, error);
-    if (s == Status::ok)
+    s = placeLevel(asset, j, coefficients.data(), decoded, bytes, total, error);
+    if (s != Status::ok)
+        return s;
+    *changed = true;
+    if (complete)
         asset.levels_complete = j;
-    return s;
+    return Status::ok;
 }
 
 // What follows from the decoded levels (asset_data.h): error bounds, radii, normals and the order
@@ -365,7 +449,7 @@ void updateDerived(Asset& asset)
 // none of the failed bytes.)
 Status decodeAvailable(Asset& asset, const uint8_t* data, size_t size, ErrorInfo* error)
 {
-    const uint32_t before = asset.levels_complete, loaded_before = asset.levels_loaded;
+    bool changed = asset.errors.empty();
     Status s = Status::ok;
     try
     {
@@ -374,22 +458,31 @@ Status decodeAvailable(Asset& asset, const uint8_t* data, size_t size, ErrorInfo
             const format::SectionEntry& entry = asset.table[j];
             if (entry.offset + entry.size > size)
                 break;
-            s = decodeLevelSection(asset, data, j, error);
+            s = decodeLevelSection(asset, data, size, j, &changed, error);
         }
-        if (s != Status::out_of_memory && asset.partial_levels && asset.levels_loaded == asset.levels_complete &&
+        // The partial level: its complete chunks, or none (a failure before it has decoded
+        // nothing of its section, so none is read).
+        if (s != Status::out_of_memory && asset.partial_levels &&
             asset.levels_complete < asset.header.level_count)
         {
-            const Status placed = placeLevel(asset, asset.levels_complete + 1, nullptr, 0, 0,
-                                             s == Status::ok ? error : nullptr);
+            const uint32_t j = asset.levels_complete + 1;
+            const Status partial =
+                s == Status::ok ? decodeLevelSection(asset, data, size, j, &changed, error) : Status::ok;
+            if (asset.levels_loaded < j)
+            {
+                // Its chunks failed, or an earlier level did: the level at its predictions alone.
+                const Status predicted = placeLevel(asset, j, nullptr, 0, 0, 0, nullptr);
+                changed = changed || predicted == Status::ok;
+            }
             if (s == Status::ok)
-                s = placed;
+                s = partial;
         }
     }
     catch (const std::bad_alloc&)
     {
         s = fail(error, Status::out_of_memory, "out of memory");
     }
-    if (asset.levels_complete != before || asset.levels_loaded != loaded_before || asset.errors.empty())
+    if (changed)
     {
         updateDerived(asset);
         ++asset.revision;
@@ -568,6 +661,45 @@ uint64_t levelPrefixBytes(const void* data, size_t size, uint32_t level)
     std::memcpy(&entry, static_cast<const uint8_t*>(data) + sizeof(h) + size_t(level) * sizeof(entry),
                 sizeof(entry));
     return entry.offset + entry.size;
+}
+
+uint32_t levelChunkPrefixBytes(const void* data, size_t size, uint32_t level, uint64_t* prefix_bytes,
+                               uint32_t capacity)
+{
+    const uint8_t* bytes = static_cast<const uint8_t*>(data);
+    format::Header h;
+    if (readTable(bytes, size, h, nullptr, nullptr) != Status::ok || level == 0 || level > h.level_count)
+        return 0;
+    format::SectionEntry entry;
+    std::memcpy(&entry, bytes + sizeof(h) + size_t(level) * sizeof(entry), sizeof(entry));
+    if (entry.kind == format::kSectionLevel)
+    {
+        if (capacity > 0 && prefix_bytes)
+            prefix_bytes[0] = entry.offset + entry.size;
+        return 1;
+    }
+    uint32_t n;
+    if (entry.offset + 4 > size)
+        return 0;
+    std::memcpy(&n, bytes + entry.offset, 4);
+    if (n < 2 || n > format::kMaxChunks || entry.offset + format::chunkDirectoryBytes(n) > size)
+        return 0;
+    const uint8_t* d = bytes + entry.offset;
+    const size_t directory = format::chunkDirectoryBytes(n);
+    uint32_t crc;
+    std::memcpy(&crc, d + directory - 4, 4);
+    if (detail::crc32(d, directory - 4) != crc)
+        return 0;
+    uint64_t at = entry.offset + directory;
+    for (uint32_t k = 0; k < n; ++k)
+    {
+        format::ChunkEntry e;
+        std::memcpy(&e, d + 4 + size_t(k) * sizeof(e), sizeof(e));
+        at += e.size;
+        if (k < capacity && prefix_bytes)
+            prefix_bytes[k] = at;
+    }
+    return at == entry.offset + entry.size ? n : 0;
 }
 
 AssetInfo getAssetInfo(const Asset* asset)

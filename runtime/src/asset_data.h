@@ -24,10 +24,10 @@ struct Asset
     detail::Vector<float>
         bounds_scratch; // computeErrorBounds' two floats per finest face (unused with kLoadExactBounds)
     uint32_t levels_loaded = 0;
-    uint32_t levels_complete = 0; // levels_loaded, or one less when the finest loaded is partial
-    uint32_t revision = 0;        // AssetInfo::revision: counts the changes to the decoded data
-    bool exact_bounds = false;    // kLoadExactBounds: measureErrorBounds instead of computeErrorBounds
-    bool partial_levels = false;  // kLoadPartialLevels: the level after the complete ones, predicted
+    uint32_t levels_complete = 0;    // levels_loaded, or one less when the finest loaded is partial
+    uint32_t revision = 0;           // AssetInfo::revision: counts the changes to the decoded data
+    bool exact_bounds = false;       // kLoadExactBounds: measureErrorBounds instead of computeErrorBounds
+    bool partial_levels = false;     // kLoadPartialLevels: the level after the complete ones, predicted
     uint32_t total_vertex_count = 0; // of the whole asset, all levels (from the section table)
 
     // For LOD selection (lod.cpp), per vertex of the loaded levels:

@@ -197,10 +197,10 @@ ScalarContext scalarContext(const Level& coarse, const CodingState& state, size_
     }
     // Each class 0 for none known, else 1 + the ends' rounded mean magnitude or the neighbours'
     // largest, capped (the largest neighbour measured 0.7 % fewer bytes than their mean).
-    const int end_class = end_count == 0 ? 0 : std::min((ends + end_count / 2) / end_count + 1, kMagnitudeClasses - 1);
+    const int end_class =
+        end_count == 0 ? 0 : std::min((ends + end_count / 2) / end_count + 1, kMagnitudeClasses - 1);
     const int near_class = std::min(near + 1, kMagnitudeClasses - 1);
-    return {end_class * kMagnitudeClasses + near_class,
-            lean < 0 ? 0 : lean == 0 ? 1 : 2};
+    return {end_class * kMagnitudeClasses + near_class, lean < 0 ? 0 : lean == 0 ? 1 : 2};
 }
 
 // The state for a level that adds vertices [first, vertices): those unknown (also after an
@@ -387,68 +387,76 @@ bool decodeBase(const uint8_t* data, size_t size, uint32_t vertex_count, uint32_
 }
 
 void encodeLevel(const Level& coarse, const QuantizedCoefficient* coefficients, CodingState& state,
-                 std::vector<uint8_t>& out)
+                 uint32_t chunks, std::vector<std::vector<uint8_t>>& out)
 {
-    RangeEncoder rc(out);
     LevelModels models;
     const size_t count = coarse.edges.size();
     const size_t first = coarse.vertex_count;
     prepareLevel(state, first, first + count);
-    for (size_t i = 0; i < count; ++i)
+    out.assign(chunks, {});
+    for (uint32_t k = 0; k < chunks; ++k)
     {
-        const Edge& e = coarse.edges[i];
-        const QuantizedCoefficient& c = coefficients[i];
-        rc.bit(models.kind[e.crease], c.vector);
-        if (c.vector)
-            for (int k = 0; k < 3; ++k)
-                models.vector[k].encode(rc, c.q[k]);
-        else
+        RangeEncoder rc(out[k]);
+        for (size_t i = chunkBegin(count, chunks, k), end = chunkBegin(count, chunks, k + 1); i < end; ++i)
         {
-            const ScalarContext x = scalarContext(coarse, state, i);
-            models.scalar[x.magnitude].encode(rc, c.q[0], x.sign);
+            const Edge& e = coarse.edges[i];
+            const QuantizedCoefficient& c = coefficients[i];
+            rc.bit(models.kind[e.crease], c.vector);
+            if (c.vector)
+                for (int d = 0; d < 3; ++d)
+                    models.vector[d].encode(rc, c.q[d]);
+            else
+            {
+                const ScalarContext x = scalarContext(coarse, state, i);
+                models.scalar[x.magnitude].encode(rc, c.q[0], x.sign);
+            }
+            state.magnitude[first + i] = magnitudeOf(c);
+            state.sign[first + i] = signOf(c);
         }
-        state.magnitude[first + i] = magnitudeOf(c);
-        state.sign[first + i] = signOf(c);
+        rc.finish();
     }
-    rc.finish();
 }
 
-bool decodeLevel(const uint8_t* data, size_t size, const Level& coarse, QuantizedCoefficient* coefficients,
-                 CodingState& state, const char** message)
+bool decodeLevel(const LevelChunk* chunk_data, uint32_t available, uint32_t chunks, const Level& coarse,
+                 QuantizedCoefficient* coefficients, CodingState& state, const char** message)
 {
-    RangeDecoder rc(data, size);
     LevelModels models;
     const size_t count = coarse.edges.size();
     const size_t first = coarse.vertex_count;
     prepareLevel(state, first, first + count);
     const char* failure = nullptr;
-    for (size_t i = 0; i < count && !failure; ++i)
+    for (uint32_t k = 0; k < available && !failure; ++k)
     {
-        const Edge& e = coarse.edges[i];
-        QuantizedCoefficient& c = coefficients[i];
-        c.vector = uint8_t(rc.bit(models.kind[e.crease]));
-        bool ok = true;
-        if (c.vector)
-            for (int k = 0; k < 3; ++k)
-                ok = ok && models.vector[k].decode(rc, c.q[k]);
-        else
+        RangeDecoder rc(chunk_data[k].data, chunk_data[k].size);
+        for (size_t i = chunkBegin(count, chunks, k), end = chunkBegin(count, chunks, k + 1);
+             i < end && !failure; ++i)
         {
-            const ScalarContext x = scalarContext(coarse, state, i);
-            ok = models.scalar[x.magnitude].decode(rc, c.q[0], x.sign);
-            c.q[1] = c.q[2] = 0;
+            const Edge& e = coarse.edges[i];
+            QuantizedCoefficient& c = coefficients[i];
+            c.vector = uint8_t(rc.bit(models.kind[e.crease]));
+            bool ok = true;
+            if (c.vector)
+                for (int d = 0; d < 3; ++d)
+                    ok = ok && models.vector[d].decode(rc, c.q[d]);
+            else
+            {
+                const ScalarContext x = scalarContext(coarse, state, i);
+                ok = models.scalar[x.magnitude].decode(rc, c.q[0], x.sign);
+                c.q[1] = c.q[2] = 0;
+            }
+            for (int d = 0; d < 3; ++d)
+                ok = ok && c.q[d] >= -kMaxCoefficient && c.q[d] <= kMaxCoefficient;
+            if (!ok)
+                failure = "a coefficient is out of range";
+            state.magnitude[first + i] = magnitudeOf(c);
+            state.sign[first + i] = signOf(c);
+            // A hostile stream can claim millions of vertices in a few bytes: stop at the first overrun.
+            if ((i & 1023) == 0 && rc.overrun())
+                failure = "the level stream ends early";
         }
-        for (int k = 0; k < 3; ++k)
-            ok = ok && c.q[k] >= -kMaxCoefficient && c.q[k] <= kMaxCoefficient;
-        if (!ok)
-            failure = "a coefficient is out of range";
-        state.magnitude[first + i] = magnitudeOf(c);
-        state.sign[first + i] = signOf(c);
-        // A hostile stream can claim millions of vertices in a few bytes: stop at the first overrun.
-        if ((i & 1023) == 0 && rc.overrun())
-            failure = "the level stream ends early";
+        if (!failure && !rc.exhausted())
+            failure = rc.overrun() ? "the level stream ends early" : "the level stream has bytes left over";
     }
-    if (!failure && !rc.exhausted())
-        failure = rc.overrun() ? "the level stream ends early" : "the level stream has bytes left over";
     if (failure && message)
         *message = failure;
     return failure == nullptr;

@@ -46,14 +46,29 @@ void encodeBase(const BaseGrid& base, const Level& level, uint32_t position_bits
 bool decodeBase(const uint8_t* data, size_t size, uint32_t vertex_count, uint32_t triangle_count,
                 uint32_t position_bits, BaseGrid& base, Level& level, const char** message);
 
-// Level j+1's stream: one coefficient per edge of `coarse` (level j).
-void encodeLevel(const Level& coarse, const QuantizedCoefficient* coefficients, CodingState& state,
-                 std::vector<uint8_t>& out);
+// Level j+1's stream: one coefficient per edge of `coarse` (level j), in coding order, cut into
+// `chunks` runs of consecutive edges (chunk k codes edges chunkBegin(k) to chunkBegin(k + 1)),
+// each its own range-coded stream. The models carry over from one chunk to the next, so a chunk
+// decodes only after the ones before it; one chunk is the whole level as one stream.
+inline size_t chunkBegin(size_t count, uint32_t chunks, uint32_t k)
+{
+    return size_t(uint64_t(count) * k / chunks);
+}
 
-// Decodes level j+1's coefficients (one per edge of `coarse`) and extends `state`. Returns false on
-// a malformed stream.
-bool decodeLevel(const uint8_t* data, size_t size, const Level& coarse, QuantizedCoefficient* coefficients,
-                 CodingState& state, const char** message);
+void encodeLevel(const Level& coarse, const QuantizedCoefficient* coefficients, CodingState& state,
+                 uint32_t chunks, std::vector<std::vector<uint8_t>>& out);
+
+struct LevelChunk
+{
+    const uint8_t* data;
+    size_t size;
+};
+
+// Decodes the coefficients of the first `available` of level j+1's `chunks` chunks (the edges
+// before chunkBegin(available)) and extends `state`; the others are left as they are. Returns
+// false on a malformed stream.
+bool decodeLevel(const LevelChunk* chunk_data, uint32_t available, uint32_t chunks, const Level& coarse,
+                 QuantizedCoefficient* coefficients, CodingState& state, const char** message);
 
 // Bounds every coefficient must respect: a larger magnitude means a hostile or broken stream.
 constexpr int32_t kMaxCoefficient = (1 << 28) - 1;

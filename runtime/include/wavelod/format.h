@@ -4,7 +4,8 @@
 //   Header            96 bytes, at offset 0
 //   SectionEntry[n]   32 bytes each, right after the header (n = Header::section_count)
 //   section 0         the base mesh
-//   section 1..L      the coefficients of level 1..L, coarse to fine
+//   section 1..L      the coefficients of level 1..L, coarse to fine (a level may come in
+//                     chunks, each a prefix point: kSectionLevelChunks)
 //
 // Sections follow the table back to back, in table order, with no gaps; the file ends with the
 // last one. So a reader that has the first `offset + size` bytes of level j's entry can rebuild
@@ -38,7 +39,27 @@ enum SectionKind : uint32_t
 {
     kSectionBase = 1,  // base mesh: triangles, quantized positions, crease flags
     kSectionLevel = 2, // one level: a coefficient per new vertex
+    // One level in chunks: a ChunkDirectory, then its chunks back to back, each a prefix point
+    // (docs/format.md, "Chunked levels"). Readers before 2026-12-25 refuse the kind.
+    kSectionLevelChunks = 3,
 };
+
+// A chunked level section starts with its chunk count (2..kMaxChunks, at most the level's new
+// vertices), then one ChunkEntry per chunk, then the CRC-32 of the count and the entries: 8 + 8n
+// bytes, then the chunks. Chunk k codes the new vertices count * k / n to count * (k + 1) / n
+// (rounded down) in coding order; its size and CRC-32 are in its entry.
+constexpr uint32_t kMaxChunks = 64;
+
+struct ChunkEntry
+{
+    uint32_t size; // bytes
+    uint32_t crc;  // CRC-32 of the chunk's bytes
+};
+
+constexpr size_t chunkDirectoryBytes(uint32_t chunks)
+{
+    return 8 + size_t(chunks) * sizeof(ChunkEntry);
+}
 
 enum HeaderFlags : uint32_t
 {
@@ -87,6 +108,7 @@ static_assert(offsetof(Header, position_step) == 48, "docs/format.md: position_s
 static_assert(offsetof(Header, level_count) == 60, "docs/format.md: level_count at offset 60");
 static_assert(offsetof(Header, header_crc) == 92, "docs/format.md: header_crc at offset 92");
 static_assert(sizeof(SectionEntry) == 32, "SectionEntry is 32 bytes (docs/format.md)");
+static_assert(sizeof(ChunkEntry) == 8, "ChunkEntry is 8 bytes (docs/format.md)");
 static_assert(offsetof(SectionEntry, offset) == 8 && offsetof(SectionEntry, crc) == 28,
               "docs/format.md: SectionEntry layout");
 #if defined(__BYTE_ORDER__) && __BYTE_ORDER__ != __ORDER_LITTLE_ENDIAN__

@@ -111,6 +111,14 @@ Status peekAsset(const void* data, size_t size, AssetInfo* info, ErrorInfo* erro
 // rebuild `level`); 0 when level > level_count. `data` as for peekAsset.
 uint64_t levelPrefixBytes(const void* data, size_t size, uint32_t level);
 
+// The prefix points inside level `level` (1..level_count), which a stream with kLoadPartialLevels
+// draws: the bytes of the prefix that ends with each of the level's chunks, the last one
+// levelPrefixBytes(level). Returns the chunk count (1 for a level in one stream) and writes up to
+// `capacity` of them; 0 when the level does not exist or `data` does not hold its chunk directory
+// (the first 8 + 8n bytes of its section) or that directory is damaged.
+uint32_t levelChunkPrefixBytes(const void* data, size_t size, uint32_t level, uint64_t* prefix_bytes,
+                               uint32_t capacity);
+
 AssetInfo getAssetInfo(const Asset* asset);
 
 // Level j (0 = base) of the regular mesh: 4^j times the base's triangles. Its vertices are the
@@ -124,17 +132,20 @@ struct LevelInfo
 {
     uint32_t vertex_count; // of the whole level, coarser vertices included
     uint32_t triangle_count;
-    uint64_t section_bytes; // of this level's section (the base section for level 0)
-    uint64_t prefix_bytes;  // of the asset's prefix that ends with this level
-    uint32_t new_vertices;  // vertices this level adds (0 for the base)
-    uint32_t scalar_count;  // of those, how many moved along their edge's normal (the rest: vectors)
-    float max_error_bound;  // largest error bound of this level's new vertices
-    uint32_t unused_count;  // of its new vertices, how many no selection takes (on an edge of the
-                            // base that three or more triangles share, or needing one: 0 when
-                            // the base is manifold; see vertexErrorBounds)
+    uint64_t section_bytes;    // of this level's section (the base section for level 0)
+    uint64_t prefix_bytes;     // of the asset's prefix that ends with this level
+    uint32_t new_vertices;     // vertices this level adds (0 for the base)
+    uint32_t scalar_count;     // of those, how many moved along their edge's normal (the rest: vectors)
+    float max_error_bound;     // largest error bound of this level's new vertices
+    uint32_t unused_count;     // of its new vertices, how many no selection takes (on an edge of the
+                               // base that three or more triangles share, or needing one: 0 when
+                               // the base is manifold; see vertexErrorBounds)
     uint32_t decoded_vertices; // of its new vertices, those whose coefficients have arrived: all but
                                // in a partial level (kLoadPartialLevels), whose others sit at
                                // their predictions
+    uint32_t chunk_count;      // its section's chunks, each a prefix point (levelChunkPrefixBytes):
+                               // 1 for a level in one stream; 0 for the base, and for a predicted
+                               // level whose chunk directory has not arrived
 };
 
 // Statistics of a loaded level; false when `level` is not loaded.
