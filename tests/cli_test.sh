@@ -156,6 +156,17 @@ check "info asset" 0 "$wavelod" info "$tmp/fandisk.wlod" --json
 contains "info asset prefix bytes" "$tmp/out" '"prefix_bytes":'
 check "info asset text" 0 "$wavelod" info "$tmp/fandisk.wlod"
 contains "info asset table" "$tmp/out" "prefix bytes"
+# Levels in chunks: fandisk's level 4 (about 800 bytes) in three by default, one with --chunks 1
+check "info asset chunks" 0 "$wavelod" info "$tmp/fandisk.wlod" --json
+contains "info asset chunk prefixes" "$tmp/out" '"chunks":3,"chunk_prefix_bytes":['
+check "cook one chunk" 0 "$wavelod" cook "$fandisk" -o "$tmp/fandisk1.wlod" --chunks 1 --json
+contains "cook one chunk json" "$tmp/out" '"never_selected":0,"chunks":1,"chunk_prefix_bytes":['
+checks=$((checks + 1))
+if [ "$(stat -c %s "$tmp/fandisk1.wlod")" -ge "$(stat -c %s "$tmp/fandisk.wlod")" ]; then
+  echo "FAIL: one chunk a level is not smaller"; failures=$((failures + 1))
+fi
+check "cook bad chunks" 2 "$wavelod" cook "$fandisk" -o "$tmp/x.wlod" --chunks 0
+check "cook too many chunks" 2 "$wavelod" cook "$fandisk" -o "$tmp/x.wlod" --chunks 65
 check "extract finest" 0 "$wavelod" extract "$tmp/fandisk.wlod" -o "$tmp/fandisk-max.ply" --json
 contains "extract finest triangles" "$tmp/out" '"level":4,"vertices":'
 check "extract compare" 0 "$wavelod" compare "$fandisk" "$tmp/fandisk-max.ply" --samples 50000 --json
