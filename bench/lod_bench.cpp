@@ -20,6 +20,7 @@
 #include "distance.h"
 #include "lod_internal.h"
 
+#include "wavelod/format.h"
 #include "wavelod/wavelod.h"
 
 #include <benchmark/benchmark.h>
@@ -406,6 +407,51 @@ void flythroughTable()
         worse_exact, kFrames, worse_exact_plain, s.exact_load_ms, s.load_ms);
 }
 
+// Streaming the asset from its base section on: every level as it completes (kLoadPrefix), or
+// every prefix point (kLoadPartialLevels: each chunk, and each level's predicted successor), with
+// either kind of bound. Each call that adds something recomputes the derived data (bounds,
+// normals, regions) over every loaded level, so finer prefix points cost more decoding time.
+void streamingTable()
+{
+    const std::vector<uint8_t>& bytes = scene().bytes;
+    std::printf("\nstreaming from the base section, ms per stream call (sum over the level's calls):\n");
+    for (uint32_t bounds : {0u, uint32_t(kLoadExactBounds)})
+        for (uint32_t partial : {0u, uint32_t(kLoadPartialLevels)})
+        {
+            Asset* asset = nullptr;
+            auto start = std::chrono::steady_clock::now();
+            loadAsset(bytes.data(), size_t(levelPrefixBytes(bytes.data(), bytes.size(), 0)),
+                      kLoadPrefix | partial | bounds, &asset, nullptr);
+            double total =
+                std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+            std::printf("  %-8s %-22s base %6.1f", bounds ? "measured" : "summed",
+                        partial ? "kLoadPartialLevels" : "whole levels", total);
+            size_t calls = 1;
+            for (uint32_t j = 1; j <= getAssetInfo(asset).level_count; ++j)
+            {
+                uint64_t ends[format::kMaxChunks];
+                const uint32_t n =
+                    partial ? levelChunkPrefixBytes(bytes.data(), bytes.size(), j, ends, format::kMaxChunks)
+                            : 1;
+                if (!partial)
+                    ends[0] = levelPrefixBytes(bytes.data(), bytes.size(), j);
+                double level_ms = 0.0;
+                for (uint32_t k = 0; k < n; ++k, ++calls)
+                {
+                    start = std::chrono::steady_clock::now();
+                    streamAsset(asset, bytes.data(), size_t(ends[k]), nullptr);
+                    level_ms +=
+                        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+                            .count();
+                }
+                total += level_ms;
+                std::printf("  L%u %6.0f (%u)", j, level_ms, n);
+            }
+            std::printf("  total %6.0f ms in %zu calls\n", total, calls);
+            destroyAsset(asset);
+        }
+}
+
 } // namespace
 
 BENCHMARK(baselineMemcpyOfOutput)->Unit(benchmark::kMillisecond)->Repetitions(3)->ReportAggregatesOnly();
@@ -422,6 +468,7 @@ int main(int argc, char** argv)
     benchmark::RunSpecifiedBenchmarks(&reporter);
     reporter.printRatios("baselineMemcpyOfOutput");
     flythroughTable();
+    streamingTable();
     benchmark::Shutdown();
     destroyAsset(scene().asset);
     destroyAsset(scene().exact);
