@@ -3,17 +3,16 @@
 // beside the smallest Draco file (draco_encoder from Debian's `draco`, positions only, -cl 10,
 // -qp 8..16) of the input simplified by meshopt_simplify to halving ratios (1 .. 1/128) that reaches
 // the same PSNR. Prints both curves and, per target PSNR, the ratio of the bytes (goal: <= 0.5).
-// With kLoadPartialLevels, each prefix also gives the next level at its predictions. Then a what-if
-// curve that no asset gives yet (docs/benchmarks.md, "Two levers measured"): prefixes ending
-// inside a level, its first vertices in coding order decoded and the others at their predictions.
+// With kLoadPartialLevels every prefix point counts: each level boundary, drawn with the next level
+// at its predictions, and each chunk's end, the rest of its level at their predictions.
 //
 //   build/bin/rate_distortion_bench [--samples N] [MESH ...]     (default: the bunny and fandisk)
-#include "asset_data.h"
 #include "cook.h"
 #include "distance.h"
 #include "error.h"
 #include "io/file.h"
 #include "io/mesh_io.h"
+#include "wavelod/format.h"
 
 #include "wavelod/wavelod.h"
 
@@ -96,53 +95,6 @@ std::vector<Point> assetCurve(const Mesh& input, const std::vector<uint8_t>& byt
             destroyAsset(part);
         }
     }
-    destroyAsset(asset);
-    return curve;
-}
-
-// The what-if curve: level j complete and the first x of level j+1's new vertices (in coding order)
-// decoded, the others at their predictions (butterfly and curves as the asset says), for x = 0
-// (the prefix of level j drawn one level finer by prediction alone), 1/4, 1/2 and 3/4; the bytes
-// are level j's prefix and x of level j+1's section. Then the finest level as it is.
-std::vector<Point> partlyDecodedCurve(const Mesh& input, const std::vector<uint8_t>& bytes)
-{
-    Asset* asset = nullptr;
-    if (loadAsset(bytes.data(), bytes.size(), 0, &asset, nullptr) != Status::ok)
-        throw Error("the cooked asset does not load");
-    const bool butterfly = (asset->header.flags & format::kFlagButterfly) != 0;
-    const bool curves = (asset->header.flags & format::kFlagCurves) != 0;
-    std::vector<Point> curve;
-    const uint32_t levels = getAssetInfo(asset).level_count;
-    for (uint32_t j = 0; j < levels; ++j)
-    {
-        const detail::Level& level = asset->levels[j];
-        detail::Vector<uint32_t> curve_neighbours;
-        if (curves)
-            detail::findCurveNeighbours(level, curve_neighbours);
-        const double before = double(levelPrefixBytes(bytes.data(), bytes.size(), j));
-        const double after = double(levelPrefixBytes(bytes.data(), bytes.size(), j + 1));
-        for (double x : {0.0, 0.25, 0.5, 0.75})
-        {
-            std::vector<detail::Vec3> p(asset->positions.begin(),
-                                        asset->positions.begin() + level.vertex_count);
-            const size_t count = level.edges.size(), decoded = size_t(x * double(count));
-            for (size_t e = 0; e < count; ++e)
-                p.push_back(e < decoded ? asset->positions[level.vertex_count + e]
-                                        : detail::predictVertex(level, p.data(), uint32_t(e), butterfly,
-                                                                curves ? curve_neighbours.data() : nullptr));
-            Mesh m;
-            for (const detail::Vec3& q : p)
-                m.positions.push_back(glm::vec3(q.x, q.y, q.z));
-            const detail::Level& finer = asset->levels[j + 1];
-            m.indices.assign(finer.faces.begin(), finer.faces.end());
-            char what[96];
-            std::snprintf(what, sizeof(what), "level %u + %.2f of level %u, rest predicted", j, x, j + 1);
-            curve.push_back({before + x * (after - before), psnrOf(input, m), what});
-        }
-    }
-    char what[96];
-    std::snprintf(what, sizeof(what), "level %u", levels);
-    curve.push_back({double(bytes.size()), psnrOf(input, levelMesh(asset, levels)), what});
     destroyAsset(asset);
     return curve;
 }
@@ -320,13 +272,6 @@ int main(int argc, char** argv)
                 "  with kLoadPartialLevels (each prefix also drawn one level finer by prediction):\n");
             ratios(partial);
             coderTable(input, cooked);
-            const std::vector<Point> what_if = partlyDecodedCurve(input, cooked.bytes);
-            printCurve("what if (x > 0 is not an asset the runtime reads yet): levels partly decoded, the "
-                       "rest predicted",
-                       what_if);
-            std::printf("  %-8s %12s %12s %8s   %s\n", "PSNR", "what if", "draco", "ratio",
-                        "(bytes pro rata of the sections)");
-            ratios(what_if);
             std::printf("\n");
         }
     }

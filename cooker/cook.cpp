@@ -257,11 +257,13 @@ std::vector<uint8_t> cookAsset(const Mesh& input, const CookOptions& options, Co
             }
             // One stream first; a level large enough to pay for its directory is coded again in
             // chunks (the state before this level is the same: coding a level sets only its own).
+            detail::Vector<uint32_t> order;
+            detail::levelCodingOrder(coarse, state, options.ordered_levels, order);
             std::vector<std::vector<uint8_t>> chunks;
-            detail::encodeLevel(coarse, q.data(), state, 1, chunks);
+            detail::encodeLevel(coarse, q.data(), state, order.data(), 1, chunks);
             const uint32_t n = levelChunkCount(chunks[0].size(), q.size(), options);
             if (n > 1)
-                detail::encodeLevel(coarse, q.data(), state, n, chunks);
+                detail::encodeLevel(coarse, q.data(), state, order.data(), n, chunks);
             sections[j] = n > 1 ? chunkedSection(chunks) : std::move(chunks[0]);
             kinds[j] = n > 1 ? format::kSectionLevelChunks : format::kSectionLevel;
             progress("encode", double(j) / double(levels));
@@ -286,7 +288,7 @@ std::vector<uint8_t> cookAsset(const Mesh& input, const CookOptions& options, Co
         header.input_vertex_count = uint32_t(std::min<size_t>(input.vertexCount(), UINT32_MAX));
         header.input_triangle_count = uint32_t(std::min<size_t>(input.triangleCount(), UINT32_MAX));
         header.position_bits = position_bits;
-        header.flags = 0;
+        header.flags = options.ordered_levels ? format::kFlagOrderedLevels : 0u;
         if (regular_options.prediction == Prediction::Butterfly)
             header.flags |= format::kFlagButterfly | (regular_options.curves ? format::kFlagCurves : 0u);
 

@@ -392,21 +392,31 @@ TEST_CASE("asset: streamed with partial levels, the predicted level moves into p
         }
 }
 
-TEST_CASE("asset: levels in chunks rebuild the same surfaces, and each chunk is a prefix point")
+TEST_CASE(
+    "asset: levels in chunks or in another order rebuild the same surfaces; each chunk is a prefix point")
 {
     const Mesh fandisk = readMesh(test::fandiskPath());
     CookOptions single, chunked;
     single.max_chunks = 1;
     chunked.min_chunk_bytes = 64;
     chunked.max_chunks = 8;
-    const std::vector<uint8_t> one = cookAsset(fandisk, single), many = cookAsset(fandisk, chunked);
-    AssetPointer a = load(one, one.size(), 0), b = load(many, many.size(), 0);
+    CookOptions in_edge_order = single;
+    in_edge_order.ordered_levels = false;
+    const std::vector<uint8_t> one = cookAsset(fandisk, single), many = cookAsset(fandisk, chunked),
+                               plain = cookAsset(fandisk, in_edge_order);
+    AssetPointer a = load(one, one.size(), 0), b = load(many, many.size(), 0),
+                 c = load(plain, plain.size(), 0);
     REQUIRE(a);
     REQUIRE(b);
+    REQUIRE(c);
+    CHECK((headerOf(one).flags & format::kFlagOrderedLevels) != 0);
+    CHECK((headerOf(plain).flags & format::kFlagOrderedLevels) == 0);
     const uint32_t levels = getAssetInfo(a.get()).level_count;
     const size_t vertices = levelVertexCount(a.get(), levels);
     CHECK(std::memcmp(assetPositions(a.get()), assetPositions(b.get()), vertices * 12) == 0);
+    CHECK(std::memcmp(assetPositions(a.get()), assetPositions(c.get()), vertices * 12) == 0);
     CHECK(std::memcmp(vertexErrorBounds(a.get()), vertexErrorBounds(b.get()), vertices * 4) == 0);
+    MESSAGE("fandisk: " << plain.size() << " bytes in edge order, " << one.size() << " ordered by the ends");
     MESSAGE("fandisk: " << one.size() << " bytes in single streams, " << many.size() << " in chunks");
     CHECK(many.size() > one.size());
     CHECK(many.size() < one.size() + levels * 120);
@@ -422,13 +432,31 @@ TEST_CASE("asset: levels in chunks rebuild the same surfaces, and each chunk is 
         LevelInfo whole_info;
         REQUIRE(getLevelInfo(b.get(), j, &whole_info));
         CHECK(whole_info.chunk_count == ends.size());
-        // Each chunk's prefix: its vertices and those before at their coded places, the rest at
-        // their predictions (the level-boundary prefix's), nearer the input than with fewer.
+        // Each chunk's prefix: every vertex of the level at its coded place (the whole asset's) or
+        // at its prediction (the level-boundary prefix's); once in place it stays; and the first
+        // chunk, which codes the edges whose ends moved most, brings more than its share of the
+        // level's displacement (kFlagOrderedLevels).
         const size_t size0 = size_t(levelPrefixBytes(many.data(), many.size(), j - 1));
         AssetPointer predicted = load(many, size0, kLoadPrefix | kLoadPartialLevels);
         REQUIRE(predicted);
         const size_t first = levelVertexCount(b.get(), j - 1), end = levelVertexCount(b.get(), j);
         const size_t count = end - first;
+        const float* coded = assetPositions(b.get());
+        const float* guess = assetPositions(predicted.get());
+        auto same = [](const float* x, const float* y, size_t v)
+        {
+            return std::memcmp(x + v * 3, y + v * 3, 12) == 0;
+        };
+        auto squared = [&](const float* x, size_t v)
+        {
+            const glm::vec3 d(x[v * 3] - guess[v * 3], x[v * 3 + 1] - guess[v * 3 + 1],
+                              x[v * 3 + 2] - guess[v * 3 + 2]);
+            return double(glm::dot(d, d));
+        };
+        double total = 0.0;
+        for (size_t v = first; v < end; ++v)
+            total += squared(coded, v);
+        std::vector<uint8_t> in_place(count, 0);
         double first_rms = compareMeshes(fandisk, levelMesh(predicted.get(), j), {50000}).rms, last_rms = 0.0;
         for (uint32_t k = 0; k + 1 < ends.size(); ++k)
         {
@@ -444,10 +472,30 @@ TEST_CASE("asset: levels in chunks rebuild the same surfaces, and each chunk is 
             CHECK(l.prefix_bytes == ends[k]);
             CHECK(l.chunk_count == ends.size());
             const float* p = assetPositions(part.get());
-            CHECK(std::memcmp(p, assetPositions(b.get()), (first + decoded) * 12) == 0);
-            CHECK(std::memcmp(p + (first + decoded) * 3,
-                              assetPositions(predicted.get()) + (first + decoded) * 3,
-                              (count - decoded) * 12) == 0);
+            CHECK(std::memcmp(p, coded, first * 12) == 0);
+            size_t moved = 0, stayed = 0;
+            double brought = 0.0;
+            for (size_t v = first; v < end; ++v)
+            {
+                const bool at_coded = same(p, coded, v), at_guess = same(p, guess, v);
+                REQUIRE((at_coded || at_guess));
+                if (at_coded && !at_guess)
+                {
+                    ++moved;
+                    brought += squared(p, v);
+                    in_place[v - first] = 1;
+                }
+                else if (in_place[v - first])
+                    ++stayed; // was in place after an earlier chunk and is not now
+            }
+            CHECK(stayed == 0);
+            CHECK(moved <= decoded);
+            if (k == 0 && j >= 2) // level 1's ends are all base vertices: no order to go by
+            {
+                MESSAGE("level " << j << ": its first chunk of " << ends.size() << " brings "
+                                 << brought / total << " of the squared displacement");
+                CHECK(brought / total > 1.5 / double(ends.size()));
+            }
             // One byte short of the chunk's end is the chunk before.
             AssetPointer shorter = load(many, size_t(ends[k]) - 1, kLoadPrefix | kLoadPartialLevels);
             REQUIRE(shorter);

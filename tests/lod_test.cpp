@@ -904,11 +904,13 @@ TEST_CASE("lod: a partly decoded level is drawn watertight within the tolerance,
           "arrives")
 {
     // The bunny's prefix of level 2 with kLoadPartialLevels (level 3 at its predictions), and
-    // that prefix with two of level 3's four chunks (half of it decoded).
+    // that prefix with half of level 3's chunks.
     const std::vector<uint8_t>& bytes = bunny().bytes;
     uint64_t chunk_ends[format::kMaxChunks];
-    REQUIRE(levelChunkPrefixBytes(bytes.data(), bytes.size(), 3, chunk_ends, format::kMaxChunks) == 4);
-    for (uint64_t size : {levelPrefixBytes(bytes.data(), bytes.size(), 2), chunk_ends[1]})
+    const uint32_t chunks =
+        levelChunkPrefixBytes(bytes.data(), bytes.size(), 3, chunk_ends, format::kMaxChunks);
+    REQUIRE(chunks >= 4);
+    for (uint64_t size : {levelPrefixBytes(bytes.data(), bytes.size(), 2), chunk_ends[chunks / 2 - 1]})
         for (Loaded* whole : bothBounds())
         {
             const uint32_t bounds = exactBounds(*whole) ? uint32_t(kLoadExactBounds) : 0u;

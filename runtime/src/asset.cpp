@@ -131,7 +131,7 @@ Status readTable(const uint8_t* data, size_t size, format::Header& header,
         if (!finite(header.bounds_min[k] +
                     float((uint32_t(1) << header.position_bits) - 1) * header.position_step))
             return fail(error, Status::malformed, "the base position grid reaches past the float range");
-    if ((header.flags & ~uint32_t(kFlagButterfly | kFlagCurves)) != 0)
+    if ((header.flags & ~uint32_t(kFlagButterfly | kFlagCurves | kFlagOrderedLevels)) != 0)
         return fail(error, Status::malformed, "unknown flags 0x%x", header.flags);
 
     const uint64_t table_end = sizeof(Header) + uint64_t(header.section_count) * sizeof(SectionEntry);
@@ -245,12 +245,13 @@ Status decodeBaseSection(Asset& asset, const uint8_t* data, ErrorInfo* error)
     return Status::ok;
 }
 
-// Level j's vertices from the level below: each at its prediction, moved by its coefficient for
-// the first `decoded` of them (coding order; all of a complete level, none of a level still to
-// come, which kLoadPartialLevels draws at its predictions). Level j is new, or the partial level
+// Level j's vertices from the level below: each at its prediction, moved by its coefficient where
+// `is_decoded` says (`decoded` of them: all of a complete level, none of a level still to come,
+// which kLoadPartialLevels draws at its predictions, and is_decoded may then be null). Level j is new, or the partial level
 // already loaded, whose vertices move; nothing changes when a vertex fails.
-Status placeLevel(Asset& asset, uint32_t j, const detail::QuantizedCoefficient* coefficients, size_t decoded,
-                  uint64_t decoded_bytes, uint32_t chunks, ErrorInfo* error)
+Status placeLevel(Asset& asset, uint32_t j, const detail::QuantizedCoefficient* coefficients,
+                  const uint8_t* is_decoded, size_t decoded, uint64_t decoded_bytes, uint32_t chunks,
+                  ErrorInfo* error)
 {
     const format::Header& h = asset.header;
     const format::SectionEntry& entry = asset.table[j];
@@ -274,7 +275,7 @@ Status placeLevel(Asset& asset, uint32_t j, const detail::QuantizedCoefficient* 
     for (size_t e = 0; e < count; ++e)
     {
         const Vec3 prediction = detail::predictVertex(coarse, p, uint32_t(e), butterfly, curves);
-        if (e < decoded)
+        if (is_decoded && is_decoded[e])
         {
             const detail::QuantizedCoefficient& c = coefficients[e];
             placed[e] = c.vector ? detail::applyVector(prediction, c.q, h.coefficient_step)
@@ -399,11 +400,17 @@ Status decodeLevelSection(Asset& asset, const uint8_t* data, size_t size, uint32
     const size_t decoded = available == 0 ? 0 : detail::chunkBegin(count, total, available);
     if (j <= asset.levels_loaded && asset.level_info[j].decoded_vertices == decoded)
         return Status::ok; // nothing new
+    detail::Vector<uint32_t> order;
+    detail::levelCodingOrder(coarse, asset.state, (asset.header.flags & format::kFlagOrderedLevels) != 0, order);
     detail::Vector<detail::QuantizedCoefficient> coefficients(count);
     const char* message = "";
-    if (!detail::decodeLevel(chunks, available, total, coarse, coefficients.data(), asset.state, &message))
+    if (!detail::decodeLevel(chunks, available, total, coarse, order.data(), coefficients.data(), asset.state,
+                             &message))
         return fail(error, Status::malformed, "level %u section: %s", j, message);
-    s = placeLevel(asset, j, coefficients.data(), decoded, bytes, total, error);
+    detail::Vector<uint8_t> is_decoded(count, 0);
+    for (size_t p = 0; p < decoded; ++p)
+        is_decoded[order[p]] = 1;
+    s = placeLevel(asset, j, coefficients.data(), is_decoded.data(), decoded, bytes, total, error);
     if (s != Status::ok)
         return s;
     *changed = true;
@@ -471,7 +478,7 @@ Status decodeAvailable(Asset& asset, const uint8_t* data, size_t size, ErrorInfo
             if (asset.levels_loaded < j)
             {
                 // Its chunks failed, or an earlier level did: the level at its predictions alone.
-                const Status predicted = placeLevel(asset, j, nullptr, 0, 0, 0, nullptr);
+                const Status predicted = placeLevel(asset, j, nullptr, nullptr, 0, 0, 0, nullptr);
                 changed = changed || predicted == Status::ok;
             }
             if (s == Status::ok)

@@ -386,8 +386,36 @@ bool decodeBase(const uint8_t* data, size_t size, uint32_t vertex_count, uint32_
     return failure == nullptr;
 }
 
+void levelCodingOrder(const Level& coarse, const CodingState& state, bool by_ends, Vector<uint32_t>& order)
+{
+    const size_t count = coarse.edges.size();
+    order.resize(count);
+    if (!by_ends)
+    {
+        for (size_t e = 0; e < count; ++e)
+            order[e] = uint32_t(e);
+        return;
+    }
+    // A counting sort on the ends' summed magnitudes, largest first, edges in order within a key.
+    auto key = [&](size_t e)
+    {
+        uint32_t k = 0;
+        for (uint32_t v : {coarse.edges[e].a, coarse.edges[e].b})
+            k += state.magnitude[v] == CodingState::kUnknown ? 0u : state.magnitude[v];
+        return k; // at most 2 * 31
+    };
+    constexpr uint32_t kKeys = 64;
+    size_t start[kKeys + 1] = {};
+    for (size_t e = 0; e < count; ++e)
+        ++start[kKeys - 1 - key(e) + 1];
+    for (uint32_t k = 1; k <= kKeys; ++k)
+        start[k] += start[k - 1];
+    for (size_t e = 0; e < count; ++e)
+        order[start[kKeys - 1 - key(e)]++] = uint32_t(e);
+}
+
 void encodeLevel(const Level& coarse, const QuantizedCoefficient* coefficients, CodingState& state,
-                 uint32_t chunks, std::vector<std::vector<uint8_t>>& out)
+                 const uint32_t* order, uint32_t chunks, std::vector<std::vector<uint8_t>>& out)
 {
     LevelModels models;
     const size_t count = coarse.edges.size();
@@ -397,8 +425,9 @@ void encodeLevel(const Level& coarse, const QuantizedCoefficient* coefficients, 
     for (uint32_t k = 0; k < chunks; ++k)
     {
         RangeEncoder rc(out[k]);
-        for (size_t i = chunkBegin(count, chunks, k), end = chunkBegin(count, chunks, k + 1); i < end; ++i)
+        for (size_t p = chunkBegin(count, chunks, k), end = chunkBegin(count, chunks, k + 1); p < end; ++p)
         {
+            const size_t i = order[p];
             const Edge& e = coarse.edges[i];
             const QuantizedCoefficient& c = coefficients[i];
             rc.bit(models.kind[e.crease], c.vector);
@@ -418,7 +447,8 @@ void encodeLevel(const Level& coarse, const QuantizedCoefficient* coefficients, 
 }
 
 bool decodeLevel(const LevelChunk* chunk_data, uint32_t available, uint32_t chunks, const Level& coarse,
-                 QuantizedCoefficient* coefficients, CodingState& state, const char** message)
+                 const uint32_t* order, QuantizedCoefficient* coefficients, CodingState& state,
+                 const char** message)
 {
     LevelModels models;
     const size_t count = coarse.edges.size();
@@ -428,9 +458,10 @@ bool decodeLevel(const LevelChunk* chunk_data, uint32_t available, uint32_t chun
     for (uint32_t k = 0; k < available && !failure; ++k)
     {
         RangeDecoder rc(chunk_data[k].data, chunk_data[k].size);
-        for (size_t i = chunkBegin(count, chunks, k), end = chunkBegin(count, chunks, k + 1);
-             i < end && !failure; ++i)
+        for (size_t p = chunkBegin(count, chunks, k), end = chunkBegin(count, chunks, k + 1); p < end && !failure;
+             ++p)
         {
+            const size_t i = order[p];
             const Edge& e = coarse.edges[i];
             QuantizedCoefficient& c = coefficients[i];
             c.vector = uint8_t(rc.bit(models.kind[e.crease]));
@@ -451,7 +482,7 @@ bool decodeLevel(const LevelChunk* chunk_data, uint32_t available, uint32_t chun
             state.magnitude[first + i] = magnitudeOf(c);
             state.sign[first + i] = signOf(c);
             // A hostile stream can claim millions of vertices in a few bytes: stop at the first overrun.
-            if ((i & 1023) == 0 && rc.overrun())
+            if ((p & 1023) == 0 && rc.overrun())
                 failure = "the level stream ends early";
         }
         if (!failure && !rc.exhausted())

@@ -46,17 +46,24 @@ void encodeBase(const BaseGrid& base, const Level& level, uint32_t position_bits
 bool decodeBase(const uint8_t* data, size_t size, uint32_t vertex_count, uint32_t triangle_count,
                 uint32_t position_bits, BaseGrid& base, Level& level, const char** message);
 
-// Level j+1's stream: one coefficient per edge of `coarse` (level j), in coding order, cut into
-// `chunks` runs of consecutive edges (chunk k codes edges chunkBegin(k) to chunkBegin(k + 1)),
-// each its own range-coded stream. The models carry over from one chunk to the next, so a chunk
-// decodes only after the ones before it; one chunk is the whole level as one stream.
+// Level j+1's stream: one coefficient per edge of `coarse` (level j), in the level's coding order
+// (levelCodingOrder), cut into `chunks` runs of consecutive places in it (chunk k codes places
+// chunkBegin(k) to chunkBegin(k + 1)), each its own range-coded stream. The models carry over from
+// one chunk to the next, so a chunk decodes only after the ones before it; one chunk is the whole
+// level as one stream.
 inline size_t chunkBegin(size_t count, uint32_t chunks, uint32_t k)
 {
     return size_t(uint64_t(count) * k / chunks);
 }
 
+// The coding order of level j+1's coefficients: the edges of `coarse` in order, or (by_ends: the
+// format's kFlagOrderedLevels) those whose end vertices had the larger coefficients first (the
+// sum of their magnitude classes, from `state`; ties in edge order). Large coefficients gather at
+// the front, so the first chunks of a level bring most of its detail.
+void levelCodingOrder(const Level& coarse, const CodingState& state, bool by_ends, Vector<uint32_t>& order);
+
 void encodeLevel(const Level& coarse, const QuantizedCoefficient* coefficients, CodingState& state,
-                 uint32_t chunks, std::vector<std::vector<uint8_t>>& out);
+                 const uint32_t* order, uint32_t chunks, std::vector<std::vector<uint8_t>>& out);
 
 struct LevelChunk
 {
@@ -64,11 +71,12 @@ struct LevelChunk
     size_t size;
 };
 
-// Decodes the coefficients of the first `available` of level j+1's `chunks` chunks (the edges
-// before chunkBegin(available)) and extends `state`; the others are left as they are. Returns
-// false on a malformed stream.
+// Decodes the coefficients of the first `available` of level j+1's `chunks` chunks (the edges at
+// places before chunkBegin(available) of `order`) and extends `state`; the other coefficients are
+// left as they are. Returns false on a malformed stream.
 bool decodeLevel(const LevelChunk* chunk_data, uint32_t available, uint32_t chunks, const Level& coarse,
-                 QuantizedCoefficient* coefficients, CodingState& state, const char** message);
+                 const uint32_t* order, QuantizedCoefficient* coefficients, CodingState& state,
+                 const char** message);
 
 // Bounds every coefficient must respect: a larger magnitude means a hostile or broken stream.
 constexpr int32_t kMaxCoefficient = (1 << 28) - 1;
