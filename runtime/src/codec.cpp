@@ -396,15 +396,24 @@ void levelCodingOrder(const Level& coarse, const CodingState& state, bool by_end
             order[e] = uint32_t(e);
         return;
     }
-    // A counting sort on the ends' summed magnitudes, largest first, edges in order within a key.
+    // A counting sort, largest key first, edges in order within a key: twice the ends' classes
+    // and once those of the wings (the third corners of the edge's faces), unknown counting 0.
+    auto cls = [&](uint32_t v) { return state.magnitude[v] == CodingState::kUnknown ? 0u : uint32_t(state.magnitude[v]); };
     auto key = [&](size_t e)
     {
-        uint32_t k = 0;
-        for (uint32_t v : {coarse.edges[e].a, coarse.edges[e].b})
-            k += state.magnitude[v] == CodingState::kUnknown ? 0u : state.magnitude[v];
-        return k; // at most 2 * 31
+        const Edge& edge = coarse.edges[e];
+        uint32_t k = 2 * (cls(edge.a) + cls(edge.b));
+        for (uint32_t f : edge.face)
+            if (f != kNone)
+                for (int c = 0; c < 3; ++c)
+                {
+                    const uint32_t v = coarse.faces[size_t(f) * 3 + size_t(c)];
+                    if (v != edge.a && v != edge.b)
+                        k += cls(v);
+                }
+        return k; // at most 6 * 31
     };
-    constexpr uint32_t kKeys = 64;
+    constexpr uint32_t kKeys = 6 * 31 + 1;
     size_t start[kKeys + 1] = {};
     for (size_t e = 0; e < count; ++e)
         ++start[kKeys - 1 - key(e) + 1];
