@@ -247,16 +247,19 @@ Status decodeBaseSection(Asset& asset, const uint8_t* data, ErrorInfo* error)
 
 // Level j's vertices from the level below: each at its prediction, moved by its coefficient where
 // `is_decoded` says (`decoded` of them: all of a complete level, none of a level still to come,
-// which kLoadPartialLevels draws at its predictions, and is_decoded may then be null). Level j is new, or the partial level
-// already loaded, whose vertices move; nothing changes when a vertex fails.
+// which kLoadPartialLevels draws at its predictions; is_decoded may then be null). Level j is new,
+// or the partial level already loaded: then only the vertices of the `moved_count` edges `moved`
+// (those decoded since, every other staying where it is) go to their coded places. Nothing
+// changes when a vertex fails.
 Status placeLevel(Asset& asset, uint32_t j, const detail::QuantizedCoefficient* coefficients,
                   const uint8_t* is_decoded, size_t decoded, uint64_t decoded_bytes, uint32_t chunks,
-                  ErrorInfo* error)
+                  const uint32_t* moved, size_t moved_count, ErrorInfo* error)
 {
     const format::Header& h = asset.header;
     const format::SectionEntry& entry = asset.table[j];
     const detail::Level& coarse = asset.levels[j - 1];
     const size_t count = coarse.edges.size();
+    const bool loaded = j <= asset.levels_loaded;
     const bool butterfly = (h.flags & format::kFlagButterfly) != 0;
     detail::Vector<uint32_t> curve_neighbours;
     if (h.flags & format::kFlagCurves)
@@ -264,6 +267,8 @@ Status placeLevel(Asset& asset, uint32_t j, const detail::QuantizedCoefficient* 
     const uint32_t* curves = curve_neighbours.empty() ? nullptr : curve_neighbours.data();
     const Vec3* p = asset.positions.data();
     LevelInfo info{};
+    if (loaded)
+        info = asset.level_info[j];
     info.vertex_count = coarse.vertex_count + uint32_t(count);
     info.triangle_count = uint32_t(coarse.triangleCount() * 4);
     info.section_bytes = decoded_bytes;
@@ -271,29 +276,29 @@ Status placeLevel(Asset& asset, uint32_t j, const detail::QuantizedCoefficient* 
     info.new_vertices = uint32_t(count);
     info.decoded_vertices = uint32_t(decoded);
     info.chunk_count = chunks;
-    detail::Vector<Vec3> placed(count);
-    for (size_t e = 0; e < count; ++e)
+    if (!loaded)
+        info.scalar_count = uint32_t(count); // every vertex a zero scalar until its coefficient arrives
+    const size_t n = loaded ? moved_count : count;
+    detail::Vector<Vec3> placed(n);
+    for (size_t i = 0; i < n; ++i)
     {
-        const Vec3 prediction = detail::predictVertex(coarse, p, uint32_t(e), butterfly, curves);
+        const uint32_t e = loaded ? moved[i] : uint32_t(i);
+        const Vec3 prediction = detail::predictVertex(coarse, p, e, butterfly, curves);
+        placed[i] = prediction;
         if (is_decoded && is_decoded[e])
         {
             const detail::QuantizedCoefficient& c = coefficients[e];
-            placed[e] = c.vector ? detail::applyVector(prediction, c.q, h.coefficient_step)
-                                 : detail::applyScalar(prediction, detail::edgeNormal(coarse, p, uint32_t(e)),
-                                                       c.q[0], h.coefficient_step);
-            info.scalar_count += c.vector ? 0u : 1u;
+            placed[i] = c.vector ? detail::applyVector(prediction, c.q, h.coefficient_step)
+                                 : detail::applyScalar(prediction, detail::edgeNormal(coarse, p, e), c.q[0],
+                                                       h.coefficient_step);
+            info.scalar_count -= c.vector ? 1u : 0u;
         }
-        else
-        {
-            placed[e] = prediction; // a zero scalar, until its coefficient arrives
-            info.scalar_count += 1;
-        }
-        const Vec3 q = placed[e];
+        const Vec3 q = placed[i];
         if (!std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z))
             return fail(error, Status::malformed, "level %u section: a vertex lands outside the float range",
                         j);
     }
-    if (j > asset.levels_loaded)
+    if (!loaded)
     {
         detail::Level fine;
         detail::subdivideLevel(coarse, fine, j < h.level_count);
@@ -301,10 +306,14 @@ Status placeLevel(Asset& asset, uint32_t j, const detail::QuantizedCoefficient* 
         asset.level_info.push_back(info);
         asset.levels.push_back(std::move(fine));
         asset.levels_loaded = j;
+        std::copy(placed.begin(), placed.end(), asset.positions.begin() + coarse.vertex_count);
     }
     else
+    {
         asset.level_info[j] = info;
-    std::copy(placed.begin(), placed.end(), asset.positions.begin() + coarse.vertex_count);
+        for (size_t i = 0; i < n; ++i)
+            asset.positions[coarse.vertex_count + moved[i]] = placed[i];
+    }
     return Status::ok;
 }
 
@@ -401,7 +410,8 @@ Status decodeLevelSection(Asset& asset, const uint8_t* data, size_t size, uint32
     if (j <= asset.levels_loaded && asset.level_info[j].decoded_vertices == decoded)
         return Status::ok; // nothing new
     detail::Vector<uint32_t> order;
-    detail::levelCodingOrder(coarse, asset.state, (asset.header.flags & format::kFlagOrderedLevels) != 0, order);
+    detail::levelCodingOrder(coarse, asset.state, (asset.header.flags & format::kFlagOrderedLevels) != 0,
+                             order);
     detail::Vector<detail::QuantizedCoefficient> coefficients(count);
     const char* message = "";
     if (!detail::decodeLevel(chunks, available, total, coarse, order.data(), coefficients.data(), asset.state,
@@ -410,7 +420,10 @@ Status decodeLevelSection(Asset& asset, const uint8_t* data, size_t size, uint32
     detail::Vector<uint8_t> is_decoded(count, 0);
     for (size_t p = 0; p < decoded; ++p)
         is_decoded[order[p]] = 1;
-    s = placeLevel(asset, j, coefficients.data(), is_decoded.data(), decoded, bytes, total, error);
+    // A partial level already loaded keeps the places it had: the edges decoded since move.
+    const size_t before = j <= asset.levels_loaded ? asset.level_info[j].decoded_vertices : 0;
+    s = placeLevel(asset, j, coefficients.data(), is_decoded.data(), decoded, bytes, total,
+                   order.data() + before, decoded - before, error);
     if (s != Status::ok)
         return s;
     *changed = true;
@@ -478,7 +491,7 @@ Status decodeAvailable(Asset& asset, const uint8_t* data, size_t size, ErrorInfo
             if (asset.levels_loaded < j)
             {
                 // Its chunks failed, or an earlier level did: the level at its predictions alone.
-                const Status predicted = placeLevel(asset, j, nullptr, nullptr, 0, 0, 0, nullptr);
+                const Status predicted = placeLevel(asset, j, nullptr, nullptr, 0, 0, 0, nullptr, 0, nullptr);
                 changed = changed || predicted == Status::ok;
             }
             if (s == Status::ok)
