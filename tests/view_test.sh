@@ -23,6 +23,23 @@ summed=$(grep -o '"triangles":[0-9]*' "$tmp/summed" | head -1 | cut -d: -f2)
 measured=$(grep -o '"triangles":[0-9]*' "$tmp/measured" | head -1 | cut -d: -f2)
 [ -n "$summed" ] && [ -n "$measured" ] && [ "$measured" -lt "$summed" ] \
   || fail "--exact-bounds: $measured triangles, not fewer than $summed"
+# Streaming: from the base section on, a tenth of the file a frame with partial levels, the vertex
+# data uploaded again whenever the asset's revision moves; the last frame, the asset whole, is the
+# same image as the asset loaded whole (no hysteresis, so no frame remembers another).
+step=$(( ($(stat -c %s "$asset") + 9) / 10 ))
+"$view" "$asset" --out "$tmp/streamed" --camera "eye=0,0,3 fov=40" --size 320x240 --stream "$step" --hysteresis 1 \
+  --validation --json >"$tmp/stream" 2>"$tmp/err" || fail "--stream exited $?: $(head -3 "$tmp/err")"
+"$view" "$asset" --out "$tmp/whole" --camera "eye=0,0,3 fov=40" --size 320x240 --hysteresis 1 >/dev/null 2>&1 \
+  || fail "--hysteresis 1"
+grep -q '"validation_messages":0' "$tmp/stream" || fail "--stream: validation messages"
+last=$(ls "$tmp/streamed" | tail -1)
+[ "$(grep -o '"received_bytes":[0-9]*' "$tmp/stream" | tail -1 | cut -d: -f2)" -eq "$(stat -c %s "$asset")" ] \
+  || fail "--stream: the last frame has not received the whole asset"
+[ "$(grep -o '"received_bytes":' "$tmp/stream" | wc -l)" -gt 3 ] || fail "--stream: more than three frames expected"
+cmp -s "$tmp/streamed/$last" "$tmp/whole/frame_0000.png" || fail "--stream: the last frame differs from the whole asset's"
+cmp -s "$tmp/streamed/frame_0000.png" "$tmp/whole/frame_0000.png" && fail "--stream: the first frame is already the whole asset's"
+"$view" "$asset" --out "$tmp/x" --stream 0 >/dev/null 2>&1; [ $? -eq 2 ] || fail "--stream 0: exit 2"
+"$view" "$asset" --out "$tmp/x" --hysteresis 1.5 >/dev/null 2>&1; [ $? -eq 2 ] || fail "--hysteresis 1.5: exit 2"
 "$view" "$asset" --out "$tmp/fig" --figure7 --size 64x64 >/dev/null 2>&1 || fail "figure7"
 [ -f "$tmp/fig/figure7.png" ] || fail "figure7.png missing"
 "$view" "$asset" --out "$tmp/cam" --camera "eye=0,0,3 fov=40" --wireframe >/dev/null 2>&1 || fail "camera"

@@ -28,7 +28,7 @@ const char* kUsage =
     "usage: wavelod-view ASSET --out DIR [--camera \"eye=X,Y,Z target=X,Y,Z up=X,Y,Z fov=DEG\" | --orbit N "
     "|\n"
     "                    --flythrough N [--strip] | --figure7] [--size WxH] [--tolerance PX] [--wireframe]\n"
-    "                    [--exact-bounds] [--validation] [--json]\n"
+    "                    [--hysteresis H] [--exact-bounds] [--stream BYTES] [--validation] [--json]\n"
     "       wavelod-view ASSET --window [--size WxH] [--tolerance PX] [--wireframe] [--morph N] [--frames N] "
     "[--exact-bounds]\n"
     "                    [--json]\n"
@@ -43,10 +43,15 @@ const char* kUsage =
     "  --figure7     the paper's Fig. 7: the mesh at 0, 20, 40, 60 and 100% of its triangles, side by\n"
     "                side with wireframe, into DIR/figure7.png\n"
     "  --size WxH    image size (default 800x600; per panel with --figure7)\n"
+    "  --hysteresis H  an active vertex stays until its error falls below H times the tolerance\n"
+    "                (default 0.8; 1: none, each frame as if it were the first)\n"
     "  --morph N     geomorphs: a new vertex glides from its edge's midpoint to its place over N\n"
     "                frames (default: 1, it appears in place; 8 in a window)\n"
     "  --exact-bounds  error bounds measured instead of summed (the runtime's kLoadExactBounds):\n"
     "                1.6-2.9 times fewer triangles for the same tolerance, slower to load\n"
+    "  --stream BYTES  start from the asset's base section and receive BYTES more before each frame\n"
+    "                (kLoadPartialLevels: each chunk drawn as it arrives, the rest of its level at\n"
+    "                its predictions); with --camera, frames until the whole asset has arrived\n"
     "  --validation  enable the Khronos validation layer (on by default in debug builds)\n"
     "  --window      interactive, where a display exists: drag to orbit, scroll to zoom, + and - change\n"
     "                the tolerance, W toggles the wireframe, Esc quits; --frames N stops after N frames\n"
@@ -118,6 +123,7 @@ struct FrameReport
     double lod_ms, draw_ms;
     size_t upload_bytes;
     uint32_t dirty_patches;
+    size_t received; // bytes of the asset given to the runtime by this frame
 };
 
 } // namespace
@@ -126,6 +132,7 @@ int main(int argc, char** argv)
 {
     std::string asset_path, out, camera_text;
     int orbit = 0, flythrough = 0, window_frames = 0, morph_frames = 0; // 0: the mode's default
+    int stream_bytes = 0;                                               // 0: the whole asset at once
     bool window = false;
     bool figure7 = false, wireframe = false, json = false, strip = false, exact_bounds = false;
 #ifdef NDEBUG
@@ -134,7 +141,7 @@ int main(int argc, char** argv)
     bool validation = true;
 #endif
     uint32_t width = 800, height = 600;
-    float tolerance = 1.0f;
+    float tolerance = 1.0f, hysteresis = 0.8f;
     for (int i = 1; i < argc; ++i)
     {
         const std::string a = argv[i];
@@ -171,6 +178,8 @@ int main(int argc, char** argv)
         }
         else if (a == "--strip")
             strip = true;
+        else if (a == "--stream")
+            stream_bytes = parseCount(a, value(), 1, 1 << 30);
         else if (a == "--wireframe")
             wireframe = true;
         else if (a == "--validation")
@@ -187,6 +196,14 @@ int main(int argc, char** argv)
             if (v.empty() || *end != 0 || !(tolerance > 0.0f) || !std::isfinite(tolerance) ||
                 tolerance > 1e6f)
                 usage("--tolerance must be a positive number of pixels, not '" + v + "'");
+        }
+        else if (a == "--hysteresis")
+        {
+            const std::string v = value();
+            char* end = nullptr;
+            hysteresis = std::strtof(v.c_str(), &end);
+            if (v.empty() || *end != 0 || !(hysteresis > 0.0f) || !(hysteresis <= 1.0f))
+                usage("--hysteresis must be a number in (0, 1], not '" + v + "'");
         }
         else if (a == "--size")
         {
@@ -207,8 +224,8 @@ int main(int argc, char** argv)
     {
         if (asset_path.empty())
             usage("an ASSET is required");
-        if (!out.empty() || !camera_text.empty() || orbit || flythrough || figure7 || strip)
-            usage("--window takes no --out, --camera, --orbit, --flythrough, --figure7 or --strip");
+        if (!out.empty() || !camera_text.empty() || orbit || flythrough || figure7 || strip || stream_bytes)
+            usage("--window takes no --out, --camera, --orbit, --flythrough, --figure7, --strip or --stream");
 #ifdef WAVELOD_HAS_WINDOW
         Scene scene;
         std::string error;
@@ -251,12 +268,16 @@ int main(int argc, char** argv)
         usage("choose one of --camera, --orbit, --flythrough and --figure7");
     if (strip && flythrough == 0)
         usage("--strip goes with --flythrough");
+    if (stream_bytes && figure7)
+        usage("--stream does not go with --figure7");
     if (strip && uint64_t(width) * uint64_t(flythrough) > 32768)
         usage("--strip: the strip would be wider than 32768 pixels (fewer frames or a smaller --size)");
 
     Scene scene;
     std::string error;
-    if (!loadScene(asset_path, scene, &error, exact_bounds ? kLoadExactBounds : 0u))
+    const uint32_t load_flags =
+        (exact_bounds ? kLoadExactBounds : 0u) | (stream_bytes ? kLoadPartialLevels : 0u);
+    if (!loadScene(asset_path, scene, &error, load_flags, stream_bytes > 0))
     {
         std::fprintf(stderr, "wavelod-view: %s\n", error.c_str());
         return 1;
@@ -285,7 +306,15 @@ int main(int argc, char** argv)
     std::vector<FrameReport> reports;
     std::vector<uint8_t> image, composite;
     const size_t finest = levelTriangleCount(scene.asset, getAssetInfo(scene.asset).level_count);
-    const int frames = figure7 ? 5 : flythrough > 0 ? flythrough : orbit > 0 ? orbit : 1;
+    // Streaming from one camera: a frame for every BYTES until the asset is whole, and one for it.
+    const size_t streamed = scene.bytes.size() - scene.received;
+    const int frames =
+        figure7          ? 5
+        : flythrough > 0 ? flythrough
+        : orbit > 0      ? orbit
+        : stream_bytes > 0
+            ? int(std::min<size_t>((streamed + size_t(stream_bytes) - 1) / size_t(stream_bytes) + 1, 100000))
+            : 1;
     const uint32_t panels = figure7 || strip ? uint32_t(frames) : 1;
     if (panels > 1)
         composite.assign(size_t(width) * panels * height * 4, 255);
@@ -295,6 +324,17 @@ int main(int argc, char** argv)
                           : flythrough > 0     ? flythroughView(scene, f, frames)
                                            : orbitView(scene, f, std::max(frames, 1), figure7 ? 2.2f : 2.6f);
         const glm::mat4 vp = viewProjection(scene, view, aspect);
+        size_t vertex_bytes = 0;
+        if (stream_bytes > 0 && f > 0)
+        {
+            if (!streamScene(scene, size_t(stream_bytes), &error))
+            {
+                std::fprintf(stderr, "wavelod-view: %s\n", error.c_str());
+                return 1;
+            }
+            if (getAssetInfo(scene.asset).revision != mesh.revision)
+                vertex_bytes = refreshAsset(scene.asset, mesh);
+        }
         const auto start = std::chrono::steady_clock::now();
         LodStats stats;
         if (figure7)
@@ -303,7 +343,7 @@ int main(int argc, char** argv)
             stats = selectByTriangles(scene.lod, size_t(ratios[f] * double(finest)));
         }
         else
-            stats = selectByView(scene.lod, lodCamera(vp, width, height, tolerance));
+            stats = selectByView(scene.lod, lodCamera(vp, width, height, tolerance, hysteresis));
         const float morph_step = figure7 || f == 0 || morph_frames <= 1 ? 1.0f : 1.0f / float(morph_frames);
         const Upload upload = updateMesh(mesh, scene.lod, morph_step);
         const double lod_ms =
@@ -311,7 +351,8 @@ int main(int argc, char** argv)
         const View lit = figure7 ? orbitView(scene, 0, 1, 2.2f) : view;
         const double draw_ms = drawFrame(renderer, mesh, &viewProjection(scene, lit, aspect)[0][0],
                                          passes.data(), passes.size(), background, &image);
-        reports.push_back({stats.triangles, lod_ms, draw_ms, upload.bytes, upload.patches});
+        reports.push_back(
+            {stats.triangles, lod_ms, draw_ms, upload.bytes + vertex_bytes, upload.patches, scene.received});
         char name[64];
         std::snprintf(name, sizeof(name), "frame_%04d.png", f);
         if (!figure7 && !writePng((std::filesystem::path(out) / name).string(), width, height, image))
@@ -327,8 +368,9 @@ int main(int argc, char** argv)
         if (!json)
             std::printf(
                 "frame %4d: %8u triangles, LOD update %7.3f ms (%u patches, %zu bytes to upload), draw %7.2f "
-                "ms\n",
-                f, stats.triangles, lod_ms, upload.patches, upload.bytes, draw_ms);
+                "ms%s\n",
+                f, stats.triangles, lod_ms, upload.patches, upload.bytes + vertex_bytes, draw_ms,
+                stream_bytes ? (", " + std::to_string(scene.received) + " bytes received").c_str() : "");
     }
     if (panels > 1)
     {
@@ -352,9 +394,9 @@ int main(int argc, char** argv)
                     renderer.device.validation ? "true" : "false", renderer.device.validation_errors);
         for (size_t i = 0; i < reports.size(); ++i)
             std::printf("%s{\"triangles\":%u,\"lod_ms\":%.4f,\"upload_bytes\":%zu,\"dirty_patches\":%u,"
-                        "\"draw_ms\":%.3f}",
+                        "\"draw_ms\":%.3f,\"received_bytes\":%zu}",
                         i ? "," : "", reports[i].triangles, reports[i].lod_ms, reports[i].upload_bytes,
-                        reports[i].dirty_patches, reports[i].draw_ms);
+                        reports[i].dirty_patches, reports[i].draw_ms, reports[i].received);
         std::printf("]}\n");
     }
     else

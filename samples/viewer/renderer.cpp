@@ -208,18 +208,15 @@ void destroyRenderer(Renderer& r)
 
 void uploadAsset(Renderer& r, const Asset* asset, GpuMesh& mesh)
 {
-    const AssetInfo info = getAssetInfo(asset);
-    const size_t vertices = levelVertexCount(asset, info.levels_loaded);
-    const VkDeviceSize bytes = std::max<VkDeviceSize>(vertices * 12, 12);
+    const size_t capacity = lodVertexBound(asset); // every level, those still to stream in too
+    const VkDeviceSize bytes = std::max<VkDeviceSize>(capacity * 12, 12);
     mesh.positions = createBuffer(r.device, bytes, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
     mesh.normals = createBuffer(r.device, bytes, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
     mesh.origins = createBuffer(r.device, bytes, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
     mesh.weights =
-        createBuffer(r.device, std::max<VkDeviceSize>(vertices * 4, 4), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
-    std::memcpy(mesh.positions.mapped, assetPositions(asset), vertices * 12);
-    std::memcpy(mesh.normals.mapped, assetNormals(asset), vertices * 12);
-    std::memcpy(mesh.origins.mapped, assetMorphOrigins(asset), vertices * 12);
-    std::fill_n(static_cast<float*>(mesh.weights.mapped), vertices, 1.0f);
+        createBuffer(r.device, std::max<VkDeviceSize>(capacity * 4, 4), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+    std::fill_n(static_cast<float*>(mesh.weights.mapped), capacity, 1.0f);
+    refreshAsset(asset, mesh);
     mesh.morphed.resize(lodVertexBound(asset));
     mesh.patches = uint32_t(lodPatchCount(asset));
     mesh.patch_capacity = lodPatchCapacity(asset);
@@ -232,6 +229,16 @@ void uploadAsset(Renderer& r, const Asset* asset, GpuMesh& mesh)
     auto* commands = static_cast<VkDrawIndexedIndirectCommand*>(mesh.indirect.mapped);
     for (uint32_t p = 0; p < mesh.patches; ++p)
         commands[p] = {0, 1, uint32_t(p * mesh.patch_capacity * 3), 0, 0};
+}
+
+size_t refreshAsset(const Asset* asset, GpuMesh& mesh)
+{
+    const size_t vertices = levelVertexCount(asset, getAssetInfo(asset).levels_loaded);
+    std::memcpy(mesh.positions.mapped, assetPositions(asset), vertices * 12);
+    std::memcpy(mesh.normals.mapped, assetNormals(asset), vertices * 12);
+    std::memcpy(mesh.origins.mapped, assetMorphOrigins(asset), vertices * 12);
+    mesh.revision = getAssetInfo(asset).revision;
+    return vertices * 36;
 }
 
 void destroyMesh(Renderer& r, GpuMesh& mesh)

@@ -38,6 +38,7 @@ void destroyRenderer(Renderer& r);
 struct GpuMesh
 {
     Buffer positions, normals, origins, weights, indices, indirect;
+    uint32_t revision = 0; // AssetInfo::revision of the vertex data uploaded
     uint32_t patches = 0;
     size_t patch_capacity = 0; // triangles per patch slot
     std::vector<uint32_t> counts;
@@ -45,7 +46,12 @@ struct GpuMesh
     std::vector<uint32_t> morphed; // scratch: vertices whose morph weight changed
 };
 
+// Vertex buffers sized for every level the asset declares, filled with the loaded ones.
 void uploadAsset(Renderer& r, const Asset* asset, GpuMesh& mesh);
+// After a stream call that changed the asset (AssetInfo::revision): the loaded vertices' positions,
+// normals and morph origins again (a partial level's vertices move as their chunks arrive, and
+// every new level changes the normals). Returns the bytes written.
+size_t refreshAsset(const Asset* asset, GpuMesh& mesh);
 void destroyMesh(Renderer& r, GpuMesh& mesh);
 
 struct Upload

@@ -19,7 +19,7 @@ Scene::~Scene()
     destroyAsset(asset);
 }
 
-bool loadScene(const std::string& path, Scene& scene, std::string* error, uint32_t flags)
+bool loadScene(const std::string& path, Scene& scene, std::string* error, uint32_t flags, bool base_only)
 {
     std::ifstream file(path, std::ios::binary);
     if (!file)
@@ -28,8 +28,17 @@ bool loadScene(const std::string& path, Scene& scene, std::string* error, uint32
         return false;
     }
     scene.bytes.assign(std::istreambuf_iterator<char>(file), std::istreambuf_iterator<char>());
+    scene.path = path;
+    scene.received = scene.bytes.size();
+    if (base_only)
+    {
+        scene.received = size_t(levelPrefixBytes(scene.bytes.data(), scene.bytes.size(), 0));
+        if (scene.received == 0)
+            scene.received = scene.bytes.size(); // not an asset: the load below says why
+        flags |= kLoadPrefix;
+    }
     ErrorInfo info;
-    if (loadAsset(scene.bytes.data(), scene.bytes.size(), flags, &scene.asset, &info) != Status::ok ||
+    if (loadAsset(scene.bytes.data(), scene.received, flags, &scene.asset, &info) != Status::ok ||
         createLod(scene.asset, &scene.lod, &info) != Status::ok)
     {
         *error = path + ": " + info.message;
@@ -43,6 +52,18 @@ bool loadScene(const std::string& path, Scene& scene, std::string* error, uint32
     return true;
 }
 
+bool streamScene(Scene& scene, size_t more, std::string* error)
+{
+    scene.received = scene.bytes.size() - scene.received > more ? scene.received + more : scene.bytes.size();
+    ErrorInfo info;
+    if (streamAsset(scene.asset, scene.bytes.data(), scene.received, &info) != Status::ok)
+    {
+        *error = scene.path + ": " + info.message;
+        return false;
+    }
+    return true;
+}
+
 glm::mat4 viewProjection(const Scene& scene, const View& view, float aspect)
 {
     const float distance = glm::length(view.eye - scene.center);
@@ -52,9 +73,9 @@ glm::mat4 viewProjection(const Scene& scene, const View& view, float aspect)
            glm::lookAt(view.eye, view.target, view.up);
 }
 
-Camera lodCamera(const glm::mat4& vp, uint32_t width, uint32_t height, float tolerance)
+Camera lodCamera(const glm::mat4& vp, uint32_t width, uint32_t height, float tolerance, float hysteresis)
 {
-    return makeCamera(&vp[0][0], float(width), float(height), tolerance);
+    return makeCamera(&vp[0][0], float(width), float(height), tolerance, hysteresis);
 }
 
 View orbitView(const Scene& scene, int i, int n, float distance)

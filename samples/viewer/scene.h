@@ -17,6 +17,8 @@ namespace wavelod::sample
 struct Scene
 {
     std::vector<char> bytes;
+    size_t received = 0; // of `bytes`, what the asset was given (all of them unless streaming)
+    std::string path;
     Asset* asset = nullptr;
     Lod* lod = nullptr;
     glm::vec3 center{0.0f};
@@ -29,8 +31,14 @@ struct Scene
 };
 
 // Loads `path` (with the runtime's LoadFlags `flags`) and creates its Lod; false with a one-line
-// message naming the file otherwise.
-bool loadScene(const std::string& path, Scene& scene, std::string* error, uint32_t flags = 0);
+// message naming the file otherwise. With `base_only`, only the asset's prefix up to its base
+// section is loaded (kLoadPrefix, with `flags`): the rest streams in later (streamScene).
+bool loadScene(const std::string& path, Scene& scene, std::string* error, uint32_t flags = 0,
+               bool base_only = false);
+
+// Streams `more` bytes of the file into the asset (up to its end); false with a message when the
+// runtime refuses them.
+bool streamScene(Scene& scene, size_t more, std::string* error);
 
 struct View
 {
@@ -40,7 +48,8 @@ struct View
 
 // Vulkan clip space (depth 0..1), column-major, for a viewport of the given aspect.
 glm::mat4 viewProjection(const Scene& scene, const View& view, float aspect);
-Camera lodCamera(const glm::mat4& view_projection, uint32_t width, uint32_t height, float tolerance);
+Camera lodCamera(const glm::mat4& view_projection, uint32_t width, uint32_t height, float tolerance,
+                 float hysteresis = 0.8f);
 
 // Frame i of n around the model at `distance` bounding radii, 20 degrees above the horizon.
 View orbitView(const Scene& scene, int i, int n, float distance = 2.6f);
