@@ -54,7 +54,7 @@ struct CookOptions
     // 16 and 32 (docs/benchmarks.md).
     uint32_t max_chunks = 8;
     size_t min_chunk_bytes = 256;
-    // Code each level's coefficients with the edges whose ends had the larger ones first (the
+    // Code each level's coefficients with the edges whose ends and wings had the larger ones first (the
     // format's kFlagOrderedLevels), so that a level's first chunks bring most of its detail; the
     // surfaces are the same, the bytes a little different (the contexts see other neighbours).
     bool ordered_levels = true;

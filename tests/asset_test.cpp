@@ -373,8 +373,23 @@ TEST_CASE("asset: streamed with partial levels, the predicted level moves into p
                 LevelInfo l{};
                 if (now < levels)
                     REQUIRE(getLevelInfo(streamed.get(), now + 1, &l));
-                // The revision moves exactly when the decoded data does.
+                // The revision moves exactly when the decoded data does; every level's statistics
+                // are those of a fresh load of the same bytes.
                 CHECK((info.revision != revision) == (now != complete || l.decoded_vertices != decoded));
+                AssetPointer fresh = load(bytes, size, kLoadPrefix | kLoadPartialLevels | bounds);
+                REQUIRE(getAssetInfo(fresh.get()).levels_loaded == info.levels_loaded);
+                for (uint32_t j = 0; j <= info.levels_loaded; ++j)
+                {
+                    LevelInfo x{}, y{};
+                    getLevelInfo(streamed.get(), j, &x);
+                    getLevelInfo(fresh.get(), j, &y);
+                    CHECK(x.section_bytes == y.section_bytes);
+                    CHECK(x.prefix_bytes == y.prefix_bytes);
+                    CHECK(x.decoded_vertices == y.decoded_vertices);
+                    CHECK(x.chunk_count == y.chunk_count);
+                    CHECK(x.scalar_count == y.scalar_count);
+                    CHECK(x.max_error_bound == y.max_error_bound);
+                }
                 revisions += info.revision != revision;
                 revision = info.revision;
                 complete = now;
@@ -383,6 +398,11 @@ TEST_CASE("asset: streamed with partial levels, the predicted level moves into p
                     break;
             }
             MESSAGE(revisions << " revisions over " << levels << " levels");
+            // Fewer bytes than before is a caller mistake.
+            ErrorInfo error;
+            CHECK(streamAsset(streamed.get(), bytes.data(), bytes.size() - 1, &error) ==
+                  Status::invalid_argument);
+            CHECK(std::string(error.message).find("fewer than") != std::string::npos);
             const size_t vertices = levelVertexCount(whole.get(), levels);
             CHECK(std::memcmp(assetPositions(whole.get()), assetPositions(streamed.get()), vertices * 12) ==
                   0);

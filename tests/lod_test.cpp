@@ -956,6 +956,74 @@ TEST_CASE("lod: a partly decoded level is drawn watertight within the tolerance,
         }
 }
 
+TEST_CASE("lod: patches rewritten only when dirty hold the selection while chunks move vertices")
+{
+    // A renderer's buffer kept across stream calls: a chunk that moves vertices can turn a quad's
+    // diagonal in a patch whose vertices stay as they were, so after a stream call every patch is
+    // rewritten (found by a reviewing helper's fuzz: 8 of 200 cameras kept a stale diagonal).
+    const std::vector<uint8_t>& bytes = bunny().bytes;
+    Asset* asset = nullptr;
+    Lod* lod = nullptr;
+    REQUIRE(loadAsset(bytes.data(), levelPrefixBytes(bytes.data(), bytes.size(), 1),
+                      kLoadPrefix | kLoadPartialLevels, &asset, nullptr) == Status::ok);
+    REQUIRE(createLod(asset, &lod, nullptr) == Status::ok);
+    const size_t patches = lodPatchCount(asset);
+    std::vector<uint32_t> indices(lodPatchCapacity(asset) * patches * 3), counts(patches);
+    std::vector<uint8_t> dirty(patches);
+    const glm::vec3 c = center(asset);
+    std::mt19937 rng(19);
+    std::uniform_real_distribution<float> unit(-1.0f, 1.0f);
+    std::vector<uint64_t> points;
+    for (uint32_t j = 2; j <= getAssetInfo(asset).level_count; ++j)
+    {
+        uint64_t ends[format::kMaxChunks];
+        const uint32_t n = levelChunkPrefixBytes(bytes.data(), bytes.size(), j, ends, format::kMaxChunks);
+        points.insert(points.end(), ends, ends + n);
+    }
+    size_t full_rewrites = 0;
+    for (size_t step = 0; step < points.size(); ++step)
+    {
+        CAPTURE(step);
+        const uint32_t before = getAssetInfo(asset).revision;
+        REQUIRE(streamAsset(asset, bytes.data(), size_t(points[step]), nullptr) == Status::ok);
+        const bool changed = getAssetInfo(asset).revision != before;
+        for (int frame = 0; frame < 2; ++frame)
+        {
+            const glm::vec3 eye = c + glm::normalize(glm::vec3(unit(rng), 0.4f * unit(rng), unit(rng))) *
+                                          (0.4f + 1.2f * (unit(rng) + 1.0f));
+            Camera camera = cameraAt(eye, c, frame == 0 ? 1.0f : 3.0f);
+            camera.hysteresis = 1.0f;
+            const LodStats stats = selectByView(lod, camera);
+            emitPatches(lod, indices.data(), counts.data(), dirty.data());
+            const size_t rewritten = size_t(std::count(dirty.begin(), dirty.end(), uint8_t(1)));
+            CHECK(rewritten == stats.dirty_patches);
+            if (changed && frame == 0)
+            {
+                CHECK(rewritten == patches);
+                ++full_rewrites;
+            }
+            CHECK(patchTriangles(asset, indices, counts) == compactTriangles(asset, lod));
+        }
+    }
+    CHECK(full_rewrites > 10);
+    destroyLod(lod);
+    destroyAsset(asset);
+
+    // An emission straight after a stream call, with no selection between, rewrites everything too.
+    REQUIRE(loadAsset(bytes.data(), levelPrefixBytes(bytes.data(), bytes.size(), 2),
+                      kLoadPrefix | kLoadPartialLevels, &asset, nullptr) == Status::ok);
+    REQUIRE(createLod(asset, &lod, nullptr) == Status::ok);
+    selectByView(lod, cameraAt(c + glm::vec3(0, 0, 2), c, 1.0f));
+    emitPatches(lod, indices.data(), counts.data(), dirty.data());
+    emitPatches(lod, indices.data(), counts.data(), dirty.data());
+    CHECK(std::count(dirty.begin(), dirty.end(), uint8_t(1)) == 0);
+    REQUIRE(streamAsset(asset, bytes.data(), size_t(points[points.size() / 2]), nullptr) == Status::ok);
+    emitPatches(lod, indices.data(), counts.data(), dirty.data());
+    CHECK(size_t(std::count(dirty.begin(), dirty.end(), uint8_t(1))) == patches);
+    destroyLod(lod);
+    destroyAsset(asset);
+}
+
 TEST_CASE("lod: the view-dependent mesh stays within the pixel tolerance of the finest level")
 {
     for (Loaded* loaded : bothBounds())

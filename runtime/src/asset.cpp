@@ -350,9 +350,8 @@ Status levelChunks(const Asset& asset, const uint8_t* data, size_t size, uint32_
     if (directory >= entry.size)
         return fail(error, Status::malformed, "level %u section: %llu bytes, its chunk directory alone %llu",
                     j, (unsigned long long)entry.size, (unsigned long long)directory);
-    *total = n;
     if (entry.offset + directory > size)
-        return Status::ok;
+        return Status::ok; // the chunk count is known, not yet the chunks: none counted
     const uint8_t* d = data + entry.offset;
     uint32_t crc;
     std::memcpy(&crc, d + directory - 4, 4);
@@ -370,6 +369,7 @@ Status levelChunks(const Asset& asset, const uint8_t* data, size_t size, uint32_
         return fail(error, Status::malformed,
                     "level %u section: chunks of %llu bytes in %llu after the directory", j,
                     (unsigned long long)sum, (unsigned long long)(entry.size - directory));
+    *total = n;
     uint64_t at = entry.offset + directory;
     for (uint32_t k = 0; k < n && at + e[k].size <= size; ++k)
     {
@@ -408,7 +408,10 @@ Status decodeLevelSection(Asset& asset, const uint8_t* data, size_t size, uint32
         return s;
     const size_t decoded = available == 0 ? 0 : detail::chunkBegin(count, total, available);
     if (j <= asset.levels_loaded && asset.level_info[j].decoded_vertices == decoded)
-        return Status::ok; // nothing new
+    {
+        asset.level_info[j].chunk_count = total; // its directory may have arrived: nothing else is new
+        return Status::ok;
+    }
     detail::Vector<uint32_t> order;
     detail::levelCodingOrder(coarse, asset.state, (asset.header.flags & format::kFlagOrderedLevels) != 0,
                              order);
@@ -614,6 +617,7 @@ Status loadAsset(const void* data, size_t size, uint32_t flags, Asset** out, Err
                                         prefix ? "the base mesh" : "the asset", (unsigned long long)needed));
                 asset->exact_bounds = (flags & kLoadExactBounds) != 0;
                 asset->partial_levels = prefix && (flags & kLoadPartialLevels) != 0;
+                asset->received = size;
                 s = decodeBaseSection(*asset, bytes, error);
                 if (s == Status::ok)
                     s = decodeAvailable(*asset, bytes, size, error);
@@ -645,6 +649,10 @@ Status streamAsset(Asset* asset, const void* data, size_t size, ErrorInfo* error
         std::memcmp(static_cast<const uint8_t*>(data) + sizeof(format::Header), asset->table.data(),
                     table_end - sizeof(format::Header)) != 0)
         return fail(error, Status::invalid_argument, "the data is not the asset that was loaded");
+    if (size < asset->received)
+        return fail(error, Status::invalid_argument, "%zu bytes, fewer than the %llu given before", size,
+                    (unsigned long long)asset->received);
+    asset->received = size;
     return guarded(error,
                    [&] { return decodeAvailable(*asset, static_cast<const uint8_t*>(data), size, error); });
 }
@@ -702,7 +710,9 @@ uint32_t levelChunkPrefixBytes(const void* data, size_t size, uint32_t level, ui
     if (entry.offset + 4 > size)
         return 0;
     std::memcpy(&n, bytes + entry.offset, 4);
-    if (n < 2 || n > format::kMaxChunks || entry.offset + format::chunkDirectoryBytes(n) > size)
+    // As the loader checks them (levelChunks): a count it would refuse gives none.
+    if (n < 2 || n > format::kMaxChunks || n > entry.item_count ||
+        format::chunkDirectoryBytes(n) >= entry.size || entry.offset + format::chunkDirectoryBytes(n) > size)
         return 0;
     const uint8_t* d = bytes + entry.offset;
     const size_t directory = format::chunkDirectoryBytes(n);

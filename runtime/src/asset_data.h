@@ -26,6 +26,7 @@ struct Asset
     uint32_t levels_loaded = 0;
     uint32_t levels_complete = 0;    // levels_loaded, or one less when the finest loaded is partial
     uint32_t revision = 0;           // AssetInfo::revision: counts the changes to the decoded data
+    uint64_t received = 0;           // bytes of the file given so far (loadAsset, then streamAsset)
     bool exact_bounds = false;       // kLoadExactBounds: measureErrorBounds instead of computeErrorBounds
     bool partial_levels = false;     // kLoadPartialLevels: the level after the complete ones, predicted
     uint32_t total_vertex_count = 0; // of the whole asset, all levels (from the section table)

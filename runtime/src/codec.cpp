@@ -398,7 +398,10 @@ void levelCodingOrder(const Level& coarse, const CodingState& state, bool by_end
     }
     // A counting sort, largest key first, edges in order within a key: twice the ends' classes
     // and once those of the wings (the third corners of the edge's faces), unknown counting 0.
-    auto cls = [&](uint32_t v) { return state.magnitude[v] == CodingState::kUnknown ? 0u : uint32_t(state.magnitude[v]); };
+    auto cls = [&](uint32_t v)
+    {
+        return state.magnitude[v] == CodingState::kUnknown ? 0u : uint32_t(state.magnitude[v]);
+    };
     auto key = [&](size_t e)
     {
         const Edge& edge = coarse.edges[e];
@@ -467,8 +470,8 @@ bool decodeLevel(const LevelChunk* chunk_data, uint32_t available, uint32_t chun
     for (uint32_t k = 0; k < available && !failure; ++k)
     {
         RangeDecoder rc(chunk_data[k].data, chunk_data[k].size);
-        for (size_t p = chunkBegin(count, chunks, k), end = chunkBegin(count, chunks, k + 1); p < end && !failure;
-             ++p)
+        for (size_t p = chunkBegin(count, chunks, k), end = chunkBegin(count, chunks, k + 1);
+             p < end && !failure; ++p)
         {
             const size_t i = order[p];
             const Edge& e = coarse.edges[i];

@@ -57,9 +57,9 @@ inline size_t chunkBegin(size_t count, uint32_t chunks, uint32_t k)
 }
 
 // The coding order of level j+1's coefficients: the edges of `coarse` in order, or (by_ends: the
-// format's kFlagOrderedLevels) those whose end vertices had the larger coefficients first (the
-// sum of their magnitude classes, from `state`; ties in edge order). Large coefficients gather at
-// the front, so the first chunks of a level bring most of its detail.
+// format's kFlagOrderedLevels) those whose ends and wings had the larger coefficients first
+// (twice the ends' magnitude classes plus the wings', from `state`; ties in edge order). Large
+// coefficients gather at the front, so the first chunks of a level bring most of its detail.
 void levelCodingOrder(const Level& coarse, const CodingState& state, bool by_ends, Vector<uint32_t>& order);
 
 void encodeLevel(const Level& coarse, const QuantizedCoefficient* coefficients, CodingState& state,

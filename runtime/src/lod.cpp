@@ -358,6 +358,8 @@ struct Lod
     detail::Vector<uint32_t> patch_inactive; // per output patch: the loaded vertices it needs, not active
     detail::Vector<uint8_t> patch_view;      // per base triangle, this frame: kOutside, kInside or 0
     uint32_t revision_seen = 0;              // Asset::revision when patch_inactive was counted
+    uint32_t revision_emitted = 0;           // Asset::revision at the last emitPatches
+    bool all_dirty = false;                  // the asset changed: every patch rewritten (finish counts them)
     uint32_t patch_level = 0;                // the level whose faces are the output patches
     uint32_t triangles = 0;                  // of the selection in force
     bool emitted = false;
@@ -535,6 +537,10 @@ void countPatches(Lod& lod)
             if (!(lod.active[v] & kActive))
                 forPatches(lod, v, j, [&](uint32_t p) { ++lod.patch_inactive[p]; });
     lod.revision_seen = lod.asset->revision;
+    // New or moved vertices (a partial level's, as its chunks arrive) may turn a quad's diagonal
+    // (quadSplitsAtCorner) in a patch whose vertices stay as they were: every patch is rewritten.
+    std::fill(lod.patch_dirty.begin(), lod.patch_dirty.end(), uint8_t(1));
+    lod.all_dirty = true;
 }
 
 // The view update visits faces scattered over big arrays and is bound by memory latency, not
@@ -698,6 +704,16 @@ void touchChangedPatches(Lod& lod, LodStats& stats, uint32_t v, uint32_t j, cons
     }
 }
 
+// After countPatches found the asset changed, every patch is dirty: the call's statistics say so.
+void countAllDirty(Lod& lod, LodStats& stats)
+{
+    if (lod.all_dirty)
+    {
+        stats.dirty_patches = uint32_t(lod.patch_dirty.size());
+        lod.all_dirty = false;
+    }
+}
+
 // Makes `next` the selection in force: what changed, the patches it touches, the triangle count.
 LodStats finish(Lod& lod)
 {
@@ -732,6 +748,7 @@ LodStats finish(Lod& lod)
     lod.next_list.clear();
     stats.active_vertices = uint32_t(lod.active_list.size());
     stats.triangles = lod.triangles = uint32_t(triangles);
+    countAllDirty(lod, stats);
     return stats;
 }
 
@@ -1515,6 +1532,7 @@ LodStats selectByView(Lod* lod, const Camera& camera)
     lod->has_camera = true;
     stats.active_vertices = uint32_t(lod->active_list.size());
     stats.triangles = lod->triangles;
+    countAllDirty(*lod, stats);
     return stats;
 }
 
@@ -1554,7 +1572,9 @@ size_t emitPatches(Lod* lod, uint32_t* indices, uint32_t* counts, uint8_t* dirty
     size_t written = 0;
     for (uint32_t p = 0, patches = uint32_t(lodPatchCount(lod->asset)); p < patches; ++p)
     {
-        const bool rewrite = !lod->emitted || lod->patch_dirty[p];
+        // A stream call since the last emission may have moved vertices: everything again.
+        const bool rewrite =
+            !lod->emitted || lod->patch_dirty[p] || lod->revision_emitted != lod->asset->revision;
         if (dirty)
             dirty[p] = rewrite ? 1 : 0;
         if (!rewrite)
@@ -1565,6 +1585,7 @@ size_t emitPatches(Lod* lod, uint32_t* indices, uint32_t* counts, uint8_t* dirty
         lod->patch_dirty[p] = 0;
     }
     lod->emitted = true;
+    lod->revision_emitted = lod->asset->revision;
     return written;
 }
 

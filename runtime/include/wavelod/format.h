@@ -65,8 +65,9 @@ enum HeaderFlags : uint32_t
 {
     kFlagButterfly = 1u << 0, // new vertices are predicted by the butterfly stencil (else the midpoint)
     kFlagCurves = 1u << 1,    // crease and boundary edges by the four-point rule along their curve
-    // Each level codes its coefficients with the edges whose ends had the larger coefficients
-    // first (format.md, "Coding order"), else in edge order. Readers before 2026-12-25 refuse it.
+    // Each level codes its coefficients with the edges whose ends and wings had the larger
+    // coefficients first (format.md, "Coding order"), else in edge order. Readers before
+    // 2026-12-25 refuse it.
     kFlagOrderedLevels = 1u << 2,
 };
 

@@ -81,8 +81,9 @@ enum LoadFlags : uint32_t
 // it expects.
 Status loadAsset(const void* data, size_t size, uint32_t flags, Asset** asset, ErrorInfo* error);
 
-// Streaming: `data` is the asset's first `size` bytes as received so far (growing between calls);
-// decodes every level that is now complete. A no-op when nothing new is complete.
+// Streaming: `data` is the asset's first `size` bytes as received so far (growing between calls:
+// fewer bytes than a call before, or than the load, is invalid_argument); decodes every level that
+// is now complete (with kLoadPartialLevels, every chunk). A no-op when nothing new is complete.
 Status streamAsset(Asset* asset, const void* data, size_t size, ErrorInfo* error);
 
 void destroyAsset(Asset* asset);
@@ -251,8 +252,9 @@ size_t emitTriangles(const Lod* lod, uint32_t* indices);
 // small change rewrites a small patch. Patch p owns indices [3 * p * lodPatchCapacity(asset),
 // 3 * (p + 1) * lodPatchCapacity(asset)), and its first counts[p] triangles are valid (a patch
 // inside a coarser face that is drawn whole holds none: the first patch of that face draws it).
-// Rewrites only the patches changed since the last call on this Lod (all of them the first time),
-// marks them in `dirty` (one byte per patch, optional) and returns how many triangles it wrote.
+// Rewrites only the patches changed since the last call on this Lod (all of them the first time,
+// and after a stream call that changed the asset, whose vertices may have moved), marks them in
+// `dirty` (one byte per patch, optional) and returns how many triangles it wrote.
 // `indices` holds 3 * lodPatchCapacity * lodPatchCount entries, `counts` lodPatchCount.
 size_t lodPatchCount(const Asset* asset);
 size_t lodPatchCapacity(const Asset* asset);
