@@ -761,12 +761,12 @@ float worstPixels(const Asset* asset, const Lod* lod, const std::vector<glm::vec
     return worst;
 }
 
-// The bunny's asset loaded from its prefix up to `level` (kLoadPrefix), and a Lod on it.
-void loadBunnyPrefix(uint32_t level, Asset** asset, Lod** lod)
+// The bunny's asset loaded from its prefix up to `level` (kLoadPrefix, and `flags`), and a Lod on it.
+void loadBunnyPrefix(uint32_t level, Asset** asset, Lod** lod, uint32_t flags = 0)
 {
     const std::vector<uint8_t>& bytes = bunny().bytes;
-    REQUIRE(loadAsset(bytes.data(), levelPrefixBytes(bytes.data(), bytes.size(), level), kLoadPrefix, asset,
-                      nullptr) == Status::ok);
+    REQUIRE(loadAsset(bytes.data(), levelPrefixBytes(bytes.data(), bytes.size(), level), kLoadPrefix | flags,
+                      asset, nullptr) == Status::ok);
     REQUIRE(createLod(*asset, lod, nullptr) == Status::ok);
 }
 
@@ -964,9 +964,7 @@ TEST_CASE("lod: patches rewritten only when dirty hold the selection while chunk
     const std::vector<uint8_t>& bytes = bunny().bytes;
     Asset* asset = nullptr;
     Lod* lod = nullptr;
-    REQUIRE(loadAsset(bytes.data(), levelPrefixBytes(bytes.data(), bytes.size(), 1),
-                      kLoadPrefix | kLoadPartialLevels, &asset, nullptr) == Status::ok);
-    REQUIRE(createLod(asset, &lod, nullptr) == Status::ok);
+    loadBunnyPrefix(1, &asset, &lod, kLoadPartialLevels);
     const size_t patches = lodPatchCount(asset);
     std::vector<uint32_t> indices(lodPatchCapacity(asset) * patches * 3), counts(patches);
     std::vector<uint8_t> dirty(patches);
@@ -1010,9 +1008,7 @@ TEST_CASE("lod: patches rewritten only when dirty hold the selection while chunk
     destroyAsset(asset);
 
     // An emission straight after a stream call, with no selection between, rewrites everything too.
-    REQUIRE(loadAsset(bytes.data(), levelPrefixBytes(bytes.data(), bytes.size(), 2),
-                      kLoadPrefix | kLoadPartialLevels, &asset, nullptr) == Status::ok);
-    REQUIRE(createLod(asset, &lod, nullptr) == Status::ok);
+    loadBunnyPrefix(2, &asset, &lod, kLoadPartialLevels);
     selectByView(lod, cameraAt(c + glm::vec3(0, 0, 2), c, 1.0f));
     emitPatches(lod, indices.data(), counts.data(), dirty.data());
     emitPatches(lod, indices.data(), counts.data(), dirty.data());
