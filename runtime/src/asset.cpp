@@ -468,8 +468,8 @@ void updateDerived(Asset& asset)
 // level's place, if it is there), then, with kLoadPartialLevels, loads the next level predicted.
 // A level that fails, for bad data or memory, stops the run; the levels decoded before it stay,
 // with their derived data. (A level changes the asset only once it has decoded: a failure leaves
-// the level it was decoding as it was, and the predicted level is still drawn, since it needs
-// none of the failed bytes.)
+// the level it was decoding as it was; after bad data the predicted level is still drawn, since it
+// needs none of the failed bytes, after running out of memory it is not tried.)
 Status decodeAvailable(Asset& asset, const uint8_t* data, size_t size, ErrorInfo* error)
 {
     bool changed = asset.errors.empty();
