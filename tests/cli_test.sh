@@ -167,6 +167,15 @@ if [ "$(stat -c %s "$tmp/fandisk1.wlod")" -ge "$(stat -c %s "$tmp/fandisk.wlod")
 fi
 check "cook bad chunks" 2 "$wavelod" cook "$fandisk" -o "$tmp/x.wlod" --chunks 0
 check "cook too many chunks" 2 "$wavelod" cook "$fandisk" -o "$tmp/x.wlod" --chunks 65
+# A prefix as a stream draws it: the first chunk of level 4 in place, the rest predicted
+prefix=$("$wavelod" info "$tmp/fandisk.wlod" --json | grep -o '"chunk_prefix_bytes":\[[0-9]*' | tail -1 | grep -o '[0-9]*$')
+check "extract prefix" 0 "$wavelod" extract "$tmp/fandisk.wlod" --bytes "$prefix" -o "$tmp/fandisk-prefix.ply" --json
+contains "extract prefix partial level" "$tmp/out" '"levels_loaded":4,"levels_complete":3,"decoded_vertices":'
+check "extract prefix compare" 0 "$wavelod" compare "$fandisk" "$tmp/fandisk-prefix.ply" --samples 50000 --json
+check "extract prefix too short" 1 "$wavelod" extract "$tmp/fandisk.wlod" --bytes 100 -o "$tmp/fandisk-short.ply"
+contains "extract prefix too short message" "$tmp/err" "truncated"
+checks=$((checks + 1))
+if [ -e "$tmp/fandisk-short.ply" ]; then echo "FAIL: a refused prefix left an output file"; failures=$((failures + 1)); fi
 check "extract finest" 0 "$wavelod" extract "$tmp/fandisk.wlod" -o "$tmp/fandisk-max.ply" --json
 contains "extract finest triangles" "$tmp/out" '"level":4,"vertices":'
 check "extract compare" 0 "$wavelod" compare "$fandisk" "$tmp/fandisk-max.ply" --samples 50000 --json

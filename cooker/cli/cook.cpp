@@ -38,14 +38,20 @@ struct AssetDeleter
 };
 using AssetPointer = std::unique_ptr<Asset, AssetDeleter>;
 
-AssetPointer loadAssetFile(const std::string& path, uint32_t flags = 0, std::string* file_bytes = nullptr)
+// With `prefix` > 0, only the file's first `prefix` bytes (all of them if it is shorter), loaded as a
+// stream would have them: kLoadPrefix and kLoadPartialLevels.
+AssetPointer loadAssetFile(const std::string& path, uint32_t flags = 0, std::string* file_bytes = nullptr,
+                           size_t prefix = 0)
 {
     std::string read;
     std::string& bytes = file_bytes ? *file_bytes : read;
     bytes = readFile(path);
     Asset* asset = nullptr;
     ErrorInfo error;
-    if (loadAsset(bytes.data(), bytes.size(), flags, &asset, &error) != Status::ok)
+    if (prefix > 0)
+        flags |= kLoadPrefix | kLoadPartialLevels;
+    const size_t size = prefix > 0 ? std::min(prefix, bytes.size()) : bytes.size();
+    if (loadAsset(bytes.data(), size, flags, &asset, &error) != Status::ok)
         throw wavelod::Error(path + ": " + error.message);
     return AssetPointer(asset);
 }
@@ -332,7 +338,7 @@ struct LodDeleter
 int runExtract(const std::vector<std::string>& argv)
 {
     Args args(argv, {"json", "exact-bounds"},
-              {"o", "output", "level", "ratio", "triangles", "camera", "tolerance"});
+              {"o", "output", "level", "ratio", "triangles", "camera", "tolerance", "bytes"});
     args.expectPositional(1, "one .wlod asset");
     const std::string& in = args.positional()[0];
     const std::string out = meshOutputPath(args);
@@ -344,13 +350,17 @@ int runExtract(const std::vector<std::string>& argv)
         throw UsageError("--tolerance goes with --camera");
     if (args.flag("exact-bounds") && !(args.has("ratio") || args.has("triangles") || args.has("camera")))
         throw UsageError("--exact-bounds goes with --ratio, --triangles or --camera");
-    const AssetPointer asset = loadAssetFile(in, args.flag("exact-bounds") ? kLoadExactBounds : 0u);
+    // --bytes N: what a stream has drawn after N bytes (its finest loaded level may be partial).
+    const size_t prefix = args.has("bytes") ? args.sizeOption("bytes", 0, 1, size_t(1) << 40) : 0;
+    const AssetPointer asset =
+        loadAssetFile(in, args.flag("exact-bounds") ? kLoadExactBounds : 0u, nullptr, prefix);
     const AssetInfo info = getAssetInfo(asset.get());
-    const size_t finest = levelTriangleCount(asset.get(), info.level_count);
+    const uint32_t loaded = info.levels_loaded;
+    const size_t finest = levelTriangleCount(asset.get(), loaded);
 
     std::vector<uint32_t> indices;
     std::string mode;
-    uint32_t level = info.level_count;
+    uint32_t level = loaded;
     LodStats stats{};
     if (args.has("ratio") || args.has("triangles") || args.has("camera"))
     {
@@ -379,8 +389,7 @@ int runExtract(const std::vector<std::string>& argv)
     else
     {
         const std::string level_text = args.option("level", "max");
-        level = level_text == "max" ? info.level_count
-                                    : uint32_t(args.sizeOption("level", 0, 0, info.level_count));
+        level = level_text == "max" ? loaded : uint32_t(args.sizeOption("level", 0, 0, loaded));
         const uint32_t* i = levelIndices(asset.get(), level);
         indices.assign(i, i + levelTriangleCount(asset.get(), level) * 3);
         mode = "level";
@@ -389,7 +398,7 @@ int runExtract(const std::vector<std::string>& argv)
     // Only the vertices the triangles use, in order of first use.
     Mesh mesh;
     const float* p = assetPositions(asset.get());
-    std::vector<uint32_t> remap(levelVertexCount(asset.get(), info.level_count), UINT32_MAX);
+    std::vector<uint32_t> remap(levelVertexCount(asset.get(), loaded), UINT32_MAX);
     for (uint32_t& v : indices)
     {
         if (remap[v] == UINT32_MAX)
@@ -409,12 +418,22 @@ int runExtract(const std::vector<std::string>& argv)
     else
         j.field("active_vertices", stats.active_vertices);
     j.field("vertices", mesh.vertexCount()).field("triangles", mesh.triangleCount());
-    j.field("finest_triangles", finest).endObject();
+    j.field("finest_triangles", finest);
+    if (prefix > 0)
+    {
+        LevelInfo l{};
+        getLevelInfo(asset.get(), loaded, &l);
+        j.field("bytes", std::min<uint64_t>(prefix, info.file_size)).field("levels_loaded", loaded);
+        j.field("levels_complete", info.levels_complete).field("decoded_vertices", l.decoded_vertices);
+    }
+    j.endObject();
     if (args.flag("json"))
         std::printf("%s\n", j.str().c_str());
     else if (mode == "level")
-        std::printf("%s: level %u of %u, %zu vertices, %zu triangles -> %s\n", in.c_str(), level,
-                    info.level_count, mesh.vertexCount(), mesh.triangleCount(), out.c_str());
+        std::printf("%s: level %u of %u%s, %zu vertices, %zu triangles -> %s\n", in.c_str(), level,
+                    info.level_count,
+                    level > info.levels_complete ? " (partly decoded, the rest predicted)" : "",
+                    mesh.vertexCount(), mesh.triangleCount(), out.c_str());
     else
         std::printf("%s: %s, %zu vertices, %zu triangles (%.1f%% of the finest level) -> %s\n", in.c_str(),
                     mode.c_str(), mesh.vertexCount(), mesh.triangleCount(),

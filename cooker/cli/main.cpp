@@ -123,7 +123,7 @@ const Command kCommands[] = {
      "usage: wavelod extract ASSET -o OUT [--level J|max | --ratio R | --triangles N |\n"
      "                       --camera \"eye=X,Y,Z target=X,Y,Z up=X,Y,Z fov=DEG size=WxH\" [--tolerance "
      "PX]]\n"
-     "                       [--exact-bounds] [--json]\n"
+     "                       [--exact-bounds] [--bytes N] [--json]\n"
      "\n"
      "Loads ASSET through the runtime and writes, in the format OUT's extension names (.obj, .ply,\n"
      "  .glb, .gltf, .off):\n"
@@ -138,7 +138,11 @@ const Command kCommands[] = {
      "  --exact-bounds with --ratio, --triangles or --camera: measure the error bounds instead of\n"
      "                 summing them (the runtime's kLoadExactBounds). --camera then takes 1.6-2.9\n"
      "                 times fewer triangles for the same tolerance, still within it; the budgets\n"
-     "                 choose their vertices by the measured bounds. Slower to load.\n",
+     "                 choose their vertices by the measured bounds. Slower to load.\n"
+     "  --bytes N      from the asset's first N bytes only, as a stream draws them (the runtime's\n"
+     "                 kLoadPartialLevels): the level after the last complete one is there, its\n"
+     "                 chunks that have arrived in place and its other vertices at their predictions;\n"
+     "                 max is that level. With `wavelod compare`, any prefix point's distance.\n",
      runExtract},
 };
 const size_t kCommandCount = sizeof(kCommands) / sizeof(kCommands[0]);
