@@ -34,7 +34,7 @@ uint64_t sideKey(uint32_t a, uint32_t b)
     return (uint64_t(a) << 32) | b;
 }
 
-// How many chunks level j's section comes in: one per kMinChunkBytes of its single stream, at
+// How many chunks level j's section comes in: one per min_chunk_bytes of its single stream, at
 // most CookOptions::max_chunks and one per new vertex.
 uint32_t levelChunkCount(size_t stream_bytes, size_t vertices, const CookOptions& options)
 {

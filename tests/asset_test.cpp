@@ -632,7 +632,7 @@ TEST_CASE("asset: a damaged chunk or chunk directory is named, and a bad directo
         CHECK(loadStatus(b, b.size()) == Status::malformed);
         Asset* scratch = nullptr;
         loadAsset(b.data(), b.size(), 0, &scratch, &error);
-        CHECK(std::string(error.message).find("chunks of") != std::string::npos);
+        CHECK(std::string(error.message).find("do not add up") != std::string::npos);
     }
 }
 

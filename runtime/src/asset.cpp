@@ -317,6 +317,46 @@ Status placeLevel(Asset& asset, uint32_t j, const detail::QuantizedCoefficient* 
     return Status::ok;
 }
 
+// A chunked level section's directory, read from the file's first `size` bytes and checked in the
+// order docs/format.md gives: the count once its 4 bytes are there (bad_count: 2..64, at most the
+// level's vertices, and the directory inside the section), then once the directory is there its
+// CRC (bad_crc) and the sizes' sum (bad_sum). `incomplete` while it has not arrived; *n is set
+// from the count on.
+enum class Directory
+{
+    ok,
+    incomplete,
+    bad_count,
+    bad_crc,
+    bad_sum,
+};
+
+Directory readChunkDirectory(const format::SectionEntry& entry, const uint8_t* data, size_t size, uint32_t* n,
+                             format::ChunkEntry* chunks)
+{
+    *n = 0;
+    if (entry.offset + 4 > size)
+        return Directory::incomplete;
+    std::memcpy(n, data + entry.offset, 4);
+    const uint64_t directory = format::chunkDirectoryBytes(std::min(*n, format::kMaxChunks + 1));
+    if (*n < 2 || *n > format::kMaxChunks || *n > entry.item_count || directory >= entry.size)
+        return Directory::bad_count;
+    if (entry.offset + directory > size)
+        return Directory::incomplete;
+    const uint8_t* d = data + entry.offset;
+    uint32_t crc;
+    std::memcpy(&crc, d + directory - 4, 4);
+    if (detail::crc32(d, size_t(directory) - 4) != crc)
+        return Directory::bad_crc;
+    uint64_t sum = 0;
+    for (uint32_t k = 0; k < *n; ++k)
+    {
+        std::memcpy(&chunks[k], d + 4 + size_t(k) * sizeof(format::ChunkEntry), sizeof(format::ChunkEntry));
+        sum += chunks[k].size;
+    }
+    return sum == entry.size - directory ? Directory::ok : Directory::bad_sum;
+}
+
 // The chunks of level j's section within the first `size` bytes, checked: `chunks` gets the
 // complete ones (*available of them, *bytes of the section up to their end) out of *total (0
 // while a chunked section's directory has not arrived). A section in one stream is one chunk,
@@ -339,38 +379,27 @@ Status levelChunks(const Asset& asset, const uint8_t* data, size_t size, uint32_
         }
         return Status::ok;
     }
-    if (entry.offset + 4 > size)
-        return Status::ok;
     uint32_t n;
-    std::memcpy(&n, data + entry.offset, 4);
-    if (n < 2 || n > format::kMaxChunks || n > entry.item_count)
-        return fail(error, Status::malformed, "level %u section: %u chunks for %u vertices (2 to %u)", j, n,
-                    entry.item_count, format::kMaxChunks);
-    const uint64_t directory = format::chunkDirectoryBytes(n);
-    if (directory >= entry.size)
-        return fail(error, Status::malformed, "level %u section: %llu bytes, its chunk directory alone %llu",
-                    j, (unsigned long long)entry.size, (unsigned long long)directory);
-    if (entry.offset + directory > size)
-        return Status::ok; // the chunk count is known, not yet the chunks: none counted
-    const uint8_t* d = data + entry.offset;
-    uint32_t crc;
-    std::memcpy(&crc, d + directory - 4, 4);
-    if (detail::crc32(d, size_t(directory) - 4) != crc)
+    format::ChunkEntry e[format::kMaxChunks];
+    switch (readChunkDirectory(entry, data, size, &n, e))
+    {
+    case Directory::incomplete:
+        return Status::ok; // none counted yet
+    case Directory::bad_count:
+        return fail(error, Status::malformed,
+                    "level %u section: %u chunks for %u vertices in %llu bytes (2 to %u, and the directory "
+                    "inside)",
+                    j, n, entry.item_count, (unsigned long long)entry.size, format::kMaxChunks);
+    case Directory::bad_crc:
         return fail(error, Status::checksum_mismatch, "level %u section: chunk directory checksum mismatch",
                     j);
-    uint64_t sum = 0;
-    format::ChunkEntry e[format::kMaxChunks];
-    for (uint32_t k = 0; k < n; ++k)
-    {
-        std::memcpy(&e[k], d + 4 + size_t(k) * sizeof(format::ChunkEntry), sizeof(format::ChunkEntry));
-        sum += e[k].size;
+    case Directory::bad_sum:
+        return fail(error, Status::malformed, "level %u section: its chunks do not add up to the section", j);
+    case Directory::ok:
+        break;
     }
-    if (sum != entry.size - directory)
-        return fail(error, Status::malformed,
-                    "level %u section: chunks of %llu bytes in %llu after the directory", j,
-                    (unsigned long long)sum, (unsigned long long)(entry.size - directory));
     *total = n;
-    uint64_t at = entry.offset + directory;
+    uint64_t at = entry.offset + format::chunkDirectoryBytes(n);
     for (uint32_t k = 0; k < n && at + e[k].size <= size; ++k)
     {
         if (detail::crc32(data + at, e[k].size) != e[k].crc)
@@ -707,29 +736,17 @@ uint32_t levelChunkPrefixBytes(const void* data, size_t size, uint32_t level, ui
         return 1;
     }
     uint32_t n;
-    if (entry.offset + 4 > size)
-        return 0;
-    std::memcpy(&n, bytes + entry.offset, 4);
-    // As the loader checks them (levelChunks): a count it would refuse gives none.
-    if (n < 2 || n > format::kMaxChunks || n > entry.item_count ||
-        format::chunkDirectoryBytes(n) >= entry.size || entry.offset + format::chunkDirectoryBytes(n) > size)
-        return 0;
-    const uint8_t* d = bytes + entry.offset;
-    const size_t directory = format::chunkDirectoryBytes(n);
-    uint32_t crc;
-    std::memcpy(&crc, d + directory - 4, 4);
-    if (detail::crc32(d, directory - 4) != crc)
-        return 0;
-    uint64_t at = entry.offset + directory;
+    format::ChunkEntry e[format::kMaxChunks];
+    if (readChunkDirectory(entry, bytes, size, &n, e) != Directory::ok)
+        return 0; // as the loader would find it: not there yet, or refused
+    uint64_t at = entry.offset + format::chunkDirectoryBytes(n);
     for (uint32_t k = 0; k < n; ++k)
     {
-        format::ChunkEntry e;
-        std::memcpy(&e, d + 4 + size_t(k) * sizeof(e), sizeof(e));
-        at += e.size;
+        at += e[k].size;
         if (k < capacity && prefix_bytes)
             prefix_bytes[k] = at;
     }
-    return at == entry.offset + entry.size ? n : 0;
+    return n;
 }
 
 AssetInfo getAssetInfo(const Asset* asset)
