@@ -24,6 +24,7 @@
 #include "wavelod/wavelod.h"
 
 #include <benchmark/benchmark.h>
+#include <malloc.h>
 #include <meshoptimizer.h>
 
 #include <glm/ext/matrix_clip_space.hpp>
@@ -461,6 +462,14 @@ BENCHMARK(stillCameraFrame)->Unit(benchmark::kMillisecond)->Repetitions(3)->Repo
 
 int main(int argc, char** argv)
 {
+#ifdef __GLIBC__
+    // glibc raises its mmap threshold each time a large mapped block is freed, and the cook this
+    // process runs first frees many: the runtime's arrays then land on the heap, not in fresh
+    // mappings, and the frames ran 10-15 % slower after a change to the cooker alone (the same
+    // runtime and asset file in a fresh process: no difference). Its default, fixed, keeps the
+    // figures about the runtime.
+    mallopt(M_MMAP_THRESHOLD, 128 * 1024);
+#endif
     benchmark::Initialize(&argc, argv);
     std::printf("asset: %zu bytes, finest level %zu triangles\n", scene().bytes.size(),
                 lodTriangleBound(scene().asset));
