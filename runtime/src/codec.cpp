@@ -418,12 +418,16 @@ void levelCodingOrder(const Level& coarse, const CodingState& state, bool by_end
     };
     constexpr uint32_t kKeys = 6 * 31 + 1;
     size_t start[kKeys + 1] = {};
+    Vector<uint8_t> slot(count); // kKeys - 1 - key: the largest key first
     for (size_t e = 0; e < count; ++e)
-        ++start[kKeys - 1 - key(e) + 1];
+    {
+        slot[e] = uint8_t(kKeys - 1 - key(e));
+        ++start[slot[e] + 1];
+    }
     for (uint32_t k = 1; k <= kKeys; ++k)
         start[k] += start[k - 1];
     for (size_t e = 0; e < count; ++e)
-        order[start[kKeys - 1 - key(e)]++] = uint32_t(e);
+        order[start[slot[e]]++] = uint32_t(e);
 }
 
 void encodeLevel(const Level& coarse, const QuantizedCoefficient* coefficients, CodingState& state,
