@@ -43,8 +43,8 @@ uint32_t levelChunkCount(size_t stream_bytes, size_t vertices, const CookOptions
     return uint32_t(std::clamp<size_t>(by_bytes, 1, std::max<size_t>(most, 1)));
 }
 
-// A kSectionLevelChunks section: the chunk directory (count, sizes and CRCs, its own CRC), then the
-// chunks (runtime/include/wavelod/format.h).
+// A chunked level section (format::Header::chunked_levels): the chunk directory (count, sizes and CRCs, its
+// own CRC), then the chunks (runtime/include/wavelod/format.h).
 std::vector<uint8_t> chunkedSection(const std::vector<std::vector<uint8_t>>& chunks)
 {
     const uint32_t n = uint32_t(chunks.size());
@@ -240,7 +240,7 @@ std::vector<uint8_t> cookAsset(const Mesh& input, const CookOptions& options, Co
         const auto encode_start = Clock::now();
         const size_t levels = regular.levels.size();
         std::vector<std::vector<uint8_t>> sections(levels + 1);
-        std::vector<uint32_t> kinds(levels + 1, format::kSectionBase);
+        std::vector<bool> chunked(levels + 1, false);
         detail::encodeBase(grid, regular.topology[0], position_bits, sections[0]);
         detail::CodingState state;
         state.magnitude.assign(base.mesh.positions.size(), detail::CodingState::kUnknown);
@@ -265,7 +265,7 @@ std::vector<uint8_t> cookAsset(const Mesh& input, const CookOptions& options, Co
             if (n > 1)
                 detail::encodeLevel(coarse, q.data(), state, order.data(), n, chunks);
             sections[j] = n > 1 ? chunkedSection(chunks) : std::move(chunks[0]);
-            kinds[j] = n > 1 ? format::kSectionLevelChunks : format::kSectionLevel;
+            chunked[j] = n > 1;
             progress("encode", double(j) / double(levels));
         }
 
@@ -273,8 +273,6 @@ std::vector<uint8_t> cookAsset(const Mesh& input, const CookOptions& options, Co
         std::memcpy(header.magic, format::kMagic, 4);
         header.version_major = format::kVersionMajor;
         header.version_minor = format::kVersionMinor;
-        header.header_size = sizeof(format::Header);
-        header.section_count = uint32_t(levels + 1);
         for (int k = 0; k < 3; ++k)
         {
             header.bounds_min[k] = bounds.min[k];
@@ -282,30 +280,33 @@ std::vector<uint8_t> cookAsset(const Mesh& input, const CookOptions& options, Co
         }
         header.position_step = step;
         header.coefficient_step = step;
-        header.level_count = uint32_t(levels);
         header.base_vertex_count = uint32_t(base.mesh.positions.size());
         header.base_triangle_count = uint32_t(base.mesh.triangleCount());
+        header.base_edge_count = uint32_t(regular.topology[0].edges.size());
         header.input_vertex_count = uint32_t(std::min<size_t>(input.vertexCount(), UINT32_MAX));
         header.input_triangle_count = uint32_t(std::min<size_t>(input.triangleCount(), UINT32_MAX));
-        header.position_bits = position_bits;
-        header.flags = options.ordered_levels ? format::kFlagOrderedLevels : 0u;
+        header.level_count = uint8_t(levels);
+        header.position_bits = uint8_t(position_bits);
+        header.flags = options.ordered_levels ? uint16_t(format::kFlagOrderedLevels) : uint16_t(0);
         if (regular_options.prediction == Prediction::Butterfly)
-            header.flags |= format::kFlagButterfly | (regular_options.curves ? format::kFlagCurves : 0u);
+            header.flags |=
+                uint16_t(format::kFlagButterfly | (regular_options.curves ? format::kFlagCurves : 0));
+        for (size_t j = 1; j <= levels; ++j)
+            if (chunked[j])
+                header.chunked_levels |= uint16_t(1u << (j - 1));
 
         std::vector<format::SectionEntry> table(levels + 1);
         uint64_t offset = sizeof(format::Header) + table.size() * sizeof(format::SectionEntry);
         for (size_t s = 0; s < table.size(); ++s)
         {
-            table[s].kind = kinds[s];
-            table[s].level = uint32_t(s);
-            table[s].offset = offset;
-            table[s].size = sections[s].size();
-            table[s].item_count =
-                s == 0 ? header.base_vertex_count : uint32_t(regular.levels[s - 1].coefficients.size());
+            if (offset + sections[s].size() > UINT32_MAX)
+                throw Error("the asset would be larger than the format's 4 GiB");
+            table[s].offset = uint32_t(offset);
+            table[s].size = uint32_t(sections[s].size());
             table[s].crc = detail::crc32(sections[s].data(), sections[s].size());
             offset += sections[s].size();
         }
-        header.file_size = offset;
+        header.file_size = uint32_t(offset);
         header.table_crc = detail::crc32(table.data(), table.size() * sizeof(format::SectionEntry));
         header.header_crc = detail::crc32(&header, sizeof(header));
 

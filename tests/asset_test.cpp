@@ -102,11 +102,26 @@ format::SectionEntry sectionOf(const std::vector<uint8_t>& bytes, uint32_t s)
     return e;
 }
 
+bool isChunked(const std::vector<uint8_t>& bytes, uint32_t j)
+{
+    return (headerOf(bytes).chunked_levels >> (j - 1)) & 1u;
+}
+
+// The new vertices of level j (j >= 1), from the header's base counts.
+uint32_t levelVertices(const format::Header& h, uint32_t j)
+{
+    uint64_t items = h.base_edge_count;
+    for (uint32_t i = 1; i < j; ++i)
+        items = 2 * items + 3 * (uint64_t(h.base_triangle_count) << (2 * (i - 1)));
+    return uint32_t(items);
+}
+
 // Rewrites the checksums after an edit, so that the edit reaches the checks behind them.
 void resealTable(std::vector<uint8_t>& bytes)
 {
     format::Header h = headerOf(bytes);
-    h.table_crc = detail::crc32(bytes.data() + sizeof(h), h.section_count * sizeof(format::SectionEntry));
+    h.table_crc =
+        detail::crc32(bytes.data() + sizeof(h), (h.level_count + 1u) * sizeof(format::SectionEntry));
     h.header_crc = 0;
     h.header_crc = detail::crc32(&h, sizeof(h));
     std::memcpy(bytes.data(), &h, sizeof(h));
@@ -443,8 +458,8 @@ TEST_CASE(
     for (uint32_t j = 1; j <= levels; ++j)
     {
         CAPTURE(j);
-        CHECK(sectionOf(one, j).kind == format::kSectionLevel);
-        CHECK(sectionOf(many, j).kind == format::kSectionLevelChunks);
+        CHECK(!isChunked(one, j));
+        CHECK(isChunked(many, j));
         CHECK(chunkEnds(one, j) == std::vector<uint64_t>{levelPrefixBytes(one.data(), one.size(), j)});
         const std::vector<uint64_t> ends = chunkEnds(many, j);
         REQUIRE(ends.size() >= 2);
@@ -533,7 +548,7 @@ TEST_CASE("asset: every truncation of an asset in chunks loads the chunks it hol
     const uint32_t levels = headerOf(bytes).level_count;
     const uint64_t base_end = levelPrefixBytes(bytes.data(), bytes.size(), 0);
     for (uint32_t j = 1; j <= levels; ++j)
-        REQUIRE(sectionOf(bytes, j).kind == format::kSectionLevelChunks);
+        REQUIRE(isChunked(bytes, j));
     for (size_t size = size_t(base_end); size < bytes.size(); ++size)
     {
         CAPTURE(size);
@@ -608,7 +623,7 @@ TEST_CASE("asset: a damaged chunk or chunk directory is named, and a bad directo
         std::memcpy(b.data() + sizeof(format::Header) + 2 * sizeof(e), &e, sizeof(e));
         resealTable(b);
     };
-    for (uint32_t count : {0u, 1u, format::kMaxChunks + 1, level2.item_count + 1})
+    for (uint32_t count : {0u, 1u, format::kMaxChunks + 1, levelVertices(headerOf(bytes), 2) + 1})
     {
         CAPTURE(count);
         std::vector<uint8_t> b = bytes;
@@ -660,11 +675,12 @@ TEST_CASE("asset: a flipped byte anywhere gets a distinct error, trailing bytes 
     ErrorInfo error;
     Asset* asset = nullptr;
     std::vector<uint8_t> future = bytes;
-    future[4] = 3;
+    future[4] = uint8_t(format::kVersionMajor + 1);
     CHECK(loadAsset(future.data(), future.size(), 0, &asset, &error) == Status::unknown_version);
-    CHECK(std::string(error.message).find("version 3") != std::string::npos);
-    std::vector<uint8_t> past = bytes; // version 1 coded levels otherwise (docs/format.md)
-    past[4] = 1;
+    CHECK(std::string(error.message).find("version " + std::to_string(format::kVersionMajor + 1)) !=
+          std::string::npos);
+    std::vector<uint8_t> past = bytes; // version 2 had a larger header and coded bases otherwise
+    past[4] = uint8_t(format::kVersionMajor - 1);
     CHECK(loadAsset(past.data(), past.size(), 0, &asset, &error) == Status::unknown_version);
     CHECK(loadAsset(nullptr, 0, 0, &asset, &error) == Status::invalid_argument);
     CHECK(loadAsset(bytes.data(), bytes.size(), 0, nullptr, &error) == Status::invalid_argument);
@@ -688,12 +704,16 @@ TEST_CASE("asset: a bad section entry is named by the field that is off")
     };
     using E = format::SectionEntry;
     using H = format::Header;
-    CHECK(messageFor([](E& e, H&) { e.kind = 7; }).find("section 1: kind 7") != std::string::npos);
-    CHECK(messageFor([](E& e, H&) { e.level = 2; }).find("section 1: names level 2") != std::string::npos);
     CHECK(messageFor([](E& e, H&) { e.offset += 8; }).find("section 1: starts at") != std::string::npos);
-    CHECK(messageFor([](E& e, H&) { e.size = 4; }).find("section 1: 4 bytes, outside") != std::string::npos);
+    CHECK(messageFor([](E& e, H&) { e.size = 4; }).find("section 1: 4 bytes, at least 5") !=
+          std::string::npos);
     CHECK(messageFor([](E&, H& h) { h.level_count = 99; }).find("99 levels, at most") != std::string::npos);
-    CHECK(messageFor([](E&, H& h) { ++h.section_count; }).find("sections for") != std::string::npos);
+    CHECK(messageFor([](E&, H& h) { h.chunked_levels = uint16_t(1u << h.level_count); })
+              .find("chunked levels 0x") != std::string::npos);
+    CHECK(messageFor([](E&, H& h) { h.base_edge_count = h.base_triangle_count; }).find("triangles and") !=
+          std::string::npos);
+    CHECK(messageFor([](E&, H& h) { h.reserved = 1; }).find("reserved") != std::string::npos);
+    CHECK(messageFor([](E&, H& h) { h.flags |= 0x100; }).find("unknown flags 0x") != std::string::npos);
 }
 
 TEST_CASE("asset: counts the bytes cannot back are refused before anything is allocated")
@@ -705,29 +725,23 @@ TEST_CASE("asset: counts the bytes cannot back are refused before anything is al
         format::Header h = headerOf(b);
         h.base_triangle_count = format::kMaxBaseTriangles;
         h.base_vertex_count = format::kMaxBaseTriangles / 2;
-        format::SectionEntry base = sectionOf(b, 0);
-        base.item_count = h.base_vertex_count;
-        std::memcpy(b.data() + sizeof(h), &base, sizeof(base));
+        h.base_edge_count = format::kMaxBaseTriangles / 2 * 3;
         resealHeader(b, h);
         CHECK(loadStatus(b, b.size()) == Status::malformed);
     }
-    SUBCASE("level counts that follow the recurrence from a wrong level 1")
+    SUBCASE("level counts that follow from a wrong count of base edges")
     {
-        // Every level's count from level 2 on follows from level 1's; level 1's from the base
-        // mesh's edges, which only the base section tells. A huge level 1 must not size anything.
+        // Every level's count follows from the base's edges and triangles (the header's), and the
+        // edges are only known for sure once the base section is decoded. The largest count the
+        // header check allows must not size anything before that.
         std::vector<uint8_t> b = bytes;
-        const format::Header h = headerOf(b);
-        uint64_t items = 100000000;
-        for (uint32_t j = 1; j <= h.level_count; ++j)
-        {
-            format::SectionEntry e = sectionOf(b, j);
-            e.item_count = uint32_t(items);
-            std::memcpy(b.data() + sizeof(format::Header) + j * sizeof(e), &e, sizeof(e));
-            items = 2 * items + 3 * (uint64_t(h.base_triangle_count) << (2 * (j - 1)));
-        }
-        resealTable(b);
-        CHECK(loadStatus(b, levelPrefixBytes(bytes.data(), bytes.size(), 0), kLoadPrefix) ==
-              Status::malformed);
+        format::Header h = headerOf(b);
+        h.base_edge_count = 3 * h.base_triangle_count;
+        resealHeader(b, h);
+        setAllocator([](size_t n) { return n > (size_t(1) << 20) ? nullptr : std::malloc(n); }, std::free);
+        const Status s = loadStatus(b, levelPrefixBytes(bytes.data(), bytes.size(), 0), kLoadPrefix);
+        setAllocator(nullptr, nullptr);
+        CHECK(s == Status::malformed);
     }
     SUBCASE("made-up levels of a few bytes each after a real level 1")
     {
@@ -738,28 +752,22 @@ TEST_CASE("asset: counts the bytes cannot back are refused before anything is al
         constexpr uint32_t kLevels = 10;
         const uint8_t fake[5] = {};
         std::vector<format::SectionEntry> table;
-        uint64_t offset = sizeof(format::Header) + (kLevels + 1) * sizeof(format::SectionEntry);
-        uint64_t items = 0;
+        uint32_t offset = sizeof(format::Header) + (kLevels + 1) * sizeof(format::SectionEntry);
         for (uint32_t j = 0; j <= kLevels; ++j)
         {
             format::SectionEntry e = j <= 1 ? sectionOf(bytes, j) : format::SectionEntry{};
             if (j >= 2)
             {
-                e.kind = format::kSectionLevel;
-                e.level = j;
                 e.size = sizeof(fake);
-                e.item_count =
-                    uint32_t(2 * items + 3 * (uint64_t(real.base_triangle_count) << (2 * (j - 2))));
                 e.crc = detail::crc32(fake, sizeof(fake));
             }
-            items = e.item_count;
             e.offset = offset;
             offset += e.size;
             table.push_back(e);
         }
         format::Header h = real;
         h.level_count = kLevels;
-        h.section_count = kLevels + 1;
+        h.chunked_levels = uint16_t(real.chunked_levels & 1u);
         h.file_size = offset;
         std::vector<uint8_t> b(sizeof(h) + table.size() * sizeof(format::SectionEntry));
         std::memcpy(b.data() + sizeof(h), table.data(), table.size() * sizeof(format::SectionEntry));
@@ -787,14 +795,16 @@ TEST_CASE("asset: counts the bytes cannot back are refused before anything is al
         resealHeader(b, h);
         CHECK(loadStatus(b, b.size()) == Status::malformed);
     }
-    SUBCASE("a level that declares the wrong vertex count")
+    SUBCASE("a header that declares the wrong count of base edges (and so of every level's vertices)")
     {
         std::vector<uint8_t> b = bytes;
-        format::SectionEntry e = sectionOf(b, 1);
-        e.item_count += 1;
-        std::memcpy(b.data() + sizeof(format::Header) + sizeof(e), &e, sizeof(e));
-        resealTable(b);
-        CHECK(loadStatus(b, b.size()) == Status::malformed);
+        format::Header h = headerOf(b);
+        h.base_edge_count += 1;
+        resealHeader(b, h);
+        ErrorInfo error;
+        Asset* asset = nullptr;
+        CHECK(loadAsset(b.data(), b.size(), 0, &asset, &error) == Status::malformed);
+        CHECK(std::string(error.message).find("edges, the header says") != std::string::npos);
     }
     SUBCASE("sections that overlap or leave gaps")
     {
@@ -863,8 +873,7 @@ TEST_CASE("asset: a base section that declares far more than it holds allocates 
     format::SectionEntry base = sectionOf(bytes, 0);
     h.base_triangle_count = uint32_t(base.size * 1000);
     h.base_vertex_count = h.base_triangle_count / 2 + 2;
-    base.item_count = h.base_vertex_count;
-    std::memcpy(bytes.data() + sizeof(format::Header), &base, sizeof(base));
+    h.base_edge_count = h.base_triangle_count / 2 * 3 + 3;
     resealHeader(bytes, h);
     REQUIRE(size_t(h.base_triangle_count) * 12 > (size_t(1) << 20));
     setAllocator([](size_t n) { return n > (size_t(1) << 20) ? nullptr : std::malloc(n); }, std::free);
@@ -1052,9 +1061,11 @@ TEST_CASE("asset: a flat plane, whose coefficients are all zero, packs densely a
     options.decimate.target_ratio = 0.0;
     options.regular.levels = 8; // 2 * 4^8 = 131,072 triangles
     const std::vector<uint8_t> bytes = cookAsset(test::gridPlane(64), options);
-    const format::SectionEntry finest = sectionOf(bytes, headerOf(bytes).level_count);
-    MESSAGE("flat plane: finest level " << finest.item_count << " vertices in " << finest.size << " bytes");
-    CHECK(finest.item_count > 300 * finest.size); // hundreds of vertices per byte
+    const format::Header h = headerOf(bytes);
+    const format::SectionEntry finest = sectionOf(bytes, h.level_count);
+    const uint32_t vertices = levelVertices(h, h.level_count);
+    MESSAGE("flat plane: finest level " << vertices << " vertices in " << finest.size << " bytes");
+    CHECK(vertices > 300 * finest.size); // hundreds of vertices per byte
     AssetPointer asset = load(bytes, bytes.size(), 0);
     REQUIRE(asset);
     CHECK(levelTriangleCount(asset.get(), 8) == 131072);

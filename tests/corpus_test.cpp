@@ -411,15 +411,15 @@ TEST_CASE("corpus: damaged assets, resealed or not, never crash the runtime's re
         else
             b.resize(rng() % b.size());
         if (trial % 2 == 0 &&
-            b.size() >= sizeof(format::Header) + header.section_count * sizeof(format::SectionEntry))
+            b.size() >= sizeof(format::Header) + (header.level_count + 1u) * sizeof(format::SectionEntry))
         {
             // Reseal: each complete section's CRC, the table's, the header's.
-            for (uint32_t s = 0; s < header.section_count; ++s)
+            for (uint32_t s = 0; s <= header.level_count; ++s)
             {
                 format::SectionEntry e;
                 std::memcpy(&e, b.data() + sizeof(header) + s * sizeof(e), sizeof(e));
                 uint32_t n = 0;
-                if (e.kind == format::kSectionLevelChunks && e.offset + 4 <= b.size())
+                if (s > 0 && ((header.chunked_levels >> (s - 1)) & 1u) && e.offset + 4 <= b.size())
                     std::memcpy(&n, b.data() + e.offset, 4);
                 if (n >= 2 && n <= format::kMaxChunks &&
                     e.offset + format::chunkDirectoryBytes(n) <= b.size())
@@ -449,7 +449,7 @@ TEST_CASE("corpus: damaged assets, resealed or not, never crash the runtime's re
             format::Header h;
             std::memcpy(&h, b.data(), sizeof(h));
             h.table_crc =
-                detail::crc32(b.data() + sizeof(h), header.section_count * sizeof(format::SectionEntry));
+                detail::crc32(b.data() + sizeof(h), (header.level_count + 1u) * sizeof(format::SectionEntry));
             h.header_crc = 0;
             h.header_crc = detail::crc32(&h, sizeof(h));
             std::memcpy(b.data(), &h, sizeof(h));

@@ -76,9 +76,23 @@ bool finite(float x)
 // format::kMaxTriangles caps the rest.
 constexpr uint64_t kMaxItemsPerByte = 1024;
 
+// Section s of the table after `header`: its entry, and what the header says of it. Level j + 1
+// splits every edge of level j, and E_j = 2 E_j-1 + 3 F_j-1 (subdivision.h): the item counts follow
+// from the base's edges and triangles.
+detail::Section sectionAt(const uint8_t* data, const format::Header& header, uint32_t s)
+{
+    format::SectionEntry entry;
+    std::memcpy(&entry, data + sizeof(format::Header) + size_t(s) * sizeof(entry), sizeof(entry));
+    uint64_t items = header.base_edge_count;
+    for (uint32_t j = 1; j < s; ++j)
+        items = 2 * items + 3 * (uint64_t(header.base_triangle_count) << (2 * (j - 1)));
+    return {s > 0 && ((header.chunked_levels >> (s - 1)) & 1u) != 0, entry.offset, entry.size,
+            s == 0 ? header.base_vertex_count : uint32_t(items), entry.crc};
+}
+
 // The header and table, checked: everything a reader may rely on afterwards.
 Status readTable(const uint8_t* data, size_t size, format::Header& header,
-                 detail::Vector<format::SectionEntry>* table, ErrorInfo* error)
+                 detail::Vector<detail::Section>* table, ErrorInfo* error)
 {
     using namespace format;
     if (!data)
@@ -101,23 +115,24 @@ Status readTable(const uint8_t* data, size_t size, format::Header& header,
     zeroed.header_crc = 0;
     if (detail::crc32(&zeroed, sizeof(Header)) != header.header_crc)
         return fail(error, Status::checksum_mismatch, "header: checksum mismatch");
-    if (header.header_size != sizeof(Header))
-        return fail(error, Status::malformed, "header size %u, expected %zu", header.header_size,
-                    sizeof(Header));
     if (header.level_count > kMaxLevels)
-        return fail(error, Status::malformed, "%u levels, at most %u", header.level_count, kMaxLevels);
-    if (header.section_count != header.level_count + 1)
-        return fail(error, Status::malformed, "%u sections for %u levels, expected %u", header.section_count,
-                    header.level_count, header.level_count + 1);
+        return fail(error, Status::malformed, "%u levels, at most %u", unsigned(header.level_count),
+                    kMaxLevels);
     if (header.base_triangle_count == 0 || header.base_triangle_count > kMaxBaseTriangles ||
         header.base_vertex_count < 3 || header.base_vertex_count > 3 * header.base_triangle_count)
         return fail(error, Status::malformed, "base mesh of %u vertices and %u triangles",
                     header.base_vertex_count, header.base_triangle_count);
+    // Every edge has one or two sides of the triangles (more, for a non-manifold pair, is split
+    // into edges of two: format.md, "Base edges").
+    if (uint64_t(header.base_edge_count) * 2 < uint64_t(header.base_triangle_count) * 3 ||
+        header.base_edge_count > uint64_t(header.base_triangle_count) * 3)
+        return fail(error, Status::malformed, "base mesh of %u triangles and %u edges",
+                    header.base_triangle_count, header.base_edge_count);
     if ((uint64_t(header.base_triangle_count) << (2 * header.level_count)) > kMaxTriangles)
         return fail(error, Status::malformed, "the finest level would have more than %u triangles",
                     kMaxTriangles);
     if (header.position_bits == 0 || header.position_bits > kMaxPositionBits)
-        return fail(error, Status::malformed, "%u bits per base coordinate", header.position_bits);
+        return fail(error, Status::malformed, "%u bits per base coordinate", unsigned(header.position_bits));
     for (int k = 0; k < 3; ++k)
         if (!finite(header.bounds_min[k]) || !finite(header.bounds_max[k]) ||
             header.bounds_min[k] > header.bounds_max[k])
@@ -132,57 +147,41 @@ Status readTable(const uint8_t* data, size_t size, format::Header& header,
                     float((uint32_t(1) << header.position_bits) - 1) * header.position_step))
             return fail(error, Status::malformed, "the base position grid reaches past the float range");
     if ((header.flags & ~uint32_t(kFlagButterfly | kFlagCurves | kFlagOrderedLevels)) != 0)
-        return fail(error, Status::malformed, "unknown flags 0x%x", header.flags);
+        return fail(error, Status::malformed, "unknown flags 0x%x", unsigned(header.flags));
+    if ((header.chunked_levels >> header.level_count) != 0)
+        return fail(error, Status::malformed, "chunked levels 0x%x, the asset has %u levels",
+                    unsigned(header.chunked_levels), unsigned(header.level_count));
 
-    const uint64_t table_end = sizeof(Header) + uint64_t(header.section_count) * sizeof(SectionEntry);
+    const uint32_t sections = header.level_count + 1u;
+    const uint64_t table_end = sizeof(Header) + uint64_t(sections) * sizeof(SectionEntry);
     if (size < table_end)
         return fail(error, Status::truncated, "truncated: %zu bytes, the section table ends at %llu", size,
                     (unsigned long long)table_end);
     if (detail::crc32(data + sizeof(Header), size_t(table_end - sizeof(Header))) != header.table_crc)
         return fail(error, Status::checksum_mismatch, "section table: checksum mismatch");
     uint64_t end = table_end;
-    uint32_t previous_items = 0;
-    for (uint32_t s = 0; s < header.section_count; ++s)
+    for (uint32_t s = 0; s < sections; ++s)
     {
-        SectionEntry entry;
-        std::memcpy(&entry, data + sizeof(Header) + size_t(s) * sizeof(SectionEntry), sizeof(entry));
-        if (s == 0 ? entry.kind != kSectionBase
-                   : entry.kind != kSectionLevel && entry.kind != kSectionLevelChunks)
-            return fail(error, Status::malformed, "section %u: kind %u, expected %s", s, entry.kind,
-                        s == 0 ? "1" : "2 or 3");
-        if (entry.level != s)
-            return fail(error, Status::malformed, "section %u: names level %u", s, entry.level);
-        if (entry.offset != end)
+        const detail::Section section = sectionAt(data, header, s);
+        if (section.offset != end)
             return fail(error, Status::malformed,
                         "section %u: starts at %llu, expected %llu (sections follow each other)", s,
-                        (unsigned long long)entry.offset, (unsigned long long)end);
-        if (entry.size < 5 || entry.size > (uint64_t(1) << 40))
-            return fail(error, Status::malformed, "section %u: %llu bytes, outside 5 to 2^40", s,
-                        (unsigned long long)entry.size);
-        if (s == 0 && entry.item_count != header.base_vertex_count)
-            return fail(error, Status::malformed, "base section: %u vertices, the header says %u",
-                        entry.item_count, header.base_vertex_count);
-        const uint64_t items = s == 0 ? header.base_triangle_count : entry.item_count;
-        if (items > entry.size * kMaxItemsPerByte)
+                        (unsigned long long)section.offset, (unsigned long long)end);
+        if (section.size < 5)
+            return fail(error, Status::malformed, "section %u: %llu bytes, at least 5", s,
+                        (unsigned long long)section.size);
+        const uint64_t coded = s == 0 ? header.base_triangle_count : section.item_count;
+        if (coded > section.size * kMaxItemsPerByte)
             return fail(error, Status::malformed, "section %u: %llu %s cannot fit in %llu bytes", s,
-                        (unsigned long long)items, s == 0 ? "triangles" : "vertices",
-                        (unsigned long long)entry.size);
-        // Level j+1 splits every edge of level j, and E_j = 2 E_j-1 + 3 F_j-1 (subdivision.h): from
-        // level 2 on, the counts follow from level 1's and the base's triangles.
-        if (s >= 2 &&
-            uint64_t(entry.item_count) !=
-                2 * uint64_t(previous_items) + 3 * (uint64_t(header.base_triangle_count) << (2 * (s - 2))))
-            return fail(error, Status::malformed,
-                        "level %u section: %u vertices do not follow from level %u's %u", s, entry.item_count,
-                        s - 1, previous_items);
-        previous_items = entry.item_count;
-        end += entry.size;
+                        (unsigned long long)coded, s == 0 ? "triangles" : "vertices",
+                        (unsigned long long)section.size);
+        end += section.size;
         if (table)
-            table->push_back(entry);
+            table->push_back(section);
     }
     if (end != header.file_size)
-        return fail(error, Status::malformed, "sections end at %llu, the header says the file has %llu bytes",
-                    (unsigned long long)end, (unsigned long long)header.file_size);
+        return fail(error, Status::malformed, "sections end at %llu, the header says the file has %u bytes",
+                    (unsigned long long)end, header.file_size);
     return Status::ok;
 }
 
@@ -206,7 +205,7 @@ void reserveDerived(Asset& asset)
 Status decodeBaseSection(Asset& asset, const uint8_t* data, ErrorInfo* error)
 {
     const format::Header& h = asset.header;
-    const format::SectionEntry& entry = asset.table[0];
+    const detail::Section& entry = asset.table[0];
     const uint8_t* bytes = data + entry.offset;
     if (detail::crc32(bytes, size_t(entry.size)) != entry.crc)
         return fail(error, Status::checksum_mismatch, "base section: checksum mismatch");
@@ -216,11 +215,11 @@ Status decodeBaseSection(Asset& asset, const uint8_t* data, ErrorInfo* error)
     if (!detail::decodeBase(bytes, size_t(entry.size), h.base_vertex_count, h.base_triangle_count,
                             h.position_bits, grid, level, &message))
         return fail(error, Status::malformed, "base section: %s", message);
-    // Level 1 splits every base edge: its count is now known, and with it (the table checked the
-    // recurrence) every level's. Only then may counts size anything.
-    if (h.level_count > 0 && asset.table[1].item_count != level.edges.size())
-        return fail(error, Status::malformed, "level 1 section: %u vertices, the base mesh has %zu edges",
-                    asset.table[1].item_count, level.edges.size());
+    // Level 1 splits every base edge: the header's count is now checked, and with it every level's
+    // (they follow from it). Only then may counts size anything.
+    if (h.base_edge_count != level.edges.size())
+        return fail(error, Status::malformed, "base section: %zu edges, the header says %u",
+                    level.edges.size(), h.base_edge_count);
     uint64_t total = h.base_vertex_count;
     for (uint32_t j = 1; j < asset.table.size(); ++j)
         total += asset.table[j].item_count;
@@ -256,7 +255,7 @@ Status placeLevel(Asset& asset, uint32_t j, const detail::QuantizedCoefficient* 
                   const uint32_t* moved, size_t moved_count, ErrorInfo* error)
 {
     const format::Header& h = asset.header;
-    const format::SectionEntry& entry = asset.table[j];
+    const detail::Section& entry = asset.table[j];
     const detail::Level& coarse = asset.levels[j - 1];
     const size_t count = coarse.edges.size();
     const bool loaded = j <= asset.levels_loaded;
@@ -331,7 +330,7 @@ enum class Directory
     bad_sum,
 };
 
-Directory readChunkDirectory(const format::SectionEntry& entry, const uint8_t* data, size_t size, uint32_t* n,
+Directory readChunkDirectory(const detail::Section& entry, const uint8_t* data, size_t size, uint32_t* n,
                              format::ChunkEntry* chunks)
 {
     *n = 0;
@@ -365,10 +364,10 @@ Status levelChunks(const Asset& asset, const uint8_t* data, size_t size, uint32_
                    detail::LevelChunk* chunks, uint32_t* total, uint32_t* available, uint64_t* bytes,
                    ErrorInfo* error)
 {
-    const format::SectionEntry& entry = asset.table[j];
+    const detail::Section& entry = asset.table[j];
     *total = *available = 0;
     *bytes = 0;
-    if (entry.kind == format::kSectionLevel)
+    if (!entry.chunked)
     {
         *total = 1;
         if (entry.offset + entry.size <= size)
@@ -419,7 +418,7 @@ Status levelChunks(const Asset& asset, const uint8_t* data, size_t size, uint32_
 Status decodeLevelSection(Asset& asset, const uint8_t* data, size_t size, uint32_t j, bool* changed,
                           ErrorInfo* error)
 {
-    const format::SectionEntry& entry = asset.table[j];
+    const detail::Section& entry = asset.table[j];
     const bool complete = entry.offset + entry.size <= size;
     if (complete && detail::crc32(data + entry.offset, size_t(entry.size)) != entry.crc)
         return fail(error, Status::checksum_mismatch, "level %u section: checksum mismatch", j);
@@ -507,7 +506,7 @@ Status decodeAvailable(Asset& asset, const uint8_t* data, size_t size, ErrorInfo
     {
         for (uint32_t j = asset.levels_complete + 1; j <= asset.header.level_count && s == Status::ok; ++j)
         {
-            const format::SectionEntry& entry = asset.table[j];
+            const detail::Section& entry = asset.table[j];
             if (entry.offset + entry.size > size)
                 break;
             s = decodeLevelSection(asset, data, size, j, &changed, error);
@@ -674,9 +673,16 @@ Status streamAsset(Asset* asset, const void* data, size_t size, ErrorInfo* error
                     (unsigned long long)(size - asset->header.file_size));
     // The header and table must be the ones this asset was loaded from.
     const size_t table_end = sizeof(format::Header) + asset->table.size() * sizeof(format::SectionEntry);
-    if (size < table_end || std::memcmp(data, &asset->header, sizeof(format::Header)) != 0 ||
-        std::memcmp(static_cast<const uint8_t*>(data) + sizeof(format::Header), asset->table.data(),
-                    table_end - sizeof(format::Header)) != 0)
+    bool same = size >= table_end && std::memcmp(data, &asset->header, sizeof(format::Header)) == 0;
+    for (size_t s = 0; same && s < asset->table.size(); ++s)
+    {
+        format::SectionEntry entry;
+        std::memcpy(&entry, static_cast<const uint8_t*>(data) + sizeof(format::Header) + s * sizeof(entry),
+                    sizeof(entry));
+        const detail::Section& loaded = asset->table[s];
+        same = entry.offset == loaded.offset && entry.size == loaded.size && entry.crc == loaded.crc;
+    }
+    if (!same)
         return fail(error, Status::invalid_argument, "the data is not the asset that was loaded");
     if (size < asset->received)
         return fail(error, Status::invalid_argument, "%zu bytes, fewer than the %llu given before", size,
@@ -717,7 +723,7 @@ uint64_t levelPrefixBytes(const void* data, size_t size, uint32_t level)
     format::SectionEntry entry;
     std::memcpy(&entry, static_cast<const uint8_t*>(data) + sizeof(h) + size_t(level) * sizeof(entry),
                 sizeof(entry));
-    return entry.offset + entry.size;
+    return uint64_t(entry.offset) + entry.size;
 }
 
 uint32_t levelChunkPrefixBytes(const void* data, size_t size, uint32_t level, uint64_t* prefix_bytes,
@@ -727,9 +733,8 @@ uint32_t levelChunkPrefixBytes(const void* data, size_t size, uint32_t level, ui
     format::Header h;
     if (readTable(bytes, size, h, nullptr, nullptr) != Status::ok || level == 0 || level > h.level_count)
         return 0;
-    format::SectionEntry entry;
-    std::memcpy(&entry, bytes + sizeof(h) + size_t(level) * sizeof(entry), sizeof(entry));
-    if (entry.kind == format::kSectionLevel)
+    const detail::Section entry = sectionAt(bytes, h, level);
+    if (!entry.chunked)
     {
         if (capacity > 0 && prefix_bytes)
             prefix_bytes[0] = entry.offset + entry.size;

@@ -12,10 +12,23 @@
 namespace wavelod
 {
 
+namespace detail
+{
+// A section as the reader uses it: its table entry, with what the header says of it.
+struct Section
+{
+    bool chunked;        // a level in chunks (format::Header::chunked_levels)
+    uint64_t offset;     // from the start of the file
+    uint64_t size;       // bytes
+    uint32_t item_count; // vertices it codes: the base's, or the new vertices of its level
+    uint32_t crc;        // CRC-32 of its bytes
+};
+} // namespace detail
+
 struct Asset
 {
     format::Header header;
-    detail::Vector<format::SectionEntry> table;
+    detail::Vector<detail::Section> table;
     detail::Vector<detail::Level> levels; // 0..levels_loaded
     detail::Vector<detail::Vec3> positions;
     detail::Vector<float> errors;

@@ -12,10 +12,12 @@ namespace
 //
 // Faces are coded one after the other. Most share a side with a recent face: the recent faces'
 // sides wait in a FIFO, and such a face is the FIFO slot of that side (reversed) plus its third
-// vertex. The others spell out three vertices. A vertex is "new" (the next id: its position
-// follows), a slot of a small most-recently-used cache, or an explicit distance back from the next
-// id. New positions are predicted by the parallelogram rule across the shared side (Touma and
-// Gotsman 1998) or, without one, by the previous new vertex; the residual is coded per axis.
+// vertex: new, or mostly one of the two vertices next to the side on the boundary of the faces
+// coded so far (its candidates), else as below. The others spell out three vertices. A vertex is
+// "new" (the next id: its position follows), a slot of a small most-recently-used cache, or an
+// explicit distance back from the next id. New positions are predicted by the parallelogram rule across the
+// shared side (Touma and Gotsman 1998) or, without one, by the previous new vertex; the residual is coded per
+// axis.
 
 constexpr uint32_t kFifoSize = 32;  // sides remembered: slot 32 means "no shared side"
 constexpr uint32_t kCacheSize = 16; // vertices remembered
@@ -25,16 +27,36 @@ struct FifoSide
     uint32_t a, b, opposite; // side a -> b of an earlier face whose third vertex is `opposite`
 };
 
+// How the previous face was coded: the context of the next face's side code and candidate.
+enum PreviousFace : uint32_t
+{
+    kPreviousExplicit = 0, // none yet, or it spelled out its vertices
+    kPreviousNew = 1,      // its third vertex was new
+    kPreviousFirst = 2,    // its third vertex was the first candidate
+    kPreviousOther = 3,    // another candidate, or a vertex from the cache or by distance
+    kPreviousKinds = 4,
+};
+
+constexpr uint32_t kMaxCandidates = 3; // the candidate symbol kMaxCandidates means "none of them"
+constexpr uint32_t kNoSide = UINT32_MAX;
+constexpr uint32_t kWalk = 16; // entries of a vertex's side lists looked at, encoder and decoder alike
+
 struct BaseModels
 {
-    SymbolModel<6> side;
-    BitModel is_new[2]; // by whether the face came through a shared side
+    SymbolModel<6> side[kPreviousKinds];
+    BitModel is_new; // a vertex of a face that spells out its vertices
+    // A face across a side: whether its third vertex is new, and if not which candidate it is.
+    // By how many candidates it has (0, 1, 2 or more) and the larger number of coded faces
+    // around the side's ends (a vertex with many is likely to be closed in, not passed by).
+    BitModel is_new_across[3][5];
+    // By how the previous face was coded, and which end of the side has more coded faces.
+    SymbolModel<2> candidate[kPreviousKinds][3];
     BitModel is_cached;
     SymbolModel<4> cache_slot;
     UIntModel back;
     IntModel parallelogram[3];
     IntModel delta[3];
-    BitModel crease;
+    BitModel crease[9]; // by the crease edges already coded at each end (0, 1, 2 or more)
 };
 
 struct BaseState
@@ -75,8 +97,66 @@ struct BaseState
         cache[0] = v;
     }
 
-    void finishFace(const uint32_t v[3])
+    // The open sides: side k of coded face f (id 3f + k, from faces[3f + k] to faces[3f + (k + 1) % 3])
+    // is open while no coded face has its twin, as far as the walks below see. Per vertex the sides
+    // leaving it and those reaching it, newest first, as linked lists.
+    Vector<uint32_t> out_head, in_head;    // per vertex: the newest side leaving it / reaching it
+    Vector<uint32_t> next_out, next_in;    // per side: the next older one of the same list
+    Vector<uint8_t> open;                  // per side
+    Vector<uint8_t> degree;                // per vertex: coded faces around it, at most 255
+    const uint32_t* faces = nullptr;       // the faces coded so far
+    uint32_t previous = kPreviousExplicit; // PreviousFace of the last face
+
+    uint32_t to(uint32_t side) const { return faces[side - side % 3 + (side % 3 + 1) % 3]; }
+
+    void addVertex()
     {
+        out_head.push_back(kNoSide);
+        in_head.push_back(kNoSide);
+        degree.push_back(0);
+    }
+
+    uint32_t newContext(uint32_t count, uint32_t a, uint32_t b) const
+    {
+        const uint32_t d = std::max(degree[a], degree[b]);
+        return std::min(count, 2u) * 5 + (d <= 2 ? 0 : std::min(d - 2, 4u));
+    }
+
+    uint32_t candidateContext(uint32_t a, uint32_t b) const
+    {
+        return degree[a] > degree[b] ? 0 : degree[a] == degree[b] ? 1 : 2;
+    }
+
+    // The third-vertex candidates of a face across the coded side a -> b (the face is b, a, c): the
+    // vertices u of open sides u -> a and w of open sides b -> w, the ends of the coded region's
+    // boundary next to the side (Edgebreaker's left and right), in list order, without repeats.
+    uint32_t candidates(uint32_t a, uint32_t b, uint32_t out[kMaxCandidates]) const
+    {
+        uint32_t count = 0;
+        auto add = [&](uint32_t c)
+        {
+            if (c == a || c == b || count == kMaxCandidates)
+                return;
+            for (uint32_t i = 0; i < count; ++i)
+                if (out[i] == c)
+                    return;
+            out[count++] = c;
+        };
+        uint32_t walked = 0;
+        for (uint32_t s = in_head[a]; s != kNoSide && walked < kWalk; s = next_in[s], ++walked)
+            if (open[s])
+                add(faces[s]);
+        walked = 0;
+        for (uint32_t s = out_head[b]; s != kNoSide && walked < kWalk; s = next_out[s], ++walked)
+            if (open[s])
+                add(to(s));
+        return count;
+    }
+
+    // `faces` holds face f and those before it.
+    void finishFace(uint32_t f, uint32_t coded_as)
+    {
+        const uint32_t* v = faces + size_t(f) * 3;
         for (int k = 0; k < 3; ++k)
         {
             fifo[fifo_head] = {v[k], v[(k + 1) % 3], v[(k + 2) % 3]};
@@ -84,9 +164,48 @@ struct BaseState
             fifo_count = std::min(fifo_count + 1, kFifoSize);
         }
         for (int k = 0; k < 3; ++k)
+        {
             touch(v[k]);
+            degree[v[k]] = uint8_t(std::min(degree[v[k]] + 1, 255));
+        }
+        for (uint32_t k = 0; k < 3; ++k)
+        {
+            const uint32_t side = 3 * f + k, p = v[k], q = v[(k + 1) % 3];
+            // Its twin q -> p, if an open one leaves q: both close.
+            uint32_t twin = kNoSide, walked = 0;
+            for (uint32_t s = out_head[q]; s != kNoSide && walked < kWalk; s = next_out[s], ++walked)
+                if (open[s] && to(s) == p)
+                {
+                    twin = s;
+                    break;
+                }
+            if (twin != kNoSide)
+                open[twin] = 0;
+            open.push_back(twin == kNoSide);
+            next_out.push_back(out_head[p]);
+            out_head[p] = side;
+            next_in.push_back(in_head[q]);
+            in_head[q] = side;
+        }
+        previous = coded_as;
     }
 };
+
+// A base edge's crease flag is coded by the crease edges already coded at its ends, 0, 1 or 2 and
+// more each: creases run in chains, so one at an end makes another likely.
+uint32_t creaseContext(const Vector<uint8_t>& creases, const Edge& e)
+{
+    return 3u * creases[e.a] + creases[e.b];
+}
+
+void countCrease(Vector<uint8_t>& creases, const Edge& e)
+{
+    if (e.crease)
+    {
+        creases[e.a] = uint8_t(std::min(creases[e.a] + 1, 2));
+        creases[e.b] = uint8_t(std::min(creases[e.b] + 1, 2));
+    }
+}
 
 int64_t clampGrid(int64_t x, uint32_t bits)
 {
@@ -220,6 +339,7 @@ void encodeBase(const BaseGrid& base, const Level& level, uint32_t position_bits
     RangeEncoder rc(out);
     BaseModels models;
     BaseState state;
+    state.faces = base.faces.data();
     auto position = [&](uint32_t v, const int64_t predicted[3], IntModel* m)
     {
         for (int k = 0; k < 3; ++k)
@@ -229,15 +349,8 @@ void encodeBase(const BaseGrid& base, const Level& level, uint32_t position_bits
             state.last[k] = value;
         }
     };
-    auto reference = [&](uint32_t v, int through_side, const int64_t* predicted)
+    auto known = [&](uint32_t v)
     {
-        rc.bit(models.is_new[through_side], v == state.next_vertex);
-        if (v == state.next_vertex)
-        {
-            ++state.next_vertex;
-            position(v, predicted ? predicted : state.last, predicted ? models.parallelogram : models.delta);
-            return;
-        }
         const int slot = state.findCached(v);
         rc.bit(models.is_cached, slot >= 0);
         if (slot >= 0)
@@ -245,31 +358,68 @@ void encodeBase(const BaseGrid& base, const Level& level, uint32_t position_bits
         else
             models.back.encode(rc, state.next_vertex - 1 - v);
     };
+    auto added = [&](uint32_t v, const int64_t predicted[3], IntModel* m)
+    {
+        ++state.next_vertex;
+        state.addVertex();
+        position(v, predicted, m);
+    };
 
     const size_t faces = base.faces.size() / 3;
     for (size_t f = 0; f < faces; ++f)
     {
         const uint32_t* v = &base.faces[f * 3];
         const int slot = state.findSide(v[1], v[0]);
-        models.side.encode(rc, slot >= 0 ? uint32_t(slot) : kFifoSize);
+        models.side[state.previous].encode(rc, slot >= 0 ? uint32_t(slot) : kFifoSize);
+        uint32_t coded_as = kPreviousExplicit;
         if (slot >= 0)
         {
             const FifoSide& s = state.side(uint32_t(slot));
-            int64_t predicted[3];
-            for (int k = 0; k < 3; ++k)
-                predicted[k] = int64_t(base.grid[size_t(s.a) * 3 + k]) + base.grid[size_t(s.b) * 3 + k] -
-                               base.grid[size_t(s.opposite) * 3 + k];
-            reference(v[2], 1, predicted);
+            uint32_t candidate[kMaxCandidates];
+            const uint32_t count = state.candidates(s.a, s.b, candidate);
+            const bool is_new = v[2] == state.next_vertex;
+            rc.bit((&models.is_new_across[0][0])[state.newContext(count, s.a, s.b)], is_new);
+            if (is_new)
+            {
+                int64_t predicted[3];
+                for (int k = 0; k < 3; ++k)
+                    predicted[k] = int64_t(base.grid[size_t(s.a) * 3 + k]) + base.grid[size_t(s.b) * 3 + k] -
+                                   base.grid[size_t(s.opposite) * 3 + k];
+                added(v[2], predicted, models.parallelogram);
+                coded_as = kPreviousNew;
+            }
+            else
+            {
+                uint32_t index = kMaxCandidates;
+                for (uint32_t i = 0; i < count; ++i)
+                    if (candidate[i] == v[2])
+                        index = i;
+                if (count > 0)
+                    models.candidate[state.previous][state.candidateContext(s.a, s.b)].encode(rc, index);
+                if (index == kMaxCandidates)
+                    known(v[2]);
+                coded_as = index == 0 ? kPreviousFirst : kPreviousOther;
+            }
         }
         else
         {
             for (int k = 0; k < 3; ++k)
-                reference(v[k], 0, nullptr);
+            {
+                rc.bit(models.is_new, v[k] == state.next_vertex);
+                if (v[k] == state.next_vertex)
+                    added(v[k], state.last, models.delta);
+                else
+                    known(v[k]);
+            }
         }
-        state.finishFace(v);
+        state.finishFace(uint32_t(f), coded_as);
     }
+    Vector<uint8_t> creases(base.grid.size() / 3, 0);
     for (const Edge& e : level.edges)
-        rc.bit(models.crease, e.crease);
+    {
+        rc.bit(models.crease[creaseContext(creases, e)], e.crease);
+        countCrease(creases, e);
+    }
     rc.finish();
 }
 
@@ -300,17 +450,8 @@ bool decodeBase(const uint8_t* data, size_t size, uint32_t vertex_count, uint32_
         }
         return true;
     };
-    auto reference = [&](uint32_t& v, int through_side, const int64_t* predicted)
+    auto known = [&](uint32_t& v)
     {
-        if (rc.bit(models.is_new[through_side]))
-        {
-            if (state.next_vertex >= vertex_count)
-                return failure = "the base mesh references more vertices than it declares", false;
-            v = state.next_vertex++;
-            base.grid.resize(size_t(state.next_vertex) * 3);
-            return position(v, predicted ? predicted : state.last,
-                            predicted ? models.parallelogram : models.delta);
-        }
         if (rc.bit(models.is_cached))
         {
             const uint32_t slot = models.cache_slot.decode(rc);
@@ -325,12 +466,23 @@ bool decodeBase(const uint8_t* data, size_t size, uint32_t vertex_count, uint32_
         v = state.next_vertex - 1 - back;
         return true;
     };
+    auto added = [&](uint32_t& v, const int64_t predicted[3], IntModel* m)
+    {
+        if (state.next_vertex >= vertex_count)
+            return failure = "the base mesh references more vertices than it declares", false;
+        v = state.next_vertex++;
+        base.grid.resize(size_t(state.next_vertex) * 3);
+        state.addVertex();
+        return position(v, predicted, m);
+    };
 
     for (uint32_t f = 0; f < triangle_count && !failure; ++f)
     {
         base.faces.resize(size_t(f) * 3 + 3);
+        state.faces = base.faces.data();
         uint32_t* v = &base.faces[size_t(f) * 3];
-        const uint32_t slot = models.side.decode(rc);
+        const uint32_t slot = models.side[state.previous].decode(rc);
+        uint32_t coded_as = kPreviousExplicit;
         if (slot < kFifoSize)
         {
             if (slot >= state.fifo_count)
@@ -341,16 +493,41 @@ bool decodeBase(const uint8_t* data, size_t size, uint32_t vertex_count, uint32_
             const FifoSide s = state.side(slot);
             v[0] = s.b;
             v[1] = s.a;
-            int64_t predicted[3];
-            for (int k = 0; k < 3; ++k)
-                predicted[k] = int64_t(base.grid[size_t(s.a) * 3 + k]) + base.grid[size_t(s.b) * 3 + k] -
-                               base.grid[size_t(s.opposite) * 3 + k];
-            if (!reference(v[2], 1, predicted))
-                break;
+            uint32_t candidate[kMaxCandidates];
+            const uint32_t count = state.candidates(s.a, s.b, candidate);
+            if (rc.bit((&models.is_new_across[0][0])[state.newContext(count, s.a, s.b)]))
+            {
+                int64_t predicted[3];
+                for (int k = 0; k < 3; ++k)
+                    predicted[k] = int64_t(base.grid[size_t(s.a) * 3 + k]) + base.grid[size_t(s.b) * 3 + k] -
+                                   base.grid[size_t(s.opposite) * 3 + k];
+                if (!added(v[2], predicted, models.parallelogram))
+                    break;
+                coded_as = kPreviousNew;
+            }
+            else
+            {
+                const uint32_t index =
+                    count > 0 ? models.candidate[state.previous][state.candidateContext(s.a, s.b)].decode(rc)
+                              : kMaxCandidates;
+                if (index < count)
+                    v[2] = candidate[index];
+                else if (index != kMaxCandidates)
+                {
+                    failure = "a face names a candidate vertex that does not exist";
+                    break;
+                }
+                else if (!known(v[2]))
+                    break;
+                coded_as = index == 0 ? kPreviousFirst : kPreviousOther;
+            }
         }
         else if (slot == kFifoSize)
         {
-            if (!reference(v[0], 0, nullptr) || !reference(v[1], 0, nullptr) || !reference(v[2], 0, nullptr))
+            bool ok = true;
+            for (int k = 0; k < 3 && ok; ++k)
+                ok = rc.bit(models.is_new) ? added(v[k], state.last, models.delta) : known(v[k]);
+            if (!ok)
                 break;
         }
         else
@@ -363,7 +540,7 @@ bool decodeBase(const uint8_t* data, size_t size, uint32_t vertex_count, uint32_
             failure = "a base triangle repeats a vertex";
             break;
         }
-        state.finishFace(v);
+        state.finishFace(f, coded_as);
         if (rc.overrun())
             failure = "the base mesh stream ends early";
     }
@@ -376,8 +553,14 @@ bool decodeBase(const uint8_t* data, size_t size, uint32_t vertex_count, uint32_
             failure = "the base mesh has an invalid triangle";
     }
     if (!failure)
+    {
+        Vector<uint8_t> creases(vertex_count, 0);
         for (Edge& e : level.edges)
-            e.crease = uint8_t(rc.bit(models.crease));
+        {
+            e.crease = uint8_t(rc.bit(models.crease[creaseContext(creases, e)]));
+            countCrease(creases, e);
+        }
+    }
     if (!failure && !rc.exhausted())
         failure =
             rc.overrun() ? "the base mesh stream ends early" : "the base mesh stream has bytes left over";
