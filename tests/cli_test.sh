@@ -156,9 +156,9 @@ check "info asset" 0 "$wavelod" info "$tmp/fandisk.wlod" --json
 contains "info asset prefix bytes" "$tmp/out" '"prefix_bytes":'
 check "info asset text" 0 "$wavelod" info "$tmp/fandisk.wlod"
 contains "info asset table" "$tmp/out" "prefix bytes"
-# Levels in chunks: fandisk's level 4 (about 800 bytes) in three by default, one with --chunks 1
+# Levels in chunks: fandisk's level 4 (about 760 bytes) in two by default, one with --chunks 1
 check "info asset chunks" 0 "$wavelod" info "$tmp/fandisk.wlod" --json
-contains "info asset chunk prefixes" "$tmp/out" '"chunks":3,"chunk_prefix_bytes":['
+contains "info asset chunk prefixes" "$tmp/out" '"chunks":2,"chunk_prefix_bytes":['
 check "cook one chunk" 0 "$wavelod" cook "$fandisk" -o "$tmp/fandisk1.wlod" --chunks 1 --json
 contains "cook one chunk json" "$tmp/out" '"never_selected":0,"chunks":1,"chunk_prefix_bytes":['
 checks=$((checks + 1))

@@ -10,6 +10,7 @@
 // one function used by both (through the Coder template parameter).
 #pragma once
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -19,12 +20,36 @@ namespace wavelod::detail
 
 constexpr int kProbabilityBits = 12;
 constexpr uint32_t kProbabilityOne = 1u << kProbabilityBits;
-constexpr int kAdaptShift = 4; // faster than LZMA's 5: sections are small and start cold
+// A model adapts fast while it is new, slowly once it has seen some bits: its first kAdaptSteps
+// updates move p by 1/2^kAdaptShiftStart of the way, the next kAdaptSteps by one shift more, and
+// so on up to kAdaptShift (the sections are small and start cold, and the levels' contexts are
+// many: 1.3-2.1 % fewer bytes than a fixed shift of 4, docs/benchmarks.md).
+constexpr int kAdaptShiftStart = 2;
+constexpr int kAdaptShift = 5;
+constexpr uint16_t kAdaptSteps = 6;
+constexpr uint16_t kAdaptRamp = (kAdaptShift - kAdaptShiftStart) * kAdaptSteps;
+// p stays within these, so that neither outcome's interval is ever empty, and a decision costs at
+// least -log2(4081/4096) bits (asset.cpp's allocation rule counts on it).
+constexpr uint16_t kProbabilityMin = 15, kProbabilityMax = 4081;
 constexpr uint32_t kTopValue = 1u << 24;
 
 struct BitModel
 {
     uint16_t p = kProbabilityOne / 2; // probability of a 0, in 1/4096
+    uint16_t updates = 0;             // counted up to kAdaptRamp
+
+    void update(uint32_t bit)
+    {
+        const int shift = kAdaptShiftStart + updates / kAdaptSteps;
+        if (updates < kAdaptRamp)
+            ++updates;
+        // At least one step, so that long runs reach the bounds whatever the shift.
+        if (bit == 0)
+            p = uint16_t(std::min<uint32_t>(p + std::max<uint32_t>((kProbabilityOne - p) >> shift, 1),
+                                            kProbabilityMax));
+        else
+            p = uint16_t(std::max<uint32_t>(p - std::max<uint32_t>(p >> shift, 1), kProbabilityMin));
+    }
 };
 
 class RangeEncoder
@@ -38,13 +63,13 @@ public:
         if (value == 0)
         {
             range_ = bound;
-            m.p = uint16_t(m.p + ((kProbabilityOne - m.p) >> kAdaptShift));
+            m.update(0);
         }
         else
         {
             low_ += bound;
             range_ -= bound;
-            m.p = uint16_t(m.p - (m.p >> kAdaptShift));
+            m.update(1);
         }
         while (range_ < kTopValue)
         {
@@ -118,14 +143,14 @@ public:
         if (code_ < bound)
         {
             range_ = bound;
-            m.p = uint16_t(m.p + ((kProbabilityOne - m.p) >> kAdaptShift));
+            m.update(0);
             value = 0;
         }
         else
         {
             code_ -= bound;
             range_ -= bound;
-            m.p = uint16_t(m.p - (m.p >> kAdaptShift));
+            m.update(1);
             value = 1;
         }
         while (range_ < kTopValue)
