@@ -66,6 +66,20 @@ std::vector<Point> assetCurve(const Mesh& input, const std::vector<uint8_t>& byt
         throw Error("the cooked asset does not load");
     std::vector<Point> curve;
     const AssetInfo info = getAssetInfo(asset);
+    // The base's coarse chunk, when the base comes in two (level 1 at its predictions from it).
+    uint64_t base_ends[2];
+    if (partial && info.level_count > 0 &&
+        levelChunkPrefixBytes(bytes.data(), bytes.size(), 0, base_ends, 2) == 2)
+    {
+        Asset* part = nullptr;
+        if (loadAsset(bytes.data(), size_t(base_ends[0]), kLoadPrefix | kLoadPartialLevels, &part, nullptr) !=
+            Status::ok)
+            throw Error("the cooked asset's coarse base does not load");
+        char what[96];
+        std::snprintf(what, sizeof(what), "%s coarse base, level 1 predicted", label);
+        curve.push_back({double(base_ends[0]), psnrOf(input, levelMesh(part, 1)), what});
+        destroyAsset(part);
+    }
     for (uint32_t j = 0; j <= info.level_count; ++j)
     {
         const double prefix = double(levelPrefixBytes(bytes.data(), bytes.size(), j));

@@ -43,6 +43,20 @@ uint32_t levelChunkCount(size_t stream_bytes, size_t vertices, const CookOptions
     return uint32_t(std::clamp<size_t>(by_bytes, 1, std::max<size_t>(most, 1)));
 }
 
+// Header::base_refinement_bits: as asked (at most what the format allows and leaves the coarse
+// grid a bit), or (asked < 0) the largest whose coarse cell, 2^r steps, is at most half the base's
+// RMS distance to the input, `base_steps` steps.
+uint32_t baseRefinementBits(int asked, double base_steps, uint32_t position_bits)
+{
+    const uint32_t most = std::min(format::kMaxRefinementBits, position_bits - 1);
+    if (asked >= 0)
+        return std::min(uint32_t(asked), most);
+    uint32_t r = 0;
+    while (r < most && double(uint32_t(2) << r) <= 0.5 * base_steps)
+        ++r;
+    return r;
+}
+
 // A chunked level section (format::Header::chunked_levels): the chunk directory (count, sizes and CRCs, its
 // own CRC), then the chunks (runtime/include/wavelod/format.h).
 std::vector<uint8_t> chunkedSection(const std::vector<std::vector<uint8_t>>& chunks)
@@ -211,6 +225,11 @@ std::vector<uint8_t> cookAsset(const Mesh& input, const CookOptions& options, Co
         {
             const double q = std::nearbyint(double(base.mesh.positions[v][k] - bounds.min[k]) / double(step));
             const uint32_t g = uint32_t(std::clamp(q, 0.0, double(grid_max)));
+            static const int wl_r = getenv("WL_R") ? atoi(getenv("WL_R")) : 0;
+            const uint32_t g2 = wl_r ? std::min(((g >> wl_r) << wl_r) + (1u << wl_r) / 2, grid_max) : g;
+            grid.grid[v * 3 + size_t(k)] = g2;
+            base.mesh.positions[v][k] = detail::dequantize(bounds.min[k], g2, step);
+            continue;
             grid.grid[v * 3 + size_t(k)] = g;
             base.mesh.positions[v][k] = detail::dequantize(bounds.min[k], g, step);
         }
@@ -241,7 +260,24 @@ std::vector<uint8_t> cookAsset(const Mesh& input, const CookOptions& options, Co
         const size_t levels = regular.levels.size();
         std::vector<std::vector<uint8_t>> sections(levels + 1);
         std::vector<bool> chunked(levels + 1, false);
-        detail::encodeBase(grid, regular.topology[0], position_bits, sections[0]);
+        // The base, coarse first when refined later: its RMS distance to the input in grid steps.
+        const double base_steps =
+            r.regular.level_rms.empty() ? 0.0 : r.regular.level_rms[0] * r.diagonal / step;
+        const uint32_t refinement =
+            baseRefinementBits(options.base_refinement_bits, base_steps, position_bits);
+        if (refinement == 0)
+            detail::encodeBase(grid, regular.topology[0], position_bits, sections[0]);
+        else
+        {
+            detail::BaseGrid coarse = grid;
+            for (uint32_t& g : coarse.grid)
+                g >>= refinement;
+            std::vector<std::vector<uint8_t>> parts(2);
+            detail::encodeBase(coarse, regular.topology[0], position_bits - refinement, parts[0]);
+            detail::encodeBaseRefinement(grid.grid, refinement, parts[1]);
+            sections[0] = chunkedSection(parts);
+        }
+        r.base_refinement_bits = refinement;
         detail::CodingState state;
         state.magnitude.assign(base.mesh.positions.size(), detail::CodingState::kUnknown);
         for (size_t j = 1; j <= levels; ++j)
@@ -286,6 +322,7 @@ std::vector<uint8_t> cookAsset(const Mesh& input, const CookOptions& options, Co
         header.input_vertex_count = uint32_t(std::min<size_t>(input.vertexCount(), UINT32_MAX));
         header.input_triangle_count = uint32_t(std::min<size_t>(input.triangleCount(), UINT32_MAX));
         header.level_count = uint8_t(levels);
+        header.base_refinement_bits = uint8_t(refinement);
         header.position_bits = uint8_t(position_bits);
         header.flags = options.ordered_levels ? uint16_t(format::kFlagOrderedLevels) : uint16_t(0);
         if (regular_options.prediction == Prediction::Butterfly)

@@ -58,6 +58,12 @@ struct CookOptions
     // format's kFlagOrderedLevels), so that a level's first chunks bring most of its detail; the
     // surfaces are the same, the bytes a little different (the contexts see other neighbours).
     bool ordered_levels = true;
+    // The base section codes its positions on a grid 2^r times coarser first, then the r low bits
+    // (two chunks; the first a prefix point that a stream with kLoadPartialLevels draws): r, or -1
+    // to choose it, the largest whose coarse cell is at most half the base's sampled RMS distance
+    // to the input (RegularMeshReport::level_rms[0]), so that the coarse base is about as close.
+    // 0: one chunk.
+    int base_refinement_bits = -1;
     // Called with the stage name and the fraction of it done, for a progress display.
     std::function<void(const char* stage, double fraction)> progress;
 };
@@ -71,6 +77,7 @@ struct CookReport
     double error_bound = 0.0;      // largest vertex error bound: how far the base is from the finest level
     double diagonal = 0.0;         // of the input's bounding box
     double coefficient_step = 0.0; // absolute
+    uint32_t base_refinement_bits = 0;
     std::vector<uint64_t> section_bytes; // base, then level 1..L
     uint64_t total_bytes = 0;
     Prediction prediction = Prediction::Butterfly; // the one the asset uses

@@ -127,6 +127,35 @@ void resealTable(std::vector<uint8_t>& bytes)
     std::memcpy(bytes.data(), &h, sizeof(h));
 }
 
+// A chunked section's chunk CRCs and directory CRC, after an edit (a count or sizes that make no
+// sense are left for the reader to refuse).
+void resealChunks(std::vector<uint8_t>& bytes, uint32_t s)
+{
+    const format::Header h = headerOf(bytes);
+    const bool chunked = s == 0 ? h.base_refinement_bits > 0 : ((h.chunked_levels >> (s - 1)) & 1u) != 0;
+    if (!chunked)
+        return;
+    const format::SectionEntry e = sectionOf(bytes, s);
+    uint32_t n;
+    std::memcpy(&n, bytes.data() + e.offset, 4);
+    if (n < 2 || n > format::kMaxChunks || format::chunkDirectoryBytes(n) >= e.size)
+        return;
+    uint8_t* d = bytes.data() + e.offset;
+    uint64_t at = e.offset + format::chunkDirectoryBytes(n);
+    for (uint32_t k = 0; k < n; ++k)
+    {
+        format::ChunkEntry c;
+        std::memcpy(&c, d + 4 + k * sizeof(c), sizeof(c));
+        if (at + c.size > e.offset + e.size)
+            break;
+        c.crc = detail::crc32(bytes.data() + at, c.size);
+        std::memcpy(d + 4 + k * sizeof(c), &c, sizeof(c));
+        at += c.size;
+    }
+    const uint32_t crc = detail::crc32(d, format::chunkDirectoryBytes(n) - 4);
+    std::memcpy(d + format::chunkDirectoryBytes(n) - 4, &crc, 4);
+}
+
 void resealHeader(std::vector<uint8_t>& bytes, format::Header h)
 {
     std::memcpy(bytes.data(), &h, sizeof(h));
@@ -542,6 +571,121 @@ TEST_CASE(
     }
 }
 
+TEST_CASE(
+    "asset: a base in two chunks is drawn from the first, and the second moves it to the whole asset's base")
+{
+    const Mesh input = readMesh(test::fandiskPath());
+    const std::vector<uint8_t> bytes = cookAsset(input, CookOptions());
+    const format::Header h = headerOf(bytes);
+    REQUIRE(h.base_refinement_bits == 3); // the default's choice for fandisk (docs/benchmarks.md)
+    uint64_t ends[2];
+    REQUIRE(levelChunkPrefixBytes(bytes.data(), bytes.size(), 0, ends, 2) == 2);
+    REQUIRE(ends[1] == levelPrefixBytes(bytes.data(), bytes.size(), 0));
+    const AssetPointer whole = load(bytes, bytes.size(), 0);
+    REQUIRE(whole);
+    const uint32_t v0 = h.base_vertex_count;
+    const float* fine = assetPositions(whole.get());
+
+    // Every size from the directory to the end of the base: below the coarse chunk's end nothing
+    // (truncated), from it on the coarse base and level 1 at its predictions; without
+    // kLoadPartialLevels only the whole base section.
+    const uint64_t directory = sectionOf(bytes, 0).offset + format::chunkDirectoryBytes(2);
+    for (uint64_t size = directory - 1; size <= ends[1]; ++size)
+    {
+        CAPTURE(size);
+        Status s;
+        const AssetPointer part = load(bytes, size_t(size), kLoadPrefix | kLoadPartialLevels, &s);
+        REQUIRE(s == (size < ends[0] ? Status::truncated : Status::ok));
+        REQUIRE(loadStatus(bytes, size_t(size), kLoadPrefix) ==
+                (size < ends[1] ? Status::truncated : Status::ok));
+        if (!part)
+            continue;
+        LevelInfo base;
+        REQUIRE(getLevelInfo(part.get(), 0, &base));
+        CHECK(base.chunk_count == 2);
+        CHECK(base.decoded_vertices == (size < ends[1] ? 0u : v0));
+        CHECK(base.prefix_bytes == (size < ends[1] ? ends[0] : ends[1]));
+        const AssetInfo info = getAssetInfo(part.get());
+        CHECK(info.levels_loaded == 1);
+        CHECK(info.levels_complete == 0);
+        // Coarse: each coordinate within half a coarse cell of its fine place.
+        const float* p = assetPositions(part.get());
+        const float cell = float(1u << h.base_refinement_bits) * h.position_step;
+        float farthest = 0.0f;
+        for (size_t i = 0; i < size_t(v0) * 3; ++i)
+            farthest = std::max(farthest, std::fabs(p[i] - fine[i]));
+        if (size < ends[1])
+            CHECK(farthest <= 0.5f * cell + 1e-6f);
+        else
+            CHECK(farthest == 0.0f);
+    }
+
+    // Streamed: the coarse base, then the rest of the base, then everything; each step equal to a
+    // fresh load of the same bytes, and the revision moves at each.
+    const AssetPointer coarse_alone = load(bytes, size_t(ends[0]), kLoadPrefix | kLoadPartialLevels);
+    const AssetPointer refined_alone = load(bytes, size_t(ends[1]), kLoadPrefix | kLoadPartialLevels);
+    AssetPointer streamed = load(bytes, size_t(ends[0]), kLoadPrefix | kLoadPartialLevels);
+    REQUIRE((coarse_alone && refined_alone && streamed));
+    const uint32_t level1 = uint32_t(levelVertexCount(streamed.get(), 1));
+    uint32_t revision = getAssetInfo(streamed.get()).revision;
+    REQUIRE(streamAsset(streamed.get(), bytes.data(), size_t(ends[1]), nullptr) == Status::ok);
+    CHECK(getAssetInfo(streamed.get()).revision != revision);
+    CHECK(std::memcmp(assetPositions(streamed.get()), assetPositions(refined_alone.get()),
+                      size_t(level1) * 12) == 0);
+    CHECK(std::memcmp(vertexErrorBounds(streamed.get()), vertexErrorBounds(refined_alone.get()),
+                      level1 * 4) == 0);
+    revision = getAssetInfo(streamed.get()).revision;
+    REQUIRE(streamAsset(streamed.get(), bytes.data(), bytes.size(), nullptr) == Status::ok);
+    CHECK(getAssetInfo(streamed.get()).revision != revision);
+    const size_t all = levelVertexCount(whole.get(), h.level_count);
+    CHECK(std::memcmp(assetPositions(streamed.get()), fine, all * 12) == 0);
+
+    // The coarse base is about as close to the input as the fine one (the rule of
+    // CookOptions::base_refinement_bits), both drawn with level 1 predicted.
+    const double coarse_psnr = compareMeshes(input, levelMesh(coarse_alone.get(), 1), {100000}).psnr();
+    const double fine_psnr = compareMeshes(input, levelMesh(refined_alone.get(), 1), {100000}).psnr();
+    MESSAGE("fandisk: coarse base " << ends[0] << " B, " << coarse_psnr << " dB; refined " << ends[1]
+                                    << " B, " << fine_psnr << " dB (level 1 predicted)");
+    CHECK(coarse_psnr > fine_psnr - 0.2);
+    CHECK(ends[1] - ends[0] > 60); // three bits of each of 67 x 3 coordinates come later
+
+    // A damaged refinement chunk is refused and leaves the coarse base drawn.
+    std::vector<uint8_t> damaged = bytes;
+    damaged[size_t(ends[1]) - 3] ^= 0x20;
+    AssetPointer hurt = load(damaged, size_t(ends[0]), kLoadPrefix | kLoadPartialLevels);
+    REQUIRE(hurt);
+    std::vector<float> before(assetPositions(hurt.get()), assetPositions(hurt.get()) + size_t(level1) * 3);
+    ErrorInfo error;
+    CHECK(streamAsset(hurt.get(), damaged.data(), size_t(ends[1]), &error) == Status::checksum_mismatch);
+    CHECK(std::string(error.message).find("base section") != std::string::npos);
+    CHECK(std::memcmp(assetPositions(hurt.get()), before.data(), before.size() * 4) == 0);
+    LevelInfo base;
+    REQUIRE(getLevelInfo(hurt.get(), 0, &base));
+    CHECK(base.decoded_vertices == 0);
+
+    // One chunk when asked, the same surfaces.
+    CookOptions one;
+    one.base_refinement_bits = 0;
+    const std::vector<uint8_t> plain = cookAsset(input, one);
+    CHECK(headerOf(plain).base_refinement_bits == 0);
+    CHECK(levelChunkPrefixBytes(plain.data(), plain.size(), 0, ends, 2) == 1);
+    const AssetPointer plain_asset = load(plain, plain.size(), 0);
+    REQUIRE(plain_asset);
+    CHECK(std::memcmp(assetPositions(plain_asset.get()), fine, all * 12) == 0);
+    MESSAGE("fandisk: " << bytes.size() << " bytes with the base refined in a second chunk, " << plain.size()
+                        << " in one");
+
+    // Refinement bits the header cannot have.
+    for (uint8_t r : {uint8_t(format::kMaxRefinementBits + 1), uint8_t(h.position_bits)})
+    {
+        std::vector<uint8_t> b = bytes;
+        format::Header bad = h;
+        bad.base_refinement_bits = r;
+        resealHeader(b, bad);
+        CHECK(loadStatus(b, b.size()) == Status::malformed);
+    }
+}
+
 TEST_CASE("asset: every truncation of an asset in chunks loads the chunks it holds")
 {
     const std::vector<uint8_t>& bytes = chunkedAsset();
@@ -826,6 +970,7 @@ TEST_CASE("asset: counts the bytes cannot back are refused before anything is al
             {
                 std::vector<uint8_t> b = bytes;
                 b[e.offset + i] ^= 0x5A;
+                resealChunks(b, s);
                 format::SectionEntry sealed = e;
                 sealed.crc = detail::crc32(b.data() + e.offset, size_t(e.size));
                 std::memcpy(b.data() + sizeof(format::Header) + s * sizeof(sealed), &sealed, sizeof(sealed));

@@ -165,6 +165,15 @@ checks=$((checks + 1))
 if [ "$(stat -c %s "$tmp/fandisk1.wlod")" -ge "$(stat -c %s "$tmp/fandisk.wlod")" ]; then
   echo "FAIL: one chunk a level is not smaller"; failures=$((failures + 1))
 fi
+# The base's positions coarse first (two chunks) by default, in one chunk when asked
+check "info asset base" 0 "$wavelod" info "$tmp/fandisk.wlod" --json
+checks=$((checks + 1))
+if ! grep -qE '"level":0,[^}]*"chunks":2,' "$tmp/out"; then
+  echo "FAIL: the default base is not in two chunks"; failures=$((failures + 1))
+fi
+check "cook base in one chunk" 0 "$wavelod" cook "$fandisk" -o "$tmp/fandisk0.wlod" --base-refinement 0 --json
+contains "cook base in one chunk json" "$tmp/out" '"chunks":1,"chunk_prefix_bytes":['
+check "cook bad base refinement" 2 "$wavelod" cook "$fandisk" -o "$tmp/x.wlod" --base-refinement 9
 check "cook bad chunks" 2 "$wavelod" cook "$fandisk" -o "$tmp/x.wlod" --chunks 0
 check "cook too many chunks" 2 "$wavelod" cook "$fandisk" -o "$tmp/x.wlod" --chunks 65
 # A prefix as a stream draws it: the first chunk of level 4 in place, the rest predicted

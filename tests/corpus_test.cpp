@@ -394,6 +394,7 @@ TEST_CASE("corpus: damaged assets, resealed or not, never crash the runtime's re
     const std::vector<uint8_t> asset = cookAsset(readMesh(test::fandiskPath()), options);
     format::Header header;
     std::memcpy(&header, asset.data(), sizeof(header));
+    REQUIRE(header.base_refinement_bits > 0); // the base in two chunks: its coarse one is a prefix point too
     std::mt19937 rng(7);
     size_t outcomes[16] = {};
     for (int trial = 0; trial < 3000; ++trial)
@@ -419,7 +420,9 @@ TEST_CASE("corpus: damaged assets, resealed or not, never crash the runtime's re
                 format::SectionEntry e;
                 std::memcpy(&e, b.data() + sizeof(header) + s * sizeof(e), sizeof(e));
                 uint32_t n = 0;
-                if (s > 0 && ((header.chunked_levels >> (s - 1)) & 1u) && e.offset + 4 <= b.size())
+                const bool chunked =
+                    s == 0 ? header.base_refinement_bits > 0 : ((header.chunked_levels >> (s - 1)) & 1u) != 0;
+                if (chunked && e.offset + 4 <= b.size())
                     std::memcpy(&n, b.data() + e.offset, 4);
                 if (n >= 2 && n <= format::kMaxChunks &&
                     e.offset + format::chunkDirectoryBytes(n) <= b.size())

@@ -903,14 +903,19 @@ TEST_CASE("lod: measured bounds of a streamed asset are those of the asset loade
 TEST_CASE("lod: a partly decoded level is drawn watertight within the tolerance, and refines in place as it "
           "arrives")
 {
-    // The bunny's prefix of level 2 with kLoadPartialLevels (level 3 at its predictions), and
-    // that prefix with half of level 3's chunks.
+    // The bunny's prefix of level 2 with kLoadPartialLevels (level 3 at its predictions), that
+    // prefix with half of level 3's chunks, and the base's coarse chunk alone (level 1 predicted
+    // from the base vertices at their coarse cells' centres).
     const std::vector<uint8_t>& bytes = bunny().bytes;
-    uint64_t chunk_ends[format::kMaxChunks];
+    uint64_t chunk_ends[format::kMaxChunks], base_ends[2];
     const uint32_t chunks =
         levelChunkPrefixBytes(bytes.data(), bytes.size(), 3, chunk_ends, format::kMaxChunks);
     REQUIRE(chunks >= 4);
-    for (uint64_t size : {levelPrefixBytes(bytes.data(), bytes.size(), 2), chunk_ends[chunks / 2 - 1]})
+    REQUIRE(levelChunkPrefixBytes(bytes.data(), bytes.size(), 0, base_ends, 2) == 2);
+    const std::pair<uint64_t, uint32_t> prefixes[] = {{levelPrefixBytes(bytes.data(), bytes.size(), 2), 3},
+                                                      {chunk_ends[chunks / 2 - 1], 3},
+                                                      {base_ends[0], 1}};
+    for (const auto& [size, levels] : prefixes)
         for (Loaded* whole : bothBounds())
         {
             const uint32_t bounds = exactBounds(*whole) ? uint32_t(kLoadExactBounds) : 0u;
@@ -920,7 +925,7 @@ TEST_CASE("lod: a partly decoded level is drawn watertight within the tolerance,
             Lod* lod = nullptr;
             REQUIRE(loadAsset(bytes.data(), size_t(size), kLoadPrefix | kLoadPartialLevels | bounds, &asset,
                               nullptr) == Status::ok);
-            REQUIRE(getAssetInfo(asset).levels_loaded == 3);
+            REQUIRE(getAssetInfo(asset).levels_loaded == levels);
             REQUIRE(createLod(asset, &lod, nullptr) == Status::ok);
             const std::vector<glm::vec3> samples = finestSamples(asset, lod);
             const glm::vec3 c = center(asset);

@@ -90,25 +90,24 @@ void describeAsset(JsonWriter& j, const Asset* asset, const std::string& bytes, 
             .field("vertices", l.vertex_count);
         j.field("section_bytes", l.section_bytes).field("prefix_bytes", l.prefix_bytes);
         if (level > 0)
-        {
             j.field("scalar_coefficients", l.scalar_count)
                 .field("max_error_bound", l.max_error_bound)
                 .field("never_selected", l.unused_count);
-            // The prefix points inside the level (kLoadPartialLevels draws each).
-            uint64_t ends[format::kMaxChunks];
-            const uint32_t chunks =
-                levelChunkPrefixBytes(bytes.data(), bytes.size(), level, ends, format::kMaxChunks);
-            j.field("chunks", chunks).key("chunk_prefix_bytes").beginArray();
-            for (uint32_t k = 0; k < chunks; ++k)
-                j.value(ends[k]);
-            j.endArray();
-        }
+        // The prefix points inside the level (kLoadPartialLevels draws each; the base's first is
+        // its coarse positions, format.md "Base refinement").
+        uint64_t ends[format::kMaxChunks];
+        const uint32_t chunks =
+            levelChunkPrefixBytes(bytes.data(), bytes.size(), level, ends, format::kMaxChunks);
+        j.field("chunks", chunks).key("chunk_prefix_bytes").beginArray();
+        for (uint32_t k = 0; k < chunks; ++k)
+            j.value(ends[k]);
+        j.endArray();
         j.endObject();
         if (print)
         {
             if (level == 0)
-                std::printf("  %5u %10u %11u %14llu %13llu\n", level, l.triangle_count, l.vertex_count,
-                            (unsigned long long)l.section_bytes, (unsigned long long)l.prefix_bytes);
+                std::printf("  %5u %10u %11u %14llu %13llu %7u\n", level, l.triangle_count, l.vertex_count,
+                            (unsigned long long)l.section_bytes, (unsigned long long)l.prefix_bytes, chunks);
             else
                 std::printf("  %5u %10u %11u %14llu %13llu %7u %6.1f%%  %.3g\n", level, l.triangle_count,
                             l.vertex_count, (unsigned long long)l.section_bytes,
@@ -167,7 +166,7 @@ int runCook(const std::vector<std::string>& argv)
 {
     Args args(argv, {"json"},
               {"o", "output", "base-triangles", "base-ratio", "levels", "precision", "feature-angle",
-               "prediction", "chunks"});
+               "prediction", "chunks", "base-refinement"});
     args.expectPositional(1, "one input mesh");
     const std::string& in = args.positional()[0];
     const std::string out = assetOutputPath(args);
@@ -179,6 +178,9 @@ int runCook(const std::vector<std::string>& argv)
     options.regular.levels = int(args.sizeOption("levels", 0, 0, format::kMaxLevels));
     options.precision = args.doubleOption("precision", options.precision, 1e-7, 0.5);
     options.max_chunks = uint32_t(args.sizeOption("chunks", options.max_chunks, 1, format::kMaxChunks));
+    if (args.has("base-refinement"))
+        options.base_refinement_bits =
+            int(args.sizeOption("base-refinement", 0, 0, format::kMaxRefinementBits));
     const std::string prediction = args.option("prediction", "butterfly");
     if (prediction == "midpoint")
         options.regular.prediction = Prediction::Midpoint;

@@ -86,8 +86,10 @@ detail::Section sectionAt(const uint8_t* data, const format::Header& header, uin
     uint64_t items = header.base_edge_count;
     for (uint32_t j = 1; j < s; ++j)
         items = 2 * items + 3 * (uint64_t(header.base_triangle_count) << (2 * (j - 1)));
-    return {s > 0 && ((header.chunked_levels >> (s - 1)) & 1u) != 0, entry.offset, entry.size,
-            s == 0 ? header.base_vertex_count : uint32_t(items), entry.crc};
+    const bool chunked =
+        s == 0 ? header.base_refinement_bits > 0 : ((header.chunked_levels >> (s - 1)) & 1u) != 0;
+    return {chunked, entry.offset, entry.size, s == 0 ? header.base_vertex_count : uint32_t(items),
+            entry.crc};
 }
 
 // The header and table, checked: everything a reader may rely on afterwards.
@@ -151,6 +153,11 @@ Status readTable(const uint8_t* data, size_t size, format::Header& header,
     if ((header.chunked_levels >> header.level_count) != 0)
         return fail(error, Status::malformed, "chunked levels 0x%x, the asset has %u levels",
                     unsigned(header.chunked_levels), unsigned(header.level_count));
+    if (header.base_refinement_bits > kMaxRefinementBits ||
+        header.base_refinement_bits >= header.position_bits)
+        return fail(
+            error, Status::malformed, "%u refinement bits of %u-bit base coordinates (at most %u, and fewer)",
+            unsigned(header.base_refinement_bits), unsigned(header.position_bits), kMaxRefinementBits);
 
     const uint32_t sections = header.level_count + 1u;
     const uint64_t table_end = sizeof(Header) + uint64_t(sections) * sizeof(SectionEntry);
@@ -202,24 +209,123 @@ void reserveDerived(Asset& asset)
     detail::reserveLodData(asset);
 }
 
-Status decodeBaseSection(Asset& asset, const uint8_t* data, ErrorInfo* error)
+// A chunked level section's directory, read from the file's first `size` bytes and checked in the
+// order docs/format.md gives: the count once its 4 bytes are there (bad_count: 2..64, at most the
+// level's vertices, and the directory inside the section), then once the directory is there its
+// CRC (bad_crc) and the sizes' sum (bad_sum). `incomplete` while it has not arrived; *n is set
+// from the count on.
+enum class Directory
+{
+    ok,
+    incomplete,
+    bad_count,
+    bad_crc,
+    bad_sum,
+};
+
+Directory readChunkDirectory(const detail::Section& entry, const uint8_t* data, size_t size, uint32_t* n,
+                             format::ChunkEntry* chunks)
+{
+    *n = 0;
+    if (entry.offset + 4 > size)
+        return Directory::incomplete;
+    std::memcpy(n, data + entry.offset, 4);
+    const uint64_t directory = format::chunkDirectoryBytes(std::min(*n, format::kMaxChunks + 1));
+    if (*n < 2 || *n > format::kMaxChunks || *n > entry.item_count || directory >= entry.size)
+        return Directory::bad_count;
+    if (entry.offset + directory > size)
+        return Directory::incomplete;
+    const uint8_t* d = data + entry.offset;
+    uint32_t crc;
+    std::memcpy(&crc, d + directory - 4, 4);
+    if (detail::crc32(d, size_t(directory) - 4) != crc)
+        return Directory::bad_crc;
+    uint64_t sum = 0;
+    for (uint32_t k = 0; k < *n; ++k)
+    {
+        std::memcpy(&chunks[k], d + 4 + size_t(k) * sizeof(format::ChunkEntry), sizeof(format::ChunkEntry));
+        sum += chunks[k].size;
+    }
+    return sum == entry.size - directory ? Directory::ok : Directory::bad_sum;
+}
+
+// The base vertices from their grid coordinates: fine ones, or (while the base is not refined)
+// coarse ones at the centres of their cells.
+void placeBase(Asset& asset, const detail::Vector<uint32_t>& grid)
+{
+    const format::Header& h = asset.header;
+    const uint32_t r = asset.base_refined ? 0 : h.base_refinement_bits;
+    const uint32_t centre = r > 0 ? 1u << (r - 1) : 0;
+    for (uint32_t v = 0; v < h.base_vertex_count; ++v)
+        for (int k = 0; k < 3; ++k)
+            (&asset.positions[v].x)[k] =
+                detail::dequantize(h.bounds_min[k], (grid[size_t(v) * 3 + k] << r) + centre, h.position_step);
+}
+
+// The base section's two chunks when it has them (Header::base_refinement_bits): the directory
+// checked as a level's is, chunk 0 required (the prefix's minimum), chunk 1 null until it arrives.
+Status baseChunks(const Asset& asset, const uint8_t* data, size_t size, detail::LevelChunk* coarse,
+                  detail::LevelChunk* refinement, ErrorInfo* error)
+{
+    const detail::Section& entry = asset.table[0];
+    uint32_t n;
+    format::ChunkEntry e[format::kMaxChunks];
+    const Directory d = readChunkDirectory(entry, data, size, &n, e);
+    if (d == Directory::incomplete)
+        return fail(error, Status::truncated,
+                    "truncated: %zu bytes, the base mesh's chunk directory ends at %llu", size,
+                    (unsigned long long)(entry.offset + format::chunkDirectoryBytes(2)));
+    if (d == Directory::bad_crc)
+        return fail(error, Status::checksum_mismatch, "base section: chunk directory checksum mismatch");
+    if (d != Directory::ok || n != 2)
+        return fail(error, Status::malformed,
+                    "base section: %u chunks, or chunks that do not add up to it (2)", n);
+    const uint64_t first = entry.offset + format::chunkDirectoryBytes(2);
+    if (first + e[0].size > size)
+        return fail(error, Status::truncated, "truncated: %zu bytes, the base mesh needs %llu", size,
+                    (unsigned long long)(first + e[0].size));
+    for (uint32_t k = 0; k < 2; ++k)
+    {
+        const uint64_t at = k == 0 ? first : first + e[0].size;
+        detail::LevelChunk* c = k == 0 ? coarse : refinement;
+        *c = {nullptr, 0};
+        if (at + e[k].size > size)
+            break;
+        if (detail::crc32(data + at, e[k].size) != e[k].crc)
+            return fail(error, Status::checksum_mismatch, "base section: chunk %u checksum mismatch", k);
+        *c = {data + at, e[k].size};
+    }
+    return Status::ok;
+}
+
+Status decodeBaseSection(Asset& asset, const uint8_t* data, size_t size, ErrorInfo* error)
 {
     const format::Header& h = asset.header;
     const detail::Section& entry = asset.table[0];
-    const uint8_t* bytes = data + entry.offset;
-    if (detail::crc32(bytes, size_t(entry.size)) != entry.crc)
+    const uint32_t r = h.base_refinement_bits;
+    const bool complete = entry.offset + entry.size <= size;
+    if (complete && detail::crc32(data + entry.offset, size_t(entry.size)) != entry.crc)
         return fail(error, Status::checksum_mismatch, "base section: checksum mismatch");
+    detail::LevelChunk coarse{data + entry.offset, size_t(entry.size)}, refinement{nullptr, 0};
+    if (r > 0)
+    {
+        const Status s = baseChunks(asset, data, size, &coarse, &refinement, error);
+        if (s != Status::ok)
+            return s;
+    }
     detail::BaseGrid grid;
     detail::Level level;
     const char* message = "";
-    if (!detail::decodeBase(bytes, size_t(entry.size), h.base_vertex_count, h.base_triangle_count,
-                            h.position_bits, grid, level, &message))
+    if (!detail::decodeBase(coarse.data, coarse.size, h.base_vertex_count, h.base_triangle_count,
+                            h.position_bits - r, grid, level, &message))
         return fail(error, Status::malformed, "base section: %s", message);
     // Level 1 splits every base edge: the header's count is now checked, and with it every level's
     // (they follow from it). Only then may counts size anything.
     if (h.base_edge_count != level.edges.size())
         return fail(error, Status::malformed, "base section: %zu edges, the header says %u",
                     level.edges.size(), h.base_edge_count);
+    if (refinement.data && !detail::decodeBaseRefinement(refinement.data, refinement.size, r, grid.grid))
+        return fail(error, Status::malformed, "base section: the refinement chunk is not one per coordinate");
     uint64_t total = h.base_vertex_count;
     for (uint32_t j = 1; j < asset.table.size(); ++j)
         total += asset.table[j].item_count;
@@ -228,17 +334,19 @@ Status decodeBaseSection(Asset& asset, const uint8_t* data, ErrorInfo* error)
     asset.total_vertex_count = uint32_t(total);
     reserveDerived(asset);
     asset.positions.resize(h.base_vertex_count);
-    for (uint32_t v = 0; v < h.base_vertex_count; ++v)
-        asset.positions[v] = {
-            detail::dequantize(h.bounds_min[0], grid.grid[size_t(v) * 3], h.position_step),
-            detail::dequantize(h.bounds_min[1], grid.grid[size_t(v) * 3 + 1], h.position_step),
-            detail::dequantize(h.bounds_min[2], grid.grid[size_t(v) * 3 + 2], h.position_step)};
+    asset.base_refined = r == 0 || refinement.data;
+    placeBase(asset, grid.grid);
+    if (!asset.base_refined)
+        asset.base_grid = std::move(grid.grid);
     asset.state.magnitude.assign(h.base_vertex_count, detail::CodingState::kUnknown);
     LevelInfo info{};
     info.vertex_count = level.vertex_count;
     info.triangle_count = uint32_t(level.triangleCount());
-    info.section_bytes = entry.size;
-    info.prefix_bytes = entry.offset + entry.size;
+    info.section_bytes =
+        asset.base_refined ? entry.size : uint64_t(coarse.data + coarse.size - (data + entry.offset));
+    info.prefix_bytes = entry.offset + info.section_bytes;
+    info.decoded_vertices = asset.base_refined ? h.base_vertex_count : 0;
+    info.chunk_count = r > 0 ? 2 : 1;
     asset.level_info.push_back(info);
     asset.levels.push_back(std::move(level));
     return Status::ok;
@@ -314,46 +422,6 @@ Status placeLevel(Asset& asset, uint32_t j, const detail::QuantizedCoefficient* 
             asset.positions[coarse.vertex_count + moved[i]] = placed[i];
     }
     return Status::ok;
-}
-
-// A chunked level section's directory, read from the file's first `size` bytes and checked in the
-// order docs/format.md gives: the count once its 4 bytes are there (bad_count: 2..64, at most the
-// level's vertices, and the directory inside the section), then once the directory is there its
-// CRC (bad_crc) and the sizes' sum (bad_sum). `incomplete` while it has not arrived; *n is set
-// from the count on.
-enum class Directory
-{
-    ok,
-    incomplete,
-    bad_count,
-    bad_crc,
-    bad_sum,
-};
-
-Directory readChunkDirectory(const detail::Section& entry, const uint8_t* data, size_t size, uint32_t* n,
-                             format::ChunkEntry* chunks)
-{
-    *n = 0;
-    if (entry.offset + 4 > size)
-        return Directory::incomplete;
-    std::memcpy(n, data + entry.offset, 4);
-    const uint64_t directory = format::chunkDirectoryBytes(std::min(*n, format::kMaxChunks + 1));
-    if (*n < 2 || *n > format::kMaxChunks || *n > entry.item_count || directory >= entry.size)
-        return Directory::bad_count;
-    if (entry.offset + directory > size)
-        return Directory::incomplete;
-    const uint8_t* d = data + entry.offset;
-    uint32_t crc;
-    std::memcpy(&crc, d + directory - 4, 4);
-    if (detail::crc32(d, size_t(directory) - 4) != crc)
-        return Directory::bad_crc;
-    uint64_t sum = 0;
-    for (uint32_t k = 0; k < *n; ++k)
-    {
-        std::memcpy(&chunks[k], d + 4 + size_t(k) * sizeof(format::ChunkEntry), sizeof(format::ChunkEntry));
-        sum += chunks[k].size;
-    }
-    return sum == entry.size - directory ? Directory::ok : Directory::bad_sum;
 }
 
 // The chunks of level j's section within the first `size` bytes, checked: `chunks` gets the
@@ -492,6 +560,51 @@ void updateDerived(Asset& asset)
     detail::computeLodData(asset);
 }
 
+// The base's second chunk has arrived: every base vertex moves to its fine grid position, and
+// level 1 (loaded, at its predictions alone: its bytes come after the base's) to its predictions
+// from there. Nothing changes on a failure.
+Status refineBase(Asset& asset, const uint8_t* data, size_t size, ErrorInfo* error)
+{
+    const format::Header& h = asset.header;
+    const detail::Section& entry = asset.table[0];
+    if (detail::crc32(data + entry.offset, size_t(entry.size)) != entry.crc)
+        return fail(error, Status::checksum_mismatch, "base section: checksum mismatch");
+    detail::LevelChunk coarse, refinement;
+    Status s = baseChunks(asset, data, size, &coarse, &refinement, error);
+    if (s != Status::ok)
+        return s;
+    detail::Vector<uint32_t> grid = asset.base_grid;
+    if (!detail::decodeBaseRefinement(refinement.data, refinement.size, h.base_refinement_bits, grid))
+        return fail(error, Status::malformed, "base section: the refinement chunk is not one per coordinate");
+    const detail::Vector<Vec3> before(asset.positions.begin(), asset.positions.begin() + h.base_vertex_count);
+    detail::Vector<uint32_t> every;
+    if (asset.levels_loaded >= 1)
+    {
+        every.resize(asset.levels[0].edges.size());
+        for (size_t e = 0; e < every.size(); ++e)
+            every[e] = uint32_t(e);
+    }
+    asset.base_refined = true;
+    placeBase(asset, grid);
+    if (asset.levels_loaded >= 1)
+    {
+        const LevelInfo l = asset.level_info[1];
+        s = placeLevel(asset, 1, nullptr, nullptr, 0, l.section_bytes, l.chunk_count, every.data(),
+                       every.size(), error);
+        if (s != Status::ok)
+        {
+            asset.base_refined = false;
+            std::copy(before.begin(), before.end(), asset.positions.begin());
+            return s;
+        }
+    }
+    asset.level_info[0].section_bytes = entry.size;
+    asset.level_info[0].prefix_bytes = entry.offset + entry.size;
+    asset.level_info[0].decoded_vertices = h.base_vertex_count;
+    asset.base_grid = detail::Vector<uint32_t>();
+    return Status::ok;
+}
+
 // Decodes every level whose bytes lie within `size` and are not decoded yet (into the partial
 // level's place, if it is there), then, with kLoadPartialLevels, loads the next level predicted.
 // A level that fails, for bad data or memory, stops the run; the levels decoded before it stay,
@@ -504,6 +617,11 @@ Status decodeAvailable(Asset& asset, const uint8_t* data, size_t size, ErrorInfo
     Status s = Status::ok;
     try
     {
+        if (!asset.base_refined && asset.table[0].offset + asset.table[0].size <= size)
+        {
+            s = refineBase(asset, data, size, error);
+            changed = changed || s == Status::ok;
+        }
         for (uint32_t j = asset.levels_complete + 1; j <= asset.header.level_count && s == Status::ok; ++j)
         {
             const detail::Section& entry = asset.table[j];
@@ -639,14 +757,20 @@ Status loadAsset(const void* data, size_t size, uint32_t flags, Asset** out, Err
                     return discard(fail(error, Status::trailing_bytes, "%llu bytes after the last section",
                                         (unsigned long long)(size - file_size)));
                 const bool prefix = (flags & kLoadPrefix) != 0;
-                const uint64_t needed = prefix ? asset->table[0].offset + asset->table[0].size : file_size;
+                asset->exact_bounds = (flags & kLoadExactBounds) != 0;
+                asset->partial_levels = prefix && (flags & kLoadPartialLevels) != 0;
+                // A base in two chunks draws from its first with kLoadPartialLevels (its directory
+                // at least, then decodeBaseSection wants the chunk).
+                const detail::Section& base = asset->table[0];
+                const uint64_t needed = !prefix ? file_size
+                                        : asset->partial_levels && base.chunked
+                                            ? base.offset + format::chunkDirectoryBytes(2)
+                                            : base.offset + base.size;
                 if (size < needed)
                     return discard(fail(error, Status::truncated, "truncated: %zu bytes, %s needs %llu", size,
                                         prefix ? "the base mesh" : "the asset", (unsigned long long)needed));
-                asset->exact_bounds = (flags & kLoadExactBounds) != 0;
-                asset->partial_levels = prefix && (flags & kLoadPartialLevels) != 0;
                 asset->received = size;
-                s = decodeBaseSection(*asset, bytes, error);
+                s = decodeBaseSection(*asset, bytes, size, error);
                 if (s == Status::ok)
                     s = decodeAvailable(*asset, bytes, size, error);
                 if (s != Status::ok)
@@ -731,7 +855,7 @@ uint32_t levelChunkPrefixBytes(const void* data, size_t size, uint32_t level, ui
 {
     const uint8_t* bytes = static_cast<const uint8_t*>(data);
     format::Header h;
-    if (readTable(bytes, size, h, nullptr, nullptr) != Status::ok || level == 0 || level > h.level_count)
+    if (readTable(bytes, size, h, nullptr, nullptr) != Status::ok || level > h.level_count)
         return 0;
     const detail::Section entry = sectionAt(bytes, h, level);
     if (!entry.chunked)

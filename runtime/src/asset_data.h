@@ -43,6 +43,10 @@ struct Asset
     bool exact_bounds = false;       // kLoadExactBounds: measureErrorBounds instead of computeErrorBounds
     bool partial_levels = false;     // kLoadPartialLevels: the level after the complete ones, predicted
     uint32_t total_vertex_count = 0; // of the whole asset, all levels (from the section table)
+    // With Header::base_refinement_bits, a prefix may hold only the base's first chunk: the base
+    // vertices then sit at the centres of their coarse grid cells until the second arrives.
+    bool base_refined = true;
+    detail::Vector<uint32_t> base_grid; // the coarse grid coordinates, while not refined
 
     // For LOD selection (lod.cpp), per vertex of the loaded levels:
     detail::Vector<float> radius;         // distance to the farthest corner of its edge's faces

@@ -423,6 +423,22 @@ void encodeBase(const BaseGrid& base, const Level& level, uint32_t position_bits
     rc.finish();
 }
 
+void encodeBaseRefinement(const Vector<uint32_t>& grid, uint32_t bits, std::vector<uint8_t>& out)
+{
+    RangeEncoder rc(out);
+    for (uint32_t g : grid)
+        rc.direct(g & ((1u << bits) - 1), int(bits));
+    rc.finish();
+}
+
+bool decodeBaseRefinement(const uint8_t* data, size_t size, uint32_t bits, Vector<uint32_t>& grid)
+{
+    RangeDecoder rc(data, size);
+    for (uint32_t& g : grid)
+        g = (g << bits) | rc.direct(int(bits));
+    return rc.exhausted();
+}
+
 bool decodeBase(const uint8_t* data, size_t size, uint32_t vertex_count, uint32_t triangle_count,
                 uint32_t position_bits, BaseGrid& base, Level& level, const char** message)
 {

@@ -46,6 +46,12 @@ void encodeBase(const BaseGrid& base, const Level& level, uint32_t position_bits
 bool decodeBase(const uint8_t* data, size_t size, uint32_t vertex_count, uint32_t triangle_count,
                 uint32_t position_bits, BaseGrid& base, Level& level, const char** message);
 
+// The base's refinement chunk (format.md, "Base refinement"): the low `bits` bits of every grid
+// coordinate, vertex by vertex, x, y, z. decodeBaseRefinement shifts `grid` (the coarse
+// coordinates) up by `bits` and adds them; false on a stream of the wrong length.
+void encodeBaseRefinement(const Vector<uint32_t>& grid, uint32_t bits, std::vector<uint8_t>& out);
+bool decodeBaseRefinement(const uint8_t* data, size_t size, uint32_t bits, Vector<uint32_t>& grid);
+
 // Level j+1's stream: one coefficient per edge of `coarse` (level j), in the level's coding order
 // (levelCodingOrder), cut into `chunks` runs of consecutive places in it (chunk k codes places
 // chunkBegin(k) to chunkBegin(k + 1)), each its own range-coded stream. The models carry over from

@@ -3,7 +3,7 @@
 //
 //   Header            80 bytes, at offset 0
 //   SectionEntry[n]   12 bytes each, right after the header (n = 1 + Header::level_count)
-//   section 0         the base mesh
+//   section 0         the base mesh (in two chunks when Header::base_refinement_bits > 0)
 //   section 1..L      the coefficients of level 1..L, coarse to fine (a level may come in
 //                     chunks, each a prefix point: Header::chunked_levels)
 //
@@ -35,6 +35,7 @@ constexpr uint32_t kMaxLevels = 12;                       // finer levels than t
 constexpr uint32_t kMaxBaseTriangles = uint32_t(1) << 22; // 4M
 constexpr uint32_t kMaxTriangles = uint32_t(1) << 27;     // finest level, 128M (about 6 GB decoded)
 constexpr uint32_t kMaxPositionBits = 24;                 // base grid coordinates are below 2^24
+constexpr uint32_t kMaxRefinementBits = 8;                // Header::base_refinement_bits
 
 // A chunked level section (its bit set in Header::chunked_levels) starts with its chunk count
 // (2..kMaxChunks, at most the level's new vertices), then one ChunkEntry per chunk, then the CRC-32
@@ -83,7 +84,10 @@ struct Header
     uint8_t position_bits;   // bits of a base grid coordinate
     uint16_t flags;          // HeaderFlags
     uint16_t chunked_levels; // bit j - 1 set: level j's section is in chunks
-    uint16_t reserved;       // zero (refused otherwise: version 3.0 gives it no meaning)
+    // r: the base section codes its positions on a grid 2^r times coarser first, then the r low
+    // bits of every coordinate (two chunks: the first a prefix point); 0 for one stream.
+    uint8_t base_refinement_bits;
+    uint8_t reserved; // zero (refused otherwise: version 3.0 gives it no meaning)
 };
 
 // Section s holds the base mesh (s = 0) or level s; its kind and item count follow from the header.
@@ -101,7 +105,8 @@ static_assert(offsetof(Header, bounds_min) == 20, "docs/format.md: bounds_min at
 static_assert(offsetof(Header, position_step) == 44, "docs/format.md: position_step at offset 44");
 static_assert(offsetof(Header, base_edge_count) == 60, "docs/format.md: base_edge_count at offset 60");
 static_assert(offsetof(Header, level_count) == 72, "docs/format.md: level_count at offset 72");
-static_assert(offsetof(Header, reserved) == 78, "docs/format.md: reserved at offset 78");
+static_assert(offsetof(Header, base_refinement_bits) == 78, "docs/format.md: base_refinement_bits at 78");
+static_assert(offsetof(Header, reserved) == 79, "docs/format.md: reserved at offset 79");
 static_assert(sizeof(SectionEntry) == 12, "SectionEntry is 12 bytes (docs/format.md)");
 static_assert(sizeof(ChunkEntry) == 8, "ChunkEntry is 8 bytes (docs/format.md)");
 #if defined(__BYTE_ORDER__) && __BYTE_ORDER__ != __ORDER_LITTLE_ENDIAN__

@@ -112,11 +112,12 @@ Status peekAsset(const void* data, size_t size, AssetInfo* info, ErrorInfo* erro
 // rebuild `level`); 0 when level > level_count. `data` as for peekAsset.
 uint64_t levelPrefixBytes(const void* data, size_t size, uint32_t level);
 
-// The prefix points inside level `level` (1..level_count), which a stream with kLoadPartialLevels
+// The prefix points inside level `level` (0..level_count), which a stream with kLoadPartialLevels
 // draws: the bytes of the prefix that ends with each of the level's chunks, the last one
-// levelPrefixBytes(level). Returns the chunk count (1 for a level in one stream) and writes up to
-// `capacity` of them; 0 when the level does not exist or `data` does not hold its chunk directory
-// (the first 8 + 8n bytes of its section) or that directory is damaged.
+// levelPrefixBytes(level). Returns the chunk count (1 for a level in one stream; the base has 2
+// when its positions come coarse first) and writes up to `capacity` of them; 0 when the level
+// does not exist or `data` does not hold its chunk directory (the first 8 + 8n bytes of its
+// section) or that directory is damaged.
 uint32_t levelChunkPrefixBytes(const void* data, size_t size, uint32_t level, uint64_t* prefix_bytes,
                                uint32_t capacity);
 
@@ -143,10 +144,12 @@ struct LevelInfo
                                // the base is manifold; see vertexErrorBounds)
     uint32_t decoded_vertices; // of its new vertices, those whose coefficients have arrived: all but
                                // in a partial level (kLoadPartialLevels), whose others sit at
-                               // their predictions
+                               // their predictions. For the base, its vertices in their final
+                               // places: all, or 0 while only its coarse chunk has arrived
     uint32_t chunk_count;      // its section's chunks, each a prefix point (levelChunkPrefixBytes):
-                               // 1 for a level in one stream; 0 for the base, and for a predicted
-                               // level whose chunk directory has not arrived
+                               // 1 for a level in one stream; 0 for a predicted level whose chunk
+                               // directory has not arrived; for the base 2 when its positions come
+                               // coarse first (format.md, "Base refinement"), else 1
 };
 
 // Statistics of a loaded level; false when `level` is not loaded.
