@@ -110,6 +110,22 @@ std::vector<Point> assetCurve(const Mesh& input, const std::vector<uint8_t>& byt
         }
     }
     destroyAsset(asset);
+    // The whole asset with one more level at its predictions (kLoadSmoothLevel).
+    if (partial)
+    {
+        Asset* smooth = nullptr;
+        if (loadAsset(bytes.data(), bytes.size(), kLoadSmoothLevel, &smooth, nullptr) != Status::ok)
+            throw Error("the cooked asset does not load with kLoadSmoothLevel");
+        const uint32_t loaded = getAssetInfo(smooth).levels_loaded;
+        if (loaded > info.level_count)
+        {
+            char what[96];
+            std::snprintf(what, sizeof(what), "%s whole, level %u predicted (kLoadSmoothLevel)", label,
+                          loaded);
+            curve.push_back({double(bytes.size()), psnrOf(input, levelMesh(smooth, loaded)), what});
+        }
+        destroyAsset(smooth);
+    }
     return curve;
 }
 

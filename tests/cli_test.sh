@@ -189,6 +189,9 @@ check "extract finest" 0 "$wavelod" extract "$tmp/fandisk.wlod" -o "$tmp/fandisk
 contains "extract finest triangles" "$tmp/out" '"level":4,"vertices":'
 check "extract compare" 0 "$wavelod" compare "$fandisk" "$tmp/fandisk-max.ply" --samples 50000 --json
 below "fandisk asset Hausdorff" "$(grep -o '"hausdorff_relative":[-0-9.e+]*' "$tmp/out" | cut -d: -f2)" 0.005
+# --smooth: one level more, at its predictions
+check "extract smooth" 0 "$wavelod" extract "$tmp/fandisk.wlod" --smooth -o "$tmp/fandisk-smooth.ply" --json
+contains "extract smooth level" "$tmp/out" '"level":5,"vertices":'
 check "extract base" 0 "$wavelod" extract "$tmp/fandisk.wlod" --level 0 -o "$tmp/fandisk-0.obj"
 check "extract ratio" 0 "$wavelod" extract "$tmp/fandisk.wlod" --ratio 0.3 -o "$tmp/fandisk-30.ply" --json
 contains "extract ratio mode" "$tmp/out" '"mode":"ratio"'

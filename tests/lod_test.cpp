@@ -961,6 +961,77 @@ TEST_CASE("lod: a partly decoded level is drawn watertight within the tolerance,
         }
 }
 
+TEST_CASE("lod: the smooth level (kLoadSmoothLevel) is one more level, closer to the input, drawn watertight "
+          "within the tolerance")
+{
+    const Loaded& plain = bunny();
+    const std::vector<uint8_t>& bytes = plain.bytes;
+    const uint32_t levels = getAssetInfo(plain.asset).level_count;
+    const Mesh input = readMesh(test::bunnyPath());
+    for (uint32_t bounds : {0u, uint32_t(kLoadExactBounds)})
+    {
+        CAPTURE(bounds);
+        Asset* asset = nullptr;
+        Lod* lod = nullptr;
+        REQUIRE(loadAsset(bytes.data(), bytes.size(), kLoadSmoothLevel | bounds, &asset, nullptr) ==
+                Status::ok);
+        const AssetInfo info = getAssetInfo(asset);
+        REQUIRE(info.levels_loaded == levels + 1);
+        CHECK(info.levels_complete == levels);
+        CHECK(lodTriangleBound(asset) == 4 * lodTriangleBound(plain.asset));
+        // The asset's levels are where they were; the smooth one is closer to the input.
+        const size_t finest = levelVertexCount(plain.asset, levels);
+        CHECK(std::memcmp(assetPositions(asset), assetPositions(plain.asset), finest * 12) == 0);
+        LevelInfo l;
+        REQUIRE(getLevelInfo(asset, levels + 1, &l));
+        CHECK(l.decoded_vertices == 0);
+        CHECK(l.new_vertices == levelVertexCount(asset, levels + 1) - finest);
+        CHECK(l.prefix_bytes == bytes.size());
+        if (bounds == 0)
+        {
+            const double smooth = compareMeshes(input, levelMesh(asset, levels + 1), {100000}).psnr();
+            const double coded = compareMeshes(input, levelMesh(plain.asset, levels), {100000}).psnr();
+            MESSAGE("bunny: finest level " << coded << " dB, smooth level " << smooth << " dB");
+            CHECK(smooth > coded + 1.0);
+        }
+        REQUIRE(createLod(asset, &lod, nullptr) == Status::ok);
+        const std::vector<glm::vec3> samples = finestSamples(asset, lod);
+        const glm::vec3 c = center(asset);
+        std::mt19937 rng(5);
+        std::uniform_real_distribution<float> unit(-1.0f, 1.0f);
+        for (int trial = 0; trial < 6; ++trial)
+        {
+            CAPTURE(trial);
+            const glm::vec3 eye = c + glm::normalize(glm::vec3(unit(rng), 0.5f * unit(rng), unit(rng))) *
+                                          (0.3f + 1.0f * (unit(rng) + 1.0f));
+            Camera camera = cameraAt(eye, c, trial % 2 ? 1.0f : 0.5f);
+            camera.hysteresis = 1.0f;
+            selectByView(lod, camera);
+            checkWatertight(output(asset, lod));
+            size_t seen = 0;
+            CHECK(worstPixels(asset, lod, samples, camera, &seen) <= camera.tolerance * 1.001f + 1e-4f);
+            CHECK(seen > 0);
+        }
+        selectLevel(lod, levels + 1);
+        checkWatertight(output(asset, lod));
+        destroyLod(lod);
+
+        // Streamed from the last level's start: the smooth level comes when the last is complete.
+        Asset* streamed = nullptr;
+        REQUIRE(loadAsset(bytes.data(), levelPrefixBytes(bytes.data(), bytes.size(), levels - 1),
+                          kLoadPrefix | kLoadPartialLevels | kLoadSmoothLevel | bounds, &streamed,
+                          nullptr) == Status::ok);
+        CHECK(getAssetInfo(streamed).levels_loaded == levels);
+        REQUIRE(streamAsset(streamed, bytes.data(), bytes.size(), nullptr) == Status::ok);
+        REQUIRE(getAssetInfo(streamed).levels_loaded == levels + 1);
+        const size_t all = levelVertexCount(asset, levels + 1);
+        CHECK(std::memcmp(assetPositions(streamed), assetPositions(asset), all * 12) == 0);
+        CHECK(std::memcmp(vertexErrorBounds(streamed), vertexErrorBounds(asset), all * 4) == 0);
+        destroyAsset(streamed);
+        destroyAsset(asset);
+    }
+}
+
 TEST_CASE("lod: patches rewritten only when dirty hold the selection while chunks move vertices")
 {
     // A renderer's buffer kept across stream calls: a chunk that moves vertices can turn a quad's

@@ -339,7 +339,7 @@ struct LodDeleter
 
 int runExtract(const std::vector<std::string>& argv)
 {
-    Args args(argv, {"json", "exact-bounds"},
+    Args args(argv, {"json", "exact-bounds", "smooth"},
               {"o", "output", "level", "ratio", "triangles", "camera", "tolerance", "bytes"});
     args.expectPositional(1, "one .wlod asset");
     const std::string& in = args.positional()[0];
@@ -355,7 +355,8 @@ int runExtract(const std::vector<std::string>& argv)
     // --bytes N: what a stream has drawn after N bytes (its finest loaded level may be partial).
     const size_t prefix = args.has("bytes") ? args.sizeOption("bytes", 0, 1, size_t(1) << 40) : 0;
     const AssetPointer asset =
-        loadAssetFile(in, args.flag("exact-bounds") ? kLoadExactBounds : 0u, nullptr, prefix);
+        loadAssetFile(in, (args.flag("exact-bounds") ? kLoadExactBounds : 0u) | (args.flag("smooth") ? kLoadSmoothLevel : 0u),
+                      nullptr, prefix);
     const AssetInfo info = getAssetInfo(asset.get());
     const uint32_t loaded = info.levels_loaded;
     const size_t finest = levelTriangleCount(asset.get(), loaded);

@@ -198,9 +198,9 @@ Status readTable(const uint8_t* data, size_t size, format::Header& header,
 void reserveDerived(Asset& asset)
 {
     const uint32_t vertices = asset.total_vertex_count;
-    const size_t finest_faces = size_t(asset.header.base_triangle_count) << (2 * asset.header.level_count);
-    asset.levels.reserve(asset.table.size());
-    asset.level_info.reserve(asset.table.size());
+    const size_t finest_faces = size_t(asset.header.base_triangle_count) << (2 * asset.level_limit);
+    asset.levels.reserve(asset.level_limit + 1);
+    asset.level_info.reserve(asset.level_limit + 1);
     asset.positions.reserve(vertices);
     asset.errors.reserve(vertices);
     asset.state.magnitude.reserve(vertices);
@@ -329,6 +329,10 @@ Status decodeBaseSection(Asset& asset, const uint8_t* data, size_t size, ErrorIn
     uint64_t total = h.base_vertex_count;
     for (uint32_t j = 1; j < asset.table.size(); ++j)
         total += asset.table[j].item_count;
+    if (asset.level_limit > h.level_count) // the smooth level: an edge of the finest, a vertex
+        total += h.level_count == 0 ? uint64_t(h.base_edge_count)
+                                    : 2 * uint64_t(asset.table[h.level_count].item_count) +
+                                          3 * (uint64_t(h.base_triangle_count) << (2 * (h.level_count - 1)));
     if (total > UINT32_MAX)
         return fail(error, Status::malformed, "the asset declares %llu vertices", (unsigned long long)total);
     asset.total_vertex_count = uint32_t(total);
@@ -363,7 +367,8 @@ Status placeLevel(Asset& asset, uint32_t j, const detail::QuantizedCoefficient* 
                   const uint32_t* moved, size_t moved_count, ErrorInfo* error)
 {
     const format::Header& h = asset.header;
-    const detail::Section& entry = asset.table[j];
+    // The smooth level (kLoadSmoothLevel) has no section: its prefix is the whole asset.
+    const uint64_t section_start = j <= h.level_count ? asset.table[j].offset : h.file_size;
     const detail::Level& coarse = asset.levels[j - 1];
     const size_t count = coarse.edges.size();
     const bool loaded = j <= asset.levels_loaded;
@@ -379,7 +384,7 @@ Status placeLevel(Asset& asset, uint32_t j, const detail::QuantizedCoefficient* 
     info.vertex_count = coarse.vertex_count + uint32_t(count);
     info.triangle_count = uint32_t(coarse.triangleCount() * 4);
     info.section_bytes = decoded_bytes;
-    info.prefix_bytes = entry.offset + decoded_bytes;
+    info.prefix_bytes = section_start + decoded_bytes;
     info.new_vertices = uint32_t(count);
     info.decoded_vertices = uint32_t(decoded);
     info.chunk_count = chunks;
@@ -408,7 +413,7 @@ Status placeLevel(Asset& asset, uint32_t j, const detail::QuantizedCoefficient* 
     if (!loaded)
     {
         detail::Level fine;
-        detail::subdivideLevel(coarse, fine, j < h.level_count);
+        detail::subdivideLevel(coarse, fine, j < asset.level_limit);
         asset.positions.resize(fine.vertex_count);
         asset.level_info.push_back(info);
         asset.levels.push_back(std::move(fine));
@@ -646,6 +651,14 @@ Status decodeAvailable(Asset& asset, const uint8_t* data, size_t size, ErrorInfo
             if (s == Status::ok)
                 s = partial;
         }
+        // The smooth level, once the finest is complete.
+        if (s == Status::ok && asset.level_limit > asset.header.level_count &&
+            asset.levels_complete == asset.header.level_count &&
+            asset.levels_loaded == asset.header.level_count)
+        {
+            s = placeLevel(asset, asset.level_limit, nullptr, nullptr, 0, 0, 0, nullptr, 0, error);
+            changed = changed || s == Status::ok;
+        }
     }
     catch (const std::bad_alloc&)
     {
@@ -759,6 +772,11 @@ Status loadAsset(const void* data, size_t size, uint32_t flags, Asset** out, Err
                 const bool prefix = (flags & kLoadPrefix) != 0;
                 asset->exact_bounds = (flags & kLoadExactBounds) != 0;
                 asset->partial_levels = prefix && (flags & kLoadPartialLevels) != 0;
+                const format::Header& h = asset->header;
+                const bool smooth =
+                    (flags & kLoadSmoothLevel) != 0 && h.level_count < format::kMaxLevels &&
+                    (uint64_t(h.base_triangle_count) << (2 * (h.level_count + 1))) <= format::kMaxTriangles;
+                asset->level_limit = h.level_count + (smooth ? 1u : 0u);
                 // A base in two chunks draws from its first with kLoadPartialLevels (its directory
                 // at least, then decodeBaseSection wants the chunk).
                 const detail::Section& base = asset->table[0];

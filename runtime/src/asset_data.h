@@ -43,6 +43,8 @@ struct Asset
     bool exact_bounds = false;       // kLoadExactBounds: measureErrorBounds instead of computeErrorBounds
     bool partial_levels = false;     // kLoadPartialLevels: the level after the complete ones, predicted
     uint32_t total_vertex_count = 0; // of the whole asset, all levels (from the section table)
+    // The levels above the base the asset may reach: the header's, one more with kLoadSmoothLevel.
+    uint32_t level_limit = 0;
     // With Header::base_refinement_bits, a prefix may hold only the base's first chunk: the base
     // vertices then sit at the centres of their coarse grid cells until the second arrives.
     bool base_refined = true;

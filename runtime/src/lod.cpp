@@ -61,7 +61,7 @@ void reserveLodData(Asset& asset)
     asset.error_buckets.reserve(65537);
     asset.patch_center.reserve(patches);
     asset.patch_radius.reserve(patches);
-    asset.face_bounds.reserve(faceBoundOffset(patches, asset.header.level_count));
+    asset.face_bounds.reserve(faceBoundOffset(patches, asset.level_limit));
 }
 
 void markUnused(Asset& asset)
@@ -467,10 +467,10 @@ uint32_t loadedLevels(const Lod& lod)
 // flythrough (0.58 of 2.0 ms), where the 11,146 of a base at 1% rewrote 14,150.
 constexpr uint32_t kPatchTarget = 4096;
 
-uint32_t patchLevelOf(const format::Header& h)
+uint32_t patchLevelOf(const Asset& a)
 {
     uint32_t p = 0;
-    while (p + 1 < h.level_count && (uint64_t(h.base_triangle_count) << (2 * p)) < kPatchTarget)
+    while (p + 1 < a.level_limit && (uint64_t(a.header.base_triangle_count) << (2 * p)) < kPatchTarget)
         ++p;
     return p;
 }
@@ -1017,17 +1017,16 @@ Status createLod(const Asset* asset, Lod** out, ErrorInfo* error)
         lod->decided.reserve(non_base);
         lod->stack.reserve(non_base);
         lod->pending.reserve(non_base);
-        for (uint32_t j = 0; j < asset->header.level_count; ++j)
+        for (uint32_t j = 0; j < asset->level_limit; ++j)
             lod->level_queue[j].reserve(size_t(asset->header.base_triangle_count) << (2 * j));
-        lod->patch_level = patchLevelOf(asset->header);
+        lod->patch_level = patchLevelOf(*asset);
         lod->patch_dirty.assign(lodPatchCount(asset), 1);
         lod->patch_inactive.assign(lodPatchCount(asset), 0);
         lod->patch_view.assign(asset->header.base_triangle_count, 0);
         lod->morph.assign(vertices, 1.0f);
         lod->morphing.reserve(non_base);
-        lod->expiry.assign(
-            detail::faceBoundOffset(asset->header.base_triangle_count, asset->header.level_count),
-            Lod::Expiry{{-INFINITY, -INFINITY, -INFINITY, -INFINITY}});
+        lod->expiry.assign(detail::faceBoundOffset(asset->header.base_triangle_count, asset->level_limit),
+                           Lod::Expiry{{-INFINITY, -INFINITY, -INFINITY, -INFINITY}});
         lod->vertex_expiry.assign(vertices, Lod::VertexExpiry{-INFINITY, -INFINITY});
         lod->vertex_kind.assign(vertices, uint8_t(kStaleGeneration << 2));
         lod->list_pos.assign(vertices, 0);
@@ -1543,17 +1542,17 @@ void detail::setDecideEverything(Lod* lod, bool on)
 
 size_t lodTriangleBound(const Asset* asset)
 {
-    return asset ? size_t(asset->header.base_triangle_count) << (2 * asset->header.level_count) : 0;
+    return asset ? size_t(asset->header.base_triangle_count) << (2 * asset->level_limit) : 0;
 }
 
 size_t lodPatchCount(const Asset* asset)
 {
-    return asset ? size_t(asset->header.base_triangle_count) << (2 * patchLevelOf(asset->header)) : 0;
+    return asset ? size_t(asset->header.base_triangle_count) << (2 * patchLevelOf(*asset)) : 0;
 }
 
 size_t lodPatchCapacity(const Asset* asset)
 {
-    return asset ? size_t(1) << (2 * (asset->header.level_count - patchLevelOf(asset->header))) : 0;
+    return asset ? size_t(1) << (2 * (asset->level_limit - patchLevelOf(*asset))) : 0;
 }
 
 size_t emitTriangles(const Lod* lod, uint32_t* indices)

@@ -67,6 +67,12 @@ enum LoadFlags : uint32_t
     // its section arrives its vertices move to their coded places: after a stream call that
     // changed the asset (AssetInfo::revision), upload positions and normals again.
     kLoadPartialLevels = 1u << 2,
+    // Once the asset's finest level is complete, add one more at its predictions alone: the
+    // subdivision's smoothing of the finest level, with four times its triangles, for views closer
+    // than the data (bunny: 81.1 dB from the input instead of 79.6; docs/runtime.md). Its vertices
+    // select, bound and render like any other. Not added where it would pass the format's limits
+    // (format::kMaxLevels levels, format::kMaxTriangles triangles): AssetInfo::levels_loaded tells.
+    kLoadSmoothLevel = 1u << 3,
 };
 
 // Parses, checks and decodes an asset from memory. The data is not referenced after return.
