@@ -1084,14 +1084,22 @@ TEST_CASE("asset: memory that runs out at any allocation of a stream leaves a co
     const uint32_t levels = getAssetInfo(whole.get()).level_count;
     const size_t vertices = levelVertexCount(whole.get(), levels);
     const size_t base_end = size_t(levelPrefixBytes(bytes.data(), bytes.size(), 0));
-    for (uint32_t partial : {0u, uint32_t(kLoadPartialLevels)})
+    uint64_t base_ends[2];
+    REQUIRE(levelChunkPrefixBytes(bytes.data(), bytes.size(), 0, base_ends, 2) == 2); // coarse first
+    // From the base, without and with partial levels; and from the base's coarse chunk, whose
+    // refinement moves the base and the predicted level 1.
+    const std::pair<size_t, uint32_t> starts[] = {{base_end, 0u},
+                                                  {base_end, uint32_t(kLoadPartialLevels)},
+                                                  {size_t(base_ends[0]), uint32_t(kLoadPartialLevels)}};
+    for (const auto& [start, partial] : starts)
     {
         size_t failures = 0;
         for (size_t k = 0; k < 400; ++k)
         {
+            CAPTURE(start);
             CAPTURE(partial);
             CAPTURE(k);
-            AssetPointer asset = load(bytes, base_end, kLoadPrefix | partial);
+            AssetPointer asset = load(bytes, start, kLoadPrefix | partial);
             REQUIRE(asset);
             g_allowed = k;
             setAllocator(allocateSome, std::free);
@@ -1112,9 +1120,14 @@ TEST_CASE("asset: memory that runs out at any allocation of a stream leaves a co
                 REQUIRE(getLevelInfo(asset.get(), j, &l));
                 REQUIRE(l.max_error_bound > 0.0f);
             }
+            LevelInfo base;
+            REQUIRE(getLevelInfo(asset.get(), 0, &base));
+            const size_t held =
+                base.decoded_vertices == 0
+                    ? size_t(base_ends[0])
+                    : size_t(levelPrefixBytes(bytes.data(), bytes.size(), info.levels_complete));
             AssetPointer expected =
-                load(bytes, size_t(levelPrefixBytes(bytes.data(), bytes.size(), info.levels_complete)),
-                     kLoadPrefix | (info.levels_loaded > info.levels_complete ? partial : 0u));
+                load(bytes, held, kLoadPrefix | (info.levels_loaded > info.levels_complete ? partial : 0u));
             REQUIRE(getAssetInfo(expected.get()).levels_loaded == info.levels_loaded);
             const size_t loaded = levelVertexCount(asset.get(), info.levels_loaded);
             CHECK(std::memcmp(assetPositions(asset.get()), assetPositions(expected.get()), loaded * 12) == 0);

@@ -591,15 +591,29 @@ Status refineBase(Asset& asset, const uint8_t* data, size_t size, ErrorInfo* err
     }
     asset.base_refined = true;
     placeBase(asset, grid);
+    auto restore = [&]
+    {
+        asset.base_refined = false;
+        std::copy(before.begin(), before.end(), asset.positions.begin());
+    };
     if (asset.levels_loaded >= 1)
     {
+        // placeLevel allocates (the curve neighbours, its scratch) before it changes anything: a
+        // failure, returned or thrown, leaves level 1 as it was, and the base goes back with it.
         const LevelInfo l = asset.level_info[1];
-        s = placeLevel(asset, 1, nullptr, nullptr, 0, l.section_bytes, l.chunk_count, every.data(),
-                       every.size(), error);
+        try
+        {
+            s = placeLevel(asset, 1, nullptr, nullptr, 0, l.section_bytes, l.chunk_count, every.data(),
+                           every.size(), error);
+        }
+        catch (...)
+        {
+            restore();
+            throw;
+        }
         if (s != Status::ok)
         {
-            asset.base_refined = false;
-            std::copy(before.begin(), before.end(), asset.positions.begin());
+            restore();
             return s;
         }
     }
