@@ -858,6 +858,11 @@ TEST_CASE("asset: a bad section entry is named by the field that is off")
           std::string::npos);
     CHECK(messageFor([](E&, H& h) { h.reserved = 1; }).find("reserved") != std::string::npos);
     CHECK(messageFor([](E&, H& h) { h.flags |= 0x100; }).find("unknown flags 0x") != std::string::npos);
+    // Coordinates past +-1e18 would overflow squared distances and cross products (found by a
+    // reviewing helper's fuzz: a resealed header with a huge step loaded with infinite bounds).
+    CHECK(messageFor([](E&, H& h) { h.position_step = 1e17f; }).find("base position grid reaches past") !=
+          std::string::npos);
+    CHECK(messageFor([](E&, H& h) { h.coefficient_step = 1e30f; }).find("a vertex lands past") != std::string::npos);
 }
 
 TEST_CASE("asset: counts the bytes cannot back are refused before anything is allocated")

@@ -145,9 +145,14 @@ Status readTable(const uint8_t* data, size_t size, format::Header& header,
     if (header.reserved != 0)
         return fail(error, Status::malformed, "reserved header field is not zero");
     for (int k = 0; k < 3; ++k)
-        if (!finite(header.bounds_min[k] +
-                    float((uint32_t(1) << header.position_bits) - 1) * header.position_step))
-            return fail(error, Status::malformed, "the base position grid reaches past the float range");
+    {
+        const float reach =
+            header.bounds_min[k] + float((uint32_t(1) << header.position_bits) - 1) * header.position_step;
+        if (!finite(reach) || std::fabs(header.bounds_min[k]) > kMaxCoordinate ||
+            std::fabs(reach) > kMaxCoordinate)
+            return fail(error, Status::malformed, "the base position grid reaches past +-%g",
+                        double(kMaxCoordinate));
+    }
     if ((header.flags & ~uint32_t(kFlagButterfly | kFlagCurves | kFlagOrderedLevels)) != 0)
         return fail(error, Status::malformed, "unknown flags 0x%x", unsigned(header.flags));
     if ((header.chunked_levels >> header.level_count) != 0)
@@ -406,9 +411,13 @@ Status placeLevel(Asset& asset, uint32_t j, const detail::QuantizedCoefficient* 
             info.scalar_count -= c.vector ? 1u : 0u;
         }
         const Vec3 q = placed[i];
-        if (!std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z))
-            return fail(error, Status::malformed, "level %u section: a vertex lands outside the float range",
-                        j);
+        const auto within = [](float x)
+        {
+            return std::fabs(x) <= format::kMaxCoordinate;
+        }; // false for NaN
+        if (!within(q.x) || !within(q.y) || !within(q.z))
+            return fail(error, Status::malformed, "level %u section: a vertex lands past +-%g", j,
+                        double(format::kMaxCoordinate));
     }
     if (!loaded)
     {

@@ -162,8 +162,17 @@ void computeLodData(Asset& asset)
     }
     for (Vec3& n : asset.normals)
     {
-        const float len = std::sqrt(n.x * n.x + n.y * n.y + n.z * n.z);
-        n = len > 0.0f ? Vec3{n.x / len, n.y / len, n.z / len} : Vec3{0.0f, 0.0f, 1.0f};
+        // Scaled by the largest component first, so that the squares cannot overflow; a sum that
+        // did (a hostile asset's huge triangles), or no area at all, gives +z.
+        const float m = std::max({std::fabs(n.x), std::fabs(n.y), std::fabs(n.z)});
+        if (!(m > 0.0f) || !std::isfinite(m))
+        {
+            n = {0.0f, 0.0f, 1.0f};
+            continue;
+        }
+        const Vec3 s{n.x / m, n.y / m, n.z / m};
+        const float len = std::sqrt(s.x * s.x + s.y * s.y + s.z * s.z);
+        n = {s.x / len, s.y / len, s.z / len};
     }
 
     asset.morph_origin.assign(p, p + vertices);

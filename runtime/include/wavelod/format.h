@@ -36,6 +36,9 @@ constexpr uint32_t kMaxBaseTriangles = uint32_t(1) << 22; // 4M
 constexpr uint32_t kMaxTriangles = uint32_t(1) << 27;     // finest level, 128M (about 6 GB decoded)
 constexpr uint32_t kMaxPositionBits = 24;                 // base grid coordinates are below 2^24
 constexpr uint32_t kMaxRefinementBits = 8;                // Header::base_refinement_bits
+// Every decoded coordinate lies within +-kMaxCoordinate (the base grid's reach and each level's
+// vertices are refused past it), so that squared distances and cross products stay finite.
+constexpr float kMaxCoordinate = 1.0e18f;
 
 // A chunked level section (its bit set in Header::chunked_levels) starts with its chunk count
 // (2..kMaxChunks, at most the level's new vertices), then one ChunkEntry per chunk, then the CRC-32
