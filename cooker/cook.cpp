@@ -225,11 +225,6 @@ std::vector<uint8_t> cookAsset(const Mesh& input, const CookOptions& options, Co
         {
             const double q = std::nearbyint(double(base.mesh.positions[v][k] - bounds.min[k]) / double(step));
             const uint32_t g = uint32_t(std::clamp(q, 0.0, double(grid_max)));
-            static const int wl_r = getenv("WL_R") ? atoi(getenv("WL_R")) : 0;
-            const uint32_t g2 = wl_r ? std::min(((g >> wl_r) << wl_r) + (1u << wl_r) / 2, grid_max) : g;
-            grid.grid[v * 3 + size_t(k)] = g2;
-            base.mesh.positions[v][k] = detail::dequantize(bounds.min[k], g2, step);
-            continue;
             grid.grid[v * 3 + size_t(k)] = g;
             base.mesh.positions[v][k] = detail::dequantize(bounds.min[k], g, step);
         }

@@ -675,6 +675,24 @@ TEST_CASE(
     MESSAGE("fandisk: " << bytes.size() << " bytes with the base refined in a second chunk, " << plain.size()
                         << " in one");
 
+    // A base directory must count 2 chunks: checked first, as a level's count is (a helper's
+    // review: 3 with a stale directory CRC was checksum_mismatch, and levelChunkPrefixBytes listed
+    // the 3 points of a resealed one that the loader refuses).
+    {
+        std::vector<uint8_t> b = bytes;
+        const uint32_t three = 3;
+        std::memcpy(b.data() + sectionOf(b, 0).offset, &three, 4);
+        format::SectionEntry e = sectionOf(b, 0);
+        e.crc = detail::crc32(b.data() + e.offset, e.size);
+        std::memcpy(b.data() + sizeof(format::Header), &e, sizeof(e));
+        resealTable(b);
+        ErrorInfo error;
+        Asset* asset = nullptr;
+        CHECK(loadAsset(b.data(), b.size(), 0, &asset, &error) == Status::malformed);
+        CHECK(std::string(error.message).find("3 chunks, expected 2") != std::string::npos);
+        CHECK(levelChunkPrefixBytes(b.data(), b.size(), 0, ends, 2) == 0);
+    }
+
     // Refinement bits the header cannot have.
     for (uint8_t r : {uint8_t(format::kMaxRefinementBits + 1), uint8_t(h.position_bits)})
     {
@@ -862,7 +880,8 @@ TEST_CASE("asset: a bad section entry is named by the field that is off")
     // reviewing helper's fuzz: a resealed header with a huge step loaded with infinite bounds).
     CHECK(messageFor([](E&, H& h) { h.position_step = 1e17f; }).find("base position grid reaches past") !=
           std::string::npos);
-    CHECK(messageFor([](E&, H& h) { h.coefficient_step = 1e30f; }).find("a vertex lands past") != std::string::npos);
+    CHECK(messageFor([](E&, H& h) { h.coefficient_step = 1e30f; }).find("a vertex lands past") !=
+          std::string::npos);
 }
 
 TEST_CASE("asset: counts the bytes cannot back are refused before anything is allocated")

@@ -276,15 +276,17 @@ Status baseChunks(const Asset& asset, const uint8_t* data, size_t size, detail::
     uint32_t n;
     format::ChunkEntry e[format::kMaxChunks];
     const Directory d = readChunkDirectory(entry, data, size, &n, e);
+    // The count first, as for a level: once its 4 bytes are there it must be 2.
+    if (d == Directory::bad_count || (n != 0 && n != 2))
+        return fail(error, Status::malformed, "base section: %u chunks, expected 2", n);
     if (d == Directory::incomplete)
         return fail(error, Status::truncated,
                     "truncated: %zu bytes, the base mesh's chunk directory ends at %llu", size,
                     (unsigned long long)(entry.offset + format::chunkDirectoryBytes(2)));
     if (d == Directory::bad_crc)
         return fail(error, Status::checksum_mismatch, "base section: chunk directory checksum mismatch");
-    if (d != Directory::ok || n != 2)
-        return fail(error, Status::malformed,
-                    "base section: %u chunks, or chunks that do not add up to it (2)", n);
+    if (d == Directory::bad_sum)
+        return fail(error, Status::malformed, "base section: its chunks do not add up to the section");
     const uint64_t first = entry.offset + format::chunkDirectoryBytes(2);
     if (first + e[0].size > size)
         return fail(error, Status::truncated, "truncated: %zu bytes, the base mesh needs %llu", size,
@@ -907,8 +909,8 @@ uint32_t levelChunkPrefixBytes(const void* data, size_t size, uint32_t level, ui
     }
     uint32_t n;
     format::ChunkEntry e[format::kMaxChunks];
-    if (readChunkDirectory(entry, bytes, size, &n, e) != Directory::ok)
-        return 0; // as the loader would find it: not there yet, or refused
+    if (readChunkDirectory(entry, bytes, size, &n, e) != Directory::ok || (level == 0 && n != 2))
+        return 0; // as the loader would find it: not there yet, or refused (a base has 2 chunks)
     uint64_t at = entry.offset + format::chunkDirectoryBytes(n);
     for (uint32_t k = 0; k < n; ++k)
     {

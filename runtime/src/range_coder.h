@@ -23,7 +23,7 @@ constexpr uint32_t kProbabilityOne = 1u << kProbabilityBits;
 // A model adapts fast while it is new, slowly once it has seen some bits: its first kAdaptSteps
 // updates move p by 1/2^kAdaptShiftStart of the way, the next kAdaptSteps by one shift more, and
 // so on up to kAdaptShift (the sections are small and start cold, and the levels' contexts are
-// many: 1.3-2.1 % fewer bytes than a fixed shift of 4, docs/benchmarks.md).
+// many: 1.4-2.5 % fewer bytes than a fixed shift of 4, docs/benchmarks.md).
 constexpr int kAdaptShiftStart = 2;
 constexpr int kAdaptShift = 5;
 constexpr uint16_t kAdaptSteps = 6;

@@ -77,7 +77,8 @@ enum LoadFlags : uint32_t
 
 // Parses, checks and decodes an asset from memory. The data is not referenced after return.
 // Without kLoadPrefix the size must be the asset's size exactly (truncated / trailing_bytes
-// otherwise); with it, any size that holds the header, the section table and the base section.
+// otherwise); with it, any size that holds the header, the section table and the base section
+// (with kLoadPartialLevels too, its first chunk when its positions come coarse first).
 // On success *asset owns the decoded levels; on failure it is null and `error` (optional) says why.
 // Memory for every level the table declares is reserved with the base (about 45 bytes per
 // triangle of the finest declared level; createLod then sizes a Lod for all of it, about 35 more),
