@@ -32,7 +32,11 @@ bool loadScene(const std::string& path, Scene& scene, std::string* error, uint32
     scene.received = scene.bytes.size();
     if (base_only)
     {
-        scene.received = size_t(levelPrefixBytes(scene.bytes.data(), scene.bytes.size(), 0));
+        // The first prefix point: the base's first chunk when its positions come coarse first.
+        uint64_t base_ends[2];
+        scene.received = levelChunkPrefixBytes(scene.bytes.data(), scene.bytes.size(), 0, base_ends, 2) > 0
+                             ? size_t(base_ends[0])
+                             : 0;
         if (scene.received == 0)
             scene.received = scene.bytes.size(); // not an asset: the load below says why
         flags |= kLoadPrefix;
