@@ -173,6 +173,7 @@ if ! grep -qE '"level":0,[^}]*"chunks":2,' "$tmp/out"; then
 fi
 check "cook base in one chunk" 0 "$wavelod" cook "$fandisk" -o "$tmp/fandisk0.wlod" --base-refinement 0 --json
 contains "cook base in one chunk json" "$tmp/out" '"chunks":1,"chunk_prefix_bytes":['
+contains "cook base in one chunk bits" "$tmp/out" '"base_refinement_bits":0'
 check "cook bad base refinement" 2 "$wavelod" cook "$fandisk" -o "$tmp/x.wlod" --base-refinement 9
 check "cook bad chunks" 2 "$wavelod" cook "$fandisk" -o "$tmp/x.wlod" --chunks 0
 check "cook too many chunks" 2 "$wavelod" cook "$fandisk" -o "$tmp/x.wlod" --chunks 65

@@ -232,7 +232,7 @@ int runCook(const std::vector<std::string>& argv)
     j.beginObject().field("input", in).field("output", out);
     describeAsset(j, asset.get(), written, false);
     const char* used = report.prediction == Prediction::Butterfly ? "butterfly" : "midpoint";
-    j.field("prediction", used);
+    j.field("prediction", used).field("base_refinement_bits", report.base_refinement_bits);
     if (options.smallest_prediction)
         j.field("other_prediction_bytes", report.other_prediction_bytes);
     levelCheckJson(j, report.regular);
