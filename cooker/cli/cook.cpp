@@ -232,9 +232,10 @@ int runCook(const std::vector<std::string>& argv)
     j.beginObject().field("input", in).field("output", out);
     describeAsset(j, asset.get(), written, false);
     const char* used = report.prediction == Prediction::Butterfly ? "butterfly" : "midpoint";
-    j.field("prediction", used).field("base_refinement_bits", report.base_refinement_bits);
+    j.field("prediction", used);
     if (options.smallest_prediction)
         j.field("other_prediction_bytes", report.other_prediction_bytes);
+    j.field("base_refinement_bits", report.base_refinement_bits);
     levelCheckJson(j, report.regular);
     j.key("seconds").beginObject().field("base_mesh", report.seconds_base);
     j.field("regular_mesh", report.seconds_regular).field("encode", report.seconds_encode);
