@@ -704,6 +704,43 @@ TEST_CASE(
     }
 }
 
+TEST_CASE("asset: the smooth level of an asset without levels waits for its base's refinement")
+{
+    // An asset of the base alone (the cooker always writes a level: this one keeps the header and
+    // base section of a cook and drops its level), its base in two chunks. The smooth level comes
+    // once the finest level, here the base, is complete: not from the coarse chunk (a helper's
+    // review found it added there, then moved by the refinement).
+    CookOptions options;
+    options.decimate.target_ratio = 0.02;
+    options.regular.levels = 1;
+    options.base_refinement_bits = 3;
+    const std::vector<uint8_t> cooked = cookAsset(readMesh(test::fandiskPath()), options);
+    format::Header h = headerOf(cooked);
+    format::SectionEntry base = sectionOf(cooked, 0);
+    h.level_count = 0;
+    h.chunked_levels = 0;
+    base.offset = sizeof(format::Header) + sizeof(format::SectionEntry);
+    h.file_size = base.offset + base.size;
+    std::vector<uint8_t> bytes(h.file_size);
+    std::memcpy(bytes.data() + sizeof(format::Header), &base, sizeof(base));
+    std::memcpy(bytes.data() + base.offset, cooked.data() + sectionOf(cooked, 0).offset, base.size);
+    resealHeader(bytes, h);
+    uint64_t ends[2];
+    REQUIRE(levelChunkPrefixBytes(bytes.data(), bytes.size(), 0, ends, 2) == 2);
+    const uint32_t flags = kLoadPrefix | kLoadPartialLevels | kLoadSmoothLevel;
+    AssetPointer streamed = load(bytes, size_t(ends[0]), flags);
+    REQUIRE(streamed);
+    CHECK(getAssetInfo(streamed.get()).levels_loaded == 0);
+    REQUIRE(streamAsset(streamed.get(), bytes.data(), bytes.size(), nullptr) == Status::ok);
+    CHECK(getAssetInfo(streamed.get()).levels_loaded == 1);
+    const AssetPointer whole = load(bytes, bytes.size(), kLoadSmoothLevel);
+    REQUIRE(whole);
+    REQUIRE(getAssetInfo(whole.get()).levels_loaded == 1);
+    const size_t vertices = levelVertexCount(whole.get(), 1);
+    CHECK(std::memcmp(assetPositions(streamed.get()), assetPositions(whole.get()), vertices * 12) == 0);
+    CHECK(std::memcmp(vertexErrorBounds(streamed.get()), vertexErrorBounds(whole.get()), vertices * 4) == 0);
+}
+
 TEST_CASE("asset: every truncation of an asset in chunks loads the chunks it holds")
 {
     const std::vector<uint8_t>& bytes = chunkedAsset();

@@ -676,8 +676,8 @@ Status decodeAvailable(Asset& asset, const uint8_t* data, size_t size, ErrorInfo
             if (s == Status::ok)
                 s = partial;
         }
-        // The smooth level, once the finest is complete.
-        if (s == Status::ok && asset.level_limit > asset.header.level_count &&
+        // The smooth level, once the finest is complete (a base without levels, once refined).
+        if (s == Status::ok && asset.level_limit > asset.header.level_count && asset.base_refined &&
             asset.levels_complete == asset.header.level_count &&
             asset.levels_loaded == asset.header.level_count)
         {

@@ -4,7 +4,8 @@
 // - No exception leaves the library; bad *data* is a Status with a message, a caller mistake
 //   (null pointer, level out of range) is Status::invalid_argument or an assertion.
 // - Untrusted input is safe: every count, offset and stream of an asset is checked before it is
-//   used, and no allocation is sized by a count the file could not back with its own bytes.
+//   used, and no allocation is sized by a count the file could not back with its own bytes
+//   (but for the level a caller asks for with kLoadSmoothLevel, four times the finest declared).
 // - Memory is taken only while loading or streaming in a level, through the allocator hook below;
 //   the query functions never allocate.
 // - An Asset is immutable once loaded (or between stream calls): any number of threads may read it.
@@ -81,7 +82,8 @@ enum LoadFlags : uint32_t
 // (with kLoadPartialLevels too, its first chunk when its positions come coarse first).
 // On success *asset owns the decoded levels; on failure it is null and `error` (optional) says why.
 // Memory for every level the table declares is reserved with the base (about 45 bytes per
-// triangle of the finest declared level; createLod then sizes a Lod for all of it, about 35 more),
+// triangle of the finest declared level, or of the smooth level with kLoadSmoothLevel; createLod
+// then sizes a Lod for all of it, about 35 more),
 // so that streaming never fails half-way. With kLoadPrefix the later sections are not there yet to
 // back those counts: a client streaming from a source it does not trust should peekAsset first and
 // check file_size and the finest triangle count (base_triangle_count * 4^level_count) against what
@@ -98,14 +100,16 @@ void destroyAsset(Asset* asset);
 struct AssetInfo
 {
     uint32_t level_count;   // levels above the base in the whole asset
-    uint32_t levels_loaded; // levels decoded so far (level_count unless loaded from a prefix)
+    uint32_t levels_loaded; // levels decoded so far (level_count unless loaded from a prefix; one
+                            // more with kLoadSmoothLevel once the finest is complete)
     uint32_t base_vertex_count, base_triangle_count;
     uint32_t input_vertex_count, input_triangle_count; // of the mesh that was cooked
     float bounds_min[3], bounds_max[3];
     float coefficient_step; // quantization step of the coefficients
     uint64_t file_size;     // of the whole asset
     // Of levels_loaded, those whose every coefficient has arrived: levels_loaded less one when
-    // the finest loaded level is partial (kLoadPartialLevels), else levels_loaded.
+    // the finest loaded level is partial (kLoadPartialLevels) or the smooth level
+    // (kLoadSmoothLevel), else levels_loaded.
     uint32_t levels_complete;
     // Counts the changes to the decoded data (load, then every stream call that changed it):
     // positions, normals and error bounds are the same while it is.
