@@ -76,20 +76,25 @@ bool finite(float x)
 // format::kMaxTriangles caps the rest.
 constexpr uint64_t kMaxItemsPerByte = 1024;
 
-// Section s of the table after `header`: its entry, and what the header says of it. Level j + 1
-// splits every edge of level j, and E_j = 2 E_j-1 + 3 F_j-1 (subdivision.h): the item counts follow
-// from the base's edges and triangles.
+// Edges of level j, the new vertices of level j + 1: level j + 1 splits every edge of level j, and
+// E_j = 2 E_j-1 + 3 F_j-1 (subdivision.h), so they follow from the base's edges and triangles.
+uint64_t levelEdges(const format::Header& header, uint32_t j)
+{
+    uint64_t edges = header.base_edge_count;
+    for (uint32_t i = 1; i <= j; ++i)
+        edges = 2 * edges + 3 * (uint64_t(header.base_triangle_count) << (2 * (i - 1)));
+    return edges;
+}
+
+// Section s of the table after `header`: its entry, and what the header says of it.
 detail::Section sectionAt(const uint8_t* data, const format::Header& header, uint32_t s)
 {
     format::SectionEntry entry;
     std::memcpy(&entry, data + sizeof(format::Header) + size_t(s) * sizeof(entry), sizeof(entry));
-    uint64_t items = header.base_edge_count;
-    for (uint32_t j = 1; j < s; ++j)
-        items = 2 * items + 3 * (uint64_t(header.base_triangle_count) << (2 * (j - 1)));
     const bool chunked =
         s == 0 ? header.base_refinement_bits > 0 : ((header.chunked_levels >> (s - 1)) & 1u) != 0;
-    return {chunked, entry.offset, entry.size, s == 0 ? header.base_vertex_count : uint32_t(items),
-            entry.crc};
+    return {chunked, entry.offset, entry.size,
+            s == 0 ? header.base_vertex_count : uint32_t(levelEdges(header, s - 1)), entry.crc};
 }
 
 // The header and table, checked: everything a reader may rely on afterwards.
@@ -336,10 +341,8 @@ Status decodeBaseSection(Asset& asset, const uint8_t* data, size_t size, ErrorIn
     uint64_t total = h.base_vertex_count;
     for (uint32_t j = 1; j < asset.table.size(); ++j)
         total += asset.table[j].item_count;
-    if (asset.level_limit > h.level_count) // the smooth level: an edge of the finest, a vertex
-        total += h.level_count == 0 ? uint64_t(h.base_edge_count)
-                                    : 2 * uint64_t(asset.table[h.level_count].item_count) +
-                                          3 * (uint64_t(h.base_triangle_count) << (2 * (h.level_count - 1)));
+    if (asset.level_limit > h.level_count) // the smooth level: a vertex on every edge of the finest
+        total += levelEdges(h, h.level_count);
     if (total > UINT32_MAX)
         return fail(error, Status::malformed, "the asset declares %llu vertices", (unsigned long long)total);
     asset.total_vertex_count = uint32_t(total);
