@@ -370,8 +370,8 @@ Status decodeBaseSection(Asset& asset, const uint8_t* data, size_t size, ErrorIn
 // `is_decoded` says (`decoded` of them: all of a complete level, none of a level still to come,
 // which kLoadPartialLevels draws at its predictions; is_decoded may then be null). Level j is new,
 // or the partial level already loaded: then only the vertices of the `moved_count` edges `moved`
-// (those decoded since, every other staying where it is) go to their coded places. Nothing
-// changes when a vertex fails.
+// (those decoded since, every other staying where it is) go to their coded places, or with no
+// `moved` every vertex (after the base below it moved). Nothing changes when a vertex fails.
 Status placeLevel(Asset& asset, uint32_t j, const detail::QuantizedCoefficient* coefficients,
                   const uint8_t* is_decoded, size_t decoded, uint64_t decoded_bytes, uint32_t chunks,
                   const uint32_t* moved, size_t moved_count, ErrorInfo* error)
@@ -400,11 +400,12 @@ Status placeLevel(Asset& asset, uint32_t j, const detail::QuantizedCoefficient* 
     info.chunk_count = chunks;
     if (!loaded)
         info.scalar_count = uint32_t(count); // every vertex a zero scalar until its coefficient arrives
-    const size_t n = loaded ? moved_count : count;
+    const bool some = loaded && moved;       // else every edge, into place
+    const size_t n = some ? moved_count : count;
     detail::Vector<Vec3> placed(n);
     for (size_t i = 0; i < n; ++i)
     {
-        const uint32_t e = loaded ? moved[i] : uint32_t(i);
+        const uint32_t e = some ? moved[i] : uint32_t(i);
         const Vec3 prediction = detail::predictVertex(coarse, p, e, butterfly, curves);
         placed[i] = prediction;
         if (is_decoded && is_decoded[e])
@@ -438,7 +439,7 @@ Status placeLevel(Asset& asset, uint32_t j, const detail::QuantizedCoefficient* 
     {
         asset.level_info[j] = info;
         for (size_t i = 0; i < n; ++i)
-            asset.positions[coarse.vertex_count + moved[i]] = placed[i];
+            asset.positions[coarse.vertex_count + (some ? moved[i] : uint32_t(i))] = placed[i];
     }
     return Status::ok;
 }
@@ -596,13 +597,6 @@ Status refineBase(Asset& asset, const uint8_t* data, size_t size, ErrorInfo* err
     if (!detail::decodeBaseRefinement(refinement.data, refinement.size, h.base_refinement_bits, grid))
         return fail(error, Status::malformed, "base section: the refinement chunk is not one per coordinate");
     const detail::Vector<Vec3> before(asset.positions.begin(), asset.positions.begin() + h.base_vertex_count);
-    detail::Vector<uint32_t> every;
-    if (asset.levels_loaded >= 1)
-    {
-        every.resize(asset.levels[0].edges.size());
-        for (size_t e = 0; e < every.size(); ++e)
-            every[e] = uint32_t(e);
-    }
     asset.base_refined = true;
     placeBase(asset, grid);
     auto restore = [&]
@@ -617,8 +611,7 @@ Status refineBase(Asset& asset, const uint8_t* data, size_t size, ErrorInfo* err
         const LevelInfo l = asset.level_info[1];
         try
         {
-            s = placeLevel(asset, 1, nullptr, nullptr, 0, l.section_bytes, l.chunk_count, every.data(),
-                           every.size(), error);
+            s = placeLevel(asset, 1, nullptr, nullptr, 0, l.section_bytes, l.chunk_count, nullptr, 0, error);
         }
         catch (...)
         {
