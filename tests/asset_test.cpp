@@ -380,6 +380,20 @@ TEST_CASE("asset: with partial levels a prefix draws the next level at its predi
         MESSAGE("fandisk prefix of level " << j << " (" << size << " B): " << before.psnr() << " dB, "
                                            << after.psnr() << " dB with level " << j + 1 << " predicted");
         CHECK(after.rms < before.rms);
+        // kLoadSmoothLevel adds one level more at its predictions: nearer still. Without
+        // kLoadPartialLevels it is the level after the prefix, the same as the partial one here.
+        AssetPointer smooth = load(bytes, size, kLoadPrefix | kLoadPartialLevels | kLoadSmoothLevel);
+        AssetPointer next = load(bytes, size, kLoadPrefix | kLoadSmoothLevel);
+        REQUIRE(smooth);
+        REQUIRE(next);
+        REQUIRE(getAssetInfo(smooth.get()).levels_loaded == j + 2);
+        CHECK(getAssetInfo(smooth.get()).levels_complete == j);
+        REQUIRE(getAssetInfo(next.get()).levels_loaded == j + 1);
+        CHECK(std::memcmp(assetPositions(next.get()), assetPositions(partial.get()), fine * 12) == 0);
+        CHECK(std::memcmp(assetPositions(smooth.get()), assetPositions(partial.get()), fine * 12) == 0);
+        const DistanceReport further = compareMeshes(fandisk, levelMesh(smooth.get(), j + 2), {100000});
+        MESSAGE("    " << further.psnr() << " dB with levels " << j + 1 << "-" << j + 2 << " predicted");
+        CHECK(further.rms < after.rms);
     }
     // A whole asset has no partial level.
     AssetPointer full = load(bytes, bytes.size(), kLoadPrefix | kLoadPartialLevels);
@@ -390,16 +404,21 @@ TEST_CASE("asset: with partial levels a prefix draws the next level at its predi
 
 TEST_CASE("asset: streamed with partial levels, the predicted level moves into place and ends as the whole")
 {
+    // With kLoadSmoothLevel, one level more at its predictions alone, placed again as the partial
+    // level below it moves.
     for (const std::vector<uint8_t>* asset_bytes : {&smallAsset(), &chunkedAsset()})
-        for (uint32_t bounds : {0u, uint32_t(kLoadExactBounds)})
+        for (uint32_t flags : {0u, uint32_t(kLoadExactBounds), uint32_t(kLoadSmoothLevel),
+                               uint32_t(kLoadSmoothLevel | kLoadExactBounds)})
         {
             const std::vector<uint8_t>& bytes = *asset_bytes;
             const uint32_t levels = headerOf(bytes).level_count;
+            const uint32_t smooth = (flags & kLoadSmoothLevel) ? 1u : 0u;
             CAPTURE(bytes.size());
-            CAPTURE(bounds);
-            AssetPointer whole = load(bytes, bytes.size(), bounds);
+            CAPTURE(flags);
+            AssetPointer whole = load(bytes, bytes.size(), flags);
+            REQUIRE(getAssetInfo(whole.get()).levels_loaded == levels + smooth);
             const uint64_t base_end = levelPrefixBytes(bytes.data(), bytes.size(), 0);
-            AssetPointer streamed = load(bytes, size_t(base_end), kLoadPrefix | kLoadPartialLevels | bounds);
+            AssetPointer streamed = load(bytes, size_t(base_end), kLoadPrefix | kLoadPartialLevels | flags);
             REQUIRE(streamed);
             uint32_t revision = getAssetInfo(streamed.get()).revision, complete = 0, decoded = 0;
             size_t revisions = 0;
@@ -413,15 +432,20 @@ TEST_CASE("asset: streamed with partial levels, the predicted level moves into p
                     ++now;
                 const AssetInfo info = getAssetInfo(streamed.get());
                 REQUIRE(info.levels_complete == now);
-                REQUIRE(info.levels_loaded == std::min(now + 1, levels));
+                REQUIRE(info.levels_loaded == std::min(now + 1 + smooth, levels + smooth));
                 LevelInfo l{};
                 if (now < levels)
                     REQUIRE(getLevelInfo(streamed.get(), now + 1, &l));
                 // The revision moves exactly when the decoded data does; every level's statistics
                 // are those of a fresh load of the same bytes.
                 CHECK((info.revision != revision) == (now != complete || l.decoded_vertices != decoded));
-                AssetPointer fresh = load(bytes, size, kLoadPrefix | kLoadPartialLevels | bounds);
+                AssetPointer fresh = load(bytes, size, kLoadPrefix | kLoadPartialLevels | flags);
                 REQUIRE(getAssetInfo(fresh.get()).levels_loaded == info.levels_loaded);
+                const size_t drawn = levelVertexCount(fresh.get(), info.levels_loaded);
+                CHECK(std::memcmp(assetPositions(fresh.get()), assetPositions(streamed.get()), drawn * 12) ==
+                      0);
+                CHECK(std::memcmp(vertexErrorBounds(fresh.get()), vertexErrorBounds(streamed.get()),
+                                  drawn * 4) == 0);
                 for (uint32_t j = 0; j <= info.levels_loaded; ++j)
                 {
                     LevelInfo x{}, y{};
@@ -447,7 +471,7 @@ TEST_CASE("asset: streamed with partial levels, the predicted level moves into p
             CHECK(streamAsset(streamed.get(), bytes.data(), bytes.size() - 1, &error) ==
                   Status::invalid_argument);
             CHECK(std::string(error.message).find("fewer than") != std::string::npos);
-            const size_t vertices = levelVertexCount(whole.get(), levels);
+            const size_t vertices = levelVertexCount(whole.get(), levels + smooth);
             CHECK(std::memcmp(assetPositions(whole.get()), assetPositions(streamed.get()), vertices * 12) ==
                   0);
             CHECK(std::memcmp(assetNormals(whole.get()), assetNormals(streamed.get()), vertices * 12) == 0);
@@ -686,10 +710,10 @@ TEST_CASE(
         e.crc = detail::crc32(b.data() + e.offset, e.size);
         std::memcpy(b.data() + sizeof(format::Header), &e, sizeof(e));
         resealTable(b);
-        ErrorInfo error;
+        ErrorInfo refused;
         Asset* asset = nullptr;
-        CHECK(loadAsset(b.data(), b.size(), 0, &asset, &error) == Status::malformed);
-        CHECK(std::string(error.message).find("3 chunks, expected 2") != std::string::npos);
+        CHECK(loadAsset(b.data(), b.size(), 0, &asset, &refused) == Status::malformed);
+        CHECK(std::string(refused.message).find("3 chunks, expected 2") != std::string::npos);
         CHECK(levelChunkPrefixBytes(b.data(), b.size(), 0, ends, 2) == 0);
     }
 
@@ -704,12 +728,13 @@ TEST_CASE(
     }
 }
 
-TEST_CASE("asset: the smooth level of an asset without levels waits for its base's refinement")
+TEST_CASE(
+    "asset: the smooth level of an asset without levels follows its base's coarse chunk, then its refinement")
 {
     // An asset of the base alone (the cooker always writes a level: this one keeps the header and
-    // base section of a cook and drops its level), its base in two chunks. The smooth level comes
-    // once the finest level, here the base, is complete: not from the coarse chunk (a helper's
-    // review found it added there, then moved by the refinement).
+    // base section of a cook and drops its level), its base in two chunks. With kLoadPartialLevels
+    // the coarse chunk draws the base at its cells' centres and the smooth level predicted from
+    // there; the refinement moves both to the whole asset's places.
     CookOptions options;
     options.decimate.target_ratio = 0.02;
     options.regular.levels = 1;
@@ -730,13 +755,23 @@ TEST_CASE("asset: the smooth level of an asset without levels waits for its base
     const uint32_t flags = kLoadPrefix | kLoadPartialLevels | kLoadSmoothLevel;
     AssetPointer streamed = load(bytes, size_t(ends[0]), flags);
     REQUIRE(streamed);
-    CHECK(getAssetInfo(streamed.get()).levels_loaded == 0);
-    REQUIRE(streamAsset(streamed.get(), bytes.data(), bytes.size(), nullptr) == Status::ok);
-    CHECK(getAssetInfo(streamed.get()).levels_loaded == 1);
+    REQUIRE(getAssetInfo(streamed.get()).levels_loaded == 1);
+    CHECK(getAssetInfo(streamed.get()).levels_complete == 0);
     const AssetPointer whole = load(bytes, bytes.size(), kLoadSmoothLevel);
     REQUIRE(whole);
     REQUIRE(getAssetInfo(whole.get()).levels_loaded == 1);
-    const size_t vertices = levelVertexCount(whole.get(), 1);
+    const size_t base_vertices = levelVertexCount(whole.get(), 0),
+                 vertices = levelVertexCount(whole.get(), 1);
+    REQUIRE(levelVertexCount(streamed.get(), 1) == vertices);
+    // Every vertex of the smooth level is away from the whole asset's before the refinement.
+    const float* coarse = assetPositions(streamed.get());
+    std::vector<float> before(coarse, coarse + vertices * 3);
+    size_t away = 0;
+    for (size_t v = base_vertices; v < vertices; ++v)
+        away += std::memcmp(&before[v * 3], assetPositions(whole.get()) + v * 3, 12) != 0;
+    CHECK(away > (vertices - base_vertices) / 2);
+    REQUIRE(streamAsset(streamed.get(), bytes.data(), bytes.size(), nullptr) == Status::ok);
+    CHECK(getAssetInfo(streamed.get()).levels_loaded == 1);
     CHECK(std::memcmp(assetPositions(streamed.get()), assetPositions(whole.get()), vertices * 12) == 0);
     CHECK(std::memcmp(vertexErrorBounds(streamed.get()), vertexErrorBounds(whole.get()), vertices * 4) == 0);
 }
@@ -1148,10 +1183,16 @@ TEST_CASE("asset: memory that runs out at any allocation of a stream leaves a co
     uint64_t base_ends[2];
     REQUIRE(levelChunkPrefixBytes(bytes.data(), bytes.size(), 0, base_ends, 2) == 2); // coarse first
     // From the base, without and with partial levels; and from the base's coarse chunk, whose
-    // refinement moves the base and the predicted level 1.
+    // refinement moves the base and the predicted level 1. With the smooth level too, predicted
+    // from the level below it, which moves.
+    const uint32_t partial_flag = kLoadPartialLevels, smooth_flag = kLoadSmoothLevel;
     const std::pair<size_t, uint32_t> starts[] = {{base_end, 0u},
-                                                  {base_end, uint32_t(kLoadPartialLevels)},
-                                                  {size_t(base_ends[0]), uint32_t(kLoadPartialLevels)}};
+                                                  {base_end, partial_flag},
+                                                  {size_t(base_ends[0]), partial_flag},
+                                                  {base_end, smooth_flag},
+                                                  {base_end, partial_flag | smooth_flag},
+                                                  {size_t(base_ends[0]), partial_flag | smooth_flag}};
+    const size_t all = levelVertexCount(load(bytes, bytes.size(), kLoadSmoothLevel).get(), levels + 1);
     for (const auto& [start, partial] : starts)
     {
         size_t failures = 0;
@@ -1187,17 +1228,27 @@ TEST_CASE("asset: memory that runs out at any allocation of a stream leaves a co
                 base.decoded_vertices == 0
                     ? size_t(base_ends[0])
                     : size_t(levelPrefixBytes(bytes.data(), bytes.size(), info.levels_complete));
-            AssetPointer expected =
-                load(bytes, held, kLoadPrefix | (info.levels_loaded > info.levels_complete ? partial : 0u));
+            // The levels past the data it drew: the partial one, the smooth one, or both.
+            const uint32_t extra = info.levels_loaded - info.levels_complete;
+            const uint32_t past = extra == 2   ? partial_flag | smooth_flag
+                                  : extra == 0 ? 0u
+                                  : (partial & partial_flag) && info.levels_complete < levels ? partial_flag
+                                                                                              : smooth_flag;
+            AssetPointer expected = load(bytes, held, kLoadPrefix | past);
             REQUIRE(getAssetInfo(expected.get()).levels_loaded == info.levels_loaded);
             const size_t loaded = levelVertexCount(asset.get(), info.levels_loaded);
             CHECK(std::memcmp(assetPositions(asset.get()), assetPositions(expected.get()), loaded * 12) == 0);
             CHECK(std::memcmp(vertexErrorBounds(asset.get()), vertexErrorBounds(expected.get()),
                               loaded * 4) == 0);
             REQUIRE(streamAsset(asset.get(), bytes.data(), bytes.size(), nullptr) == Status::ok);
-            CHECK(std::memcmp(assetPositions(asset.get()), assetPositions(whole.get()), vertices * 12) == 0);
-            CHECK(std::memcmp(vertexErrorBounds(asset.get()), vertexErrorBounds(whole.get()), vertices * 4) ==
-                  0);
+            const AssetPointer final_expected = load(bytes, bytes.size(), partial & smooth_flag);
+            const size_t final_vertices = (partial & smooth_flag) ? all : vertices;
+            REQUIRE(getAssetInfo(asset.get()).levels_loaded ==
+                    getAssetInfo(final_expected.get()).levels_loaded);
+            CHECK(std::memcmp(assetPositions(asset.get()), assetPositions(final_expected.get()),
+                              final_vertices * 12) == 0);
+            CHECK(std::memcmp(vertexErrorBounds(asset.get()), vertexErrorBounds(final_expected.get()),
+                              final_vertices * 4) == 0);
         }
         MESSAGE("a stream of " << levels << " levels failed at " << failures << " allocations");
         CHECK(failures > 3);

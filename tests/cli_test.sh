@@ -193,6 +193,9 @@ below "fandisk asset Hausdorff" "$(grep -o '"hausdorff_relative":[-0-9.e+]*' "$t
 # --smooth: one level more, at its predictions
 check "extract smooth" 0 "$wavelod" extract "$tmp/fandisk.wlod" --smooth -o "$tmp/fandisk-smooth.ply" --json
 contains "extract smooth level" "$tmp/out" '"level":5,"vertices":'
+# --smooth of a prefix: one level past the partial one
+check "extract prefix smooth" 0 "$wavelod" extract "$tmp/fandisk.wlod" --bytes "$prefix" --smooth -o "$tmp/fandisk-prefix-smooth.ply" --json
+contains "extract prefix smooth levels" "$tmp/out" '"levels_loaded":5,"levels_complete":3,"decoded_vertices":'
 check "extract base" 0 "$wavelod" extract "$tmp/fandisk.wlod" --level 0 -o "$tmp/fandisk-0.obj"
 check "extract ratio" 0 "$wavelod" extract "$tmp/fandisk.wlod" --ratio 0.3 -o "$tmp/fandisk-30.ply" --json
 contains "extract ratio mode" "$tmp/out" '"mode":"ratio"'

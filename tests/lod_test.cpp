@@ -1016,14 +1016,31 @@ TEST_CASE("lod: the smooth level (kLoadSmoothLevel) is one more level, closer to
         checkWatertight(output(asset, lod));
         destroyLod(lod);
 
-        // Streamed from the last level's start: the smooth level comes when the last is complete.
+        // Streamed from the last level's start: the smooth level is drawn at once, predicted from
+        // the partial level, and placed again as each chunk moves it; a Lod kept across the
+        // stream calls draws it watertight at every step.
         Asset* streamed = nullptr;
         REQUIRE(loadAsset(bytes.data(), levelPrefixBytes(bytes.data(), bytes.size(), levels - 1),
                           kLoadPrefix | kLoadPartialLevels | kLoadSmoothLevel | bounds, &streamed,
                           nullptr) == Status::ok);
-        CHECK(getAssetInfo(streamed).levels_loaded == levels);
-        REQUIRE(streamAsset(streamed, bytes.data(), bytes.size(), nullptr) == Status::ok);
-        REQUIRE(getAssetInfo(streamed).levels_loaded == levels + 1);
+        CHECK(getAssetInfo(streamed).levels_loaded == levels + 1);
+        CHECK(getAssetInfo(streamed).levels_complete == levels - 1);
+        REQUIRE(createLod(streamed, &lod, nullptr) == Status::ok);
+        uint64_t ends[format::kMaxChunks];
+        const uint32_t chunks =
+            levelChunkPrefixBytes(bytes.data(), bytes.size(), levels, ends, format::kMaxChunks);
+        REQUIRE(chunks >= 2);
+        for (uint32_t k = 0; k < chunks; ++k)
+        {
+            CAPTURE(k);
+            REQUIRE(streamAsset(streamed, bytes.data(), size_t(ends[k]), nullptr) == Status::ok);
+            REQUIRE(getAssetInfo(streamed).levels_loaded == levels + 1);
+            Camera camera = cameraAt(c + glm::vec3(0.0f, 0.2f, 0.6f + 0.1f * float(k)), c, 1.0f);
+            selectByView(lod, camera);
+            checkWatertight(output(streamed, lod));
+        }
+        destroyLod(lod);
+        REQUIRE(getAssetInfo(streamed).levels_complete == levels);
         const size_t all = levelVertexCount(asset, levels + 1);
         CHECK(std::memcmp(assetPositions(streamed), assetPositions(asset), all * 12) == 0);
         CHECK(std::memcmp(vertexErrorBounds(streamed), vertexErrorBounds(asset), all * 4) == 0);

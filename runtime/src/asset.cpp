@@ -11,6 +11,7 @@
 #include "subdivision.h"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <cstdarg>
 #include <cstdio>
@@ -216,6 +217,9 @@ void reserveDerived(Asset& asset)
     asset.state.magnitude.reserve(vertices);
     if (!asset.exact_bounds)
         asset.bounds_scratch.reserve(finest_faces * 2);
+    // repredict's curve neighbours: two per vertex of the level below the last it may place.
+    if ((asset.header.flags & format::kFlagCurves) && asset.level_limit >= 2)
+        asset.curve_scratch.reserve(size_t(vertices - levelEdges(asset.header, asset.level_limit - 1)) * 2);
     detail::reserveLodData(asset);
 }
 
@@ -444,6 +448,51 @@ Status placeLevel(Asset& asset, uint32_t j, const detail::QuantizedCoefficient* 
     return Status::ok;
 }
 
+// Places again, from the bottom up, the loaded levels that predict from a level that has moved
+// (Asset::stale_from): in place, allocating nothing (the curve neighbours go to a scratch given
+// its capacity at load), so that memory running out cannot leave them behind. Only a prediction
+// past format::kMaxCoordinate fails (bad data): that level and those above stay where they were.
+Status repredict(Asset& asset, ErrorInfo* error)
+{
+    const bool butterfly = (asset.header.flags & format::kFlagButterfly) != 0;
+    for (; asset.stale_from != 0;
+         asset.stale_from = asset.stale_from < asset.levels_loaded ? asset.stale_from + 1 : 0)
+    {
+        const uint32_t k = asset.stale_from;
+        assert(asset.level_info[k].decoded_vertices == 0 && "only a level at its predictions alone is stale");
+        const detail::Level& coarse = asset.levels[k - 1];
+        const uint32_t* curves = nullptr;
+        if (asset.header.flags & format::kFlagCurves)
+        {
+            assert(asset.curve_scratch.capacity() >= size_t(coarse.vertex_count) * 2);
+            detail::findCurveNeighbours(coarse, asset.curve_scratch);
+            curves = asset.curve_scratch.data();
+        }
+        detail::Vec3* p = asset.positions.data();
+        const uint32_t count = uint32_t(coarse.edges.size());
+        for (uint32_t e = 0; e < count; ++e)
+        {
+            const detail::Vec3 q = detail::predictVertex(coarse, p, e, butterfly, curves);
+            if (!(std::fabs(q.x) <= format::kMaxCoordinate && std::fabs(q.y) <= format::kMaxCoordinate &&
+                  std::fabs(q.z) <= format::kMaxCoordinate))
+                return fail(error, Status::malformed, "level %u: a predicted vertex lands past +-%g", k,
+                            double(format::kMaxCoordinate));
+        }
+        for (uint32_t e = 0; e < count; ++e)
+            p[coarse.vertex_count + e] = detail::predictVertex(coarse, p, e, butterfly, curves);
+    }
+    return Status::ok;
+}
+
+// Level j's vertices have been placed, all or some: the loaded levels above it, at their
+// predictions alone (none of their coefficients can have arrived before j's), are placed again
+// from there at once.
+Status levelMoved(Asset& asset, uint32_t j, ErrorInfo* error)
+{
+    asset.stale_from = j < asset.levels_loaded ? j + 1 : 0;
+    return repredict(asset, error);
+}
+
 // The chunks of level j's section within the first `size` bytes, checked: `chunks` gets the
 // complete ones (*available of them, *bytes of the section up to their end) out of *total (0
 // while a chunked section's directory has not arrived). A section in one stream is one chunk,
@@ -539,16 +588,20 @@ Status decodeLevelSection(Asset& asset, const uint8_t* data, size_t size, uint32
     detail::Vector<uint8_t> is_decoded(count, 0);
     for (size_t p = 0; p < decoded; ++p)
         is_decoded[order[p]] = 1;
-    // A partial level already loaded keeps the places it had: the edges decoded since move.
-    const size_t before = j <= asset.levels_loaded ? asset.level_info[j].decoded_vertices : 0;
+    // A partial level already loaded keeps the places it had: the edges decoded since move. A
+    // level at its predictions alone from a level below that has moved since (the smooth level
+    // of a prefix, now the partial one) places every vertex.
+    const bool loaded = j <= asset.levels_loaded;
+    const size_t before = loaded ? asset.level_info[j].decoded_vertices : 0;
+    const bool every = loaded && asset.stale_from != 0 && asset.stale_from <= j;
     s = placeLevel(asset, j, coefficients.data(), is_decoded.data(), decoded, bytes, total,
-                   order.data() + before, decoded - before, error);
+                   every ? nullptr : order.data() + before, every ? 0 : decoded - before, error);
     if (s != Status::ok)
         return s;
     *changed = true;
     if (complete)
         asset.levels_complete = j;
-    return Status::ok;
+    return levelMoved(asset, j, error);
 }
 
 // What follows from the decoded levels (asset_data.h): error bounds, radii, normals and the order
@@ -582,7 +635,8 @@ void updateDerived(Asset& asset)
 
 // The base's second chunk has arrived: every base vertex moves to its fine grid position, and
 // level 1 (loaded, at its predictions alone: its bytes come after the base's) to its predictions
-// from there. Nothing changes on a failure.
+// from there, then the smooth level above it (levelMoved). Nothing changes on a failure, but one
+// in placing the smooth level again (bad data), which leaves it marked stale.
 Status refineBase(Asset& asset, const uint8_t* data, size_t size, ErrorInfo* error)
 {
     const format::Header& h = asset.header;
@@ -628,15 +682,33 @@ Status refineBase(Asset& asset, const uint8_t* data, size_t size, ErrorInfo* err
     asset.level_info[0].prefix_bytes = entry.offset + entry.size;
     asset.level_info[0].decoded_vertices = h.base_vertex_count;
     asset.base_grid = detail::Vector<uint32_t>();
-    return Status::ok;
+    return asset.levels_loaded >= 1 ? levelMoved(asset, 1, error) : Status::ok;
+}
+
+// Loads the levels from the last loaded up to `last` (and, with kLoadSmoothLevel, one more) at
+// their predictions, after placing again those that predict from a level that moved.
+Status placeLevelsPastData(Asset& asset, uint32_t last, ErrorInfo* error, bool* changed)
+{
+    const bool stale = asset.stale_from != 0;
+    Status s = repredict(asset, error);
+    *changed = *changed || stale;
+    const uint32_t want =
+        std::min(last + (asset.level_limit > asset.header.level_count ? 1u : 0u), asset.level_limit);
+    for (uint32_t k = asset.levels_loaded + 1; k <= want && s == Status::ok; ++k)
+    {
+        s = placeLevel(asset, k, nullptr, nullptr, 0, 0, 0, nullptr, 0, error);
+        *changed = *changed || s == Status::ok;
+    }
+    return s;
 }
 
 // Decodes every level whose bytes lie within `size` and are not decoded yet (into the partial
-// level's place, if it is there), then, with kLoadPartialLevels, loads the next level predicted.
-// A level that fails, for bad data or memory, stops the run; the levels decoded before it stay,
-// with their derived data. (A level changes the asset only once it has decoded: a failure leaves
-// the level it was decoding as it was; after bad data the predicted level is still drawn, since it
-// needs none of the failed bytes, after running out of memory it is not tried.)
+// level's place, if it is there), then loads the levels past the data at their predictions: with
+// kLoadPartialLevels the next level, with kLoadSmoothLevel one more. A level that fails, for bad
+// data or memory, stops the run; the levels decoded before it stay, with their derived data. (A
+// level changes the asset only once it has decoded: a failure leaves the level it was decoding as
+// it was; after bad data the predicted levels are still drawn, since they need none of the failed
+// bytes, after running out of memory they are not tried.)
 Status decodeAvailable(Asset& asset, const uint8_t* data, size_t size, ErrorInfo* error)
 {
     bool changed = asset.errors.empty();
@@ -646,7 +718,7 @@ Status decodeAvailable(Asset& asset, const uint8_t* data, size_t size, ErrorInfo
         if (!asset.base_refined && asset.table[0].offset + asset.table[0].size <= size)
         {
             s = refineBase(asset, data, size, error);
-            changed = changed || s == Status::ok;
+            changed = changed || asset.base_refined; // also when a level above fails to follow
         }
         for (uint32_t j = asset.levels_complete + 1; j <= asset.header.level_count && s == Status::ok; ++j)
         {
@@ -657,28 +729,19 @@ Status decodeAvailable(Asset& asset, const uint8_t* data, size_t size, ErrorInfo
         }
         // The partial level: its complete chunks, or none (a failure before it has decoded
         // nothing of its section, so none is read).
-        if (s != Status::out_of_memory && asset.partial_levels &&
-            asset.levels_complete < asset.header.level_count)
+        const uint32_t complete = asset.levels_complete, levels = asset.header.level_count;
+        const bool partial = asset.partial_levels && complete < levels;
+        if (partial && s == Status::ok)
+            s = decodeLevelSection(asset, data, size, complete + 1, &changed, error);
+        // The levels past the data, at their predictions alone: the partial level while none of
+        // its chunks has arrived (also after bad data: it needs none of it; not after running out
+        // of memory), then with kLoadSmoothLevel one more, once the levels below are placed.
+        if (s != Status::out_of_memory)
         {
-            const uint32_t j = asset.levels_complete + 1;
-            const Status partial =
-                s == Status::ok ? decodeLevelSection(asset, data, size, j, &changed, error) : Status::ok;
-            if (asset.levels_loaded < j)
-            {
-                // Its chunks failed, or an earlier level did: the level at its predictions alone.
-                const Status predicted = placeLevel(asset, j, nullptr, nullptr, 0, 0, 0, nullptr, 0, nullptr);
-                changed = changed || predicted == Status::ok;
-            }
+            const Status placed = placeLevelsPastData(asset, partial ? complete + 1 : complete,
+                                                      s == Status::ok ? error : nullptr, &changed);
             if (s == Status::ok)
-                s = partial;
-        }
-        // The smooth level, once the finest is complete (a base without levels, once refined).
-        if (s == Status::ok && asset.level_limit > asset.header.level_count && asset.base_refined &&
-            asset.levels_complete == asset.header.level_count &&
-            asset.levels_loaded == asset.header.level_count)
-        {
-            s = placeLevel(asset, asset.level_limit, nullptr, nullptr, 0, 0, 0, nullptr, 0, error);
-            changed = changed || s == Status::ok;
+                s = placed;
         }
     }
     catch (const std::bad_alloc&)

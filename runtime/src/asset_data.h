@@ -36,8 +36,15 @@ struct Asset
     detail::Vector<LevelInfo> level_info;
     detail::Vector<float>
         bounds_scratch; // computeErrorBounds' two floats per finest face (unused with kLoadExactBounds)
+    detail::Vector<uint32_t> curve_scratch; // repredict's curve neighbours (with format::kFlagCurves)
     uint32_t levels_loaded = 0;
-    uint32_t levels_complete = 0;    // levels_loaded, or one less when the finest loaded is partial
+    // levels_loaded less the levels past the data's: the partial one (kLoadPartialLevels), the
+    // smooth one (kLoadSmoothLevel).
+    uint32_t levels_complete = 0;
+    // The loaded levels from this one up that have no coefficients yet predict from a level below
+    // that has moved since (0: none does). repredict places them again; it stays set after a
+    // failure there, so that the next call does.
+    uint32_t stale_from = 0;
     uint32_t revision = 0;           // AssetInfo::revision: counts the changes to the decoded data
     uint64_t received = 0;           // bytes of the file given so far (loadAsset, then streamAsset)
     bool exact_bounds = false;       // kLoadExactBounds: measureErrorBounds instead of computeErrorBounds

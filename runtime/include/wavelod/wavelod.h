@@ -68,11 +68,14 @@ enum LoadFlags : uint32_t
     // its section arrives its vertices move to their coded places: after a stream call that
     // changed the asset (AssetInfo::revision), upload positions and normals again.
     kLoadPartialLevels = 1u << 2,
-    // Once the asset's finest level is complete, add one more at its predictions alone: the
-    // subdivision's smoothing of the finest level, with four times its triangles, for views closer
-    // than the data (bunny: 81.1 dB from the input instead of 79.6; docs/runtime.md). Its vertices
-    // select, bound and render like any other. Not added where it would pass the format's limits
-    // (format::kMaxLevels levels, format::kMaxTriangles triangles): AssetInfo::levels_loaded tells.
+    // Draw one level more than the data reaches, at its predictions alone: the subdivision's
+    // smoothing of the finest level drawn, with four times its triangles. Of the whole asset, level
+    // L + 1, for views closer than the data (bunny: 81.1 dB from the input instead of 79.6); of a
+    // prefix, the level after the last drawn (with kLoadPartialLevels, the one after the partial
+    // level), placed again whenever the level below it moves (bunny: 0.5-2 dB more at every prefix
+    // point; docs/runtime.md). Its vertices select, bound and render like any other. Not added
+    // past the format's limits (format::kMaxLevels levels, format::kMaxTriangles triangles):
+    // AssetInfo::levels_loaded tells.
     kLoadSmoothLevel = 1u << 3,
 };
 
@@ -100,16 +103,16 @@ void destroyAsset(Asset* asset);
 struct AssetInfo
 {
     uint32_t level_count;   // levels above the base in the whole asset
-    uint32_t levels_loaded; // levels decoded so far (level_count unless loaded from a prefix; one
-                            // more with kLoadSmoothLevel once the finest is complete)
+    uint32_t levels_loaded; // levels drawn: those decoded so far (level_count unless loaded from a
+                            // prefix), and those past them at their predictions (kLoadPartialLevels'
+                            // partial level, kLoadSmoothLevel's one more)
     uint32_t base_vertex_count, base_triangle_count;
     uint32_t input_vertex_count, input_triangle_count; // of the mesh that was cooked
     float bounds_min[3], bounds_max[3];
     float coefficient_step; // quantization step of the coefficients
     uint64_t file_size;     // of the whole asset
-    // Of levels_loaded, those whose every coefficient has arrived: levels_loaded less one when
-    // the finest loaded level is partial (kLoadPartialLevels) or the smooth level
-    // (kLoadSmoothLevel), else levels_loaded.
+    // Of levels_loaded, those whose every coefficient has arrived: levels_loaded less one for a
+    // partial level (kLoadPartialLevels) and one for the smooth level (kLoadSmoothLevel).
     uint32_t levels_complete;
     // Counts the changes to the decoded data (load, then every stream call that changed it):
     // positions, normals and error bounds are the same while it is.
