@@ -55,9 +55,13 @@ struct Cooked
     RegularMesh regular;
 };
 
+// How `partial` loads a prefix: its partial level (its complete chunks, the rest at predictions),
+// then one level more at predictions alone (kLoadSmoothLevel).
+constexpr uint32_t kPrefixFlags = kLoadPrefix | kLoadPartialLevels | kLoadSmoothLevel;
+
 // Every level prefix of the asset: its bytes, and the PSNR of the level it ends with; with
-// `partial`, also the prefix loaded with kLoadPartialLevels, whose finest level is the next one at
-// its predictions (the same bytes, a surface one level finer).
+// `partial`, also every chunk's end, each prefix loaded with kPrefixFlags: its finest drawn level
+// is two past its complete ones (the same bytes, a surface two levels finer).
 std::vector<Point> assetCurve(const Mesh& input, const std::vector<uint8_t>& bytes, const char* label,
                               bool partial)
 {
@@ -72,12 +76,12 @@ std::vector<Point> assetCurve(const Mesh& input, const std::vector<uint8_t>& byt
         levelChunkPrefixBytes(bytes.data(), bytes.size(), 0, base_ends, 2) == 2)
     {
         Asset* part = nullptr;
-        if (loadAsset(bytes.data(), size_t(base_ends[0]), kLoadPrefix | kLoadPartialLevels, &part, nullptr) !=
-            Status::ok)
+        if (loadAsset(bytes.data(), size_t(base_ends[0]), kPrefixFlags, &part, nullptr) != Status::ok)
             throw Error("the cooked asset's coarse base does not load");
+        const uint32_t drawn = getAssetInfo(part).levels_loaded;
         char what[96];
-        std::snprintf(what, sizeof(what), "%s coarse base, level 1 predicted", label);
-        curve.push_back({double(base_ends[0]), psnrOf(input, levelMesh(part, 1)), what});
+        std::snprintf(what, sizeof(what), "%s coarse base, levels 1-%u predicted", label, drawn);
+        curve.push_back({double(base_ends[0]), psnrOf(input, levelMesh(part, drawn)), what});
         destroyAsset(part);
     }
     for (uint32_t j = 0; j <= info.level_count; ++j)
@@ -97,14 +101,12 @@ std::vector<Point> assetCurve(const Mesh& input, const std::vector<uint8_t>& byt
         {
             const uint64_t size = k == 0 ? uint64_t(prefix) : chunk_ends[k - 1];
             Asset* part = nullptr;
-            if (loadAsset(bytes.data(), size_t(size), kLoadPrefix | kLoadPartialLevels, &part, nullptr) !=
-                Status::ok)
+            if (loadAsset(bytes.data(), size_t(size), kPrefixFlags, &part, nullptr) != Status::ok)
                 throw Error("a prefix of the cooked asset does not load");
-            const Mesh predicted = levelMesh(part, j + 1);
-            LevelInfo l{};
-            getLevelInfo(part, j + 1, &l);
-            std::snprintf(what, sizeof(what), "%s level %u + %u/%u of level %u, rest predicted", label, j, k,
-                          chunks, j + 1);
+            const uint32_t drawn = getAssetInfo(part).levels_loaded;
+            const Mesh predicted = levelMesh(part, drawn);
+            std::snprintf(what, sizeof(what), "%s level %u + %u/%u of level %u, to level %u predicted", label,
+                          j, k, chunks, j + 1, drawn);
             curve.push_back({double(size), psnrOf(input, predicted), what});
             destroyAsset(part);
         }
@@ -247,11 +249,23 @@ void printCurve(const char* title, const std::vector<Point>& curve)
 int main(int argc, char** argv)
 {
     std::vector<std::string> meshes;
+    CookOptions options;
     for (int i = 1; i < argc; ++i)
     {
         const std::string a = argv[i];
         if (a == "--samples" && i + 1 < argc)
             g_samples = size_t(std::atol(argv[++i]));
+        else if (a == "--base-triangles" && i + 1 < argc)
+        {
+            options.decimate.target_ratio = 0.0;
+            options.decimate.target_triangles = size_t(std::atol(argv[++i]));
+        }
+        else if (a == "--levels" && i + 1 < argc)
+            options.regular.levels = std::atoi(argv[++i]);
+        else if (a == "--chunks" && i + 1 < argc)
+            options.max_chunks = uint32_t(std::atol(argv[++i]));
+        else if (a == "--chunk-bytes" && i + 1 < argc)
+            options.min_chunk_bytes = size_t(std::atol(argv[++i]));
         else
             meshes.push_back(a);
     }
@@ -273,11 +287,13 @@ int main(int argc, char** argv)
             const Mesh input = readMesh(path);
             std::printf("%s: %zu triangles\n", fileName(path).c_str(), input.triangleCount());
             Cooked cooked;
-            cooked.bytes = cookAsset(input, CookOptions(), &cooked.report, &cooked.regular);
+            cooked.bytes = cookAsset(input, options, &cooked.report, &cooked.regular);
             const std::vector<Point> ours = assetCurve(input, cooked.bytes, "wavelod", false);
             const std::vector<Point> partial = assetCurve(input, cooked.bytes, "wavelod", true);
             const std::vector<Point> draco = dracoCurve(input, dir);
-            printCurve("wavelod asset (defaults), every level prefix, and with kLoadPartialLevels:", partial);
+            printCurve("wavelod asset (defaults), every level prefix, and every chunk end with "
+                       "kLoadPartialLevels | kLoadSmoothLevel:",
+                       partial);
             printCurve("draco of meshopt_simplify, every ratio and -qp:", draco);
             std::printf("  %-8s %12s %12s %8s   %s\n", "PSNR", "wavelod", "draco", "ratio",
                         "(goal: ratio <= 0.5)");
@@ -298,8 +314,8 @@ int main(int argc, char** argv)
             };
             std::printf("  as coded (each prefix's own finest level):\n");
             ratios(ours);
-            std::printf(
-                "  with kLoadPartialLevels (each prefix also drawn one level finer by prediction):\n");
+            std::printf("  with kLoadPartialLevels | kLoadSmoothLevel (each prefix drawn two levels past its "
+                        "complete ones):\n");
             ratios(partial);
             coderTable(input, cooked);
             std::printf("\n");
