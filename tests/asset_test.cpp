@@ -10,6 +10,7 @@
 #include "distance.h"
 #include "io/mesh_io.h"
 #include "mesh_report.h"
+#include "range_coder.h"
 #include "wavelod/format.h"
 #include "wavelod/wavelod.h"
 
@@ -21,6 +22,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <memory>
+#include <random>
 
 using namespace wavelod;
 
@@ -163,6 +165,86 @@ void resealHeader(std::vector<uint8_t>& bytes, format::Header h)
 }
 
 } // namespace
+
+TEST_CASE("asset: the range coder's streams decode back, end in the fewest bytes that do, and a short one "
+          "overruns")
+{
+    // Skewed and even bits through adaptive models, and direct bits, for many lengths: each
+    // stream decodes to what was coded and is read to its end (its flush's zeros left out, at most
+    // 4); without its last byte it no longer decodes the same.
+    std::mt19937 rng(3);
+    for (size_t n :
+         {size_t(0), size_t(1), size_t(2), size_t(3), size_t(7), size_t(31), size_t(200), size_t(5000)})
+        for (int skew : {0, 1, 2})
+        {
+            CAPTURE(n);
+            CAPTURE(skew);
+            std::vector<uint32_t> bits(n), direct(n);
+            std::bernoulli_distribution coin(skew == 0 ? 0.5 : skew == 1 ? 0.1 : 0.002);
+            for (size_t i = 0; i < n; ++i)
+            {
+                bits[i] = coin(rng) ? 1u : 0u;
+                direct[i] = uint32_t(rng() & 0x1F);
+            }
+            std::vector<uint8_t> stream = {0xAB}; // a byte before: the stream's own start counts
+            {
+                detail::RangeEncoder rc(stream);
+                detail::BitModel model[2];
+                for (size_t i = 0; i < n; ++i)
+                {
+                    rc.bit(model[i & 1], bits[i]);
+                    if (skew == 0)
+                        rc.direct(direct[i], 5);
+                }
+                rc.finish();
+            }
+            REQUIRE(stream.size() >= 2);
+            if (n == 0)
+                CHECK(stream.size() == 2); // one byte: the shortest stream
+
+            auto decodes = [&](const uint8_t* data, size_t size)
+            {
+                detail::RangeDecoder rc(data, size);
+                detail::BitModel model[2];
+                bool same = true;
+                for (size_t i = 0; i < n; ++i)
+                {
+                    same = same && rc.bit(model[i & 1]) == bits[i];
+                    if (skew == 0)
+                        same = same && rc.direct(5) == direct[i];
+                }
+                return same && rc.exhausted();
+            };
+            CHECK(decodes(stream.data() + 1, stream.size() - 1));
+            if (stream.size() > 2)
+                CHECK(!decodes(stream.data() + 1, stream.size() - 2));
+        }
+    // Direct bits alone cost their count: a stream of b of them takes ceil(b / 8) bytes and at most
+    // one more (version 3's flush wrote 4 more).
+    for (int b : {1, 8, 9, 24, 100, 1001})
+    {
+        CAPTURE(b);
+        std::vector<uint8_t> stream;
+        detail::RangeEncoder rc(stream);
+        for (int i = 0; i < b; ++i)
+            rc.direct(uint32_t(rng() & 1), 1);
+        rc.finish();
+        CHECK(stream.size() <= size_t((b + 7) / 8 + 1));
+    }
+    // A stream that stops long before its symbols do: past 4 zeros read beyond it, an overrun.
+    std::vector<uint8_t> stream;
+    {
+        detail::RangeEncoder rc(stream);
+        rc.direct(0x2A5, 10);
+        rc.finish();
+    }
+    detail::RangeDecoder rc(stream.data(), stream.size());
+    CHECK(rc.direct(10) == 0x2A5u);
+    for (int i = 0; i < 100; ++i)
+        rc.direct(8);
+    CHECK(rc.overrun());
+    CHECK(!rc.exhausted());
+}
 
 TEST_CASE("asset: the runtime rebuilds every vertex exactly where the cooker put it")
 {
@@ -939,7 +1021,7 @@ TEST_CASE("asset: a bad section entry is named by the field that is off")
     using E = format::SectionEntry;
     using H = format::Header;
     CHECK(messageFor([](E& e, H&) { e.offset += 8; }).find("section 1: starts at") != std::string::npos);
-    CHECK(messageFor([](E& e, H&) { e.size = 4; }).find("section 1: 4 bytes, at least 5") !=
+    CHECK(messageFor([](E& e, H&) { e.size = 0; }).find("section 1: 0 bytes, at least 1") !=
           std::string::npos);
     CHECK(messageFor([](E&, H& h) { h.level_count = 99; }).find("99 levels, at most") != std::string::npos);
     CHECK(messageFor([](E&, H& h) { h.chunked_levels = uint16_t(1u << h.level_count); })

@@ -72,9 +72,10 @@ bool finite(float x)
 // The coded streams cannot describe more than this many items per byte: an item takes at least
 // two binary decisions (a level's zero scalar: the kind bit and the zero flag), and a decision costs
 // at least -log2(4081/4096) = 0.0053 bits (the most skewed probability the models reach), so at
-// most 756 items fit in a byte. A first, cheap check of every section's declared counts against
-// the bytes that back them, made with the table, before anything is sized by them;
-// format::kMaxTriangles caps the rest.
+// most 756 items fit in a byte, and in a stream of n bytes at most 756 (n + 1) (its last byte may
+// stand for more: the coder's flush leaves out zeros). A first, cheap check of every section's
+// declared counts against the bytes that back them, made with the table, before anything is sized
+// by them; format::kMaxTriangles caps the rest.
 constexpr uint64_t kMaxItemsPerByte = 1024;
 
 // Edges of level j, the new vertices of level j + 1: level j + 1 splits every edge of level j, and
@@ -185,11 +186,10 @@ Status readTable(const uint8_t* data, size_t size, format::Header& header,
             return fail(error, Status::malformed,
                         "section %u: starts at %llu, expected %llu (sections follow each other)", s,
                         (unsigned long long)section.offset, (unsigned long long)end);
-        if (section.size < 5)
-            return fail(error, Status::malformed, "section %u: %llu bytes, at least 5", s,
-                        (unsigned long long)section.size);
+        if (section.size == 0)
+            return fail(error, Status::malformed, "section %u: 0 bytes, at least 1", s);
         const uint64_t coded = s == 0 ? header.base_triangle_count : section.item_count;
-        if (coded > section.size * kMaxItemsPerByte)
+        if (coded > (section.size + 1) * kMaxItemsPerByte)
             return fail(error, Status::malformed, "section %u: %llu %s cannot fit in %llu bytes", s,
                         (unsigned long long)coded, s == 0 ? "triangles" : "vertices",
                         (unsigned long long)section.size);

@@ -11,6 +11,7 @@
 #pragma once
 
 #include <algorithm>
+#include <cassert>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -55,7 +56,7 @@ struct BitModel
 class RangeEncoder
 {
 public:
-    explicit RangeEncoder(std::vector<uint8_t>& out) : out_(out) {}
+    explicit RangeEncoder(std::vector<uint8_t>& out) : out_(out), start_(out.size()) {}
 
     void bit(BitModel& m, uint32_t value)
     {
@@ -94,10 +95,27 @@ public:
         }
     }
 
+    // Ends the stream with as few bytes as decode the same: the value in [low, low + range) with the
+    // most trailing zero bits, written without its trailing zero bytes (the decoder reads zeros past
+    // the end), and at least one byte in all.
     void finish()
     {
+        const uint64_t top = low_ + range_; // the interval's end, exclusive
+        for (int k = 32; k > 0; --k)
+        {
+            const uint64_t mask = (uint64_t(1) << k) - 1, value = (low_ + mask) & ~mask;
+            if (value < top)
+            {
+                low_ = value;
+                break;
+            }
+        }
         for (int i = 0; i < 5; ++i)
             shiftLow();
+        // The last four bytes written are the value's (the held-back ones come before them).
+        const size_t keep = std::max(out_.size() - 4, start_ + 1);
+        while (out_.size() > keep && out_.back() == 0)
+            out_.pop_back();
     }
 
 private:
@@ -109,7 +127,11 @@ private:
             uint8_t byte = cache_;
             do
             {
-                out_.push_back(uint8_t(byte + carry));
+                // The first byte is the code value's integer part, always 0: not written.
+                if (!first_)
+                    out_.push_back(uint8_t(byte + carry));
+                assert(!first_ || uint8_t(byte + carry) == 0);
+                first_ = false;
                 byte = 0xFF;
             } while (--pending_ != 0);
             cache_ = uint8_t(low_ >> 24);
@@ -119,6 +141,8 @@ private:
     }
 
     std::vector<uint8_t>& out_;
+    size_t start_; // where this stream begins in out_
+    bool first_ = true;
     uint64_t low_ = 0;
     uint32_t range_ = 0xFFFFFFFFu;
     uint8_t cache_ = 0;
@@ -126,13 +150,14 @@ private:
 };
 
 // Never reads outside [data, data + size): past the end it reads zeros and remembers it, so that a
-// hostile stream ends in a clean error. A well-formed section is consumed exactly to its last byte.
+// hostile stream ends in a clean error. A well-formed stream is read to its last byte, and past it
+// by at most the zero bytes its encoder left out.
 class RangeDecoder
 {
 public:
     RangeDecoder(const uint8_t* data, size_t size) : data_(data), size_(size)
     {
-        for (int i = 0; i < 5; ++i)
+        for (int i = 0; i < 4; ++i)
             code_ = (code_ << 8) | next();
     }
 
@@ -180,9 +205,13 @@ public:
         return value;
     }
 
-    bool overrun() const { return position_ > size_; }
-    // True when the stream was read exactly to its end (what the encoder wrote, no more, no less).
-    bool exhausted() const { return position_ == size_; }
+    // The encoder leaves out the zero bytes that end its last value (RangeEncoder::finish): the
+    // decoder may read up to kImpliedZeros past the end. More is a stream that ended early.
+    static constexpr size_t kImpliedZeros = 4;
+    bool overrun() const { return position_ > size_ + kImpliedZeros; }
+    // True when the stream was read to its end (every byte the encoder wrote, and no more than the
+    // zeros it left out).
+    bool exhausted() const { return position_ >= size_ && position_ <= size_ + kImpliedZeros; }
 
 private:
     uint32_t next()

@@ -22,10 +22,12 @@ namespace wavelod::format
 {
 
 constexpr char kMagic[4] = {'W', 'L', 'O', 'D'};
-// Version 3 (2026-12-25): a compact header and table (80 + 12 bytes a section instead of 96 + 32),
-// and the base section codes a face's third vertex among the open sides' ends (format.md, "Base
-// section"). Versions 1 and 2 are refused as unknown_version.
-constexpr uint16_t kVersionMajor = 3; // a reader refuses any other major version
+// Version 4 (2026-12-25): every coded stream ends in fewer bytes (format.md, "Encoder": no leading
+// zero byte, and the flush without its trailing zeros). Version 3: a compact header and table
+// (80 + 12 bytes a section instead of 96 + 32), and the base section codes a face's third vertex
+// among the open sides' ends (format.md, "Base section"). Versions 1 to 3 are refused as
+// unknown_version.
+constexpr uint16_t kVersionMajor = 4; // a reader refuses any other major version
 // Minor versions stay readable by every reader of the same major version: they may only add what
 // such a reader can ignore. Anything that changes the reconstruction takes a flag bit (which
 // older readers refuse) or a new major version.
