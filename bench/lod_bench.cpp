@@ -416,41 +416,50 @@ void streamingTable()
 {
     const std::vector<uint8_t>& bytes = scene().bytes;
     std::printf("\nstreaming from the base section, ms per stream call (sum over the level's calls):\n");
-    for (uint32_t bounds : {0u, uint32_t(kLoadExactBounds)})
-        for (uint32_t partial : {0u, uint32_t(kLoadPartialLevels)})
+    // The smooth level too, with summed bounds: one level past the partial one, four times its
+    // vertices, placed again at every call.
+    const std::pair<uint32_t, uint32_t> modes[] = {
+        {0u, 0u},
+        {0u, uint32_t(kLoadPartialLevels)},
+        {0u, uint32_t(kLoadPartialLevels | kLoadSmoothLevel)},
+        {uint32_t(kLoadExactBounds), 0u},
+        {uint32_t(kLoadExactBounds), uint32_t(kLoadPartialLevels)}};
+    for (const auto& [bounds, partial] : modes)
+    {
+        Asset* asset = nullptr;
+        auto start = std::chrono::steady_clock::now();
+        loadAsset(bytes.data(), size_t(levelPrefixBytes(bytes.data(), bytes.size(), 0)),
+                  kLoadPrefix | partial | bounds, &asset, nullptr);
+        double total =
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+        std::printf("  %-8s %-22s base %6.1f", bounds ? "measured" : "summed",
+                    (partial & kLoadSmoothLevel) ? "partial + smooth level"
+                    : partial                    ? "kLoadPartialLevels"
+                                                 : "whole levels",
+                    total);
+        size_t calls = 1;
+        for (uint32_t j = 1; j <= getAssetInfo(asset).level_count; ++j)
         {
-            Asset* asset = nullptr;
-            auto start = std::chrono::steady_clock::now();
-            loadAsset(bytes.data(), size_t(levelPrefixBytes(bytes.data(), bytes.size(), 0)),
-                      kLoadPrefix | partial | bounds, &asset, nullptr);
-            double total =
-                std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-            std::printf("  %-8s %-22s base %6.1f", bounds ? "measured" : "summed",
-                        partial ? "kLoadPartialLevels" : "whole levels", total);
-            size_t calls = 1;
-            for (uint32_t j = 1; j <= getAssetInfo(asset).level_count; ++j)
+            uint64_t ends[format::kMaxChunks];
+            const uint32_t n =
+                partial ? levelChunkPrefixBytes(bytes.data(), bytes.size(), j, ends, format::kMaxChunks) : 1;
+            if (!partial)
+                ends[0] = levelPrefixBytes(bytes.data(), bytes.size(), j);
+            double level_ms = 0.0;
+            for (uint32_t k = 0; k < n; ++k, ++calls)
             {
-                uint64_t ends[format::kMaxChunks];
-                const uint32_t n =
-                    partial ? levelChunkPrefixBytes(bytes.data(), bytes.size(), j, ends, format::kMaxChunks)
-                            : 1;
-                if (!partial)
-                    ends[0] = levelPrefixBytes(bytes.data(), bytes.size(), j);
-                double level_ms = 0.0;
-                for (uint32_t k = 0; k < n; ++k, ++calls)
-                {
-                    start = std::chrono::steady_clock::now();
-                    streamAsset(asset, bytes.data(), size_t(ends[k]), nullptr);
-                    level_ms +=
-                        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
-                            .count();
-                }
-                total += level_ms;
-                std::printf("  L%u %6.0f (%u)", j, level_ms, n);
+                start = std::chrono::steady_clock::now();
+                streamAsset(asset, bytes.data(), size_t(ends[k]), nullptr);
+                level_ms +=
+                    std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+                        .count();
             }
-            std::printf("  total %6.0f ms in %zu calls\n", total, calls);
-            destroyAsset(asset);
+            total += level_ms;
+            std::printf("  L%u %6.0f (%u)", j, level_ms, n);
         }
+        std::printf("  total %6.0f ms in %zu calls\n", total, calls);
+        destroyAsset(asset);
+    }
 }
 
 } // namespace
