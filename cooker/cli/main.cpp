@@ -111,7 +111,7 @@ const Command kCommands[] = {
      "quantization step relative to the bounding-box diagonal (default 2^-12 = 0.000244).\n"
      "New vertices are predicted by the butterfly stencil (default) or the edge midpoint;\n"
      "'smallest' cooks the levels with both and keeps the smaller asset (the regular mesh twice).\n"
-     "A level comes in up to N chunks (default 8, one per 256 bytes of it; 1: none), each a\n"
+     "A level comes in up to N chunks (default 8, one per 192 bytes of it; 1: none), each a\n"
      "prefix point that a streaming runtime draws with the rest of the level predicted; the\n"
      "edges whose ends moved most come first. The base's positions come on a grid 2^R times\n"
      "coarser first, then their R low bits (default: the largest R whose coarse cell is at most\n"
