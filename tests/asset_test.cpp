@@ -813,7 +813,7 @@ TEST_CASE(
 TEST_CASE(
     "asset: the smooth level of an asset without levels follows its base's coarse chunk, then its refinement")
 {
-    // An asset of the base alone (the cooker always writes a level: this one keeps the header and
+    // An asset of the base alone (a cook of fandisk writes levels: this one keeps the header and
     // base section of a cook and drops its level), its base in two chunks. With kLoadPartialLevels
     // the coarse chunk draws the base at its cells' centres and the smooth level predicted from
     // there; the refinement moves both to the whole asset's places.
@@ -964,6 +964,23 @@ TEST_CASE("asset: a damaged chunk or chunk directory is named, and a bad directo
         Asset* scratch = nullptr;
         loadAsset(b.data(), b.size(), 0, &scratch, &error);
         CHECK(std::string(error.message).find("do not add up") != std::string::npos);
+    }
+    {
+        // A chunk of 0 bytes, the sizes still adding up (a helper's review: version 4's implied
+        // zeros let one decode as a stream of a few items; every stream is at least a byte).
+        std::vector<uint8_t> b = bytes;
+        format::ChunkEntry first, second;
+        std::memcpy(&first, b.data() + level2.offset + 4, sizeof(first));
+        std::memcpy(&second, b.data() + level2.offset + 4 + sizeof(first), sizeof(second));
+        second.size += first.size;
+        first.size = 0;
+        std::memcpy(b.data() + level2.offset + 4, &first, sizeof(first));
+        std::memcpy(b.data() + level2.offset + 4 + sizeof(first), &second, sizeof(second));
+        reseal(b, n);
+        CHECK(loadStatus(b, b.size()) == Status::malformed);
+        Asset* scratch = nullptr;
+        loadAsset(b.data(), b.size(), 0, &scratch, &error);
+        CHECK(std::string(error.message).find("a chunk of 0 bytes") != std::string::npos);
     }
 }
 

@@ -235,6 +235,7 @@ enum class Directory
     bad_count,
     bad_crc,
     bad_sum,
+    empty_chunk, // a chunk of 0 bytes: every stream is at least 1
 };
 
 Directory readChunkDirectory(const detail::Section& entry, const uint8_t* data, size_t size, uint32_t* n,
@@ -255,12 +256,16 @@ Directory readChunkDirectory(const detail::Section& entry, const uint8_t* data, 
     if (detail::crc32(d, size_t(directory) - 4) != crc)
         return Directory::bad_crc;
     uint64_t sum = 0;
+    bool empty = false;
     for (uint32_t k = 0; k < *n; ++k)
     {
         std::memcpy(&chunks[k], d + 4 + size_t(k) * sizeof(format::ChunkEntry), sizeof(format::ChunkEntry));
         sum += chunks[k].size;
+        empty = empty || chunks[k].size == 0;
     }
-    return sum == entry.size - directory ? Directory::ok : Directory::bad_sum;
+    return sum != entry.size - directory ? Directory::bad_sum
+           : empty                       ? Directory::empty_chunk
+                                         : Directory::ok;
 }
 
 // The base vertices from their grid coordinates: fine ones, or (while the base is not refined)
@@ -296,6 +301,8 @@ Status baseChunks(const Asset& asset, const uint8_t* data, size_t size, detail::
         return fail(error, Status::checksum_mismatch, "base section: chunk directory checksum mismatch");
     if (d == Directory::bad_sum)
         return fail(error, Status::malformed, "base section: its chunks do not add up to the section");
+    if (d == Directory::empty_chunk)
+        return fail(error, Status::malformed, "base section: a chunk of 0 bytes");
     const uint64_t first = entry.offset + format::chunkDirectoryBytes(2);
     if (first + e[0].size > size)
         return fail(error, Status::truncated, "truncated: %zu bytes, the base mesh needs %llu", size,
@@ -531,6 +538,8 @@ Status levelChunks(const Asset& asset, const uint8_t* data, size_t size, uint32_
                     j);
     case Directory::bad_sum:
         return fail(error, Status::malformed, "level %u section: its chunks do not add up to the section", j);
+    case Directory::empty_chunk:
+        return fail(error, Status::malformed, "level %u section: a chunk of 0 bytes", j);
     case Directory::ok:
         break;
     }

@@ -95,9 +95,10 @@ public:
         }
     }
 
-    // Ends the stream with as few bytes as decode the same: the value in [low, low + range) with the
-    // most trailing zero bits, written without its trailing zero bytes (the decoder reads zeros past
-    // the end), and at least one byte in all.
+    // Ends the stream in few bytes: the value in [low, low + range) with the most trailing zero
+    // bits, written without the zero bytes that end it (the decoder reads zeros past the end), and
+    // at least one byte in all. (A held-back byte the carry turned to 0 stays: the decoder reads at
+    // most 4 zeros past the end.)
     void finish()
     {
         const uint64_t top = low_ + range_; // the interval's end, exclusive
