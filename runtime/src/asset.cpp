@@ -18,6 +18,10 @@
 #include <cstdlib>
 #include <cstring>
 
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
+
 namespace wavelod
 {
 
@@ -32,7 +36,25 @@ void (*g_deallocate)(void*) = nullptr;
 
 void* allocate(size_t bytes)
 {
-    return g_allocate ? g_allocate(bytes) : ::operator new(bytes, std::nothrow);
+    if (g_allocate)
+        return g_allocate(bytes);
+    void* p = ::operator new(bytes, std::nothrow);
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+    // The levels' arrays run to tens of megabytes, each written once front to back: on 4 KiB pages
+    // their first touches (a page fault each) cost more than the writes. So the default allocator
+    // asks for transparent huge pages over the 2 MiB pages inside a large block, before anything
+    // touches it (Debian's default gives them only to ranges advised so). Advice only: a system
+    // without them ignores it; an allocator hook (setAllocator) decides for itself.
+    constexpr uintptr_t kHuge = uintptr_t(2) << 20;
+    if (p && bytes >= 2 * kHuge)
+    {
+        const uintptr_t begin = (reinterpret_cast<uintptr_t>(p) + kHuge - 1) & ~(kHuge - 1);
+        const uintptr_t end = (reinterpret_cast<uintptr_t>(p) + bytes) & ~(kHuge - 1);
+        if (end > begin)
+            madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
+    }
+#endif
+    return p;
 }
 
 void deallocate(void* pointer)
