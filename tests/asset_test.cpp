@@ -417,6 +417,59 @@ TEST_CASE("asset: a streamed asset equals one loaded whole")
     CHECK(streamAsset(streamed.get(), other.data(), other.size(), nullptr) == Status::invalid_argument);
 }
 
+TEST_CASE("asset: near the coordinate limit, a streamed asset still equals one loaded whole, or fails alike")
+{
+    // Fandisk's grid moved and scaled so that its lowest corner sits at -frac * kMaxCoordinate: the
+    // levels' predictions are then checked before they are placed again (the levels within half
+    // the limit are placed in one pass), and at 0.99999 some land past it. At every prefix point, a
+    // stream call must give what a fresh load of that prefix gives.
+    const std::vector<uint8_t> cooked = cookAsset(readMesh(test::fandiskPath()), CookOptions());
+    const uint32_t flags = kLoadPrefix | kLoadPartialLevels | kLoadSmoothLevel;
+    for (double frac : {0.9, 0.99999})
+    {
+        CAPTURE(frac);
+        std::vector<uint8_t> bytes = cooked;
+        format::Header h = headerOf(bytes);
+        const float scale =
+            float(format::kMaxCoordinate / (double((1u << h.position_bits) - 1) * h.position_step));
+        for (int k = 0; k < 3; ++k)
+        {
+            h.bounds_max[k] =
+                (h.bounds_max[k] - h.bounds_min[k]) * scale - float(format::kMaxCoordinate * frac);
+            h.bounds_min[k] = float(-format::kMaxCoordinate * frac);
+        }
+        h.position_step *= scale;
+        h.coefficient_step *= scale;
+        resealHeader(bytes, h);
+        std::vector<uint64_t> points;
+        for (uint32_t j = 0; j <= h.level_count; ++j)
+        {
+            const std::vector<uint64_t> ends = chunkEnds(bytes, j);
+            points.insert(points.end(), ends.begin(), ends.end());
+        }
+        REQUIRE(points.size() > 8);
+        AssetPointer streamed = load(bytes, size_t(points[0]), flags);
+        REQUIRE(streamed);
+        size_t refused = 0;
+        for (size_t i = 1; i < points.size(); ++i)
+        {
+            CAPTURE(points[i]);
+            Status fresh_status;
+            const AssetPointer fresh = load(bytes, size_t(points[i]), flags, &fresh_status);
+            CHECK(streamAsset(streamed.get(), bytes.data(), size_t(points[i]), nullptr) == fresh_status);
+            refused += fresh_status != Status::ok;
+            if (!fresh)
+                continue;
+            const AssetInfo a = getAssetInfo(fresh.get()), b = getAssetInfo(streamed.get());
+            REQUIRE(a.levels_loaded == b.levels_loaded);
+            const size_t vertices = levelVertexCount(fresh.get(), a.levels_loaded);
+            CHECK(std::memcmp(assetPositions(fresh.get()), assetPositions(streamed.get()), vertices * 12) ==
+                  0);
+        }
+        CHECK((refused > 0) == (frac > 0.99));
+    }
+}
+
 TEST_CASE("asset: with partial levels a prefix draws the next level at its predictions, nearer the input")
 {
     // The same bytes, one level finer: the level after the prefix at its predictions (zero

@@ -499,7 +499,14 @@ Status repredict(Asset& asset, ErrorInfo* error)
         }
         detail::Vec3* p = asset.positions.data();
         const uint32_t count = uint32_t(coarse.edges.size());
-        for (uint32_t e = 0; e < count; ++e)
+        // A prediction weighs the level's vertices by at most 1.5 in all (the butterfly's 1/2, 1/2,
+        // 1/8, 1/8 and four 1/16; the curve rules less), so from a level within half the limit
+        // none can land past it: then it is placed in one pass. Only a hostile asset comes nearer,
+        // and has every prediction checked before any is written.
+        float largest = 0.0f;
+        for (uint32_t v = 0; v < coarse.vertex_count; ++v)
+            largest = std::max({largest, std::fabs(p[v].x), std::fabs(p[v].y), std::fabs(p[v].z)});
+        for (uint32_t e = 0; e < count && largest > format::kMaxCoordinate * 0.5f; ++e)
         {
             const detail::Vec3 q = detail::predictVertex(coarse, p, e, butterfly, curves);
             if (!(std::fabs(q.x) <= format::kMaxCoordinate && std::fabs(q.y) <= format::kMaxCoordinate &&
