@@ -399,15 +399,16 @@ Status decodeBaseSection(Asset& asset, const uint8_t* data, size_t size, ErrorIn
     return Status::ok;
 }
 
-// Level j's vertices from the level below: each at its prediction, moved by its coefficient where
-// `is_decoded` says (`decoded` of them: all of a complete level, none of a level still to come,
-// which kLoadPartialLevels draws at its predictions; is_decoded may then be null). Level j is new,
-// or the partial level already loaded: then only the vertices of the `moved_count` edges `moved`
-// (those decoded since, every other staying where it is) go to their coded places, or with no
-// `moved` every vertex (after the base below it moved). Nothing changes when a vertex fails.
-Status placeLevel(Asset& asset, uint32_t j, const detail::QuantizedCoefficient* coefficients,
-                  const uint8_t* is_decoded, size_t decoded, uint64_t decoded_bytes, uint32_t chunks,
-                  const uint32_t* moved, size_t moved_count, ErrorInfo* error)
+// Level j's vertices from the level below: each at its prediction, the vertices of the
+// `moved_count` edges `moved` moved by their coefficients (`coefficients`, one each). Level j is
+// new, or is loaded (the partial level, or a level at its predictions alone): then only the moved
+// vertices change, or with `every` all are placed again (after the level below them moved).
+// `restart`: the moved ones are all the level's decoded vertices, not those decoded since the last
+// call (this counts its vectors). `decoded` of the level's vertices now have their coefficients.
+// Nothing changes when a vertex fails.
+Status placeLevel(Asset& asset, uint32_t j, const uint32_t* moved,
+                  const detail::QuantizedCoefficient* coefficients, size_t moved_count, bool every,
+                  bool restart, size_t decoded, uint64_t decoded_bytes, uint32_t chunks, ErrorInfo* error)
 {
     const format::Header& h = asset.header;
     // The smooth level (kLoadSmoothLevel) has no section: its prefix is the whole asset.
@@ -431,24 +432,26 @@ Status placeLevel(Asset& asset, uint32_t j, const detail::QuantizedCoefficient* 
     info.new_vertices = uint32_t(count);
     info.decoded_vertices = uint32_t(decoded);
     info.chunk_count = chunks;
-    if (!loaded)
+    if (!loaded || restart)
         info.scalar_count = uint32_t(count); // every vertex a zero scalar until its coefficient arrives
-    const bool some = loaded && moved;       // else every edge, into place
-    const size_t n = some ? moved_count : count;
+    const bool all = !loaded || every;       // else only the moved ones, into place
+    const size_t n = all ? count : moved_count;
     detail::Vector<Vec3> placed(n);
+    if (all)
+        for (uint32_t e = 0; e < count; ++e)
+            placed[e] = detail::predictVertex(coarse, p, e, butterfly, curves);
+    for (size_t i = 0; i < moved_count; ++i)
+    {
+        const uint32_t e = moved[i];
+        const Vec3 prediction = all ? placed[e] : detail::predictVertex(coarse, p, e, butterfly, curves);
+        const detail::QuantizedCoefficient& c = coefficients[i];
+        placed[all ? e : i] = c.vector ? detail::applyVector(prediction, c.q, h.coefficient_step)
+                                       : detail::applyScalar(prediction, detail::edgeNormal(coarse, p, e),
+                                                             c.q[0], h.coefficient_step);
+        info.scalar_count -= c.vector ? 1u : 0u;
+    }
     for (size_t i = 0; i < n; ++i)
     {
-        const uint32_t e = some ? moved[i] : uint32_t(i);
-        const Vec3 prediction = detail::predictVertex(coarse, p, e, butterfly, curves);
-        placed[i] = prediction;
-        if (is_decoded && is_decoded[e])
-        {
-            const detail::QuantizedCoefficient& c = coefficients[e];
-            placed[i] = c.vector ? detail::applyVector(prediction, c.q, h.coefficient_step)
-                                 : detail::applyScalar(prediction, detail::edgeNormal(coarse, p, e), c.q[0],
-                                                       h.coefficient_step);
-            info.scalar_count -= c.vector ? 1u : 0u;
-        }
         const Vec3 q = placed[i];
         const auto within = [](float x)
         {
@@ -472,7 +475,7 @@ Status placeLevel(Asset& asset, uint32_t j, const detail::QuantizedCoefficient* 
     {
         asset.level_info[j] = info;
         for (size_t i = 0; i < n; ++i)
-            asset.positions[coarse.vertex_count + (some ? moved[i] : uint32_t(i))] = placed[i];
+            asset.positions[coarse.vertex_count + (all ? uint32_t(i) : moved[i])] = placed[i];
     }
     return Status::ok;
 }
@@ -618,24 +621,48 @@ Status decodeLevelSection(Asset& asset, const uint8_t* data, size_t size, uint32
     detail::Vector<uint32_t> order;
     detail::levelCodingOrder(coarse, asset.state, (asset.header.flags & format::kFlagOrderedLevels) != 0,
                              order);
-    detail::Vector<detail::QuantizedCoefficient> coefficients(count);
-    const char* message = "";
-    if (!detail::decodeLevel(chunks, available, total, coarse, order.data(), coefficients.data(), asset.state,
-                             &message))
-        return fail(error, Status::malformed, "level %u section: %s", j, message);
-    detail::Vector<uint8_t> is_decoded(count, 0);
-    for (size_t p = 0; p < decoded; ++p)
-        is_decoded[order[p]] = 1;
-    // A partial level already loaded keeps the places it had: the edges decoded since move. A
-    // level at its predictions alone from a level below that has moved since (the smooth level
-    // of a prefix, now the partial one) places every vertex.
+    // A partial level already loaded goes on from its decoded chunks, with the models they left;
+    // only the vertices of the new ones move. A level at its predictions alone from a level below
+    // that has moved since (the smooth level of a prefix, now the partial one) places every vertex.
     const bool loaded = j <= asset.levels_loaded;
     const size_t before = loaded ? asset.level_info[j].decoded_vertices : 0;
+    const bool resume = loaded && before > 0 && total > 0 && asset.resume_level == j &&
+                        detail::chunkBegin(count, total, asset.resume_chunks) == before &&
+                        asset.resume_chunks <= available;
+    const uint32_t from = resume ? asset.resume_chunks : 0;
+    const size_t begin = from == 0 ? 0 : detail::chunkBegin(count, total, from);
     const bool every = loaded && asset.stale_from != 0 && asset.stale_from <= j;
-    s = placeLevel(asset, j, coefficients.data(), is_decoded.data(), decoded, bytes, total,
-                   every ? nullptr : order.data() + before, every ? 0 : decoded - before, error);
+    detail::Vector<detail::QuantizedCoefficient> coefficients(decoded - begin);
+    detail::LevelModels models = resume ? asset.resume_models : detail::LevelModels();
+    if (!resume)
+        asset.resume_level = 0; // the level's state is reset: its models are no longer the ones kept
+    const char* message = "";
+    if (!detail::decodeLevel(chunks, from, available, total, coarse, order.data(), coefficients.data(),
+                             models, asset.state, &message))
+        return fail(error, Status::malformed, "level %u section: %s", j, message);
+    // The coding state now holds the new chunks: until they are placed, a failure (bad data, or an
+    // allocation that throws) must leave them unknown again, for the next call to decode them.
+    struct Forget
+    {
+        detail::CodingState& state;
+        uint32_t first;
+        const uint32_t* order;
+        size_t begin, end;
+        bool keep;
+        ~Forget()
+        {
+            if (!keep)
+                detail::forgetLevelPlaces(first, order, begin, end, state);
+        }
+    } forget{asset.state, coarse.vertex_count, order.data(), begin, decoded, false};
+    s = placeLevel(asset, j, order.data() + begin, coefficients.data(), decoded - begin, every, from == 0,
+                   decoded, bytes, total, error);
     if (s != Status::ok)
         return s;
+    forget.keep = true;
+    asset.resume_level = j;
+    asset.resume_chunks = available;
+    asset.resume_models = models;
     *changed = true;
     if (complete)
         asset.levels_complete = j;
@@ -703,7 +730,8 @@ Status refineBase(Asset& asset, const uint8_t* data, size_t size, ErrorInfo* err
         const LevelInfo l = asset.level_info[1];
         try
         {
-            s = placeLevel(asset, 1, nullptr, nullptr, 0, l.section_bytes, l.chunk_count, nullptr, 0, error);
+            s = placeLevel(asset, 1, nullptr, nullptr, 0, true, true, 0, l.section_bytes, l.chunk_count,
+                           error);
         }
         catch (...)
         {
@@ -734,7 +762,7 @@ Status placeLevelsPastData(Asset& asset, uint32_t last, ErrorInfo* error, bool* 
         std::min(last + (asset.level_limit > asset.header.level_count ? 1u : 0u), asset.level_limit);
     for (uint32_t k = asset.levels_loaded + 1; k <= want && s == Status::ok; ++k)
     {
-        s = placeLevel(asset, k, nullptr, nullptr, 0, 0, 0, nullptr, 0, error);
+        s = placeLevel(asset, k, nullptr, nullptr, 0, false, true, 0, 0, 0, error);
         *changed = *changed || s == Status::ok;
     }
     return s;

@@ -221,46 +221,6 @@ int64_t clampGrid(int64_t x, uint32_t bits)
 // neighbours); its sign in one of three more per context, by the signs of those same vertices'
 // scalars (a curved part of the surface bends the same way along it).
 
-constexpr int kMagnitudeClasses = 4;
-
-// A scalar in one magnitude context: a zero flag, a sign in one of three sign contexts, then
-// |v| - 1 (IntModel's layout, with the sign split by context).
-struct ScalarModel
-{
-    BitModel zero;
-    BitModel sign[3];
-    UIntModel magnitude;
-
-    void encode(RangeEncoder& rc, int32_t v, int sign_context)
-    {
-        rc.bit(zero, v != 0);
-        if (v == 0)
-            return;
-        rc.bit(sign[sign_context], v < 0);
-        magnitude.encode(rc, uint32_t(v < 0 ? -int64_t(v) : int64_t(v)) - 1);
-    }
-
-    bool decode(RangeDecoder& rc, int32_t& v, int sign_context)
-    {
-        v = 0;
-        if (!rc.bit(zero))
-            return true;
-        const uint32_t negative = rc.bit(sign[sign_context]);
-        uint32_t m;
-        if (!magnitude.decode(rc, m) || m >= 0x7FFFFFFFu)
-            return false;
-        v = negative ? -int32_t(m + 1) : int32_t(m + 1);
-        return true;
-    }
-};
-
-struct LevelModels
-{
-    BitModel kind[2];
-    ScalarModel scalar[kMagnitudeClasses * kMagnitudeClasses];
-    IntModel vector[3];
-};
-
 uint8_t magnitudeOf(const QuantizedCoefficient& c)
 {
     uint32_t m = 0;
@@ -661,24 +621,25 @@ void encodeLevel(const Level& coarse, const QuantizedCoefficient* coefficients, 
     }
 }
 
-bool decodeLevel(const LevelChunk* chunk_data, uint32_t available, uint32_t chunks, const Level& coarse,
-                 const uint32_t* order, QuantizedCoefficient* coefficients, CodingState& state,
-                 const char** message)
+bool decodeLevel(const LevelChunk* chunk_data, uint32_t from, uint32_t available, uint32_t chunks,
+                 const Level& coarse, const uint32_t* order, QuantizedCoefficient* coefficients,
+                 LevelModels& models, CodingState& state, const char** message)
 {
-    LevelModels models;
     const size_t count = coarse.edges.size();
     const size_t first = coarse.vertex_count;
-    prepareLevel(state, first, first + count);
+    if (from == 0)
+        prepareLevel(state, first, first + count);
+    const size_t begin = from == 0 ? 0 : chunkBegin(count, chunks, from);
     const char* failure = nullptr;
-    for (uint32_t k = 0; k < available && !failure; ++k)
+    size_t p = begin;
+    for (uint32_t k = from; k < available && !failure; ++k)
     {
         RangeDecoder rc(chunk_data[k].data, chunk_data[k].size);
-        for (size_t p = chunkBegin(count, chunks, k), end = chunkBegin(count, chunks, k + 1);
-             p < end && !failure; ++p)
+        for (const size_t end = chunkBegin(count, chunks, k + 1); p < end && !failure; ++p)
         {
             const size_t i = order[p];
             const Edge& e = coarse.edges[i];
-            QuantizedCoefficient& c = coefficients[i];
+            QuantizedCoefficient& c = coefficients[p - begin];
             c.vector = uint8_t(rc.bit(models.kind[e.crease]));
             bool ok = true;
             if (c.vector)
@@ -703,9 +664,21 @@ bool decodeLevel(const LevelChunk* chunk_data, uint32_t available, uint32_t chun
         if (!failure && !rc.exhausted())
             failure = rc.overrun() ? "the level stream ends early" : "the level stream has bytes left over";
     }
-    if (failure && message)
+    if (!failure)
+        return true;
+    forgetLevelPlaces(uint32_t(first), order, begin, p, state);
+    if (message)
         *message = failure;
-    return failure == nullptr;
+    return false;
+}
+
+void forgetLevelPlaces(uint32_t first, const uint32_t* order, size_t begin, size_t end, CodingState& state)
+{
+    for (size_t p = begin; p < end; ++p)
+    {
+        state.magnitude[first + order[p]] = CodingState::kUnknown;
+        state.sign[first + order[p]] = 0;
+    }
 }
 
 } // namespace wavelod::detail

@@ -71,18 +71,67 @@ void levelCodingOrder(const Level& coarse, const CodingState& state, bool by_end
 void encodeLevel(const Level& coarse, const QuantizedCoefficient* coefficients, CodingState& state,
                  const uint32_t* order, uint32_t chunks, std::vector<std::vector<uint8_t>>& out);
 
+constexpr int kMagnitudeClasses = 4;
+
+// A scalar in one magnitude context: a zero flag, a sign in one of three sign contexts, then
+// |v| - 1 (IntModel's layout, with the sign split by context).
+struct ScalarModel
+{
+    BitModel zero;
+    BitModel sign[3];
+    UIntModel magnitude;
+
+    void encode(RangeEncoder& rc, int32_t v, int sign_context)
+    {
+        rc.bit(zero, v != 0);
+        if (v == 0)
+            return;
+        rc.bit(sign[sign_context], v < 0);
+        magnitude.encode(rc, uint32_t(v < 0 ? -int64_t(v) : int64_t(v)) - 1);
+    }
+
+    bool decode(RangeDecoder& rc, int32_t& v, int sign_context)
+    {
+        v = 0;
+        if (!rc.bit(zero))
+            return true;
+        const uint32_t negative = rc.bit(sign[sign_context]);
+        uint32_t m;
+        if (!magnitude.decode(rc, m) || m >= 0x7FFFFFFFu)
+            return false;
+        v = negative ? -int32_t(m + 1) : int32_t(m + 1);
+        return true;
+    }
+};
+
+// Every model of a level's stream (codec.cpp, "levels"). They carry over from one chunk to the
+// next, so a stream call that has a level's first chunks keeps them (LevelResume) and decodes only
+// the chunks that are new.
+struct LevelModels
+{
+    BitModel kind[2];
+    ScalarModel scalar[kMagnitudeClasses * kMagnitudeClasses];
+    IntModel vector[3];
+};
+
 struct LevelChunk
 {
     const uint8_t* data;
     size_t size;
 };
 
-// Decodes the coefficients of the first `available` of level j+1's `chunks` chunks (the edges at
-// places before chunkBegin(available) of `order`) and extends `state`; the other coefficients are
-// left as they are. Returns false on a malformed stream.
-bool decodeLevel(const LevelChunk* chunk_data, uint32_t available, uint32_t chunks, const Level& coarse,
-                 const uint32_t* order, QuantizedCoefficient* coefficients, CodingState& state,
-                 const char** message);
+// Decodes the coefficients of level j+1's chunks `from` to `available` - 1 (of `chunks`), writing
+// the one at place p of `order` to coefficients[p - chunkBegin(from)], and extends `state` and
+// `models`. From chunk 0 the state of the level is reset first and `models` must be fresh; from a
+// later chunk both must be as decoding the chunks before it left them. Returns false on a
+// malformed stream, with the level's vertices of those chunks unknown again in `state`.
+bool decodeLevel(const LevelChunk* chunk_data, uint32_t from, uint32_t available, uint32_t chunks,
+                 const Level& coarse, const uint32_t* order, QuantizedCoefficient* coefficients,
+                 LevelModels& models, CodingState& state, const char** message);
+
+// Sets the vertices at places [begin, end) of `order` (level j+1's, whose new vertices start at
+// `first`) unknown again in `state`, as they were before their chunk was decoded.
+void forgetLevelPlaces(uint32_t first, const uint32_t* order, size_t begin, size_t end, CodingState& state);
 
 // Bounds every coefficient must respect: a larger magnitude means a hostile or broken stream.
 constexpr int32_t kMaxCoefficient = (1 << 28) - 1;
