@@ -106,12 +106,15 @@ void computeLodData(Asset& asset)
         const Level& coarse = asset.levels[j - 1];
         for (size_t e = 0; e < coarse.edges.size(); ++e)
         {
+            // The farthest corner of the edge's faces: its two ends, and each face's third corner.
             const uint32_t v = coarse.vertex_count + uint32_t(e);
-            float r = 0.0f;
-            for (uint32_t f : coarse.edges[e].face)
-                if (f != kNone)
-                    for (int k = 0; k < 3; ++k)
-                        r = std::max(r, distance(p[v], p[coarse.faces[size_t(f) * 3 + size_t(k)]]));
+            const Edge& edge = coarse.edges[e];
+            float r = std::max(distance(p[v], p[edge.a]), distance(p[v], p[edge.b]));
+            for (int i = 0; i < 2; ++i)
+                if (edge.face[i] != kNone)
+                    r = std::max(
+                        r,
+                        distance(p[v], p[coarse.faces[size_t(edge.face[i]) * 3 + (edge.side[i] + 2u) % 3u]]));
             asset.radius[v] = r;
         }
     }
@@ -212,10 +215,12 @@ void computeLodData(Asset& asset)
         for (size_t e = 0; e < coarse.edges.size(); ++e)
         {
             const uint32_t v = coarse.vertex_count + uint32_t(e);
-            for (uint32_t f : coarse.edges[e].face)
-                if (f != kNone)
+            const uint32_t* f = coarse.edges[e].face;
+            for (int i = 0; i < 2; ++i)
+                // Inside a patch both faces are the same patch's: one reach for both.
+                if (f[i] != kNone && (i == 0 || f[0] == kNone || (f[1] >> shift) != (f[0] >> shift)))
                 {
-                    const uint32_t patch = f >> shift;
+                    const uint32_t patch = f[i] >> shift;
                     asset.patch_radius[patch] =
                         std::max(asset.patch_radius[patch], distance(asset.patch_center[patch], p[v]) +
                                                                 asset.radius[v] + asset.errors[v]);
