@@ -105,8 +105,11 @@ std::vector<Point> assetCurve(const Mesh& input, const std::vector<uint8_t>& byt
                 throw Error("a prefix of the cooked asset does not load");
             const uint32_t drawn = getAssetInfo(part).levels_loaded;
             const Mesh predicted = levelMesh(part, drawn);
-            std::snprintf(what, sizeof(what), "%s level %u + %u/%u of level %u, to level %u predicted", label,
-                          j, k, chunks, j + 1, drawn);
+            LevelInfo l{};
+            getLevelInfo(part, j + 1, &l);
+            std::snprintf(what, sizeof(what),
+                          "%s level %u + %u/%u chunks (%.1f %%) of level %u, to %u predicted", label, j, k,
+                          chunks, 100.0 * l.decoded_vertices / std::max(l.new_vertices, 1u), j + 1, drawn);
             curve.push_back({double(size), psnrOf(input, predicted), what});
             destroyAsset(part);
         }
@@ -266,6 +269,8 @@ int main(int argc, char** argv)
             options.max_chunks = uint32_t(std::atol(argv[++i]));
         else if (a == "--chunk-bytes" && i + 1 < argc)
             options.min_chunk_bytes = size_t(std::atol(argv[++i]));
+        else if (a == "--chunk-growth" && i + 1 < argc)
+            options.chunk_growth = std::atof(argv[++i]);
         else
             meshes.push_back(a);
     }
@@ -304,7 +309,7 @@ int main(int argc, char** argv)
                     const Point* a = cheapest(curve, target);
                     const Point* b = cheapest(draco, target);
                     if (a && b)
-                        std::printf("  %5.1f dB %12.0f %12.0f %8.2f\n", target, a->bytes, b->bytes,
+                        std::printf("  %5.1f dB %12.0f %12.0f %8.3f\n", target, a->bytes, b->bytes,
                                     a->bytes / b->bytes);
                     else
                         std::printf("  %5.1f dB %12s %12s %8s\n", target,

@@ -57,18 +57,51 @@ uint32_t baseRefinementBits(int asked, double base_steps, uint32_t position_bits
     return r;
 }
 
-// A chunked level section (format::Header::chunked_levels): the chunk directory (count, sizes and CRCs, its
-// own CRC), then the chunks (runtime/include/wavelod/format.h).
-std::vector<uint8_t> chunkedSection(const std::vector<std::vector<uint8_t>>& chunks)
+// Where level j's chunks end in its coding order (levelChunkCount of them): chunk k takes
+// chunk_growth^k shares of the level's single stream, `bytes_at` (its bytes after each place), and
+// at least one vertex.
+std::vector<uint32_t> levelChunkEnds(const std::vector<uint32_t>& bytes_at, size_t stream_bytes,
+                                     const CookOptions& options)
+{
+    const size_t count = bytes_at.size();
+    const uint32_t n = levelChunkCount(stream_bytes, count, options);
+    const double growth = std::max(options.chunk_growth, 1e-3);
+    std::vector<double> share(n);
+    double total = 0.0;
+    for (uint32_t k = 0; k < n; ++k)
+        total += share[k] = std::pow(growth, double(k));
+    std::vector<uint32_t> ends(n, uint32_t(count));
+    double reached = 0.0;
+    size_t p = 0;
+    for (uint32_t k = 0; k + 1 < n; ++k)
+    {
+        reached += share[k];
+        const double target = double(stream_bytes) * reached / total;
+        while (p < count && double(bytes_at[p]) < target)
+            ++p;
+        // The place that reaches the target ends the chunk; every chunk keeps one vertex at least.
+        const size_t low = k == 0 ? 1 : size_t(ends[k - 1]) + 1, high = count - (n - 1 - k);
+        ends[k] = uint32_t(std::clamp(p + 1, low, high));
+    }
+    return ends;
+}
+
+// A chunked section (format::Header::chunked_levels, or the base refined later): the chunk
+// directory (count, sizes, CRCs and, for a level, `ends`; its own CRC), then the chunks
+// (runtime/include/wavelod/format.h). No `ends`: the base's directory.
+std::vector<uint8_t> chunkedSection(const std::vector<std::vector<uint8_t>>& chunks,
+                                    const std::vector<uint32_t>& ends)
 {
     const uint32_t n = uint32_t(chunks.size());
-    std::vector<uint8_t> out(format::chunkDirectoryBytes(n));
+    const size_t stride = ends.empty() ? sizeof(format::BaseChunkEntry) : sizeof(format::ChunkEntry);
+    std::vector<uint8_t> out(8 + n * stride);
     std::memcpy(out.data(), &n, 4);
     for (uint32_t k = 0; k < n; ++k)
     {
         const format::ChunkEntry e{uint32_t(chunks[k].size()),
-                                   detail::crc32(chunks[k].data(), chunks[k].size())};
-        std::memcpy(out.data() + 4 + size_t(k) * sizeof(e), &e, sizeof(e));
+                                   detail::crc32(chunks[k].data(), chunks[k].size()),
+                                   ends.empty() ? 0 : ends[k]};
+        std::memcpy(out.data() + 4 + size_t(k) * stride, &e, stride);
     }
     const uint32_t crc = detail::crc32(out.data(), out.size() - 4);
     std::memcpy(out.data() + out.size() - 4, &crc, 4);
@@ -270,7 +303,7 @@ std::vector<uint8_t> cookAsset(const Mesh& input, const CookOptions& options, Co
             std::vector<std::vector<uint8_t>> parts(2);
             detail::encodeBase(coarse, regular.topology[0], position_bits - refinement, parts[0]);
             detail::encodeBaseRefinement(grid.grid, refinement, parts[1]);
-            sections[0] = chunkedSection(parts);
+            sections[0] = chunkedSection(parts, {});
         }
         r.base_refinement_bits = refinement;
         detail::CodingState state;
@@ -291,11 +324,14 @@ std::vector<uint8_t> cookAsset(const Mesh& input, const CookOptions& options, Co
             detail::Vector<uint32_t> order;
             detail::levelCodingOrder(coarse, state, options.ordered_levels, order);
             std::vector<std::vector<uint8_t>> chunks;
-            detail::encodeLevel(coarse, q.data(), state, order.data(), 1, chunks);
-            const uint32_t n = levelChunkCount(chunks[0].size(), q.size(), options);
+            std::vector<uint32_t> bytes_at;
+            const uint32_t whole = uint32_t(q.size());
+            detail::encodeLevel(coarse, q.data(), state, order.data(), &whole, 1, chunks, &bytes_at);
+            const std::vector<uint32_t> ends = levelChunkEnds(bytes_at, chunks[0].size(), options);
+            const uint32_t n = uint32_t(ends.size());
             if (n > 1)
-                detail::encodeLevel(coarse, q.data(), state, order.data(), n, chunks);
-            sections[j] = n > 1 ? chunkedSection(chunks) : std::move(chunks[0]);
+                detail::encodeLevel(coarse, q.data(), state, order.data(), ends.data(), n, chunks);
+            sections[j] = n > 1 ? chunkedSection(chunks, ends) : std::move(chunks[0]);
             chunked[j] = n > 1;
             progress("encode", double(j) / double(levels));
         }

@@ -49,11 +49,16 @@ struct CookOptions
     bool smallest_prediction = false;
     // Levels in chunks, each a prefix point that a stream with kLoadPartialLevels draws (the rest
     // of the level at its predictions): a level comes in one chunk per min_chunk_bytes of its
-    // stream, at most max_chunks (1: every level one stream). A chunk costs 8 bytes of directory
-    // and its coder's flush, about 1 (format 4); the surfaces are the same. Eight measured best
-    // among 4, 8, 16 and 32, and 192 bytes among 64-256 once the flush shrank (docs/benchmarks.md).
+    // stream, at most max_chunks (1: every level one stream). A chunk costs 12 bytes of directory
+    // and its coder's flush, about 1; the surfaces are the same. Eight measured best among 4, 8, 16
+    // and 32, and 192 bytes among 64-256 (docs/benchmarks.md).
     uint32_t max_chunks = 8;
     size_t min_chunk_bytes = 192;
+    // Each chunk of a level takes this many times the bytes of the one before (1: equal bytes). A
+    // level's first coefficients are its largest, and each draws more of the surface than the
+    // ones after it: small first chunks put prefix points where the quality climbs fastest, about
+    // evenly apart in decibels (docs/benchmarks.md, format 5).
+    double chunk_growth = 1.25;
     // Code each level's coefficients with the edges whose ends and wings had the larger ones first (the
     // format's kFlagOrderedLevels), so that a level's first chunks bring most of its detail; the
     // surfaces are the same, the bytes a little different (the contexts see other neighbours).

@@ -90,6 +90,9 @@ std::vector<uint64_t> chunkEnds(const std::vector<uint8_t>& bytes, uint32_t j)
     return ends;
 }
 
+// A chunked level section's directory entries (sizes, CRCs, ends), from the whole file.
+std::vector<format::ChunkEntry> chunkEntries(const std::vector<uint8_t>& bytes, uint32_t s);
+
 format::Header headerOf(const std::vector<uint8_t>& bytes)
 {
     format::Header h;
@@ -102,6 +105,17 @@ format::SectionEntry sectionOf(const std::vector<uint8_t>& bytes, uint32_t s)
     format::SectionEntry e;
     std::memcpy(&e, bytes.data() + sizeof(format::Header) + s * sizeof(e), sizeof(e));
     return e;
+}
+
+std::vector<format::ChunkEntry> chunkEntries(const std::vector<uint8_t>& bytes, uint32_t s)
+{
+    REQUIRE(s > 0); // the base's entries have no ends
+    const format::SectionEntry e = sectionOf(bytes, s);
+    uint32_t n;
+    std::memcpy(&n, bytes.data() + e.offset, 4);
+    std::vector<format::ChunkEntry> entries(n);
+    std::memcpy(entries.data(), bytes.data() + e.offset + 4, n * sizeof(format::ChunkEntry));
+    return entries;
 }
 
 bool isChunked(const std::vector<uint8_t>& bytes, uint32_t j)
@@ -140,22 +154,24 @@ void resealChunks(std::vector<uint8_t>& bytes, uint32_t s)
     const format::SectionEntry e = sectionOf(bytes, s);
     uint32_t n;
     std::memcpy(&n, bytes.data() + e.offset, 4);
-    if (n < 2 || n > format::kMaxChunks || format::chunkDirectoryBytes(n) >= e.size)
+    const size_t stride = s == 0 ? sizeof(format::BaseChunkEntry) : sizeof(format::ChunkEntry);
+    const size_t directory = 8 + size_t(n) * stride;
+    if (n < 2 || n > format::kMaxChunks || directory >= e.size)
         return;
     uint8_t* d = bytes.data() + e.offset;
-    uint64_t at = e.offset + format::chunkDirectoryBytes(n);
+    uint64_t at = e.offset + directory;
     for (uint32_t k = 0; k < n; ++k)
     {
-        format::ChunkEntry c;
-        std::memcpy(&c, d + 4 + k * sizeof(c), sizeof(c));
+        format::BaseChunkEntry c; // a level's entry begins the same way
+        std::memcpy(&c, d + 4 + k * stride, sizeof(c));
         if (at + c.size > e.offset + e.size)
             break;
         c.crc = detail::crc32(bytes.data() + at, c.size);
-        std::memcpy(d + 4 + k * sizeof(c), &c, sizeof(c));
+        std::memcpy(d + 4 + k * stride, &c, sizeof(c));
         at += c.size;
     }
-    const uint32_t crc = detail::crc32(d, format::chunkDirectoryBytes(n) - 4);
-    std::memcpy(d + format::chunkDirectoryBytes(n) - 4, &crc, 4);
+    const uint32_t crc = detail::crc32(d, directory - 4);
+    std::memcpy(d + directory - 4, &crc, 4);
 }
 
 void resealHeader(std::vector<uint8_t>& bytes, format::Header h)
@@ -655,6 +671,14 @@ TEST_CASE(
         LevelInfo whole_info;
         REQUIRE(getLevelInfo(b.get(), j, &whole_info));
         CHECK(whole_info.chunk_count == ends.size());
+        // The directory's ends rise to the level's vertices; the chunks grow through the level
+        // (CookOptions::chunk_growth), so the first is the smallest.
+        const std::vector<format::ChunkEntry> entries = chunkEntries(many, j);
+        REQUIRE(entries.size() == ends.size());
+        for (size_t k = 0; k < entries.size(); ++k)
+            CHECK(entries[k].end > (k == 0 ? 0u : entries[k - 1].end));
+        CHECK(entries.back().end == whole_info.new_vertices);
+        CHECK(entries.front().size < entries.back().size);
         // Each chunk's prefix: every vertex of the level at its coded place (the whole asset's) or
         // at its prediction (the level-boundary prefix's); once in place it stays; and the first
         // chunk, which codes the edges whose ends moved most, brings more than its share of the
@@ -690,7 +714,7 @@ TEST_CASE(
             REQUIRE(getAssetInfo(part.get()).levels_loaded == j);
             LevelInfo l;
             REQUIRE(getLevelInfo(part.get(), j, &l));
-            const size_t decoded = size_t(uint64_t(count) * (k + 1) / ends.size());
+            const size_t decoded = entries[k].end;
             CHECK(l.decoded_vertices == decoded);
             CHECK(l.prefix_bytes == ends[k]);
             CHECK(l.chunk_count == ends.size());
@@ -715,15 +739,16 @@ TEST_CASE(
             CHECK(moved <= decoded);
             if (k == 0 && j >= 2) // level 1's ends are all base vertices: no order to go by
             {
-                MESSAGE("level " << j << ": its first chunk of " << ends.size() << " brings "
-                                 << brought / total << " of the squared displacement");
-                CHECK(brought / total > 1.5 / double(ends.size()));
+                MESSAGE("level " << j << ": its first chunk of " << ends.size() << ", " << decoded << " of "
+                                 << count << " vertices, brings " << brought / total
+                                 << " of the squared displacement");
+                CHECK(brought / total > 1.5 * double(decoded) / double(count));
             }
             // One byte short of the chunk's end is the chunk before.
             AssetPointer shorter = load(many, size_t(ends[k]) - 1, kLoadPrefix | kLoadPartialLevels);
             REQUIRE(shorter);
             REQUIRE(getLevelInfo(shorter.get(), j, &l));
-            CHECK(l.decoded_vertices == size_t(uint64_t(count) * k / ends.size()));
+            CHECK(l.decoded_vertices == (k == 0 ? 0u : entries[k - 1].end));
             last_rms = compareMeshes(fandisk, levelMesh(part.get(), j), {50000}).rms;
         }
         CHECK(last_rms < first_rms);
@@ -748,7 +773,7 @@ TEST_CASE(
     // Every size from the directory to the end of the base: below the coarse chunk's end nothing
     // (truncated), from it on the coarse base and level 1 at its predictions; without
     // kLoadPartialLevels only the whole base section.
-    const uint64_t directory = sectionOf(bytes, 0).offset + format::chunkDirectoryBytes(2);
+    const uint64_t directory = sectionOf(bytes, 0).offset + format::kBaseChunkDirectoryBytes;
     for (uint64_t size = directory - 1; size <= ends[1]; ++size)
     {
         CAPTURE(size);
@@ -936,7 +961,11 @@ TEST_CASE("asset: every truncation of an asset in chunks loads the chunks it hol
             uint32_t(std::count_if(ends.begin(), ends.end(), [&](uint64_t e) { return e <= size; }));
         LevelInfo l;
         REQUIRE(getLevelInfo(part.get(), complete + 1, &l));
-        REQUIRE(l.decoded_vertices == size_t(uint64_t(l.new_vertices) * held / ends.size()));
+        // The chunks held bring their vertices, up to the last one's end in the coding order.
+        const std::vector<format::ChunkEntry> entries = chunkEntries(bytes, complete + 1);
+        REQUIRE(entries.size() == ends.size());
+        REQUIRE(entries.back().end == l.new_vertices);
+        REQUIRE(l.decoded_vertices == (held == 0 ? 0u : entries[held - 1].end));
         // Without partial levels the chunks wait for their level.
         AssetPointer plain = load(bytes, size, kLoadPrefix);
         REQUIRE(getAssetInfo(plain.get()).levels_loaded == complete);
@@ -1034,6 +1063,31 @@ TEST_CASE("asset: a damaged chunk or chunk directory is named, and a bad directo
         Asset* scratch = nullptr;
         loadAsset(b.data(), b.size(), 0, &scratch, &error);
         CHECK(std::string(error.message).find("a chunk of 0 bytes") != std::string::npos);
+    }
+    // Chunk ends that do not rise by one vertex at least, or stop short of the level's vertices,
+    // or pass them: each a chunk of no vertices or a place the level does not have.
+    const uint32_t vertices = levelVertices(headerOf(bytes), 2);
+    for (int edit = 0; edit < 4; ++edit)
+    {
+        CAPTURE(edit);
+        std::vector<uint8_t> b = bytes;
+        std::vector<format::ChunkEntry> e = chunkEntries(b, 2);
+        if (edit == 0)
+            e[1].end = e[0].end; // a chunk of no vertices
+        else if (edit == 1)
+            e[0].end = 0;
+        else if (edit == 2)
+            e.back().end = vertices - 1;
+        else
+            e.back().end = vertices + 1;
+        std::memcpy(b.data() + level2.offset + 4, e.data(), e.size() * sizeof(format::ChunkEntry));
+        reseal(b, n);
+        CHECK(loadStatus(b, b.size()) == Status::malformed);
+        Asset* scratch = nullptr;
+        loadAsset(b.data(), b.size(), 0, &scratch, &error);
+        CHECK(std::string(error.message).find("chunk ends do not rise") != std::string::npos);
+        // A prefix that ends in the level sees the same directory.
+        CHECK(loadStatus(b, size_t(ends[0]), kLoadPrefix | kLoadPartialLevels) == Status::malformed);
     }
 }
 

@@ -424,20 +424,20 @@ TEST_CASE("corpus: damaged assets, resealed or not, never crash the runtime's re
                     s == 0 ? header.base_refinement_bits > 0 : ((header.chunked_levels >> (s - 1)) & 1u) != 0;
                 if (chunked && e.offset + 4 <= b.size())
                     std::memcpy(&n, b.data() + e.offset, 4);
-                if (n >= 2 && n <= format::kMaxChunks &&
-                    e.offset + format::chunkDirectoryBytes(n) <= b.size())
+                const size_t stride = s == 0 ? sizeof(format::BaseChunkEntry) : sizeof(format::ChunkEntry);
+                const size_t directory = 8 + size_t(n) * stride;
+                if (n >= 2 && n <= format::kMaxChunks && e.offset + directory <= b.size())
                 {
-                    // A chunked level: each chunk's CRC, then the directory's.
+                    // A chunked section: each chunk's CRC, then the directory's.
                     uint8_t* d = b.data() + e.offset;
-                    const size_t directory = format::chunkDirectoryBytes(n);
                     uint64_t at = e.offset + directory;
                     for (uint32_t k = 0; k < n; ++k)
                     {
-                        format::ChunkEntry c;
-                        std::memcpy(&c, d + 4 + k * sizeof(c), sizeof(c));
+                        format::BaseChunkEntry c; // a level's entry begins the same way
+                        std::memcpy(&c, d + 4 + k * stride, sizeof(c));
                         if (at + c.size <= b.size())
                             c.crc = detail::crc32(b.data() + at, c.size);
-                        std::memcpy(d + 4 + k * sizeof(c), &c, sizeof(c));
+                        std::memcpy(d + 4 + k * stride, &c, sizeof(c));
                         at += c.size;
                     }
                     const uint32_t crc = detail::crc32(d, directory - 4);

@@ -258,16 +258,19 @@ enum class Directory
     bad_crc,
     bad_sum,
     empty_chunk, // a chunk of 0 bytes: every stream is at least 1
+    bad_ends,    // chunk ends that do not rise to the level's vertex count
 };
 
 Directory readChunkDirectory(const detail::Section& entry, const uint8_t* data, size_t size, uint32_t* n,
-                             format::ChunkEntry* chunks)
+                             format::ChunkEntry* chunks, bool level)
 {
     *n = 0;
     if (entry.offset + 4 > size)
         return Directory::incomplete;
     std::memcpy(n, data + entry.offset, 4);
-    const uint64_t directory = format::chunkDirectoryBytes(std::min(*n, format::kMaxChunks + 1));
+    // A level's entries have their ends; the base's two are its coarse chunk and its refinement.
+    const size_t stride = level ? sizeof(format::ChunkEntry) : sizeof(format::BaseChunkEntry);
+    const uint64_t directory = 8 + uint64_t(std::min(*n, format::kMaxChunks + 1)) * stride;
     if (*n < 2 || *n > format::kMaxChunks || *n > entry.item_count || directory >= entry.size)
         return Directory::bad_count;
     if (entry.offset + directory > size)
@@ -278,15 +281,19 @@ Directory readChunkDirectory(const detail::Section& entry, const uint8_t* data, 
     if (detail::crc32(d, size_t(directory) - 4) != crc)
         return Directory::bad_crc;
     uint64_t sum = 0;
-    bool empty = false;
+    bool empty = false, ends = true;
     for (uint32_t k = 0; k < *n; ++k)
     {
-        std::memcpy(&chunks[k], d + 4 + size_t(k) * sizeof(format::ChunkEntry), sizeof(format::ChunkEntry));
+        chunks[k] = {};
+        std::memcpy(&chunks[k], d + 4 + size_t(k) * stride, stride);
         sum += chunks[k].size;
         empty = empty || chunks[k].size == 0;
+        ends = ends && (!level || chunks[k].end > (k == 0 ? 0 : chunks[k - 1].end));
     }
+    ends = ends && (!level || chunks[*n - 1].end == entry.item_count);
     return sum != entry.size - directory ? Directory::bad_sum
            : empty                       ? Directory::empty_chunk
+           : !ends                       ? Directory::bad_ends
                                          : Directory::ok;
 }
 
@@ -311,21 +318,21 @@ Status baseChunks(const Asset& asset, const uint8_t* data, size_t size, detail::
     const detail::Section& entry = asset.table[0];
     uint32_t n;
     format::ChunkEntry e[format::kMaxChunks];
-    const Directory d = readChunkDirectory(entry, data, size, &n, e);
+    const Directory d = readChunkDirectory(entry, data, size, &n, e, false);
     // The count first, as for a level: once its 4 bytes are there it must be 2.
     if (d == Directory::bad_count || (n != 0 && n != 2))
         return fail(error, Status::malformed, "base section: %u chunks, expected 2", n);
     if (d == Directory::incomplete)
         return fail(error, Status::truncated,
                     "truncated: %zu bytes, the base mesh's chunk directory ends at %llu", size,
-                    (unsigned long long)(entry.offset + format::chunkDirectoryBytes(2)));
+                    (unsigned long long)(entry.offset + format::kBaseChunkDirectoryBytes));
     if (d == Directory::bad_crc)
         return fail(error, Status::checksum_mismatch, "base section: chunk directory checksum mismatch");
     if (d == Directory::bad_sum)
         return fail(error, Status::malformed, "base section: its chunks do not add up to the section");
     if (d == Directory::empty_chunk)
         return fail(error, Status::malformed, "base section: a chunk of 0 bytes");
-    const uint64_t first = entry.offset + format::chunkDirectoryBytes(2);
+    const uint64_t first = entry.offset + format::kBaseChunkDirectoryBytes;
     if (first + e[0].size > size)
         return fail(error, Status::truncated, "truncated: %zu bytes, the base mesh needs %llu", size,
                     (unsigned long long)(first + e[0].size));
@@ -333,12 +340,12 @@ Status baseChunks(const Asset& asset, const uint8_t* data, size_t size, detail::
     {
         const uint64_t at = k == 0 ? first : first + e[0].size;
         detail::LevelChunk* c = k == 0 ? coarse : refinement;
-        *c = {nullptr, 0};
+        *c = {nullptr, 0, 0};
         if (at + e[k].size > size)
             break;
         if (detail::crc32(data + at, e[k].size) != e[k].crc)
             return fail(error, Status::checksum_mismatch, "base section: chunk %u checksum mismatch", k);
-        *c = {data + at, e[k].size};
+        *c = {data + at, e[k].size, 0};
     }
     return Status::ok;
 }
@@ -548,7 +555,7 @@ Status levelChunks(const Asset& asset, const uint8_t* data, size_t size, uint32_
         *total = 1;
         if (entry.offset + entry.size <= size)
         {
-            chunks[0] = {data + entry.offset, size_t(entry.size)};
+            chunks[0] = {data + entry.offset, size_t(entry.size), entry.item_count};
             *available = 1;
             *bytes = entry.size;
         }
@@ -556,7 +563,7 @@ Status levelChunks(const Asset& asset, const uint8_t* data, size_t size, uint32_
     }
     uint32_t n;
     format::ChunkEntry e[format::kMaxChunks];
-    switch (readChunkDirectory(entry, data, size, &n, e))
+    switch (readChunkDirectory(entry, data, size, &n, e, true))
     {
     case Directory::incomplete:
         return Status::ok; // none counted yet
@@ -572,6 +579,10 @@ Status levelChunks(const Asset& asset, const uint8_t* data, size_t size, uint32_
         return fail(error, Status::malformed, "level %u section: its chunks do not add up to the section", j);
     case Directory::empty_chunk:
         return fail(error, Status::malformed, "level %u section: a chunk of 0 bytes", j);
+    case Directory::bad_ends:
+        return fail(error, Status::malformed,
+                    "level %u section: its chunk ends do not rise to its %u vertices, one or more a chunk", j,
+                    entry.item_count);
     case Directory::ok:
         break;
     }
@@ -582,7 +593,7 @@ Status levelChunks(const Asset& asset, const uint8_t* data, size_t size, uint32_
         if (detail::crc32(data + at, e[k].size) != e[k].crc)
             return fail(error, Status::checksum_mismatch, "level %u section: chunk %u checksum mismatch", j,
                         k);
-        chunks[k] = {data + at, e[k].size};
+        chunks[k] = {data + at, e[k].size, e[k].end};
         at += e[k].size;
         *available = k + 1;
     }
@@ -612,7 +623,7 @@ Status decodeLevelSection(Asset& asset, const uint8_t* data, size_t size, uint32
     Status s = levelChunks(asset, data, size, j, chunks, &total, &available, &bytes, error);
     if (s != Status::ok)
         return s;
-    const size_t decoded = available == 0 ? 0 : detail::chunkBegin(count, total, available);
+    const size_t decoded = available == 0 ? 0 : chunks[available - 1].end;
     if (j <= asset.levels_loaded && asset.level_info[j].decoded_vertices == decoded)
     {
         asset.level_info[j].chunk_count = total; // its directory may have arrived: nothing else is new
@@ -626,19 +637,18 @@ Status decodeLevelSection(Asset& asset, const uint8_t* data, size_t size, uint32
     // that has moved since (the smooth level of a prefix, now the partial one) places every vertex.
     const bool loaded = j <= asset.levels_loaded;
     const size_t before = loaded ? asset.level_info[j].decoded_vertices : 0;
-    const bool resume = loaded && before > 0 && total > 0 && asset.resume_level == j &&
-                        detail::chunkBegin(count, total, asset.resume_chunks) == before &&
-                        asset.resume_chunks <= available;
+    const bool resume = loaded && before > 0 && asset.resume_level == j && asset.resume_chunks > 0 &&
+                        asset.resume_chunks <= available && chunks[asset.resume_chunks - 1].end == before;
     const uint32_t from = resume ? asset.resume_chunks : 0;
-    const size_t begin = from == 0 ? 0 : detail::chunkBegin(count, total, from);
+    const size_t begin = from == 0 ? 0 : chunks[from - 1].end;
     const bool every = loaded && asset.stale_from != 0 && asset.stale_from <= j;
     detail::Vector<detail::QuantizedCoefficient> coefficients(decoded - begin);
     detail::LevelModels models = resume ? asset.resume_models : detail::LevelModels();
     if (!resume)
         asset.resume_level = 0; // the level's state is reset: its models are no longer the ones kept
     const char* message = "";
-    if (!detail::decodeLevel(chunks, from, available, total, coarse, order.data(), coefficients.data(),
-                             models, asset.state, &message))
+    if (!detail::decodeLevel(chunks, from, available, coarse, order.data(), coefficients.data(), models,
+                             asset.state, &message))
         return fail(error, Status::malformed, "level %u section: %s", j, message);
     // The coding state now holds the new chunks: until they are placed, a failure (bad data, or an
     // allocation that throws) must leave them unknown again, for the next call to decode them.
@@ -932,7 +942,7 @@ Status loadAsset(const void* data, size_t size, uint32_t flags, Asset** out, Err
                 const detail::Section& base = asset->table[0];
                 const uint64_t needed = !prefix ? file_size
                                         : asset->partial_levels && base.chunked
-                                            ? base.offset + format::chunkDirectoryBytes(2)
+                                            ? base.offset + format::kBaseChunkDirectoryBytes
                                             : base.offset + base.size;
                 if (size < needed)
                     return discard(fail(error, Status::truncated, "truncated: %zu bytes, %s needs %llu", size,
@@ -1034,9 +1044,10 @@ uint32_t levelChunkPrefixBytes(const void* data, size_t size, uint32_t level, ui
     }
     uint32_t n;
     format::ChunkEntry e[format::kMaxChunks];
-    if (readChunkDirectory(entry, bytes, size, &n, e) != Directory::ok || (level == 0 && n != 2))
+    if (readChunkDirectory(entry, bytes, size, &n, e, level > 0) != Directory::ok || (level == 0 && n != 2))
         return 0; // as the loader would find it: not there yet, or refused (a base has 2 chunks)
-    uint64_t at = entry.offset + format::chunkDirectoryBytes(n);
+    uint64_t at =
+        entry.offset + (level == 0 ? format::kBaseChunkDirectoryBytes : format::chunkDirectoryBytes(n));
     for (uint32_t k = 0; k < n; ++k)
     {
         at += e[k].size;

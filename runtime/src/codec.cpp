@@ -590,17 +590,20 @@ void levelCodingOrder(const Level& coarse, const CodingState& state, bool by_end
 }
 
 void encodeLevel(const Level& coarse, const QuantizedCoefficient* coefficients, CodingState& state,
-                 const uint32_t* order, uint32_t chunks, std::vector<std::vector<uint8_t>>& out)
+                 const uint32_t* order, const uint32_t* ends, uint32_t chunks,
+                 std::vector<std::vector<uint8_t>>& out, std::vector<uint32_t>* bytes_at)
 {
     LevelModels models;
     const size_t count = coarse.edges.size();
     const size_t first = coarse.vertex_count;
     prepareLevel(state, first, first + count);
     out.assign(chunks, {});
+    if (bytes_at)
+        bytes_at->assign(count, 0);
     for (uint32_t k = 0; k < chunks; ++k)
     {
         RangeEncoder rc(out[k]);
-        for (size_t p = chunkBegin(count, chunks, k), end = chunkBegin(count, chunks, k + 1); p < end; ++p)
+        for (size_t p = k == 0 ? 0 : ends[k - 1]; p < ends[k]; ++p)
         {
             const size_t i = order[p];
             const Edge& e = coarse.edges[i];
@@ -616,26 +619,28 @@ void encodeLevel(const Level& coarse, const QuantizedCoefficient* coefficients, 
             }
             state.magnitude[first + i] = magnitudeOf(c);
             state.sign[first + i] = signOf(c);
+            if (bytes_at)
+                (*bytes_at)[p] = uint32_t(out[k].size());
         }
         rc.finish();
     }
 }
 
-bool decodeLevel(const LevelChunk* chunk_data, uint32_t from, uint32_t available, uint32_t chunks,
-                 const Level& coarse, const uint32_t* order, QuantizedCoefficient* coefficients,
-                 LevelModels& models, CodingState& state, const char** message)
+bool decodeLevel(const LevelChunk* chunk_data, uint32_t from, uint32_t available, const Level& coarse,
+                 const uint32_t* order, QuantizedCoefficient* coefficients, LevelModels& models,
+                 CodingState& state, const char** message)
 {
     const size_t count = coarse.edges.size();
     const size_t first = coarse.vertex_count;
     if (from == 0)
         prepareLevel(state, first, first + count);
-    const size_t begin = from == 0 ? 0 : chunkBegin(count, chunks, from);
+    const size_t begin = from == 0 ? 0 : chunk_data[from - 1].end;
     const char* failure = nullptr;
     size_t p = begin;
     for (uint32_t k = from; k < available && !failure; ++k)
     {
         RangeDecoder rc(chunk_data[k].data, chunk_data[k].size);
-        for (const size_t end = chunkBegin(count, chunks, k + 1); p < end && !failure; ++p)
+        for (const size_t end = std::min<size_t>(chunk_data[k].end, count); p < end && !failure; ++p)
         {
             const size_t i = order[p];
             const Edge& e = coarse.edges[i];

@@ -53,14 +53,10 @@ void encodeBaseRefinement(const Vector<uint32_t>& grid, uint32_t bits, std::vect
 bool decodeBaseRefinement(const uint8_t* data, size_t size, uint32_t bits, Vector<uint32_t>& grid);
 
 // Level j+1's stream: one coefficient per edge of `coarse` (level j), in the level's coding order
-// (levelCodingOrder), cut into `chunks` runs of consecutive places in it (chunk k codes places
-// chunkBegin(k) to chunkBegin(k + 1)), each its own range-coded stream. The models carry over from
+// (levelCodingOrder), cut into runs of consecutive places in it (chunk k codes the places from the
+// end of chunk k - 1 to its own end), each its own range-coded stream. The models carry over from
 // one chunk to the next, so a chunk decodes only after the ones before it; one chunk is the whole
 // level as one stream.
-inline size_t chunkBegin(size_t count, uint32_t chunks, uint32_t k)
-{
-    return size_t(uint64_t(count) * k / chunks);
-}
 
 // The coding order of level j+1's coefficients: the edges of `coarse` in order, or (by_ends: the
 // format's kFlagOrderedLevels) those whose ends and wings had the larger coefficients first
@@ -68,8 +64,12 @@ inline size_t chunkBegin(size_t count, uint32_t chunks, uint32_t k)
 // coefficients gather at the front, so the first chunks of a level bring most of its detail.
 void levelCodingOrder(const Level& coarse, const CodingState& state, bool by_ends, Vector<uint32_t>& order);
 
+// `ends` (`chunks` of them, rising, the last the level's new vertex count): where each chunk ends.
+// With `bytes_at`, (*bytes_at)[p] gets the bytes its chunk's stream had after place p (less what
+// the coder still holds: at most 5 bytes behind).
 void encodeLevel(const Level& coarse, const QuantizedCoefficient* coefficients, CodingState& state,
-                 const uint32_t* order, uint32_t chunks, std::vector<std::vector<uint8_t>>& out);
+                 const uint32_t* order, const uint32_t* ends, uint32_t chunks,
+                 std::vector<std::vector<uint8_t>>& out, std::vector<uint32_t>* bytes_at = nullptr);
 
 constexpr int kMagnitudeClasses = 4;
 
@@ -118,16 +118,17 @@ struct LevelChunk
 {
     const uint8_t* data;
     size_t size;
+    uint32_t end; // a level's chunk: the place in coding order after its last vertex
 };
 
-// Decodes the coefficients of level j+1's chunks `from` to `available` - 1 (of `chunks`), writing
-// the one at place p of `order` to coefficients[p - chunkBegin(from)], and extends `state` and
+// Decodes the coefficients of level j+1's chunks `from` to `available` - 1, writing the one at
+// place p of `order` to coefficients[p - (the end of chunk from - 1)], and extends `state` and
 // `models`. From chunk 0 the state of the level is reset first and `models` must be fresh; from a
 // later chunk both must be as decoding the chunks before it left them. Returns false on a
 // malformed stream, with the level's vertices of those chunks unknown again in `state`.
-bool decodeLevel(const LevelChunk* chunk_data, uint32_t from, uint32_t available, uint32_t chunks,
-                 const Level& coarse, const uint32_t* order, QuantizedCoefficient* coefficients,
-                 LevelModels& models, CodingState& state, const char** message);
+bool decodeLevel(const LevelChunk* chunk_data, uint32_t from, uint32_t available, const Level& coarse,
+                 const uint32_t* order, QuantizedCoefficient* coefficients, LevelModels& models,
+                 CodingState& state, const char** message);
 
 // Sets the vertices at places [begin, end) of `order` (level j+1's, whose new vertices start at
 // `first`) unknown again in `state`, as they were before their chunk was decoded.

@@ -1,4 +1,4 @@
-// The .wlod asset format, version 3. docs/format.md is the specification; this header is the same
+// The .wlod asset format, version 5. docs/format.md is the specification; this header is the same
 // layout in code, and the static_asserts below hold it to the bytes the document describes.
 //
 //   Header            80 bytes, at offset 0
@@ -22,12 +22,14 @@ namespace wavelod::format
 {
 
 constexpr char kMagic[4] = {'W', 'L', 'O', 'D'};
-// Version 4 (2026-12-25): every coded stream ends in fewer bytes (format.md, "Encoder": no leading
+// Version 5 (2026-12-25): a chunk's entry says where in its level's coding order the chunk ends
+// (ChunkEntry::end), so that the cooker cuts a level where its bytes say, not at equal counts of
+// vertices. Version 4: every coded stream ends in fewer bytes (format.md, "Encoder": no leading
 // zero byte, and the flush without its trailing zeros). Version 3: a compact header and table
 // (80 + 12 bytes a section instead of 96 + 32), and the base section codes a face's third vertex
-// among the open sides' ends (format.md, "Base section"). Versions 1 to 3 are refused as
+// among the open sides' ends (format.md, "Base section"). Versions 1 to 4 are refused as
 // unknown_version.
-constexpr uint16_t kVersionMajor = 4; // a reader refuses any other major version
+constexpr uint16_t kVersionMajor = 5; // a reader refuses any other major version
 // Minor versions stay readable by every reader of the same major version: they may only add what
 // such a reader can ignore. Anything that changes the reconstruction takes a flag bit (which
 // older readers refuse) or a new major version.
@@ -44,11 +46,23 @@ constexpr float kMaxCoordinate = 1.0e18f;
 
 // A chunked level section (its bit set in Header::chunked_levels) starts with its chunk count
 // (2..kMaxChunks, at most the level's new vertices), then one ChunkEntry per chunk, then the CRC-32
-// of the count and the entries: 8 + 8n bytes, then the chunks. Chunk k codes the new vertices count * k / n
-// to count * (k + 1) / n (rounded down) in coding order; its size and CRC-32 are in its entry.
+// of the count and the entries: 8 + 12n bytes, then the chunks. Chunk k codes the new vertices at
+// places ChunkEntry::end of chunk k - 1 (0 for the first) to its own end in coding order; its size
+// and CRC-32 are in its entry. The base section in two chunks (Header::base_refinement_bits) has
+// the same directory with BaseChunkEntry entries: 24 bytes.
 constexpr uint32_t kMaxChunks = 64;
 
 struct ChunkEntry
+{
+    uint32_t size; // bytes
+    uint32_t crc;  // CRC-32 of the chunk's bytes
+    // The place in coding order after the chunk's last vertex, rising from chunk to chunk (each
+    // chunk holds at least one vertex), the last chunk's the level's new vertex count.
+    uint32_t end;
+};
+
+// The base section's chunks are its coarse positions and their refinement, not runs of vertices.
+struct BaseChunkEntry
 {
     uint32_t size; // bytes
     uint32_t crc;  // CRC-32 of the chunk's bytes
@@ -58,6 +72,7 @@ constexpr size_t chunkDirectoryBytes(uint32_t chunks)
 {
     return 8 + size_t(chunks) * sizeof(ChunkEntry);
 }
+constexpr size_t kBaseChunkDirectoryBytes = 8 + 2 * sizeof(BaseChunkEntry);
 
 enum HeaderFlags : uint16_t
 {
@@ -92,7 +107,7 @@ struct Header
     // r: the base section codes its positions on a grid 2^r times coarser first, then the r low
     // bits of every coordinate (two chunks: the first a prefix point); 0 for one stream.
     uint8_t base_refinement_bits;
-    uint8_t reserved; // zero (refused otherwise: version 3.0 gives it no meaning)
+    uint8_t reserved; // zero (refused otherwise: no version gives it a meaning yet)
 };
 
 // Section s holds the base mesh (s = 0) or level s; its kind and item count follow from the header.
@@ -113,7 +128,8 @@ static_assert(offsetof(Header, level_count) == 72, "docs/format.md: level_count 
 static_assert(offsetof(Header, base_refinement_bits) == 78, "docs/format.md: base_refinement_bits at 78");
 static_assert(offsetof(Header, reserved) == 79, "docs/format.md: reserved at offset 79");
 static_assert(sizeof(SectionEntry) == 12, "SectionEntry is 12 bytes (docs/format.md)");
-static_assert(sizeof(ChunkEntry) == 8, "ChunkEntry is 8 bytes (docs/format.md)");
+static_assert(sizeof(ChunkEntry) == 12, "ChunkEntry is 12 bytes (docs/format.md)");
+static_assert(sizeof(BaseChunkEntry) == 8, "BaseChunkEntry is 8 bytes (docs/format.md)");
 #if defined(__BYTE_ORDER__) && __BYTE_ORDER__ != __ORDER_LITTLE_ENDIAN__
 #error "the .wlod reader and writer copy little-endian structs directly; port them for big-endian hosts"
 #endif
