@@ -156,7 +156,7 @@ check "info asset" 0 "$wavelod" info "$tmp/fandisk.wlod" --json
 contains "info asset prefix bytes" "$tmp/out" '"prefix_bytes":'
 check "info asset text" 0 "$wavelod" info "$tmp/fandisk.wlod"
 contains "info asset table" "$tmp/out" "prefix bytes"
-# Levels in chunks: fandisk's level 4 (about 760 bytes) in two by default, one with --chunks 1
+# Levels in chunks: fandisk's level 3 (about 530 bytes) in two by default, one with --chunks 1
 check "info asset chunks" 0 "$wavelod" info "$tmp/fandisk.wlod" --json
 contains "info asset chunk prefixes" "$tmp/out" '"chunks":2,"chunk_prefix_bytes":['
 check "cook one chunk" 0 "$wavelod" cook "$fandisk" -o "$tmp/fandisk1.wlod" --chunks 1 --json
@@ -176,6 +176,14 @@ contains "cook base in one chunk json" "$tmp/out" '"chunks":1,"chunk_prefix_byte
 contains "cook base in one chunk bits" "$tmp/out" '"base_refinement_bits":0'
 check "cook bad base refinement" 2 "$wavelod" cook "$fandisk" -o "$tmp/x.wlod" --base-refinement 9
 check "cook bad chunks" 2 "$wavelod" cook "$fandisk" -o "$tmp/x.wlod" --chunks 0
+# Chunks of equal bytes, the same surfaces: the same size to a few bytes (only the cuts move)
+check "cook equal chunks" 0 "$wavelod" cook "$fandisk" -o "$tmp/fandisk_eq.wlod" --chunk-growth 1
+checks=$((checks + 1))
+size_difference=$(( $(stat -c %s "$tmp/fandisk_eq.wlod") - $(stat -c %s "$tmp/fandisk.wlod") ))
+if ! cmp -s "$tmp/fandisk_eq.wlod" "$tmp/fandisk.wlod" && [ "${size_difference#-}" -le 16 ]; then :; else
+  echo "FAIL: --chunk-growth 1 did not cut otherwise at the same size"; failures=$((failures + 1))
+fi
+check "cook bad chunk growth" 2 "$wavelod" cook "$fandisk" -o "$tmp/x.wlod" --chunk-growth 0
 check "cook too many chunks" 2 "$wavelod" cook "$fandisk" -o "$tmp/x.wlod" --chunks 65
 # A prefix as a stream draws it: the first chunk of level 4 in place, the rest predicted
 prefix=$("$wavelod" info "$tmp/fandisk.wlod" --json | grep -o '"chunk_prefix_bytes":\[[0-9]*' | tail -1 | grep -o '[0-9]*$')

@@ -166,7 +166,7 @@ int runCook(const std::vector<std::string>& argv)
 {
     Args args(argv, {"json"},
               {"o", "output", "base-triangles", "base-ratio", "levels", "precision", "feature-angle",
-               "prediction", "chunks", "base-refinement"});
+               "prediction", "chunks", "chunk-growth", "base-refinement"});
     args.expectPositional(1, "one input mesh");
     const std::string& in = args.positional()[0];
     const std::string out = assetOutputPath(args);
@@ -178,6 +178,7 @@ int runCook(const std::vector<std::string>& argv)
     options.regular.levels = int(args.sizeOption("levels", 0, 0, format::kMaxLevels));
     options.precision = args.doubleOption("precision", options.precision, 1e-7, 0.5);
     options.max_chunks = uint32_t(args.sizeOption("chunks", options.max_chunks, 1, format::kMaxChunks));
+    options.chunk_growth = args.doubleOption("chunk-growth", options.chunk_growth, 0.25, 4.0);
     if (args.has("base-refinement"))
         options.base_refinement_bits =
             int(args.sizeOption("base-refinement", 0, 0, format::kMaxRefinementBits));
@@ -355,9 +356,10 @@ int runExtract(const std::vector<std::string>& argv)
         throw UsageError("--exact-bounds goes with --ratio, --triangles or --camera");
     // --bytes N: what a stream has drawn after N bytes (its finest loaded level may be partial).
     const size_t prefix = args.has("bytes") ? args.sizeOption("bytes", 0, 1, size_t(1) << 40) : 0;
-    const AssetPointer asset =
-        loadAssetFile(in, (args.flag("exact-bounds") ? kLoadExactBounds : 0u) | (args.flag("smooth") ? kLoadSmoothLevel : 0u),
-                      nullptr, prefix);
+    const AssetPointer asset = loadAssetFile(in,
+                                             (args.flag("exact-bounds") ? kLoadExactBounds : 0u) |
+                                                 (args.flag("smooth") ? kLoadSmoothLevel : 0u),
+                                             nullptr, prefix);
     const AssetInfo info = getAssetInfo(asset.get());
     const uint32_t loaded = info.levels_loaded;
     const size_t finest = levelTriangleCount(asset.get(), loaded);
