@@ -130,8 +130,8 @@ uint64_t levelPrefixBytes(const void* data, size_t size, uint32_t level);
 // draws: the bytes of the prefix that ends with each of the level's chunks, the last one
 // levelPrefixBytes(level). Returns the chunk count (1 for a level in one stream; the base has 2
 // when its positions come coarse first) and writes up to `capacity` of them; 0 when the level
-// does not exist or `data` does not hold its chunk directory (the first 8 + 8n bytes of its
-// section) or that directory is damaged.
+// does not exist or `data` does not hold its chunk directory (the first 8 + 12n bytes of its
+// section, 24 for the base) or that directory is damaged.
 uint32_t levelChunkPrefixBytes(const void* data, size_t size, uint32_t level, uint64_t* prefix_bytes,
                                uint32_t capacity);
 
