@@ -242,6 +242,8 @@ void reserveDerived(Asset& asset)
     // repredict's curve neighbours: two per vertex of the level below the last it may place.
     if ((asset.header.flags & format::kFlagCurves) && asset.level_limit >= 2)
         asset.curve_scratch.reserve(size_t(vertices - levelEdges(asset.header, asset.level_limit - 1)) * 2);
+    if (asset.partial_levels && asset.header.chunked_levels != 0)
+        asset.resume_models.resize(1);
     detail::reserveLodData(asset);
 }
 
@@ -637,13 +639,14 @@ Status decodeLevelSection(Asset& asset, const uint8_t* data, size_t size, uint32
     // that has moved since (the smooth level of a prefix, now the partial one) places every vertex.
     const bool loaded = j <= asset.levels_loaded;
     const size_t before = loaded ? asset.level_info[j].decoded_vertices : 0;
-    const bool resume = loaded && before > 0 && asset.resume_level == j && asset.resume_chunks > 0 &&
-                        asset.resume_chunks <= available && chunks[asset.resume_chunks - 1].end == before;
+    const bool resume = loaded && before > 0 && !asset.resume_models.empty() && asset.resume_level == j &&
+                        asset.resume_chunks > 0 && asset.resume_chunks <= available &&
+                        chunks[asset.resume_chunks - 1].end == before;
     const uint32_t from = resume ? asset.resume_chunks : 0;
     const size_t begin = from == 0 ? 0 : chunks[from - 1].end;
     const bool every = loaded && asset.stale_from != 0 && asset.stale_from <= j;
     detail::Vector<detail::QuantizedCoefficient> coefficients(decoded - begin);
-    detail::LevelModels models = resume ? asset.resume_models : detail::LevelModels();
+    detail::LevelModels models = resume ? asset.resume_models[0] : detail::LevelModels();
     if (!resume)
         asset.resume_level = 0; // the level's state is reset: its models are no longer the ones kept
     const char* message = "";
@@ -670,9 +673,12 @@ Status decodeLevelSection(Asset& asset, const uint8_t* data, size_t size, uint32
     if (s != Status::ok)
         return s;
     forget.keep = true;
-    asset.resume_level = j;
-    asset.resume_chunks = available;
-    asset.resume_models = models;
+    if (!asset.resume_models.empty())
+    {
+        asset.resume_level = j;
+        asset.resume_chunks = available;
+        asset.resume_models[0] = models;
+    }
     *changed = true;
     if (complete)
         asset.levels_complete = j;

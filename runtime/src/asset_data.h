@@ -46,10 +46,11 @@ struct Asset
     // failure there, so that the next call does.
     uint32_t stale_from = 0;
     // The models of the partial level's stream as its decoded chunks left them (codec.h,
-    // decodeLevel), so that a stream call decodes only the chunks that are new.
+    // decodeLevel), so that a stream call decodes only the chunks that are new: one, given at load
+    // to an asset with kLoadPartialLevels and chunked levels (about 10 KB), else none.
     uint32_t resume_level = 0;  // the level they belong to (0: none)
     uint32_t resume_chunks = 0; // its chunks decoded
-    detail::LevelModels resume_models;
+    detail::Vector<detail::LevelModels> resume_models;
     uint32_t revision = 0;           // AssetInfo::revision: counts the changes to the decoded data
     uint64_t received = 0;           // bytes of the file given so far (loadAsset, then streamAsset)
     bool exact_bounds = false;       // kLoadExactBounds: measureErrorBounds instead of computeErrorBounds
