@@ -57,19 +57,28 @@ uint32_t baseRefinementBits(int asked, double base_steps, uint32_t position_bits
     return r;
 }
 
-// Where level j's chunks end in its coding order (levelChunkCount of them): chunk k takes
-// chunk_growth^k shares of the level's single stream, `bytes_at` (its bytes after each place), and
-// at least one vertex.
+// Where level j's chunks end in its coding order: chunk k takes chunk_growth^k shares of the
+// level's single stream, `bytes_at` (its bytes after each place), and at least one vertex. As many
+// chunks as levelChunkCount allows and leaves the smallest share min_chunk_bytes (so that a large
+// growth or count does not cut chunks of a few bytes, each paying its 12 of directory).
 std::vector<uint32_t> levelChunkEnds(const std::vector<uint32_t>& bytes_at, size_t stream_bytes,
                                      const CookOptions& options)
 {
     const size_t count = bytes_at.size();
-    const uint32_t n = levelChunkCount(stream_bytes, count, options);
-    const double growth = std::max(options.chunk_growth, 1e-3);
-    std::vector<double> share(n);
+    const double growth = std::clamp(options.chunk_growth, 1e-3, 1e3);
+    std::vector<double> share;
     double total = 0.0;
-    for (uint32_t k = 0; k < n; ++k)
-        total += share[k] = std::pow(growth, double(k));
+    for (uint32_t n = levelChunkCount(stream_bytes, count, options); n >= 1; --n)
+    {
+        share.assign(n, 0.0);
+        total = 0.0;
+        for (uint32_t k = 0; k < n; ++k)
+            total += share[k] = std::pow(growth, double(k));
+        const double smallest = *std::min_element(share.begin(), share.end());
+        if (n == 1 || double(stream_bytes) * smallest / total >= double(options.min_chunk_bytes))
+            break;
+    }
+    const uint32_t n = uint32_t(share.size());
     std::vector<uint32_t> ends(n, uint32_t(count));
     double reached = 0.0;
     size_t p = 0;

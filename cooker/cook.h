@@ -54,10 +54,11 @@ struct CookOptions
     // and 32, and 192 bytes among 64-256 (docs/benchmarks.md).
     uint32_t max_chunks = 8;
     size_t min_chunk_bytes = 192;
-    // Each chunk of a level takes this many times the bytes of the one before (1: equal bytes). A
-    // level's first coefficients are its largest, and each draws more of the surface than the
-    // ones after it: small first chunks put prefix points where the quality climbs fastest, about
-    // evenly apart in decibels (docs/benchmarks.md, format 5).
+    // Each chunk of a level takes this many times the bytes of the one before (1: equal bytes),
+    // with fewer chunks where the smallest would be under min_chunk_bytes. A level's first
+    // coefficients are its largest, and each draws more of the surface than the ones after it:
+    // small first chunks put prefix points where the quality climbs fastest (docs/benchmarks.md,
+    // format 5).
     double chunk_growth = 1.25;
     // Code each level's coefficients with the edges whose ends and wings had the larger ones first (the
     // format's kFlagOrderedLevels), so that a level's first chunks bring most of its detail; the
