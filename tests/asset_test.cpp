@@ -936,6 +936,41 @@ TEST_CASE(
     CHECK(std::memcmp(vertexErrorBounds(streamed.get()), vertexErrorBounds(whole.get()), vertices * 4) == 0);
 }
 
+TEST_CASE("asset: a level's chunks grow by chunk_growth, none much under min_chunk_bytes")
+{
+    // The cuts follow the single stream's bytes, which the coder holds back by a few: a chunk may
+    // come out a few bytes off its share, never a chunk of a byte or two (a reviewing helper's
+    // finding, before the count also kept the smallest share).
+    const Mesh fandisk = readMesh(test::fandiskPath());
+    for (double growth : {1.0, 1.25, 4.0})
+    {
+        CAPTURE(growth);
+        CookOptions options;
+        options.max_chunks = format::kMaxChunks;
+        options.min_chunk_bytes = 64;
+        options.chunk_growth = growth;
+        const std::vector<uint8_t> bytes = cookAsset(fandisk, options);
+        const format::Header h = headerOf(bytes);
+        uint32_t chunked = 0;
+        for (uint32_t j = 1; j <= h.level_count; ++j)
+        {
+            if (!isChunked(bytes, j))
+                continue;
+            ++chunked;
+            CAPTURE(j);
+            const std::vector<format::ChunkEntry> e = chunkEntries(bytes, j);
+            for (size_t k = 0; k < e.size(); ++k)
+            {
+                CAPTURE(k);
+                CHECK(e[k].size >= options.min_chunk_bytes - 8);
+                if (k > 0 && k + 1 < e.size()) // the last takes what is left
+                    CHECK(double(e[k].size) >= growth * double(e[k - 1].size) - 12.0);
+            }
+        }
+        CHECK(chunked >= 2);
+    }
+}
+
 TEST_CASE("asset: every truncation of an asset in chunks loads the chunks it holds")
 {
     const std::vector<uint8_t>& bytes = chunkedAsset();
