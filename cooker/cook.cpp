@@ -103,7 +103,7 @@ std::vector<uint8_t> chunkedSection(const std::vector<std::vector<uint8_t>>& chu
 {
     const uint32_t n = uint32_t(chunks.size());
     const size_t stride = ends.empty() ? sizeof(format::BaseChunkEntry) : sizeof(format::ChunkEntry);
-    std::vector<uint8_t> out(8 + n * stride);
+    std::vector<uint8_t> out(format::chunkDirectoryBytes(n, stride));
     std::memcpy(out.data(), &n, 4);
     for (uint32_t k = 0; k < n; ++k)
     {

@@ -155,7 +155,7 @@ void resealChunks(std::vector<uint8_t>& bytes, uint32_t s)
     uint32_t n;
     std::memcpy(&n, bytes.data() + e.offset, 4);
     const size_t stride = s == 0 ? sizeof(format::BaseChunkEntry) : sizeof(format::ChunkEntry);
-    const size_t directory = 8 + size_t(n) * stride;
+    const size_t directory = format::chunkDirectoryBytes(n, stride);
     if (n < 2 || n > format::kMaxChunks || directory >= e.size)
         return;
     uint8_t* d = bytes.data() + e.offset;

@@ -425,7 +425,7 @@ TEST_CASE("corpus: damaged assets, resealed or not, never crash the runtime's re
                 if (chunked && e.offset + 4 <= b.size())
                     std::memcpy(&n, b.data() + e.offset, 4);
                 const size_t stride = s == 0 ? sizeof(format::BaseChunkEntry) : sizeof(format::ChunkEntry);
-                const size_t directory = 8 + size_t(n) * stride;
+                const size_t directory = format::chunkDirectoryBytes(n, stride);
                 if (n >= 2 && n <= format::kMaxChunks && e.offset + directory <= b.size())
                 {
                     // A chunked section: each chunk's CRC, then the directory's.

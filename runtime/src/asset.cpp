@@ -272,7 +272,7 @@ Directory readChunkDirectory(const detail::Section& entry, const uint8_t* data, 
     std::memcpy(n, data + entry.offset, 4);
     // A level's entries have their ends; the base's two are its coarse chunk and its refinement.
     const size_t stride = level ? sizeof(format::ChunkEntry) : sizeof(format::BaseChunkEntry);
-    const uint64_t directory = 8 + uint64_t(std::min(*n, format::kMaxChunks + 1)) * stride;
+    const uint64_t directory = format::chunkDirectoryBytes(std::min(*n, format::kMaxChunks + 1), stride);
     if (*n < 2 || *n > format::kMaxChunks || *n > entry.item_count || directory >= entry.size)
         return Directory::bad_count;
     if (entry.offset + directory > size)

@@ -105,7 +105,7 @@ struct ScalarModel
 };
 
 // Every model of a level's stream (codec.cpp, "levels"). They carry over from one chunk to the
-// next, so a stream call that has a level's first chunks keeps them (LevelResume) and decodes only
+// next, so a stream call that has a level's first chunks keeps them (Asset::resume_models) and decodes only
 // the chunks that are new.
 struct LevelModels
 {

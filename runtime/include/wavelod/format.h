@@ -68,11 +68,12 @@ struct BaseChunkEntry
     uint32_t crc;  // CRC-32 of the chunk's bytes
 };
 
-constexpr size_t chunkDirectoryBytes(uint32_t chunks)
+// A directory of `chunks` entries of `entry` bytes: a level's (ChunkEntry) unless told otherwise.
+constexpr size_t chunkDirectoryBytes(uint32_t chunks, size_t entry = sizeof(ChunkEntry))
 {
-    return 8 + size_t(chunks) * sizeof(ChunkEntry);
+    return 8 + size_t(chunks) * entry;
 }
-constexpr size_t kBaseChunkDirectoryBytes = 8 + 2 * sizeof(BaseChunkEntry);
+constexpr size_t kBaseChunkDirectoryBytes = chunkDirectoryBytes(2, sizeof(BaseChunkEntry));
 
 enum HeaderFlags : uint16_t
 {
