@@ -7,6 +7,8 @@
 // at its predictions, and each chunk's end, the rest of its level at their predictions.
 //
 //   build/bin/rate_distortion_bench [--samples N] [MESH ...]     (default: the bunny and fandisk)
+//       and to cook otherwise: [--base-triangles N] [--levels L] [--chunks N] [--chunk-bytes B]
+//       [--chunk-growth G] [--coarse-step-growth S]
 #include "cook.h"
 #include "distance.h"
 #include "error.h"
@@ -271,6 +273,8 @@ int main(int argc, char** argv)
             options.min_chunk_bytes = size_t(std::atol(argv[++i]));
         else if (a == "--chunk-growth" && i + 1 < argc)
             options.chunk_growth = std::atof(argv[++i]);
+        else if (a == "--coarse-step-growth" && i + 1 < argc)
+            options.regular.coarse_step_growth = std::atof(argv[++i]);
         else
             meshes.push_back(a);
     }

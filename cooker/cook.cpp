@@ -371,9 +371,17 @@ std::vector<uint8_t> cookAsset(const Mesh& input, const CookOptions& options, Co
         for (size_t j = 1; j <= levels; ++j)
             if (chunked[j])
                 header.chunked_levels |= uint16_t(1u << (j - 1));
+        std::vector<uint8_t> step_codes;
+        for (const RegularLevel& level : regular.levels)
+            step_codes.push_back(level.step_code);
+        if (std::any_of(step_codes.begin(), step_codes.end(), [](uint8_t c) { return c != 0; }))
+            header.flags |= uint16_t(format::kFlagLevelSteps);
+        else
+            step_codes.clear(); // every level on coefficient_step: no codes, as in version 5.0
 
         std::vector<format::SectionEntry> table(levels + 1);
-        uint64_t offset = sizeof(format::Header) + table.size() * sizeof(format::SectionEntry);
+        const size_t table_bytes = format::tableBytes(uint32_t(levels), header.flags);
+        uint64_t offset = sizeof(format::Header) + table_bytes;
         for (size_t s = 0; s < table.size(); ++s)
         {
             if (offset + sections[s].size() > UINT32_MAX)
@@ -384,12 +392,13 @@ std::vector<uint8_t> cookAsset(const Mesh& input, const CookOptions& options, Co
             offset += sections[s].size();
         }
         header.file_size = uint32_t(offset);
-        header.table_crc = detail::crc32(table.data(), table.size() * sizeof(format::SectionEntry));
-        header.header_crc = detail::crc32(&header, sizeof(header));
-
         std::vector<uint8_t> out(offset);
-        std::memcpy(out.data(), &header, sizeof(header));
         std::memcpy(out.data() + sizeof(header), table.data(), table.size() * sizeof(format::SectionEntry));
+        std::copy(step_codes.begin(), step_codes.end(),
+                  out.begin() + long(sizeof(header) + table.size() * sizeof(format::SectionEntry)));
+        header.table_crc = detail::crc32(out.data() + sizeof(header), table_bytes);
+        header.header_crc = detail::crc32(&header, sizeof(header));
+        std::memcpy(out.data(), &header, sizeof(header));
         for (size_t s = 0; s < table.size(); ++s)
             std::copy(sections[s].begin(), sections[s].end(), out.begin() + long(table[s].offset));
         r.seconds_encode = secondsSince(encode_start);
@@ -403,6 +412,9 @@ std::vector<uint8_t> cookAsset(const Mesh& input, const CookOptions& options, Co
                             ? 0.0
                             : double(*std::max_element(bounds_per_vertex.begin(), bounds_per_vertex.end()));
         r.coefficient_step = step;
+        r.level_steps.clear();
+        for (const RegularLevel& level : regular.levels)
+            r.level_steps.push_back(double(level.step));
         for (const auto& s : sections)
             r.section_bytes.push_back(s.size());
         r.total_bytes = out.size();

@@ -79,10 +79,11 @@ struct CookReport
     size_t input_vertices = 0, input_triangles = 0;
     size_t base_vertices = 0, base_triangles = 0;
     size_t levels = 0, finest_triangles = 0;
-    double scalar_fraction = 0.0;  // of all coefficients
-    double error_bound = 0.0;      // largest vertex error bound: how far the base is from the finest level
-    double diagonal = 0.0;         // of the input's bounding box
-    double coefficient_step = 0.0; // absolute
+    double scalar_fraction = 0.0;    // of all coefficients
+    double error_bound = 0.0;        // largest vertex error bound: how far the base is from the finest level
+    double diagonal = 0.0;           // of the input's bounding box
+    double coefficient_step = 0.0;   // absolute: of the finest levels (and the base's grid)
+    std::vector<double> level_steps; // each level's, 1..L: larger on coarse levels (coarse_step_growth)
     uint32_t base_refinement_bits = 0;
     std::vector<uint64_t> section_bytes; // base, then level 1..L
     uint64_t total_bytes = 0;

@@ -19,6 +19,15 @@
 namespace wavelod
 {
 
+uint8_t coarseStepCode(double growth, int levels, int j)
+{
+    const int below = levels - 1 - j; // levels between j and the finest
+    if (below <= 0 || !(growth > 1.0))
+        return 0;
+    const double times = std::min(std::pow(std::min(growth, 2.0), double(below)), 2.0);
+    return uint8_t(std::lround(8.0 * (times - 1.0)));
+}
+
 bool levelMovesAway(double rms, double previous)
 {
     // Farther by more than rounding: a flat plane's levels differ by 1e-8 of the diagonal.
@@ -133,7 +142,8 @@ RegularMesh buildRegularMesh(const Mesh& initial, const BaseMesh& base, const Re
     regular.base_indices = base.mesh.indices;
     const bool butterfly = options.prediction == Prediction::Butterfly;
     const bool curves = butterfly && options.curves;
-    const float step = options.coefficient_step;
+    // The base's positions and the finest levels are on coefficient_step; coarser levels on theirs.
+    float largest_step = options.coefficient_step;
 
     // Each level multiplies the triangles by 4; the finest level stays under max_triangles.
     int levels = std::min(options.levels, int(format::kMaxLevels));
@@ -228,11 +238,17 @@ RegularMesh buildRegularMesh(const Mesh& initial, const BaseMesh& base, const Re
     for (int level = 0; level < levels; ++level)
     {
         const detail::Level& coarse = regular.topology[size_t(level)];
+        const uint8_t step_code = coarseStepCode(options.coarse_step_growth, levels, level + 1);
+        const float step =
+            options.coefficient_step > 0.0f ? format::levelStep(options.coefficient_step, step_code) : 0.0f;
+        largest_step = std::max(largest_step, step);
         detail::Vector<uint32_t> curve_neighbours;
         if (curves)
             detail::findCurveNeighbours(coarse, curve_neighbours);
         const uint32_t* curve_table = curves ? curve_neighbours.data() : nullptr;
         RegularLevel next;
+        next.step_code = step > 0.0f ? step_code : 0;
+        next.step = step;
         const size_t count = coarse.edges.size();
         next.edges.resize(count);
         next.normals.resize(count);
@@ -260,10 +276,11 @@ RegularMesh buildRegularMesh(const Mesh& initial, const BaseMesh& base, const Re
                 const uint32_t group = base_component[owner_a]; // owner_b's too: they share an edge
                 // Plausible hits lie within the edge's length, and within twice the base triangles'
                 // error bound (the input is that close to the base surface) plus what quantization
-                // moved the vertices (up to half a step per axis, on the base and on every level).
+                // moved the vertices (up to half a step per axis, on the base and on every level;
+                // the coarsest levels' steps are the largest).
                 const float bound = std::max(base.triangle_error[owner_a], base.triangle_error[owner_b]);
                 const float limit = std::min(options.max_hit_distance * glm::length(pb - pa),
-                                             2.0f * bound + 2.0f * step + 1e-6f * scale);
+                                             2.0f * bound + 2.0f * largest_step + 1e-6f * scale);
                 Coefficient c;
                 glm::vec3 target;
                 bool found = false;

@@ -60,7 +60,20 @@ struct RegularMeshOptions
     // placed where the runtime will put it before the finer levels are predicted from it. 0 keeps
     // the analysis in floating point.
     float coefficient_step = 0.0f;
+    // Coarse levels quantized more coarsely (the format's kFlagLevelSteps): with L levels planned,
+    // level j < L - 1 takes coefficient_step times coarse_step_growth^(L - 1 - j), at most twice it,
+    // rounded to the format's eighths (format::levelStep); the two finest keep coefficient_step. A coarse
+    // level's rounding is made up by the levels below, which predict from its quantized vertices, and its
+    // bytes come first in every prefix: on the bunny (4 levels: 2 and 1.375 times for levels 1 and 2) levels
+    // 1-3 take 3-6 % fewer bytes, the whole asset about as many, at the same PSNR (docs/benchmarks.md). More
+    // than twice costs the finer levels more than it saves (the bunny with 3 and 2 times: its finest level 1
+    // % larger and 0.15 dB farther). 1: one step for every level.
+    double coarse_step_growth = 1.4142135623730951;
 };
+
+// The step code of level j (1-based) of `levels` planned with the given growth: see
+// RegularMeshOptions::coarse_step_growth.
+uint8_t coarseStepCode(double growth, int levels, int j);
 
 enum class CoefficientKind : uint8_t
 {
@@ -84,6 +97,8 @@ struct RegularLevel
     std::vector<uint32_t> indices;    // the level's triangles, into RegularMesh::positions
     std::vector<uint32_t> face_owner; // base triangle each triangle lies in
     size_t scalar_count = 0;
+    uint8_t step_code = 0; // its coefficients' step: format::levelStep(coefficient_step, step_code)
+    float step = 0.0f;     // that step (0 without a coefficient step)
 };
 
 struct RegularMesh

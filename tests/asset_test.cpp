@@ -136,8 +136,7 @@ uint32_t levelVertices(const format::Header& h, uint32_t j)
 void resealTable(std::vector<uint8_t>& bytes)
 {
     format::Header h = headerOf(bytes);
-    h.table_crc =
-        detail::crc32(bytes.data() + sizeof(h), (h.level_count + 1u) * sizeof(format::SectionEntry));
+    h.table_crc = detail::crc32(bytes.data() + sizeof(h), format::tableBytes(h.level_count, h.flags));
     h.header_crc = 0;
     h.header_crc = detail::crc32(&h, sizeof(h));
     std::memcpy(bytes.data(), &h, sizeof(h));
@@ -295,7 +294,15 @@ TEST_CASE("asset: the runtime rebuilds every vertex exactly where the cooker put
         REQUIRE(getLevelInfo(asset.get(), j, &l));
         CHECK(l.prefix_bytes == levelPrefixBytes(bytes.data(), bytes.size(), j));
         CHECK(l.section_bytes == report.section_bytes[j]);
+        // Each level's coefficients on its own step, the coarse ones' larger.
+        if (j > 0)
+        {
+            CHECK(l.coefficient_step == float(report.level_steps[j - 1]));
+            CHECK(l.coefficient_step == regular.levels[j - 1].step);
+        }
     }
+    CHECK(report.level_steps[0] > report.level_steps[2]);
+    CHECK(float(report.level_steps[2]) == info.coefficient_step);
     // Error bounds: zero on the base, never growing towards the vertices that depend on a vertex,
     // and at least each vertex's own displacement from its edge's midpoint.
     const float* bounds = vertexErrorBounds(asset.get());
@@ -438,8 +445,12 @@ TEST_CASE("asset: near the coordinate limit, a streamed asset still equals one l
     // Fandisk's grid moved and scaled so that its lowest corner sits at -frac * kMaxCoordinate: the
     // levels' predictions are then checked before they are placed again (the levels within half
     // the limit are placed in one pass), and at 0.99999 some land past it. At every prefix point, a
-    // stream call must give what a fresh load of that prefix gives.
-    const std::vector<uint8_t> cooked = cookAsset(readMesh(test::fandiskPath()), CookOptions());
+    // stream call must give what a fresh load of that prefix gives. One step for every level: then
+    // some of fandisk's prefixes place vertices 1.5e-5 of the grid below its box (with the default
+    // coarser steps on levels 1 and 2, 2e-8 at most, less than a float's step at 1e18).
+    CookOptions options;
+    options.regular.coarse_step_growth = 1.0;
+    const std::vector<uint8_t> cooked = cookAsset(readMesh(test::fandiskPath()), options);
     const uint32_t flags = kLoadPrefix | kLoadPartialLevels | kLoadSmoothLevel;
     for (double frac : {0.9, 0.99999})
     {
@@ -1197,6 +1208,76 @@ TEST_CASE("asset: a bad section entry is named by the field that is off")
           std::string::npos);
 }
 
+TEST_CASE("asset: coarse levels' steps come as codes after the table, under its checksum")
+{
+    // The rule: twice the growth's power of the levels below a level down to the finest but one,
+    // at most twice the step, in eighths.
+    const double growth = RegularMeshOptions().coarse_step_growth;
+    CHECK(coarseStepCode(growth, 4, 1) == 8); // 2 times
+    CHECK(coarseStepCode(growth, 4, 2) == 3); // 1.375 times
+    CHECK(coarseStepCode(growth, 4, 3) == 0);
+    CHECK(coarseStepCode(growth, 4, 4) == 0);
+    CHECK(coarseStepCode(growth, 6, 1) == 8); // capped
+    CHECK(coarseStepCode(growth, 2, 1) == 0);
+    CHECK(coarseStepCode(1.0, 4, 1) == 0);
+    CHECK(format::levelStep(0.5f, 8) == 1.0f);
+    CHECK(format::levelStep(0.5f, 255) == 0.5f * 263.0f / 8.0f);
+
+    // The icosphere in 3 levels: level 1 on 1.375 times the others' step.
+    const std::vector<uint8_t>& bytes = smallAsset();
+    const format::Header h = headerOf(bytes);
+    REQUIRE(h.level_count == 3);
+    REQUIRE((h.flags & format::kFlagLevelSteps) != 0);
+    const size_t codes = sizeof(format::Header) + 4 * sizeof(format::SectionEntry);
+    CHECK(sectionOf(bytes, 0).offset == codes + 3);
+    CHECK(bytes[codes] == 3);
+    CHECK(bytes[codes + 1] == 0);
+    CHECK(bytes[codes + 2] == 0);
+
+    // One step for every level: no codes and no flag, the table as version 5.0 had it.
+    CookOptions options;
+    options.decimate.target_triangles = 40;
+    options.decimate.target_ratio = 0.0;
+    options.regular.coarse_step_growth = 1.0;
+    const std::vector<uint8_t> flat = cookAsset(test::icosphere(3), options);
+    CHECK((headerOf(flat).flags & format::kFlagLevelSteps) == 0);
+    CHECK(sectionOf(flat, 0).offset == codes);
+    AssetPointer flat_asset = load(flat, flat.size(), 0);
+    REQUIRE(flat_asset);
+    LevelInfo l;
+    REQUIRE(getLevelInfo(flat_asset.get(), 1, &l));
+    CHECK(l.coefficient_step == headerOf(flat).coefficient_step);
+
+    // A damaged code is the table's checksum mismatch; resealed, the code is what level 1 is
+    // placed with.
+    std::vector<uint8_t> b = bytes;
+    b[codes] = 9;
+    CHECK(loadStatus(b, b.size()) == Status::checksum_mismatch);
+    resealTable(b);
+    AssetPointer other = load(b, b.size(), 0);
+    AssetPointer original = load(bytes, bytes.size(), 0);
+    REQUIRE(other);
+    REQUIRE(original);
+    REQUIRE(getLevelInfo(other.get(), 1, &l));
+    CHECK(l.coefficient_step == format::levelStep(h.coefficient_step, 9));
+    const size_t base_vertices = levelVertexCount(original.get(), 0);
+    CHECK(std::memcmp(assetPositions(other.get()), assetPositions(original.get()), base_vertices * 12) == 0);
+    CHECK(std::memcmp(assetPositions(other.get()) + base_vertices * 3,
+                      assetPositions(original.get()) + base_vertices * 3,
+                      (levelVertexCount(original.get(), 1) - base_vertices) * 12) != 0);
+
+    // A code that a step near the float limit cannot take.
+    b = bytes;
+    format::Header huge = h;
+    huge.coefficient_step = 3e38f;
+    b[codes] = 255;
+    resealHeader(b, huge);
+    ErrorInfo error;
+    Asset* asset = nullptr;
+    CHECK(loadAsset(b.data(), b.size(), 0, &asset, &error) == Status::malformed);
+    CHECK(std::string(error.message) == "level 1: its coefficient step overflows");
+}
+
 TEST_CASE("asset: counts the bytes cannot back are refused before anything is allocated")
 {
     const std::vector<uint8_t>& bytes = smallAsset();
@@ -1249,6 +1330,7 @@ TEST_CASE("asset: counts the bytes cannot back are refused before anything is al
         format::Header h = real;
         h.level_count = kLevels;
         h.chunked_levels = uint16_t(real.chunked_levels & 1u);
+        h.flags &= uint16_t(~format::kFlagLevelSteps); // no step codes after this table
         h.file_size = offset;
         std::vector<uint8_t> b(sizeof(h) + table.size() * sizeof(format::SectionEntry));
         std::memcpy(b.data() + sizeof(h), table.data(), table.size() * sizeof(format::SectionEntry));
@@ -1262,11 +1344,16 @@ TEST_CASE("asset: counts the bytes cannot back are refused before anything is al
         }
         resealHeader(b, h);
         setAllocator([](size_t n) { return n > (size_t(64) << 20) ? nullptr : std::malloc(n); }, std::free);
-        const Status whole = loadStatus(b, b.size());
-        const Status base_only = loadStatus(b, size_t(table[0].offset + table[0].size), kLoadPrefix);
+        ErrorInfo whole, base_only;
+        Asset* asset = nullptr;
+        loadAsset(b.data(), b.size(), 0, &asset, &whole);
+        loadAsset(b.data(), size_t(table[0].offset + table[0].size), kLoadPrefix, &asset, &base_only);
         setAllocator(nullptr, nullptr);
-        CHECK(whole == Status::malformed);
-        CHECK(base_only == Status::malformed);
+        CHECK(whole.status == Status::malformed);
+        CHECK(base_only.status == Status::malformed);
+        // Refused by a section's size, not by anything else the made-up table gets wrong.
+        CHECK(std::string(whole.message).find("cannot fit in 5 bytes") != std::string::npos);
+        CHECK(std::string(base_only.message).find("cannot fit in 5 bytes") != std::string::npos);
     }
     SUBCASE("more levels than the format allows")
     {
@@ -1533,7 +1620,6 @@ TEST_CASE("asset: fandisk keeps its creases at every level")
                                {probe.input_feature_edges[i], probe.input_feature_edges[i + 1],
                                 probe.input_feature_edges[i + 1]});
     const TriangleBvh crease_bvh(creases);
-    const float slack = float(report.coefficient_step) * 1.8f; // half a step per axis, with rounding
 
     double previous = INFINITY;
     for (uint32_t j = 0; j <= report.levels; ++j)
@@ -1549,7 +1635,8 @@ TEST_CASE("asset: fandisk keeps its creases at every level")
             CHECK(r.relative(r.hausdorff) < 0.005);
         if (j == 0)
             continue;
-        // Every vertex on a crease edge sits on the input's crease.
+        // Every vertex on a crease edge sits on the input's crease, up to its level's rounding.
+        const float slack = float(report.level_steps[j - 1]) * 1.8f; // half a step per axis, with rounding
         const detail::Level& coarse = regular.topology[j - 1];
         size_t on_crease = 0;
         for (size_t e = 0; e < coarse.edges.size(); ++e)

@@ -185,6 +185,21 @@ if ! cmp -s "$tmp/fandisk_eq.wlod" "$tmp/fandisk.wlod" && [ "${size_difference#-
 fi
 check "cook bad chunk growth" 2 "$wavelod" cook "$fandisk" -o "$tmp/x.wlod" --chunk-growth 0
 check "cook too many chunks" 2 "$wavelod" cook "$fandisk" -o "$tmp/x.wlod" --chunks 65
+# Coarse levels on coarser steps by default (fandisk's four levels: 2, 1.375, 1, 1 times the
+# finest's, after the asset's own); --coarse-step-growth 1 gives every level the same one
+check "info level steps" 0 "$wavelod" info "$tmp/fandisk.wlod" --json
+steps=$(grep -o '"coefficient_step":[0-9.e+-]*' "$tmp/out" | cut -d: -f2 | tr '\n' ' ')
+checks=$((checks + 1))
+if ! awk -v s="$steps" 'BEGIN { n = split(s, v, " "); exit !(n == 5 && v[2] == 2 * v[1] && v[4] == v[1] && v[5] == v[1] && v[3] > v[1] && v[3] < v[2]) }'; then
+  echo "FAIL: the default cook's level steps are not 2, 1.375, 1, 1 times the asset's: $steps"; failures=$((failures + 1))
+fi
+check "cook one step" 0 "$wavelod" cook "$fandisk" -o "$tmp/fandisk_one.wlod" --coarse-step-growth 1 --json
+steps=$(grep -o '"coefficient_step":[0-9.e+-]*' "$tmp/out" | cut -d: -f2 | sort -u | wc -l)
+checks=$((checks + 1))
+if [ "$steps" -ne 1 ]; then
+  echo "FAIL: --coarse-step-growth 1 left levels on other steps"; failures=$((failures + 1))
+fi
+check "cook bad coarse step growth" 2 "$wavelod" cook "$fandisk" -o "$tmp/x.wlod" --coarse-step-growth 0.5
 # A prefix as a stream draws it: the first chunk of level 4 in place, the rest predicted
 prefix=$("$wavelod" info "$tmp/fandisk.wlod" --json | grep -o '"chunk_prefix_bytes":\[[0-9]*' | tail -1 | grep -o '[0-9]*$')
 check "extract prefix" 0 "$wavelod" extract "$tmp/fandisk.wlod" --bytes "$prefix" -o "$tmp/fandisk-prefix.ply" --json

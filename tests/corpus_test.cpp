@@ -412,7 +412,7 @@ TEST_CASE("corpus: damaged assets, resealed or not, never crash the runtime's re
         else
             b.resize(rng() % b.size());
         if (trial % 2 == 0 &&
-            b.size() >= sizeof(format::Header) + (header.level_count + 1u) * sizeof(format::SectionEntry))
+            b.size() >= sizeof(format::Header) + format::tableBytes(header.level_count, header.flags))
         {
             // Reseal: each complete section's CRC, the table's, the header's.
             for (uint32_t s = 0; s <= header.level_count; ++s)
@@ -452,7 +452,7 @@ TEST_CASE("corpus: damaged assets, resealed or not, never crash the runtime's re
             format::Header h;
             std::memcpy(&h, b.data(), sizeof(h));
             h.table_crc =
-                detail::crc32(b.data() + sizeof(h), (header.level_count + 1u) * sizeof(format::SectionEntry));
+                detail::crc32(b.data() + sizeof(h), format::tableBytes(header.level_count, header.flags));
             h.header_crc = 0;
             h.header_crc = detail::crc32(&h, sizeof(h));
             std::memcpy(b.data(), &h, sizeof(h));

@@ -350,11 +350,17 @@ TEST_CASE("lod: a non-manifold edge never opens, for any level, budget or camera
         const glm::vec3 fin_a = inAsset(input.positions[input.indices[24]]),
                         fin_b = inAsset(input.positions[input.indices[25]]),
                         fin_tip = inAsset(input.positions[input.indices[26]]);
-        auto onSegment = [](const glm::vec3& p, const glm::vec3& a, const glm::vec3& b)
+        // A vertex on a fin side sits on it up to its coefficient's rounding: half a step per axis,
+        // of level 1's step, the largest (0.00022 here; 0.00009 with one step for every level).
+        LevelInfo level1;
+        REQUIRE(getLevelInfo(asset, 1, &level1));
+        REQUIRE(level1.coefficient_step >= getAssetInfo(asset).coefficient_step);
+        const float on_side = level1.coefficient_step * 0.87f;
+        auto onSegment = [&](const glm::vec3& p, const glm::vec3& a, const glm::vec3& b)
         {
             const glm::vec3 d = b - a;
             const float t = std::clamp(glm::dot(p - a, d) / glm::dot(d, d), 0.0f, 1.0f);
-            return glm::length(p - (a + d * t)) < 1e-4f;
+            return glm::length(p - (a + d * t)) < on_side;
         };
         size_t checked = 0;
         auto check = [&](const std::string& what, int which)

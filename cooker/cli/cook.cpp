@@ -92,6 +92,7 @@ void describeAsset(JsonWriter& j, const Asset* asset, const std::string& bytes, 
         if (level > 0)
             j.field("scalar_coefficients", l.scalar_count)
                 .field("max_error_bound", l.max_error_bound)
+                .field("coefficient_step", l.coefficient_step)
                 .field("never_selected", l.unused_count);
         // The prefix points inside the level (kLoadPartialLevels draws each; the base's first is
         // its coarse positions, format.md "Base refinement").
@@ -166,7 +167,7 @@ int runCook(const std::vector<std::string>& argv)
 {
     Args args(argv, {"json"},
               {"o", "output", "base-triangles", "base-ratio", "levels", "precision", "feature-angle",
-               "prediction", "chunks", "chunk-growth", "base-refinement"});
+               "prediction", "chunks", "chunk-growth", "base-refinement", "coarse-step-growth"});
     args.expectPositional(1, "one input mesh");
     const std::string& in = args.positional()[0];
     const std::string out = assetOutputPath(args);
@@ -179,6 +180,8 @@ int runCook(const std::vector<std::string>& argv)
     options.precision = args.doubleOption("precision", options.precision, 1e-7, 0.5);
     options.max_chunks = uint32_t(args.sizeOption("chunks", options.max_chunks, 1, format::kMaxChunks));
     options.chunk_growth = args.doubleOption("chunk-growth", options.chunk_growth, 0.25, 4.0);
+    options.regular.coarse_step_growth =
+        args.doubleOption("coarse-step-growth", options.regular.coarse_step_growth, 1.0, 2.0);
     if (args.has("base-refinement"))
         options.base_refinement_bits =
             int(args.sizeOption("base-refinement", 0, 0, format::kMaxRefinementBits));

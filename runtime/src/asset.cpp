@@ -117,8 +117,13 @@ detail::Section sectionAt(const uint8_t* data, const format::Header& header, uin
     std::memcpy(&entry, data + sizeof(format::Header) + size_t(s) * sizeof(entry), sizeof(entry));
     const bool chunked =
         s == 0 ? header.base_refinement_bits > 0 : ((header.chunked_levels >> (s - 1)) & 1u) != 0;
-    return {chunked, entry.offset, entry.size,
-            s == 0 ? header.base_vertex_count : uint32_t(levelEdges(header, s - 1)), entry.crc};
+    // The step codes follow the entries.
+    uint8_t code = 0;
+    if (s > 0 && (header.flags & format::kFlagLevelSteps))
+        code = data[sizeof(format::Header) + (size_t(header.level_count) + 1) * sizeof(entry) + (s - 1)];
+    return {chunked,    entry.offset,
+            entry.size, s == 0 ? header.base_vertex_count : uint32_t(levelEdges(header, s - 1)),
+            entry.crc,  s == 0 ? 0.0f : format::levelStep(header.coefficient_step, code)};
 }
 
 // The header and table, checked: everything a reader may rely on afterwards.
@@ -182,7 +187,7 @@ Status readTable(const uint8_t* data, size_t size, format::Header& header,
             return fail(error, Status::malformed, "the base position grid reaches past +-%g",
                         double(kMaxCoordinate));
     }
-    if ((header.flags & ~uint32_t(kFlagButterfly | kFlagCurves | kFlagOrderedLevels)) != 0)
+    if ((header.flags & ~uint32_t(kFlagButterfly | kFlagCurves | kFlagOrderedLevels | kFlagLevelSteps)) != 0)
         return fail(error, Status::malformed, "unknown flags 0x%x", unsigned(header.flags));
     if ((header.chunked_levels >> header.level_count) != 0)
         return fail(error, Status::malformed, "chunked levels 0x%x, the asset has %u levels",
@@ -194,7 +199,7 @@ Status readTable(const uint8_t* data, size_t size, format::Header& header,
             unsigned(header.base_refinement_bits), unsigned(header.position_bits), kMaxRefinementBits);
 
     const uint32_t sections = header.level_count + 1u;
-    const uint64_t table_end = sizeof(Header) + uint64_t(sections) * sizeof(SectionEntry);
+    const uint64_t table_end = sizeof(Header) + tableBytes(header.level_count, header.flags);
     if (size < table_end)
         return fail(error, Status::truncated, "truncated: %zu bytes, the section table ends at %llu", size,
                     (unsigned long long)table_end);
@@ -210,6 +215,8 @@ Status readTable(const uint8_t* data, size_t size, format::Header& header,
                         (unsigned long long)section.offset, (unsigned long long)end);
         if (section.size == 0)
             return fail(error, Status::malformed, "section %u: 0 bytes, at least 1", s);
+        if (s > 0 && !finite(section.step)) // a code past what a coefficient_step near FLT_MAX allows
+            return fail(error, Status::malformed, "level %u: its coefficient step overflows", s);
         const uint64_t coded = s == 0 ? header.base_triangle_count : section.item_count;
         if (coded > (section.size + 1) * kMaxItemsPerByte)
             return fail(error, Status::malformed, "section %u: %llu %s cannot fit in %llu bytes", s,
@@ -422,6 +429,7 @@ Status placeLevel(Asset& asset, uint32_t j, const uint32_t* moved,
     const format::Header& h = asset.header;
     // The smooth level (kLoadSmoothLevel) has no section: its prefix is the whole asset.
     const uint64_t section_start = j <= h.level_count ? asset.table[j].offset : h.file_size;
+    const float step = j <= h.level_count ? asset.table[j].step : 0.0f; // (the smooth level moves none)
     const detail::Level& coarse = asset.levels[j - 1];
     const size_t count = coarse.edges.size();
     const bool loaded = j <= asset.levels_loaded;
@@ -441,6 +449,7 @@ Status placeLevel(Asset& asset, uint32_t j, const uint32_t* moved,
     info.new_vertices = uint32_t(count);
     info.decoded_vertices = uint32_t(decoded);
     info.chunk_count = chunks;
+    info.coefficient_step = step;
     if (!loaded || restart)
         info.scalar_count = uint32_t(count); // every vertex a zero scalar until its coefficient arrives
     const bool all = !loaded || every;       // else only the moved ones, into place
@@ -454,9 +463,9 @@ Status placeLevel(Asset& asset, uint32_t j, const uint32_t* moved,
         const uint32_t e = moved[i];
         const Vec3 prediction = all ? placed[e] : detail::predictVertex(coarse, p, e, butterfly, curves);
         const detail::QuantizedCoefficient& c = coefficients[i];
-        placed[all ? e : i] = c.vector ? detail::applyVector(prediction, c.q, h.coefficient_step)
-                                       : detail::applyScalar(prediction, detail::edgeNormal(coarse, p, e),
-                                                             c.q[0], h.coefficient_step);
+        placed[all ? e : i] =
+            c.vector ? detail::applyVector(prediction, c.q, step)
+                     : detail::applyScalar(prediction, detail::edgeNormal(coarse, p, e), c.q[0], step);
         info.scalar_count -= c.vector ? 1u : 0u;
     }
     for (size_t i = 0; i < n; ++i)
@@ -980,7 +989,8 @@ Status streamAsset(Asset* asset, const void* data, size_t size, ErrorInfo* error
         return fail(error, Status::trailing_bytes, "%llu bytes after the last section",
                     (unsigned long long)(size - asset->header.file_size));
     // The header and table must be the ones this asset was loaded from.
-    const size_t table_end = sizeof(format::Header) + asset->table.size() * sizeof(format::SectionEntry);
+    const size_t table_end =
+        sizeof(format::Header) + format::tableBytes(asset->header.level_count, asset->header.flags);
     bool same = size >= table_end && std::memcmp(data, &asset->header, sizeof(format::Header)) == 0;
     for (size_t s = 0; same && s < asset->table.size(); ++s)
     {
@@ -990,6 +1000,8 @@ Status streamAsset(Asset* asset, const void* data, size_t size, ErrorInfo* error
         const detail::Section& loaded = asset->table[s];
         same = entry.offset == loaded.offset && entry.size == loaded.size && entry.crc == loaded.crc;
     }
+    for (uint32_t j = 1; same && j < asset->table.size(); ++j)
+        same = sectionAt(static_cast<const uint8_t*>(data), asset->header, j).step == asset->table[j].step;
     if (!same)
         return fail(error, Status::invalid_argument, "the data is not the asset that was loaded");
     if (size < asset->received)

@@ -22,6 +22,7 @@ struct Section
     uint64_t size;       // bytes
     uint32_t item_count; // vertices it codes: the base's, or the new vertices of its level
     uint32_t crc;        // CRC-32 of its bytes
+    float step;          // a level's coefficient step (format::levelStep); 0 for the base
 };
 } // namespace detail
 

@@ -3,6 +3,7 @@
 //
 //   Header            80 bytes, at offset 0
 //   SectionEntry[n]   12 bytes each, right after the header (n = 1 + Header::level_count)
+//   uint8_t[L]        with kFlagLevelSteps: each level's step code (levelStep), L = level_count
 //   section 0         the base mesh (in two chunks when Header::base_refinement_bits > 0)
 //   section 1..L      the coefficients of level 1..L, coarse to fine (a level may come in
 //                     chunks, each a prefix point: Header::chunked_levels)
@@ -12,7 +13,7 @@
 // levels 0..j (wavelod::loadAsset with kLoadPrefix, or streamAsset as more bytes arrive); the
 // header still describes the whole asset, so such a prefix loaded as a whole file is `truncated`.
 // All integers and floats are little-endian; the header holds the CRC-32 of itself and of the
-// table, and each table entry the CRC-32 of its section's bytes.
+// table (with the step codes), and each table entry the CRC-32 of its section's bytes.
 #pragma once
 
 #include <cstddef>
@@ -33,7 +34,8 @@ constexpr uint16_t kVersionMajor = 5; // a reader refuses any other major versio
 // Minor versions stay readable by every reader of the same major version: they may only add what
 // such a reader can ignore. Anything that changes the reconstruction takes a flag bit (which
 // older readers refuse) or a new major version.
-constexpr uint16_t kVersionMinor = 0;
+// 5.1 (2026-12-25): per-level coefficient steps (kFlagLevelSteps), which a 5.0 reader refuses.
+constexpr uint16_t kVersionMinor = 1;
 
 constexpr uint32_t kMaxLevels = 12;                       // finer levels than this are refused
 constexpr uint32_t kMaxBaseTriangles = uint32_t(1) << 22; // 4M
@@ -82,7 +84,20 @@ enum HeaderFlags : uint16_t
     // Each level codes its coefficients with the edges whose ends and wings had the larger
     // coefficients first (format.md, "Coding order"), else in edge order.
     kFlagOrderedLevels = 1u << 2,
+    // The section table is followed by one byte per level, its step code: level j's coefficients
+    // are multiples of levelStep(coefficient_step, code[j - 1]) (format.md, "Level steps"), so
+    // that the cooker may quantize coarse levels more coarsely. Without it every level has
+    // coefficient_step.
+    kFlagLevelSteps = 1u << 3,
 };
+
+// A level's quantization step from the header's and the level's code: (8 + code) / 8 times it,
+// so from 1 to 32.875 times in eighths. Two float multiplications, the second by a power of two:
+// every reader computes the same float.
+constexpr float levelStep(float coefficient_step, uint8_t code)
+{
+    return coefficient_step * float(8u + code) * 0.125f;
+}
 
 struct Header
 {
@@ -118,6 +133,13 @@ struct SectionEntry
     uint32_t size;   // bytes
     uint32_t crc;    // CRC-32 of the section's bytes
 };
+
+// Bytes of the section table and what follows it up to section 0: 12 per section, and with
+// kFlagLevelSteps one step code per level.
+constexpr size_t tableBytes(uint32_t level_count, uint16_t flags)
+{
+    return (size_t(level_count) + 1) * sizeof(SectionEntry) + ((flags & kFlagLevelSteps) ? level_count : 0u);
+}
 
 static_assert(sizeof(Header) == 80, "Header is 80 bytes (docs/format.md)");
 static_assert(offsetof(Header, file_size) == 8, "docs/format.md: file_size at offset 8");

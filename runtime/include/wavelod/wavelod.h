@@ -109,7 +109,9 @@ struct AssetInfo
     uint32_t base_vertex_count, base_triangle_count;
     uint32_t input_vertex_count, input_triangle_count; // of the mesh that was cooked
     float bounds_min[3], bounds_max[3];
-    float coefficient_step; // quantization step of the coefficients
+    float coefficient_step; // quantization step of the finest level's coefficients (and of every
+                            // level's, unless the asset quantizes coarse levels more coarsely:
+                            // LevelInfo::coefficient_step)
     uint64_t file_size;     // of the whole asset
     // Of levels_loaded, those whose every coefficient has arrived: levels_loaded less one for a
     // partial level (kLoadPartialLevels) and one for the smooth level (kLoadSmoothLevel).
@@ -164,6 +166,8 @@ struct LevelInfo
                                // 1 for a level in one stream; 0 for a predicted level whose chunk
                                // directory has not arrived; for the base 2 when its positions come
                                // coarse first (format.md, "Base refinement"), else 1
+    float coefficient_step;    // quantization step of its coefficients (0 for the base, and for a
+                               // level past the data's, kLoadSmoothLevel's, which has none)
 };
 
 // Statistics of a loaded level; false when `level` is not loaded.
