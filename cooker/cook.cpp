@@ -1,5 +1,8 @@
 #include "cook.h"
 
+#include "bvh.h"
+#include "distance.h"
+
 #include "error.h"
 
 #include "codec.h"
@@ -225,8 +228,12 @@ BaseMesh orderForCoding(const BaseMesh& base)
     return out;
 }
 
-std::vector<uint8_t> cookAsset(const Mesh& input, const CookOptions& options, CookReport* report_out,
-                               RegularMesh* regular_out)
+namespace
+{
+
+// One cook at the base size the options ask for.
+std::vector<uint8_t> cookOnce(const Mesh& input, const CookOptions& options, CookReport* report_out,
+                              RegularMesh* regular_out)
 {
     const auto start = Clock::now();
     auto progress = [&](const char* stage, double fraction)
@@ -273,13 +280,15 @@ std::vector<uint8_t> cookAsset(const Mesh& input, const CookOptions& options, Co
     report.seconds_base = secondsSince(start);
 
     // Regular mesh, coefficients and sections for one prediction; fills the level parts of `r`.
-    auto levelsWith = [&](Prediction prediction, CookReport& r, RegularMesh& regular, const char* stage)
+    auto levelsOnce =
+        [&](Prediction prediction, double growth, CookReport& r, RegularMesh& regular, const char* stage)
     {
         progress(stage, 0.0);
         const auto regular_start = Clock::now();
         RegularMeshOptions regular_options = options.regular;
         regular_options.coefficient_step = step;
         regular_options.prediction = prediction;
+        regular_options.coarse_step_growth = growth;
         r.prediction = prediction;
         regular = buildRegularMesh(input, base, regular_options, &r.regular);
         std::vector<float> bounds_per_vertex(regular.positions.size());
@@ -420,6 +429,37 @@ std::vector<uint8_t> cookAsset(const Mesh& input, const CookOptions& options, Co
         r.total_bytes = out.size();
         return out;
     };
+    // Coarse steps (RegularMeshOptions::coarse_step_growth) pay where a shape's finer levels carry
+    // detail of their own, and cost where they are smooth: there the coarse levels' rounding is the
+    // larger part of what the finer levels code (fandisk: 5.7 % more bytes; the 1.1M-triangle
+    // bunny, a subdivided bunny, 13.6 % and 0.3 dB). So a cook with them is checked against one
+    // without, and kept only when it is about as large (1 %) and as close to the input (2 %, the
+    // level check's sampling).
+    auto levelsWith = [&](Prediction prediction, CookReport& r, RegularMesh& regular, const char* stage)
+    {
+        const CookReport before = r;
+        std::vector<uint8_t> coarse =
+            levelsOnce(prediction, options.regular.coarse_step_growth, r, regular, stage);
+        r.coarse_steps = std::any_of(regular.levels.begin(), regular.levels.end(),
+                                     [](const RegularLevel& l) { return l.step_code != 0; });
+        if (!r.coarse_steps || options.always_coarse_steps)
+            return coarse;
+        CookReport one_r = before;
+        RegularMesh one_regular;
+        std::vector<uint8_t> one = levelsOnce(prediction, 1.0, one_r, one_regular, stage);
+        const double coarse_rms = r.regular.level_rms.back(), one_rms = one_r.regular.level_rms.back();
+        const bool keep = r.levels == one_r.levels && double(coarse.size()) <= 1.01 * double(one.size()) &&
+                          coarse_rms <= 1.02 * one_rms;
+        r.coarse_steps = keep;
+        r.one_step_bytes = one.size();
+        one_r.coarse_steps = false;
+        one_r.coarse_step_bytes = coarse.size();
+        if (keep)
+            return coarse;
+        r = std::move(one_r);
+        regular = std::move(one_regular);
+        return one;
+    };
     RegularMesh regular;
     std::vector<uint8_t> out;
     if (!options.smallest_prediction)
@@ -450,6 +490,73 @@ std::vector<uint8_t> cookAsset(const Mesh& input, const CookOptions& options, Co
     if (regular_out)
         *regular_out = std::move(regular);
     return out;
+}
+
+// The input's side of the finest level's distance (the level check measured the regular mesh's):
+// RMS over the diagonal, at area samples of the input, to the finest level's triangles.
+double inputSideRms(const Mesh& input, const RegularMesh& regular, double diagonal)
+{
+    const Mesh finest = regular.mesh(regular.levels.size());
+    DistanceOptions d;
+    d.samples = 32768;
+    d.sample_vertices = false;
+    const SideDistance side = measureDistance(input, TriangleBvh(finest), d);
+    return diagonal > 0.0 ? side.rms / diagonal : 0.0;
+}
+
+} // namespace
+
+std::vector<uint8_t> cookAsset(const Mesh& input, const CookOptions& options, CookReport* report_out,
+                               RegularMesh* regular_out)
+{
+    const auto start = Clock::now();
+    const double target = options.fidelity > 0.0 ? options.fidelity : 2.0 * options.precision;
+    // Only a base given as a ratio of the input grows: one asked for by its count is kept.
+    const bool grows = options.max_base_growths > 0 && options.decimate.target_triangles == 0 &&
+                       options.decimate.target_ratio > 0.0;
+    CookOptions attempt = options;
+    std::vector<uint8_t> best;
+    CookReport best_report;
+    RegularMesh best_regular;
+    std::vector<CookReport::BaseTry> tries;
+    for (int growth = 0;; ++growth)
+    {
+        CookReport report;
+        RegularMesh regular;
+        std::vector<uint8_t> out = cookOnce(input, attempt, &report, &regular);
+        CookReport::BaseTry t;
+        t.base_triangles = report.base_triangles;
+        t.levels = report.levels;
+        t.bytes = out.size();
+        t.regular_side_rms = report.regular.level_rms.empty() ? 0.0 : report.regular.level_rms.back();
+        t.input_side_rms = inputSideRms(input, regular, report.diagonal);
+        tries.push_back(t);
+        // The closest of the tries; a larger base that is no closer (a decimation that stops at the
+        // same base, or a shape that no base follows better) does not replace it.
+        if (best.empty() || t.rms() < best_report.finest_rms)
+        {
+            best = std::move(out);
+            best_report = std::move(report);
+            best_report.finest_rms = t.rms();
+            best_report.regular_side_rms = t.regular_side_rms;
+            best_report.input_side_rms = t.input_side_rms;
+            if (regular_out)
+                best_regular = std::move(regular);
+        }
+        if (!grows || t.rms() <= target || growth == options.max_base_growths ||
+            attempt.decimate.target_ratio >= 0.5)
+            break;
+        attempt.decimate.target_ratio = std::min(attempt.decimate.target_ratio * 2.0, 1.0);
+        attempt.decimate.max_ratio_triangles *= 2;
+    }
+    best_report.fidelity_target = target;
+    best_report.base_tries = std::move(tries);
+    best_report.seconds_total = secondsSince(start);
+    if (report_out)
+        *report_out = std::move(best_report);
+    if (regular_out)
+        *regular_out = std::move(best_regular);
+    return best;
 }
 
 } // namespace wavelod

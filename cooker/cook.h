@@ -12,6 +12,7 @@
 
 #include "wavelod/wavelod.h"
 
+#include <algorithm>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -70,6 +71,18 @@ struct CookOptions
     // to the input (RegularMeshReport::level_rms[0]), so that the coarse base is about as close.
     // 0: one chunk.
     int base_refinement_bits = -1;
+    // The base grows until the finest level follows the input. When the finest level's RMS distance
+    // to the input (the larger of its two sides, sampled: RegularMeshReport::level_rms and the input's
+    // side) is over `fidelity` of the diagonal, the cook starts again from a base twice as large
+    // (decimate.target_ratio and max_ratio_triangles doubled), up to max_base_growths times, and keeps
+    // the closest cook. The bunny and fandisk are within it at 1 %; a thin-limbed shape is not: the
+    // camel (CGAL's data) at 1 % is 0.0105 of its diagonal from the input (39.5 dB), at 4 % 0.00018.
+    // A base given by its triangle count (decimate.target_triangles) is kept as it is.
+    double fidelity = 0.0;    // 0: twice the precision (2^-11 of the diagonal by default)
+    int max_base_growths = 5; // 0: the base as asked (1 % at most 32 %)
+    // Keep the coarse levels' coarser steps (RegularMeshOptions::coarse_step_growth) without
+    // checking them against a cook on one step (CookReport::coarse_steps): for tests.
+    bool always_coarse_steps = false;
     // Called with the stage name and the fraction of it done, for a progress display.
     std::function<void(const char* stage, double fraction)> progress;
 };
@@ -89,9 +102,27 @@ struct CookReport
     uint64_t total_bytes = 0;
     Prediction prediction = Prediction::Butterfly; // the one the asset uses
     uint64_t other_prediction_bytes = 0;           // with smallest_prediction: the other one's size
+    // Whether the coarse levels are on coarser steps (RegularMeshOptions::coarse_step_growth): only
+    // when the cook with them was about as large and as close as the one without, whose size is
+    // then one_step_bytes (coarse_step_bytes: the size with them, when they were left out).
+    bool coarse_steps = false;
+    uint64_t one_step_bytes = 0, coarse_step_bytes = 0;
     double seconds_base = 0.0, seconds_regular = 0.0, seconds_encode = 0.0, seconds_total = 0.0;
     DecimateReport decimate;
     RegularMeshReport regular;
+    // The finest level's RMS distance to the input over the diagonal: the regular mesh's side (its
+    // level check, RegularMeshReport::level_rms), the input's side, and the larger, which the base's
+    // growth compares with fidelity_target (CookOptions::fidelity).
+    double regular_side_rms = 0.0, input_side_rms = 0.0, finest_rms = 0.0;
+    double fidelity_target = 0.0;
+    // Every base tried, the first the one asked for (CookOptions::max_base_growths).
+    struct BaseTry
+    {
+        size_t base_triangles = 0, levels = 0, bytes = 0;
+        double regular_side_rms = 0.0, input_side_rms = 0.0;
+        double rms() const { return std::max(regular_side_rms, input_side_rms); }
+    };
+    std::vector<BaseTry> base_tries;
 };
 
 // Throws Error when the input cannot be cooked (no usable triangle, an extent too large for the

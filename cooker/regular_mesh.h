@@ -62,12 +62,14 @@ struct RegularMeshOptions
     float coefficient_step = 0.0f;
     // Coarse levels quantized more coarsely (the format's kFlagLevelSteps): with L levels planned,
     // level j < L - 1 takes coefficient_step times coarse_step_growth^(L - 1 - j), at most twice it,
-    // rounded to the format's eighths (format::levelStep); the two finest keep coefficient_step. A coarse
-    // level's rounding is made up by the levels below, which predict from its quantized vertices, and its
-    // bytes come first in every prefix: on the bunny (4 levels: 2 and 1.375 times for levels 1 and 2) levels
-    // 1-3 take 3-6 % fewer bytes, the whole asset about as many, at the same PSNR (docs/benchmarks.md). More
-    // than twice costs the finer levels more than it saves (the bunny with 3 and 2 times: its finest level 1
-    // % larger and 0.15 dB farther). 1: one step for every level.
+    // rounded to the format's eighths (format::levelStep); the two finest keep coefficient_step. A
+    // coarse level's rounding is made up by the levels below, which predict from its quantized
+    // vertices, and its bytes come first in every prefix: on the bunny (4 levels: 2 and 1.375 times
+    // for levels 1 and 2) the prefixes of levels 1-3 take 3-9 % fewer bytes, the whole asset 0.1 %
+    // more, at the same PSNR (docs/benchmarks.md). On a smooth shape the finer levels pay more than
+    // that, and cookAsset cooks on one step instead (CookReport::coarse_steps). More than twice costs
+    // the finer levels more than it saves (the bunny with 3 and 2 times: its finest level 1 % larger
+    // and 0.15 dB farther). 1: one step for every level.
     double coarse_step_growth = 1.4142135623730951;
 };
 

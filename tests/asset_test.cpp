@@ -62,6 +62,7 @@ const std::vector<uint8_t>& smallAsset()
         CookOptions options;
         options.decimate.target_triangles = 40;
         options.decimate.target_ratio = 0.0;
+        options.always_coarse_steps = true; // level 1 on a coarser step: the step codes are read
         return cookAsset(test::icosphere(3), options);
     }();
     return bytes;
@@ -266,6 +267,7 @@ TEST_CASE("asset: the runtime rebuilds every vertex exactly where the cooker put
     CookOptions options;
     options.decimate.target_triangles = 40;
     options.decimate.target_ratio = 0.0;
+    options.always_coarse_steps = true;
     RegularMesh regular;
     CookReport report;
     const std::vector<uint8_t> bytes = cookAsset(test::icosphere(3), options, &report, &regular);
@@ -1597,6 +1599,58 @@ TEST_CASE("asset: the bunny's finest level is within 2^-11 of the diagonal (RMS)
                       << "% scalar coefficients");
     CHECK(r.relative(r.rms) < 1.0 / 2048.0);
     CHECK(report.scalar_fraction > 0.9);
+    // Within the fidelity target at the base asked for: no growth.
+    CHECK(report.base_tries.size() == 1);
+    CHECK(report.finest_rms <= report.fidelity_target);
+    // Its coarse levels on coarser steps (their bytes come first in every prefix), for about the
+    // bytes of a cook on one step: kept.
+    CHECK(report.coarse_steps);
+    CHECK(report.level_steps[0] == 2.0 * report.coefficient_step);
+    CHECK(double(bytes.size()) <= 1.01 * double(report.one_step_bytes));
+}
+
+TEST_CASE("asset: the base grows until the finest level follows the input")
+{
+    // The camel's thin legs: at 1 % of its triangles (368 base triangles) the finest level is about
+    // a hundredth of the diagonal from the input, and the base grows until it is within 2^-11.
+    const Mesh camel = readMesh(test::camelPath());
+    CookReport report;
+    const std::vector<uint8_t> bytes = cookAsset(camel, CookOptions(), &report);
+    AssetPointer asset = load(bytes, bytes.size(), 0);
+    REQUIRE(asset);
+    const DistanceReport r = compareMeshes(camel, levelMesh(asset.get(), uint32_t(report.levels)), {200000});
+    MESSAGE("camel: " << report.base_tries.size() << " tries, base " << report.base_triangles
+                      << " triangles, finest level RMS " << r.relative(r.rms) << " of the diagonal ("
+                      << r.psnr() << " dB), first try " << report.base_tries.front().rms());
+    REQUIRE(report.base_tries.size() > 1);
+    CHECK(report.base_triangles > report.base_tries.front().base_triangles);
+    CHECK(report.base_tries.back().base_triangles == report.base_triangles);
+    CHECK(report.finest_rms <= report.fidelity_target);
+    CHECK(report.fidelity_target == 2.0 * CookOptions().precision);
+    CHECK(r.relative(r.rms) < 1.0 / 2048.0); // measured apart, 200,000 samples each way
+
+    // Without growth: the 1 % base, far from the input.
+    CookOptions fixed;
+    fixed.max_base_growths = 0;
+    CookReport fixed_report;
+    const std::vector<uint8_t> fixed_bytes = cookAsset(camel, fixed, &fixed_report);
+    AssetPointer fixed_asset = load(fixed_bytes, fixed_bytes.size(), 0);
+    REQUIRE(fixed_asset);
+    const DistanceReport f =
+        compareMeshes(camel, levelMesh(fixed_asset.get(), uint32_t(fixed_report.levels)), {200000});
+    CHECK(fixed_report.base_tries.size() == 1);
+    CHECK(fixed_report.base_triangles == report.base_tries.front().base_triangles);
+    CHECK(fixed_report.finest_rms > fixed_report.fidelity_target);
+    CHECK(f.relative(f.rms) > 8.0 / 2048.0);
+
+    // A base asked for by its count is kept.
+    CookOptions counted;
+    counted.decimate.target_ratio = 0.0;
+    counted.decimate.target_triangles = fixed_report.base_triangles;
+    CookReport counted_report;
+    cookAsset(camel, counted, &counted_report);
+    CHECK(counted_report.base_tries.size() == 1);
+    CHECK(counted_report.base_triangles == fixed_report.base_triangles);
 }
 
 TEST_CASE("asset: fandisk keeps its creases at every level")
@@ -1650,6 +1704,12 @@ TEST_CASE("asset: fandisk keeps its creases at every level")
         }
         CHECK(on_crease > 0);
     }
+    // Its finer levels would pay more for coarser steps on its coarse ones than those save (a flat
+    // part: the coarse levels' rounding is most of what the finer ones would code): one step.
+    CHECK(!report.coarse_steps);
+    CHECK(double(report.coarse_step_bytes) > 1.01 * double(bytes.size()));
+    for (double s : report.level_steps)
+        CHECK(s == report.coefficient_step);
 }
 
 TEST_CASE("asset: a flat plane, whose coefficients are all zero, packs densely and still loads")

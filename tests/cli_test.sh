@@ -185,15 +185,25 @@ if ! cmp -s "$tmp/fandisk_eq.wlod" "$tmp/fandisk.wlod" && [ "${size_difference#-
 fi
 check "cook bad chunk growth" 2 "$wavelod" cook "$fandisk" -o "$tmp/x.wlod" --chunk-growth 0
 check "cook too many chunks" 2 "$wavelod" cook "$fandisk" -o "$tmp/x.wlod" --chunks 65
-# Coarse levels on coarser steps by default (fandisk's four levels: 2, 1.375, 1, 1 times the
-# finest's, after the asset's own); --coarse-step-growth 1 gives every level the same one
-check "info level steps" 0 "$wavelod" info "$tmp/fandisk.wlod" --json
+# Coarse levels on coarser steps where they pay: the bunny's four levels at 2, 1.375, 1 and 1 times
+# the asset's step; fandisk's finer levels would pay more than its coarse ones save, so it has one
+# step (the cook with them is reported). --coarse-step-growth 1 gives every level the same one.
+check "cook bunny" 0 "$wavelod" cook "$bunny" -o "$tmp/bunny.wlod" --json
+contains "cook bunny coarse steps" "$tmp/out" '"coarse_steps":true,"one_step_bytes":'
 steps=$(grep -o '"coefficient_step":[0-9.e+-]*' "$tmp/out" | cut -d: -f2 | tr '\n' ' ')
 checks=$((checks + 1))
-if ! awk -v s="$steps" 'BEGIN { n = split(s, v, " "); exit !(n == 5 && v[2] == 2 * v[1] && v[4] == v[1] && v[5] == v[1] && v[3] > v[1] && v[3] < v[2]) }'; then
-  echo "FAIL: the default cook's level steps are not 2, 1.375, 1, 1 times the asset's: $steps"; failures=$((failures + 1))
+if ! awk -v s="$steps" 'BEGIN { n = split(s, v, " "); d = v[2] - 2 * v[1]; e = v[3] - 1.375 * v[1]; exit !(n == 5 && d * d < 1e-14 * v[1] * v[1] && e * e < 1e-14 * v[1] * v[1] && v[4] == v[1] && v[5] == v[1]) }'; then
+  echo "FAIL: the bunny's level steps are not 2, 1.375, 1, 1 times the asset's: $steps"; failures=$((failures + 1))
 fi
-check "cook one step" 0 "$wavelod" cook "$fandisk" -o "$tmp/fandisk_one.wlod" --coarse-step-growth 1 --json
+check "info fandisk steps" 0 "$wavelod" cook "$fandisk" -o "$tmp/fandisk_steps.wlod" --json
+contains "cook fandisk one step" "$tmp/out" '"coarse_steps":false,"coarse_step_bytes":'
+steps=$(grep -o '"coefficient_step":[0-9.e+-]*' "$tmp/out" | cut -d: -f2 | sort -u | wc -l)
+checks=$((checks + 1))
+if [ "$steps" -ne 1 ]; then
+  echo "FAIL: fandisk's levels are on other steps"; failures=$((failures + 1))
+fi
+check "cook one step" 0 "$wavelod" cook "$bunny" -o "$tmp/bunny_one.wlod" --coarse-step-growth 1 --json
+contains "cook one step json" "$tmp/out" '"coarse_steps":false,'
 steps=$(grep -o '"coefficient_step":[0-9.e+-]*' "$tmp/out" | cut -d: -f2 | sort -u | wc -l)
 checks=$((checks + 1))
 if [ "$steps" -ne 1 ]; then

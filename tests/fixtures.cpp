@@ -156,6 +156,11 @@ std::string assimpModelsDir()
 {
     return WAVELOD_ASSIMP_MODELS_DIR;
 }
+std::string camelPath()
+{
+    return WAVELOD_CAMEL_PATH;
+}
+
 std::string testDataPath(const std::string& name)
 {
     return std::string(WAVELOD_TEST_DATA_DIR) + "/" + name;

@@ -36,6 +36,7 @@ Mesh merged(const Mesh& a, const Mesh& b);
 // Real data from Debian packages (see scripts/setup); the tests fail if they are missing.
 std::string bunnyPath();   // glmark2-data: the Stanford bunny, OBJ
 std::string fandiskPath(); // libcgal-demo data.tar.gz, extracted at configure time: fandisk.off
+std::string camelPath();   // the same archive's camel.off
 std::string testDataPath(const std::string& name); // tests/data: small meshes that found defects
 std::string assimpModelsDir();                     // assimp-testmodels
 

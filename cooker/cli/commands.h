@@ -11,6 +11,7 @@ namespace wavelod
 class JsonWriter;
 struct DecimateOptions;
 struct RegularMeshReport;
+struct CookReport;
 } // namespace wavelod
 
 namespace wavelod::cli
@@ -63,6 +64,9 @@ void noteLevelsAwayFromInput(const RegularMeshReport& report);
 
 // The check's figures as a JSON field: {"level_rms": [...], "dropped_level": N}.
 void levelCheckJson(JsonWriter& j, const RegularMeshReport& report);
+// After a cook: a note when the base grew to follow the input (CookOptions::fidelity), a warning
+// when even the closest cook is farther than the target.
+void noteBaseGrowth(const CookReport& report);
 
 // A one-line progress display on stderr ("base: 42%"), shown only when stderr is a terminal.
 class Progress

@@ -167,17 +167,20 @@ int runCook(const std::vector<std::string>& argv)
 {
     Args args(argv, {"json"},
               {"o", "output", "base-triangles", "base-ratio", "levels", "precision", "feature-angle",
-               "prediction", "chunks", "chunk-growth", "base-refinement", "coarse-step-growth"});
+               "prediction", "chunks", "chunk-growth", "base-refinement", "coarse-step-growth", "fidelity"});
     args.expectPositional(1, "one input mesh");
     const std::string& in = args.positional()[0];
     const std::string out = assetOutputPath(args);
 
     CookOptions options;
     readBaseTarget(args, format::kMaxBaseTriangles, options.decimate);
+    if (args.has("base-ratio"))
+        options.max_base_growths = 0; // the base asked for, as it comes
     options.decimate.feature_angle =
         args.doubleOption("feature-angle", options.decimate.feature_angle, 0.0, 180.0);
     options.regular.levels = int(args.sizeOption("levels", 0, 0, format::kMaxLevels));
     options.precision = args.doubleOption("precision", options.precision, 1e-7, 0.5);
+    options.fidelity = args.doubleOption("fidelity", 2.0 * options.precision, 1e-7, 0.5);
     options.max_chunks = uint32_t(args.sizeOption("chunks", options.max_chunks, 1, format::kMaxChunks));
     options.chunk_growth = args.doubleOption("chunk-growth", options.chunk_growth, 0.25, 4.0);
     options.regular.coarse_step_growth =
@@ -228,6 +231,7 @@ int runCook(const std::vector<std::string>& argv)
     writeFileAtomic(out, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
     noteLevelsCut(report.levels, options.regular.levels, options.regular.max_triangles);
     noteLevelsAwayFromInput(report.regular);
+    noteBaseGrowth(report);
 
     // The summary comes from the asset as written, read back by the runtime.
     std::string written;
@@ -240,7 +244,23 @@ int runCook(const std::vector<std::string>& argv)
     if (options.smallest_prediction)
         j.field("other_prediction_bytes", report.other_prediction_bytes);
     j.field("base_refinement_bits", report.base_refinement_bits);
+    j.field("coarse_steps", report.coarse_steps);
+    if (report.one_step_bytes > 0)
+        j.field("one_step_bytes", report.one_step_bytes);
+    if (report.coarse_step_bytes > 0)
+        j.field("coarse_step_bytes", report.coarse_step_bytes);
     levelCheckJson(j, report.regular);
+    j.key("fidelity").beginObject().field("target", report.fidelity_target);
+    j.field("finest_rms", report.finest_rms).field("regular_side_rms", report.regular_side_rms);
+    j.field("input_side_rms", report.input_side_rms).key("base_tries").beginArray();
+    for (const CookReport::BaseTry& t : report.base_tries)
+        j.beginObject()
+            .field("base_triangles", t.base_triangles)
+            .field("levels", t.levels)
+            .field("bytes", t.bytes)
+            .field("rms", t.rms())
+            .endObject();
+    j.endArray().endObject();
     j.key("seconds").beginObject().field("base_mesh", report.seconds_base);
     j.field("regular_mesh", report.seconds_regular).field("encode", report.seconds_encode);
     j.field("total", report.seconds_total).endObject();

@@ -99,10 +99,12 @@ const Command kCommands[] = {
      "usage: wavelod cook IN -o OUT.wlod [--base-triangles N | --base-ratio R] [--levels L]\n"
      "                    [--precision P] [--feature-angle DEG] [--prediction butterfly|midpoint|smallest]\n"
      "                    [--chunks N] [--chunk-growth G] [--base-refinement R]\n"
-     "                    [--coarse-step-growth S] [--json]\n"
+     "                    [--coarse-step-growth S] [--fidelity E] [--json]\n"
      "\n"
      "Decimates IN to its base mesh (1% of its triangles by default, at most 2,000 unless\n"
-     "--base-ratio is given), builds the regular mesh of L\n"
+     "--base-ratio is given; where the finest level then lies farther than E from the input, RMS\n"
+     "either way over the diagonal, default 2P, the default base doubles, up to 5 times, with a\n"
+     "note), builds the regular mesh of L\n"
      "levels (default, or 0: until the triangle count reaches the input's; fewer where the finest\n"
      "level would pass 2^24 triangles or a level would lie farther from the input than the one\n"
      "before it, with a note; level 1, and with --levels every level, is kept with a warning)\n"
@@ -121,7 +123,8 @@ const Command kCommands[] = {
      "half the base's distance to the input; 0: one chunk), so that a stream draws the base early.\n"
      "Levels above the two finest are quantized S times more coarsely per level up, at most\n"
      "twice (default 1.414: the bunny's levels 1 and 2 at 2 and 1.375 times P; 1: one step), as\n"
-     "the finer levels make up for their rounding and their bytes come first in every prefix.\n"
+     "the finer levels make up for their rounding and their bytes come first in every prefix;\n"
+     "kept only where the asset is then no larger (within 1%) and no farther from the input.\n"
      "The same input and options always give the same bytes. Prints bytes per section, bits per\n"
      "input vertex, the share of scalar coefficients, the error bound and the time per stage.\n"
      "IN may be a .conf of range images: the initial mesh is then reconstructed first, as by\n"
@@ -204,6 +207,23 @@ void noteLevelsAwayFromInput(const RegularMeshReport& report)
                 "warning: level %zu is farther from the input than level %zu (sampled RMS %.3g against "
                 "%.3g of the diagonal); %s\n",
                 level, level - 1, report.level_rms[level], report.level_rms[level - 1], advice);
+}
+
+void noteBaseGrowth(const CookReport& report)
+{
+    const std::vector<CookReport::BaseTry>& tries = report.base_tries;
+    if (tries.size() > 1)
+        std::fprintf(stderr,
+                     "note: the base grew from %zu to %zu triangles (%zu tries): at %zu the finest level was "
+                     "%.3g of the diagonal from the input (RMS), over the fidelity target %.3g\n",
+                     tries.front().base_triangles, report.base_triangles, tries.size(),
+                     tries.front().base_triangles, tries.front().rms(), report.fidelity_target);
+    if (report.finest_rms > report.fidelity_target)
+        std::fprintf(stderr,
+                     "warning: the finest level is %.3g of the diagonal from the input (RMS), over the "
+                     "fidelity target %.3g; a larger base (--base-ratio, --base-triangles) may follow "
+                     "it better\n",
+                     report.finest_rms, report.fidelity_target);
 }
 
 void levelCheckJson(JsonWriter& j, const RegularMeshReport& report)
