@@ -23,11 +23,12 @@ int main()
     const std::vector<uint8_t> bytes = cookAsset(input, CookOptions(), &report);
     std::printf(
         "cook of %zu triangles on %u threads: base mesh %.2f s (%zu triangles), regular mesh and "
-        "error bounds %.2f s (%zu levels, %zu triangles, %.1f%% scalar), encode %.2f s; total %.2f s, "
-        "%zu bytes\n",
+        "error bounds %.2f s (%zu levels, %zu triangles, %.1f%% scalar), encode %.2f s, checks %.2f s "
+        "(%s coarse steps, %zu base tries); total %.2f s, %zu bytes\n",
         input.triangleCount(), threadCount(0, SIZE_MAX, 1), report.seconds_base, report.base_triangles,
         report.seconds_regular, report.levels, report.finest_triangles, 100.0 * report.scalar_fraction,
-        report.seconds_encode, report.seconds_total, bytes.size());
+        report.seconds_encode, report.seconds_checks, report.coarse_steps ? "with" : "without",
+        report.base_tries.size(), report.seconds_total, bytes.size());
     // And back: the runtime's load (decode and rebuild every level, error bounds included).
     const auto start = std::chrono::steady_clock::now();
     Asset* asset = nullptr;

@@ -552,6 +552,8 @@ std::vector<uint8_t> cookAsset(const Mesh& input, const CookOptions& options, Co
     best_report.fidelity_target = target;
     best_report.base_tries = std::move(tries);
     best_report.seconds_total = secondsSince(start);
+    best_report.seconds_checks = std::max(0.0, best_report.seconds_total - best_report.seconds_base -
+                                                   best_report.seconds_regular - best_report.seconds_encode);
     if (report_out)
         *report_out = std::move(best_report);
     if (regular_out)

@@ -108,6 +108,9 @@ struct CookReport
     bool coarse_steps = false;
     uint64_t one_step_bytes = 0, coarse_step_bytes = 0;
     double seconds_base = 0.0, seconds_regular = 0.0, seconds_encode = 0.0, seconds_total = 0.0;
+    // Of the total, what the cooks not kept and the checks took: a cook on one step to weigh the
+    // coarse steps against, the finest level's distance to the input, the bases that grew.
+    double seconds_checks = 0.0;
     DecimateReport decimate;
     RegularMeshReport regular;
     // The finest level's RMS distance to the input over the diagonal: the regular mesh's side (its

@@ -263,7 +263,7 @@ int runCook(const std::vector<std::string>& argv)
     j.endArray().endObject();
     j.key("seconds").beginObject().field("base_mesh", report.seconds_base);
     j.field("regular_mesh", report.seconds_regular).field("encode", report.seconds_encode);
-    j.field("total", report.seconds_total).endObject();
+    j.field("checks", report.seconds_checks).field("total", report.seconds_total).endObject();
     j.endObject();
     if (args.flag("json"))
         std::printf("%s\n", j.str().c_str());
@@ -278,8 +278,10 @@ int runCook(const std::vector<std::string>& argv)
                         (unsigned long long)report.other_prediction_bytes);
         else
             std::printf("  prediction: %s\n", used);
-        std::printf("  time: base mesh %.2f s, regular mesh %.2f s, encode %.2f s, total %.2f s\n",
-                    report.seconds_base, report.seconds_regular, report.seconds_encode, report.seconds_total);
+        std::printf(
+            "  time: base mesh %.2f s, regular mesh %.2f s, encode %.2f s, checks %.2f s, total %.2f s\n",
+            report.seconds_base, report.seconds_regular, report.seconds_encode, report.seconds_checks,
+            report.seconds_total);
     }
     return 0;
 }

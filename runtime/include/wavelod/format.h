@@ -31,10 +31,9 @@ constexpr char kMagic[4] = {'W', 'L', 'O', 'D'};
 // among the open sides' ends (format.md, "Base section"). Versions 1 to 4 are refused as
 // unknown_version.
 constexpr uint16_t kVersionMajor = 5; // a reader refuses any other major version
-// Minor versions stay readable by every reader of the same major version: they may only add what
-// such a reader can ignore. Anything that changes the reconstruction takes a flag bit (which
-// older readers refuse) or a new major version.
-// 5.1 (2026-12-25): per-level coefficient steps (kFlagLevelSteps), which a 5.0 reader refuses.
+// A minor version adds flag bits: a change to the reconstruction that a reader of an older minor
+// version refuses (as an unknown flag), while a file without them reads as before. Anything else
+// takes a new major version. 5.1 (2026-12-25): per-level coefficient steps (kFlagLevelSteps).
 constexpr uint16_t kVersionMinor = 1;
 
 constexpr uint32_t kMaxLevels = 12;                       // finer levels than this are refused
