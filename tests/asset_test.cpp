@@ -1224,6 +1224,7 @@ TEST_CASE("asset: coarse levels' steps come as codes after the table, under its 
     CHECK(coarseStepCode(1.0, 4, 1) == 0);
     CHECK(format::levelStep(0.5f, 8) == 1.0f);
     CHECK(format::levelStep(0.5f, 255) == 0.5f * 263.0f / 8.0f);
+    CHECK(format::levelStep(3e38f, 0) == 3e38f); // no overflow on the way: code 0 is the step itself
 
     // The icosphere in 3 levels: level 1 on 1.375 times the others' step.
     const std::vector<uint8_t>& bytes = smallAsset();

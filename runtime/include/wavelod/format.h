@@ -91,11 +91,11 @@ enum HeaderFlags : uint16_t
 };
 
 // A level's quantization step from the header's and the level's code: (8 + code) / 8 times it,
-// so from 1 to 32.875 times in eighths. Two float multiplications, the second by a power of two:
-// every reader computes the same float.
+// so from 1 to 32.875 times in eighths. The factor is exact in a float, so the one rounding is
+// the product's: every reader computes the same float, and code 0 gives coefficient_step itself.
 constexpr float levelStep(float coefficient_step, uint8_t code)
 {
-    return coefficient_step * float(8u + code) * 0.125f;
+    return coefficient_step * (float(8u + code) * 0.125f);
 }
 
 struct Header
