@@ -514,12 +514,14 @@ std::vector<uint8_t> cookAsset(const Mesh& input, const CookOptions& options, Co
     // Only a base given as a ratio of the input grows: one asked for by its count is kept.
     const bool grows = options.max_base_growths > 0 && options.decimate.target_triangles == 0 &&
                        options.decimate.target_ratio > 0.0;
-    CookOptions attempt = options;
     std::vector<uint8_t> best;
     CookReport best_report;
     RegularMesh best_regular;
     std::vector<CookReport::BaseTry> tries;
-    for (int growth = 0;; ++growth)
+    // One cook, kept when it is the closest so far (a larger base that is no closer, a decimation
+    // that stops at the same base or a shape no base follows better, does not replace it); true
+    // when it is within the target.
+    auto tryCook = [&](const CookOptions& attempt)
     {
         CookReport report;
         RegularMesh regular;
@@ -531,8 +533,6 @@ std::vector<uint8_t> cookAsset(const Mesh& input, const CookOptions& options, Co
         t.regular_side_rms = report.regular.level_rms.empty() ? 0.0 : report.regular.level_rms.back();
         t.input_side_rms = inputSideRms(input, regular, report.diagonal);
         tries.push_back(t);
-        // The closest of the tries; a larger base that is no closer (a decimation that stops at the
-        // same base, or a shape that no base follows better) does not replace it.
         if (best.empty() || t.rms() < best_report.finest_rms)
         {
             best = std::move(out);
@@ -543,11 +543,31 @@ std::vector<uint8_t> cookAsset(const Mesh& input, const CookOptions& options, Co
             if (regular_out)
                 best_regular = std::move(regular);
         }
-        if (!grows || t.rms() <= target || growth == options.max_base_growths ||
-            attempt.decimate.target_ratio >= 0.5)
+        return t.rms() <= target;
+    };
+    CookOptions attempt = options, closest = options;
+    bool within = false;
+    for (int growth = 0;; ++growth)
+    {
+        const double before = best_report.finest_rms;
+        within = tryCook(attempt);
+        if (tries.size() == 1 || best_report.finest_rms < before)
+            closest = attempt;
+        if (within || !grows || growth == options.max_base_growths || attempt.decimate.target_ratio >= 0.5)
             break;
         attempt.decimate.target_ratio = std::min(attempt.decimate.target_ratio * 2.0, 1.0);
         attempt.decimate.max_ratio_triangles *= 2;
+    }
+    // No base followed the input with automatic levels, which stop at the input's triangle count:
+    // the closest base with one level more (the cow at 1,858 base triangles: 72.5 dB with two
+    // levels, 65.5 with one; the bull, couplingdown, the elephant alike).
+    const size_t closest_levels = best_report.levels, closest_base = best_report.base_triangles;
+    if (!within && grows && options.regular.levels <= 0 && closest_levels < format::kMaxLevels &&
+        double(closest_base) * std::pow(4.0, double(closest_levels + 1)) <=
+            double(options.regular.max_triangles))
+    {
+        closest.regular.levels = int(closest_levels + 1);
+        tryCook(closest);
     }
     best_report.fidelity_target = target;
     best_report.base_tries = std::move(tries);

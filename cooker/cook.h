@@ -75,9 +75,10 @@ struct CookOptions
     // to the input (the larger of its two sides, sampled: RegularMeshReport::level_rms and the input's
     // side) is over `fidelity` of the diagonal, the cook starts again from a base twice as large
     // (decimate.target_ratio and max_ratio_triangles doubled), up to max_base_growths times, and keeps
-    // the closest cook. The bunny and fandisk are within it at 1 %; a thin-limbed shape is not: the
-    // camel (CGAL's data) at 1 % is 0.0105 of its diagonal from the input (39.5 dB), at 4 % 0.00018.
-    // A base given by its triangle count (decimate.target_triangles) is kept as it is.
+    // the closest cook; if none is within it and the levels are automatic, the closest base is cooked
+    // once more with a level more. The bunny and fandisk are within it at 1 %; a thin-limbed shape is not:
+    // the camel (CGAL's data) at 1 % is 0.0105 of its diagonal from the input (39.5 dB), at 4 % 0.00018. A
+    // base given by its triangle count (decimate.target_triangles) is kept as it is.
     double fidelity = 0.0;    // 0: twice the precision (2^-11 of the diagonal by default)
     int max_base_growths = 5; // 0: the base as asked (1 % at most 32 %)
     // Keep the coarse levels' coarser steps (RegularMeshOptions::coarse_step_growth) without
@@ -118,7 +119,8 @@ struct CookReport
     // growth compares with fidelity_target (CookOptions::fidelity).
     double regular_side_rms = 0.0, input_side_rms = 0.0, finest_rms = 0.0;
     double fidelity_target = 0.0;
-    // Every base tried, the first the one asked for (CookOptions::max_base_growths).
+    // Every cook tried (CookOptions::fidelity): the base asked for first, then each larger one, and
+    // perhaps the closest base again with a level more.
     struct BaseTry
     {
         size_t base_triangles = 0, levels = 0, bytes = 0;

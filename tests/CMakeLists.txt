@@ -7,13 +7,17 @@ set(WAVELOD_ASSIMP_MODELS /usr/share/assimp/models)
 set(WAVELOD_CGAL_DATA /usr/share/doc/libcgal-dev/data.tar.gz)
 set(WAVELOD_DATA_DIR ${PROJECT_BINARY_DIR}/data)
 set(WAVELOD_FANDISK ${WAVELOD_DATA_DIR}/data/meshes/fandisk.off)
-# The camel: thin legs that a base of 1 % of its triangles does not follow (CookOptions::fidelity).
+# The camel and the cow: thin parts that a base of 1 % of their triangles does not follow
+# (CookOptions::fidelity).
 set(WAVELOD_CAMEL ${WAVELOD_DATA_DIR}/data/meshes/camel.off)
-if((NOT EXISTS ${WAVELOD_FANDISK} OR NOT EXISTS ${WAVELOD_CAMEL}) AND EXISTS ${WAVELOD_CGAL_DATA})
+set(WAVELOD_COW ${WAVELOD_DATA_DIR}/data/meshes/cow.off)
+if((NOT EXISTS ${WAVELOD_FANDISK} OR NOT EXISTS ${WAVELOD_CAMEL} OR NOT EXISTS ${WAVELOD_COW})
+   AND EXISTS ${WAVELOD_CGAL_DATA})
   file(ARCHIVE_EXTRACT INPUT ${WAVELOD_CGAL_DATA} DESTINATION ${WAVELOD_DATA_DIR}
-       PATTERNS data/meshes/fandisk.off data/meshes/fandisk_large.off data/meshes/camel.off)
+       PATTERNS data/meshes/fandisk.off data/meshes/fandisk_large.off data/meshes/camel.off
+                data/meshes/cow.off)
 endif()
-foreach(path ${WAVELOD_BUNNY} ${WAVELOD_ASSIMP_MODELS} ${WAVELOD_FANDISK} ${WAVELOD_CAMEL})
+foreach(path ${WAVELOD_BUNNY} ${WAVELOD_ASSIMP_MODELS} ${WAVELOD_FANDISK} ${WAVELOD_CAMEL} ${WAVELOD_COW})
   if(NOT EXISTS ${path})
     message(WARNING "test data ${path} is missing: run scripts/setup (the tests that need it will fail)")
   endif()
@@ -23,6 +27,7 @@ function(wavelod_test_data target)
   target_compile_definitions(${target} PRIVATE WAVELOD_BUNNY_PATH="${WAVELOD_BUNNY}"
                              WAVELOD_FANDISK_PATH="${WAVELOD_FANDISK}"
                              WAVELOD_CAMEL_PATH="${WAVELOD_CAMEL}"
+                             WAVELOD_COW_PATH="${WAVELOD_COW}"
                              WAVELOD_ASSIMP_MODELS_DIR="${WAVELOD_ASSIMP_MODELS}"
                              WAVELOD_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 endfunction()

@@ -1654,6 +1654,32 @@ TEST_CASE("asset: the base grows until the finest level follows the input")
     CHECK(counted_report.base_triangles == fixed_report.base_triangles);
 }
 
+TEST_CASE("asset: where no base follows the input with automatic levels, the closest takes a level more")
+{
+    // The cow: its horns, ears and tail. Its decimation stops at 478 triangles below 16 %, and
+    // no base with the automatic levels (up to the input's 5,804 triangles) is within 2^-11; the
+    // closest base, 1,858 triangles at one level, is with two.
+    const Mesh cow = readMesh(test::cowPath());
+    CookReport report;
+    const std::vector<uint8_t> bytes = cookAsset(cow, CookOptions(), &report);
+    AssetPointer asset = load(bytes, bytes.size(), 0);
+    REQUIRE(asset);
+    const DistanceReport r = compareMeshes(cow, levelMesh(asset.get(), uint32_t(report.levels)), {200000});
+    MESSAGE("cow: " << report.base_tries.size() << " tries, base " << report.base_triangles << " triangles, "
+                    << report.levels << " levels, finest level RMS " << r.relative(r.rms) << " (" << r.psnr()
+                    << " dB)");
+    REQUIRE(report.base_tries.size() >= 3);
+    const CookReport::BaseTry& last = report.base_tries.back();
+    const CookReport::BaseTry& closest = report.base_tries[report.base_tries.size() - 2];
+    for (size_t i = 0; i + 1 < report.base_tries.size(); ++i)
+        CHECK(report.base_tries[i].rms() > report.fidelity_target);
+    CHECK(last.base_triangles == closest.base_triangles);
+    CHECK(last.levels == closest.levels + 1);
+    CHECK(report.levels == last.levels);
+    CHECK(report.finest_rms <= report.fidelity_target);
+    CHECK(r.relative(r.rms) < 1.0 / 2048.0);
+}
+
 TEST_CASE("asset: fandisk keeps its creases at every level")
 {
     const Mesh fandisk = readMesh(test::fandiskPath());

@@ -160,6 +160,10 @@ std::string camelPath()
 {
     return WAVELOD_CAMEL_PATH;
 }
+std::string cowPath()
+{
+    return WAVELOD_COW_PATH;
+}
 
 std::string testDataPath(const std::string& name)
 {

@@ -37,6 +37,7 @@ Mesh merged(const Mesh& a, const Mesh& b);
 std::string bunnyPath();   // glmark2-data: the Stanford bunny, OBJ
 std::string fandiskPath(); // libcgal-demo data.tar.gz, extracted at configure time: fandisk.off
 std::string camelPath();   // the same archive's camel.off
+std::string cowPath();     // and cow.off
 std::string testDataPath(const std::string& name); // tests/data: small meshes that found defects
 std::string assimpModelsDir();                     // assimp-testmodels
 

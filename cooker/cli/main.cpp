@@ -103,8 +103,8 @@ const Command kCommands[] = {
      "\n"
      "Decimates IN to its base mesh (1% of its triangles by default, at most 2,000 unless\n"
      "--base-ratio is given; where the finest level then lies farther than E from the input, RMS\n"
-     "either way over the diagonal, default 2P, the default base doubles, up to 5 times, with a\n"
-     "note), builds the regular mesh of L\n"
+     "either way over the diagonal, default 2P, the default base doubles, up to 5 times, then the\n"
+     "closest takes a level more, with a note), builds the regular mesh of L\n"
      "levels (default, or 0: until the triangle count reaches the input's; fewer where the finest\n"
      "level would pass 2^24 triangles or a level would lie farther from the input than the one\n"
      "before it, with a note; level 1, and with --levels every level, is kept with a warning)\n"
@@ -214,9 +214,10 @@ void noteBaseGrowth(const CookReport& report)
     const std::vector<CookReport::BaseTry>& tries = report.base_tries;
     if (tries.size() > 1)
         std::fprintf(stderr,
-                     "note: the base grew from %zu to %zu triangles (%zu tries): at %zu the finest level was "
-                     "%.3g of the diagonal from the input (RMS), over the fidelity target %.3g\n",
-                     tries.front().base_triangles, report.base_triangles, tries.size(),
+                     "note: the base grew from %zu to %zu triangles, %zu levels (%zu tries): at %zu the "
+                     "finest level was %.3g of the diagonal from the input (RMS), over the fidelity "
+                     "target %.3g\n",
+                     tries.front().base_triangles, report.base_triangles, report.levels, tries.size(),
                      tries.front().base_triangles, tries.front().rms(), report.fidelity_target);
     if (report.finest_rms > report.fidelity_target)
         std::fprintf(stderr,
