@@ -3,6 +3,10 @@
 //   decimate -> base mesh in coding order, positions on the grid -> regular mesh and coefficients
 //   in a closed loop with the runtime's reconstruction -> error bounds per vertex -> sections
 //
+// and again, with a larger base (then a level more), while the finest level is farther from the
+// input than CookOptions::fidelity; the coarse levels' coarser steps are weighed against a cook
+// on one step (CookReport::coarse_steps).
+//
 // The same input and options give the same bytes (tests/asset_test.cpp checks it).
 #pragma once
 
@@ -131,8 +135,8 @@ struct CookReport
 };
 
 // Throws Error when the input cannot be cooked (no usable triangle, an extent too large for the
-// grid at the requested precision). `regular`, when given, receives the regular mesh as cooked:
-// its positions are the ones the runtime rebuilds from the asset, bit for bit.
+// grid at the requested precision). `regular`, when given, receives the regular mesh as cooked
+// (of the cook kept): its positions are the ones the runtime rebuilds from the asset, bit for bit.
 std::vector<uint8_t> cookAsset(const Mesh& input, const CookOptions& options, CookReport* report = nullptr,
                                RegularMesh* regular = nullptr);
 
