@@ -121,7 +121,7 @@ const Command kCommands[] = {
      "bytes). The base's positions come on a grid 2^R times\n"
      "coarser first, then their R low bits (default: the largest R whose coarse cell is at most\n"
      "half the base's distance to the input; 0: one chunk), so that a stream draws the base early.\n"
-     "Levels above the two finest are quantized S times more coarsely per level up, at most\n"
+     "Levels above the two finest planned are quantized S times more coarsely per level up, at most\n"
      "twice (default 1.414: the bunny's levels 1 and 2 at 2 and 1.375 times P; 1: one step), as\n"
      "the finer levels make up for their rounding and their bytes come first in every prefix;\n"
      "kept only where the asset is then no larger (within 1%) and no farther from the input.\n"

@@ -109,9 +109,9 @@ struct AssetInfo
     uint32_t base_vertex_count, base_triangle_count;
     uint32_t input_vertex_count, input_triangle_count; // of the mesh that was cooked
     float bounds_min[3], bounds_max[3];
-    float coefficient_step; // quantization step of the finest level's coefficients (and of every
-                            // level's, unless the asset quantizes coarse levels more coarsely:
-                            // LevelInfo::coefficient_step)
+    float coefficient_step; // the header's quantization step of the coefficients: every level's,
+                            // unless the asset quantizes levels otherwise (LevelInfo::
+                            // coefficient_step); the cooker keeps it for the finest level
     uint64_t file_size;     // of the whole asset
     // Of levels_loaded, those whose every coefficient has arrived: levels_loaded less one for a
     // partial level (kLoadPartialLevels) and one for the smooth level (kLoadSmoothLevel).
