@@ -1610,16 +1610,26 @@ TEST_CASE("asset: the bunny's finest level is within 2^-11 of the diagonal (RMS)
     CHECK(double(bytes.size()) <= 1.01 * double(report.one_step_bytes));
 }
 
+namespace
+{
+// Cooks `input` and measures the asset's finest level, as the runtime rebuilds it, against it
+// (200,000 samples a side).
+DistanceReport cookAndCompare(const Mesh& input, const CookOptions& options, CookReport& report)
+{
+    const std::vector<uint8_t> bytes = cookAsset(input, options, &report);
+    AssetPointer asset = load(bytes, bytes.size(), 0);
+    REQUIRE(asset);
+    return compareMeshes(input, levelMesh(asset.get(), uint32_t(report.levels)), {200000});
+}
+} // namespace
+
 TEST_CASE("asset: the base grows until the finest level follows the input")
 {
     // The camel's thin legs: at 1 % of its triangles (368 base triangles) the finest level is about
     // a hundredth of the diagonal from the input, and the base grows until it is within 2^-11.
     const Mesh camel = readMesh(test::camelPath());
     CookReport report;
-    const std::vector<uint8_t> bytes = cookAsset(camel, CookOptions(), &report);
-    AssetPointer asset = load(bytes, bytes.size(), 0);
-    REQUIRE(asset);
-    const DistanceReport r = compareMeshes(camel, levelMesh(asset.get(), uint32_t(report.levels)), {200000});
+    const DistanceReport r = cookAndCompare(camel, CookOptions(), report);
     MESSAGE("camel: " << report.base_tries.size() << " tries, base " << report.base_triangles
                       << " triangles, finest level RMS " << r.relative(r.rms) << " of the diagonal ("
                       << r.psnr() << " dB), first try " << report.base_tries.front().rms());
@@ -1634,11 +1644,7 @@ TEST_CASE("asset: the base grows until the finest level follows the input")
     CookOptions fixed;
     fixed.max_base_growths = 0;
     CookReport fixed_report;
-    const std::vector<uint8_t> fixed_bytes = cookAsset(camel, fixed, &fixed_report);
-    AssetPointer fixed_asset = load(fixed_bytes, fixed_bytes.size(), 0);
-    REQUIRE(fixed_asset);
-    const DistanceReport f =
-        compareMeshes(camel, levelMesh(fixed_asset.get(), uint32_t(fixed_report.levels)), {200000});
+    const DistanceReport f = cookAndCompare(camel, fixed, fixed_report);
     CHECK(fixed_report.base_tries.size() == 1);
     CHECK(fixed_report.base_triangles == report.base_tries.front().base_triangles);
     CHECK(fixed_report.finest_rms > fixed_report.fidelity_target);
@@ -1661,10 +1667,7 @@ TEST_CASE("asset: where no base follows the input with automatic levels, the clo
     // closest base, 1,858 triangles at one level, is with two.
     const Mesh cow = readMesh(test::cowPath());
     CookReport report;
-    const std::vector<uint8_t> bytes = cookAsset(cow, CookOptions(), &report);
-    AssetPointer asset = load(bytes, bytes.size(), 0);
-    REQUIRE(asset);
-    const DistanceReport r = compareMeshes(cow, levelMesh(asset.get(), uint32_t(report.levels)), {200000});
+    const DistanceReport r = cookAndCompare(cow, CookOptions(), report);
     MESSAGE("cow: " << report.base_tries.size() << " tries, base " << report.base_triangles << " triangles, "
                     << report.levels << " levels, finest level RMS " << r.relative(r.rms) << " (" << r.psnr()
                     << " dB)");
