@@ -117,13 +117,23 @@ detail::Section sectionAt(const uint8_t* data, const format::Header& header, uin
     std::memcpy(&entry, data + sizeof(format::Header) + size_t(s) * sizeof(entry), sizeof(entry));
     const bool chunked =
         s == 0 ? header.base_refinement_bits > 0 : ((header.chunked_levels >> (s - 1)) & 1u) != 0;
-    // The step codes follow the entries.
-    uint8_t code = 0;
-    if (s > 0 && (header.flags & format::kFlagLevelSteps))
-        code = data[sizeof(format::Header) + (size_t(header.level_count) + 1) * sizeof(entry) + (s - 1)];
-    return {chunked,    entry.offset,
-            entry.size, s == 0 ? header.base_vertex_count : uint32_t(levelEdges(header, s - 1)),
-            entry.crc,  s == 0 ? 0.0f : format::levelStep(header.coefficient_step, code)};
+    detail::Section section;
+    section.chunked = chunked;
+    section.offset = entry.offset;
+    section.size = entry.size;
+    section.item_count = s == 0 ? header.base_vertex_count : uint32_t(levelEdges(header, s - 1));
+    section.crc = entry.crc;
+    section.step = 0.0f;
+    if (s > 0)
+    {
+        // The step codes follow the entries.
+        const uint8_t code =
+            (header.flags & format::kFlagLevelSteps)
+                ? data[sizeof(format::Header) + (size_t(header.level_count) + 1) * sizeof(entry) + (s - 1)]
+                : 0;
+        section.step = format::levelStep(header.coefficient_step, code);
+    }
+    return section;
 }
 
 // The header and table, checked: everything a reader may rely on afterwards.
@@ -992,16 +1002,13 @@ Status streamAsset(Asset* asset, const void* data, size_t size, ErrorInfo* error
     const size_t table_end =
         sizeof(format::Header) + format::tableBytes(asset->header.level_count, asset->header.flags);
     bool same = size >= table_end && std::memcmp(data, &asset->header, sizeof(format::Header)) == 0;
-    for (size_t s = 0; same && s < asset->table.size(); ++s)
+    for (uint32_t s = 0; same && s < asset->table.size(); ++s)
     {
-        format::SectionEntry entry;
-        std::memcpy(&entry, static_cast<const uint8_t*>(data) + sizeof(format::Header) + s * sizeof(entry),
-                    sizeof(entry));
+        const detail::Section given = sectionAt(static_cast<const uint8_t*>(data), asset->header, s);
         const detail::Section& loaded = asset->table[s];
-        same = entry.offset == loaded.offset && entry.size == loaded.size && entry.crc == loaded.crc;
+        same = given.offset == loaded.offset && given.size == loaded.size && given.crc == loaded.crc &&
+               given.step == loaded.step;
     }
-    for (uint32_t j = 1; same && j < asset->table.size(); ++j)
-        same = sectionAt(static_cast<const uint8_t*>(data), asset->header, j).step == asset->table[j].step;
     if (!same)
         return fail(error, Status::invalid_argument, "the data is not the asset that was loaded");
     if (size < asset->received)
