@@ -231,9 +231,37 @@ BaseMesh orderForCoding(const BaseMesh& base)
 namespace
 {
 
-// One cook at the base size the options ask for.
-std::vector<uint8_t> cookOnce(const Mesh& input, const CookOptions& options, CookReport* report_out,
-                              RegularMesh* regular_out)
+// The base mesh the options ask for, in coding order, with the seconds it took.
+struct Decimated
+{
+    BaseMesh base;
+    DecimateReport report;
+    double seconds = 0.0;
+};
+
+Decimated decimateForCook(const Mesh& input, const CookOptions& options)
+{
+    const auto start = Clock::now();
+    DecimateOptions decimate_options = options.decimate;
+    decimate_options.progress = [&](double f)
+    {
+        if (options.progress)
+            options.progress("base mesh", f);
+    };
+    Decimated d;
+    d.base = orderForCoding(decimate(input, decimate_options, &d.report));
+    d.seconds = secondsSince(start);
+    return d;
+}
+
+bool sameBase(const BaseMesh& a, const BaseMesh& b)
+{
+    return a.mesh.indices == b.mesh.indices && a.mesh.positions == b.mesh.positions;
+}
+
+// One cook on a base made by decimateForCook with the same options.
+std::vector<uint8_t> cookOnce(const Mesh& input, const CookOptions& options, Decimated decimated,
+                              CookReport* report_out, RegularMesh* regular_out)
 {
     const auto start = Clock::now();
     auto progress = [&](const char* stage, double fraction)
@@ -241,19 +269,13 @@ std::vector<uint8_t> cookOnce(const Mesh& input, const CookOptions& options, Coo
         if (options.progress)
             options.progress(stage, fraction);
     };
-    if (!(options.precision > 0.0) || options.precision > 0.5)
-        throw Error("the precision must lie in (0, 0.5] of the diagonal");
     CookReport report;
     report.input_vertices = input.vertexCount();
     report.input_triangles = input.triangleCount();
 
-    // Base mesh, in coding order, its positions on the grid the runtime decodes.
-    DecimateOptions decimate_options = options.decimate;
-    decimate_options.progress = [&](double f)
-    {
-        progress("base mesh", f);
-    };
-    BaseMesh base = orderForCoding(decimate(input, decimate_options, &report.decimate));
+    // The base's positions on the grid the runtime decodes.
+    report.decimate = std::move(decimated.report);
+    BaseMesh base = std::move(decimated.base);
     const Bounds bounds = computeBounds(input);
     report.diagonal = bounds.diagonal();
     const float step = float(options.precision * std::max(report.diagonal, 1e-30));
@@ -277,7 +299,7 @@ std::vector<uint8_t> cookOnce(const Mesh& input, const CookOptions& options, Coo
             grid.grid[v * 3 + size_t(k)] = g;
             base.mesh.positions[v][k] = detail::dequantize(bounds.min[k], g, step);
         }
-    report.seconds_base = secondsSince(start);
+    report.seconds_base = decimated.seconds + secondsSince(start);
 
     // Regular mesh, coefficients and sections for one prediction; fills the level parts of `r`.
     auto levelsOnce =
@@ -484,7 +506,7 @@ std::vector<uint8_t> cookOnce(const Mesh& input, const CookOptions& options, Coo
             regular = std::move(other_regular);
         }
     }
-    report.seconds_total = secondsSince(start);
+    report.seconds_total = decimated.seconds + secondsSince(start);
     if (report_out)
         *report_out = std::move(report);
     if (regular_out)
@@ -510,6 +532,8 @@ std::vector<uint8_t> cookAsset(const Mesh& input, const CookOptions& options, Co
                                RegularMesh* regular_out)
 {
     const auto start = Clock::now();
+    if (!(options.precision > 0.0) || options.precision > 0.5)
+        throw Error("the precision must lie in (0, 0.5] of the diagonal");
     const double target = options.fidelity > 0.0 ? options.fidelity : 2.0 * options.precision;
     // Only a base given as a ratio of the input grows: one asked for by its count is kept.
     const bool grows = options.max_base_growths > 0 && options.decimate.target_triangles == 0 &&
@@ -518,15 +542,15 @@ std::vector<uint8_t> cookAsset(const Mesh& input, const CookOptions& options, Co
     CookReport best_report;
     RegularMesh best_regular;
     std::vector<CookReport::BaseTry> tries;
-    // One cook, kept when it is the closest so far (a larger base that is no closer, a decimation
-    // that stops at the same base or a shape no base follows better, does not replace it); true
-    // when it is within the target.
-    auto tryCook = [&](const CookOptions& attempt)
+    // One cook, kept when it is the closest so far (a larger base that is no closer, or a shape no
+    // base follows better, does not replace it); true when it is within the target.
+    auto tryCook = [&](const CookOptions& attempt, Decimated decimated)
     {
         CookReport report;
         RegularMesh regular;
-        std::vector<uint8_t> out = cookOnce(input, attempt, &report, &regular);
+        std::vector<uint8_t> out = cookOnce(input, attempt, std::move(decimated), &report, &regular);
         CookReport::BaseTry t;
+        t.base_ratio = attempt.decimate.target_ratio;
         t.base_triangles = report.base_triangles;
         t.levels = report.levels;
         t.bytes = out.size();
@@ -546,13 +570,35 @@ std::vector<uint8_t> cookAsset(const Mesh& input, const CookOptions& options, Co
         return t.rms() <= target;
     };
     CookOptions attempt = options, closest = options;
+    BaseMesh previous;
+    Decimated closest_base; // the closest cook's base, for a level more
     bool within = false;
     for (int growth = 0;; ++growth)
     {
-        const double before = best_report.finest_rms;
-        within = tryCook(attempt);
-        if (tries.size() == 1 || best_report.finest_rms < before)
-            closest = attempt;
+        Decimated decimated = decimateForCook(input, attempt);
+        // A decimation that stops short of its target (no vertex left that may go: the cow's stops at
+        // 478 triangles for 1 % to 8 %) gives the base of the try before: that cook is known.
+        if (growth > 0 && sameBase(decimated.base, previous))
+        {
+            CookReport::BaseTry t = tries.back();
+            t.base_ratio = attempt.decimate.target_ratio;
+            t.repeated = true;
+            tries.push_back(t);
+        }
+        else
+        {
+            const double before = best_report.finest_rms;
+            previous = decimated.base;
+            Decimated tried;
+            if (grows)
+                tried = decimated;
+            within = tryCook(attempt, std::move(decimated));
+            if (tries.size() == 1 || best_report.finest_rms < before)
+            {
+                closest = attempt;
+                closest_base = std::move(tried);
+            }
+        }
         if (within || !grows || growth == options.max_base_growths || attempt.decimate.target_ratio >= 0.5)
             break;
         attempt.decimate.target_ratio = std::min(attempt.decimate.target_ratio * 2.0, 1.0);
@@ -561,13 +607,13 @@ std::vector<uint8_t> cookAsset(const Mesh& input, const CookOptions& options, Co
     // No base followed the input with automatic levels, which stop at the input's triangle count:
     // the closest base with one level more (the cow at 1,858 base triangles: 72.5 dB with two
     // levels, 65.5 with one; the bull, couplingdown, the elephant alike).
-    const size_t closest_levels = best_report.levels, closest_base = best_report.base_triangles;
+    const size_t closest_levels = best_report.levels, closest_triangles = best_report.base_triangles;
     if (!within && grows && options.regular.levels <= 0 && closest_levels < format::kMaxLevels &&
-        double(closest_base) * std::pow(4.0, double(closest_levels + 1)) <=
+        double(closest_triangles) * std::pow(4.0, double(closest_levels + 1)) <=
             double(options.regular.max_triangles))
     {
         closest.regular.levels = int(closest_levels + 1);
-        tryCook(closest);
+        tryCook(closest, std::move(closest_base));
     }
     best_report.fidelity_target = target;
     best_report.base_tries = std::move(tries);

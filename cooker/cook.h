@@ -125,8 +125,12 @@ struct CookReport
     double fidelity_target = 0.0;
     // Every cook tried (CookOptions::fidelity): the base asked for first, then each larger one, and
     // perhaps the closest base again with a level more.
+    // A growth whose decimation stopped at the base of the try before (no vertex left that may go)
+    // is not cooked again: it is listed with that try's figures and `repeated`.
     struct BaseTry
     {
+        double base_ratio = 0.0; // the base asked for (DecimateOptions::target_ratio)
+        bool repeated = false;
         size_t base_triangles = 0, levels = 0, bytes = 0;
         double regular_side_rms = 0.0, input_side_rms = 0.0;
         double rms() const { return std::max(regular_side_rms, input_side_rms); }

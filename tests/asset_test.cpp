@@ -1681,6 +1681,31 @@ TEST_CASE("asset: where no base follows the input with automatic levels, the clo
     CHECK(report.levels == last.levels);
     CHECK(report.finest_rms <= report.fidelity_target);
     CHECK(r.relative(r.rms) < 1.0 / 2048.0);
+
+    // The growths whose decimation stops at the base of the try before are not cooked again:
+    // they are listed with its figures, and a cook at such a target gives the same asset.
+    size_t repeated = 0;
+    for (size_t i = 1; i + 1 < report.base_tries.size(); ++i)
+    {
+        const CookReport::BaseTry& t = report.base_tries[i];
+        CHECK(t.base_ratio == doctest::Approx(2.0 * report.base_tries[i - 1].base_ratio));
+        if (!t.repeated)
+            continue;
+        ++repeated;
+        CHECK(t.base_triangles == report.base_tries[i - 1].base_triangles);
+        CHECK(t.bytes == report.base_tries[i - 1].bytes);
+        if (repeated > 1)
+            continue;
+        CookOptions at;
+        at.decimate.target_ratio = t.base_ratio;
+        at.decimate.max_ratio_triangles = CookOptions().decimate.max_ratio_triangles << i;
+        at.max_base_growths = 0;
+        CookReport at_report;
+        const std::vector<uint8_t> bytes = cookAsset(cow, at, &at_report);
+        CHECK(at_report.base_triangles == t.base_triangles);
+        CHECK(bytes.size() == t.bytes);
+    }
+    CHECK(repeated >= 2); // 478 triangles from 1 % to 8 %
 }
 
 TEST_CASE("asset: fandisk keeps its creases at every level")

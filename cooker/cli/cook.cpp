@@ -255,6 +255,8 @@ int runCook(const std::vector<std::string>& argv)
     j.field("input_side_rms", report.input_side_rms).key("base_tries").beginArray();
     for (const CookReport::BaseTry& t : report.base_tries)
         j.beginObject()
+            .field("base_ratio", t.base_ratio)
+            .field("repeated", t.repeated)
             .field("base_triangles", t.base_triangles)
             .field("levels", t.levels)
             .field("bytes", t.bytes)

@@ -8,6 +8,7 @@
 #include "args.h"
 #include "commands.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <new>
@@ -212,12 +213,18 @@ void noteLevelsAwayFromInput(const RegularMeshReport& report)
 void noteBaseGrowth(const CookReport& report)
 {
     const std::vector<CookReport::BaseTry>& tries = report.base_tries;
+    const size_t repeated =
+        size_t(std::count_if(tries.begin(), tries.end(), [](const CookReport::BaseTry& t) { return t.repeated; }));
     if (tries.size() > 1)
         std::fprintf(stderr,
-                     "note: the base grew from %zu to %zu triangles, %zu levels (%zu tries): at %zu the "
+                     "note: the base grew from %zu to %zu triangles, %zu levels (%zu cooks%s): at %zu the "
                      "finest level was %.3g of the diagonal from the input (RMS), over the fidelity "
                      "target %.3g\n",
-                     tries.front().base_triangles, report.base_triangles, report.levels, tries.size(),
+                     tries.front().base_triangles, report.base_triangles, report.levels, tries.size() - repeated,
+                     repeated == 0 ? ""
+                                   : (", " + std::to_string(repeated) + " larger target" + (repeated > 1 ? "s" : "") +
+                                      " stopping at the same base")
+                                         .c_str(),
                      tries.front().base_triangles, tries.front().rms(), report.fidelity_target);
     if (report.finest_rms > report.fidelity_target)
         std::fprintf(stderr,
