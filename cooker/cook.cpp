@@ -254,12 +254,24 @@ Decimated decimateForCook(const Mesh& input, const CookOptions& options)
     return d;
 }
 
-bool sameBase(const BaseMesh& a, const BaseMesh& b)
+template <typename T> bool sameBytes(const std::vector<T>& a, const std::vector<T>& b)
 {
-    return a.mesh.indices == b.mesh.indices && a.mesh.positions == b.mesh.positions;
+    return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
 }
 
-// One cook on a base made by decimateForCook with the same options.
+// Everything of a base that the cook reads.
+bool sameBase(const BaseMesh& a, const BaseMesh& b)
+{
+    return sameBytes(a.mesh.indices, b.mesh.indices) && sameBytes(a.mesh.positions, b.mesh.positions) &&
+           sameBytes(a.source_vertex, b.source_vertex) && sameBytes(a.triangle_error, b.triangle_error) &&
+           sameBytes(a.feature_edges, b.feature_edges) && sameBytes(a.input_feature_edges, b.input_feature_edges) &&
+           sameBytes(a.covers.order, b.covers.order) && sameBytes(a.covers.position, b.covers.position) &&
+           sameBytes(a.covers.range_offsets, b.covers.range_offsets) &&
+           sameBytes(a.covers.ranges, b.covers.ranges) && sameBytes(a.covers.bounds, b.covers.bounds);
+}
+
+// One cook on a base made by decimateForCook with the same options, with options.regular.prediction
+// (CookOptions::smallest_prediction is cookAsset's).
 std::vector<uint8_t> cookOnce(const Mesh& input, const CookOptions& options, Decimated decimated,
                               CookReport* report_out, RegularMesh* regular_out)
 {
@@ -276,6 +288,10 @@ std::vector<uint8_t> cookOnce(const Mesh& input, const CookOptions& options, Dec
     // The base's positions on the grid the runtime decodes.
     report.decimate = std::move(decimated.report);
     BaseMesh base = std::move(decimated.base);
+    if (base.mesh.triangleCount() > format::kMaxBaseTriangles)
+        throw Error("the base mesh has " + std::to_string(base.mesh.triangleCount()) +
+                    " triangles, more than the format's " + std::to_string(format::kMaxBaseTriangles) +
+                    "; ask for a smaller base");
     const Bounds bounds = computeBounds(input);
     report.diagonal = bounds.diagonal();
     const float step = float(options.precision * std::max(report.diagonal, 1e-30));
@@ -482,30 +498,11 @@ std::vector<uint8_t> cookOnce(const Mesh& input, const CookOptions& options, Dec
         regular = std::move(one_regular);
         return one;
     };
+    const char* stage = !options.smallest_prediction                          ? "regular mesh"
+                        : options.regular.prediction == Prediction::Butterfly ? "regular mesh (butterfly)"
+                                                                              : "regular mesh (midpoint)";
     RegularMesh regular;
-    std::vector<uint8_t> out;
-    if (!options.smallest_prediction)
-        out = levelsWith(options.regular.prediction, report, regular, "regular mesh");
-    else
-    {
-        CookReport other_report = report;
-        RegularMesh other_regular;
-        out = levelsWith(Prediction::Butterfly, report, regular, "regular mesh (butterfly)");
-        if (!regular_out)
-            regular = RegularMesh(); // its memory, for the second
-        std::vector<uint8_t> other =
-            levelsWith(Prediction::Midpoint, other_report, other_regular, "regular mesh (midpoint)");
-        report.other_prediction_bytes = other.size();
-        other_report.other_prediction_bytes = out.size();
-        // The smaller at the same levels (ties keep the butterfly); otherwise the deeper one.
-        const bool deeper = other_report.levels > report.levels;
-        if (deeper || (other_report.levels == report.levels && other.size() < out.size()))
-        {
-            out.swap(other);
-            report = std::move(other_report);
-            regular = std::move(other_regular);
-        }
-    }
+    std::vector<uint8_t> out = levelsWith(options.regular.prediction, report, regular, stage);
     report.seconds_total = decimated.seconds + secondsSince(start);
     if (report_out)
         *report_out = std::move(report);
@@ -544,26 +541,60 @@ std::vector<uint8_t> cookAsset(const Mesh& input, const CookOptions& options, Co
     std::vector<CookReport::BaseTry> tries;
     // One cook, kept when it is the closest so far (a larger base that is no closer, or a shape no
     // base follows better, does not replace it); true when it is within the target.
+    // One cook with one prediction, its finest level measured against the input both ways.
+    auto measuredCook = [&](const CookOptions& attempt, Decimated decimated, CookReport& report, RegularMesh& regular)
+    {
+        std::vector<uint8_t> out = cookOnce(input, attempt, std::move(decimated), &report, &regular);
+        report.regular_side_rms = report.regular.level_rms.empty() ? 0.0 : report.regular.level_rms.back();
+        report.input_side_rms = inputSideRms(input, regular, report.diagonal);
+        report.finest_rms = std::max(report.regular_side_rms, report.input_side_rms);
+        if (!regular_out)
+            regular = RegularMesh(); // its memory, for the next cook
+        return out;
+    };
     auto tryCook = [&](const CookOptions& attempt, Decimated decimated)
     {
         CookReport report;
         RegularMesh regular;
-        std::vector<uint8_t> out = cookOnce(input, attempt, std::move(decimated), &report, &regular);
+        std::vector<uint8_t> out;
+        if (!attempt.smallest_prediction)
+            out = measuredCook(attempt, std::move(decimated), report, regular);
+        else
+        {
+            // Both predictions on this base: of those within the target the smaller (ties keep the
+            // butterfly); if neither is, the closer, as the base's growth compares the closest.
+            CookOptions butterfly = attempt, midpoint = attempt;
+            butterfly.regular.prediction = Prediction::Butterfly;
+            midpoint.regular.prediction = Prediction::Midpoint;
+            out = measuredCook(butterfly, decimated, report, regular);
+            CookReport other_report;
+            RegularMesh other_regular;
+            std::vector<uint8_t> other = measuredCook(midpoint, std::move(decimated), other_report, other_regular);
+            report.other_prediction_bytes = other.size();
+            other_report.other_prediction_bytes = out.size();
+            const bool within = report.finest_rms <= target, other_within = other_report.finest_rms <= target;
+            const bool take_other = within != other_within ? other_within
+                                    : within               ? other.size() < out.size()
+                                                           : other_report.finest_rms < report.finest_rms;
+            if (take_other)
+            {
+                out.swap(other);
+                report = std::move(other_report);
+                regular = std::move(other_regular);
+            }
+        }
         CookReport::BaseTry t;
         t.base_ratio = attempt.decimate.target_ratio;
         t.base_triangles = report.base_triangles;
         t.levels = report.levels;
         t.bytes = out.size();
-        t.regular_side_rms = report.regular.level_rms.empty() ? 0.0 : report.regular.level_rms.back();
-        t.input_side_rms = inputSideRms(input, regular, report.diagonal);
+        t.regular_side_rms = report.regular_side_rms;
+        t.input_side_rms = report.input_side_rms;
         tries.push_back(t);
         if (best.empty() || t.rms() < best_report.finest_rms)
         {
             best = std::move(out);
             best_report = std::move(report);
-            best_report.finest_rms = t.rms();
-            best_report.regular_side_rms = t.regular_side_rms;
-            best_report.input_side_rms = t.input_side_rms;
             if (regular_out)
                 best_regular = std::move(regular);
         }
@@ -603,6 +634,11 @@ std::vector<uint8_t> cookAsset(const Mesh& input, const CookOptions& options, Co
             break;
         attempt.decimate.target_ratio = std::min(attempt.decimate.target_ratio * 2.0, 1.0);
         attempt.decimate.max_ratio_triangles *= 2;
+        // No growth past the format's largest base.
+        const double next = attempt.decimate.target_ratio * double(input.triangleCount());
+        if (std::min(next, attempt.decimate.max_ratio_triangles > 0 ? double(attempt.decimate.max_ratio_triangles)
+                                                                     : next) > double(format::kMaxBaseTriangles))
+            break;
     }
     // No base followed the input with automatic levels, which stop at the input's triangle count:
     // the closest base with one level more (the cow at 1,858 base triangles: 72.5 dB with two

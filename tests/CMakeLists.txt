@@ -11,13 +11,18 @@ set(WAVELOD_FANDISK ${WAVELOD_DATA_DIR}/data/meshes/fandisk.off)
 # (CookOptions::fidelity).
 set(WAVELOD_CAMEL ${WAVELOD_DATA_DIR}/data/meshes/camel.off)
 set(WAVELOD_COW ${WAVELOD_DATA_DIR}/data/meshes/cow.off)
-if((NOT EXISTS ${WAVELOD_FANDISK} OR NOT EXISTS ${WAVELOD_CAMEL} OR NOT EXISTS ${WAVELOD_COW})
+# The dragon: at the base its growth stops at, the midpoint prediction codes smaller but misses
+# the fidelity target that the butterfly meets.
+set(WAVELOD_DRAGON ${WAVELOD_DATA_DIR}/data/meshes/ChineseDragon-10kv.off)
+if((NOT EXISTS ${WAVELOD_FANDISK} OR NOT EXISTS ${WAVELOD_CAMEL} OR NOT EXISTS ${WAVELOD_COW}
+    OR NOT EXISTS ${WAVELOD_DRAGON})
    AND EXISTS ${WAVELOD_CGAL_DATA})
   file(ARCHIVE_EXTRACT INPUT ${WAVELOD_CGAL_DATA} DESTINATION ${WAVELOD_DATA_DIR}
        PATTERNS data/meshes/fandisk.off data/meshes/fandisk_large.off data/meshes/camel.off
-                data/meshes/cow.off)
+                data/meshes/cow.off data/meshes/ChineseDragon-10kv.off)
 endif()
-foreach(path ${WAVELOD_BUNNY} ${WAVELOD_ASSIMP_MODELS} ${WAVELOD_FANDISK} ${WAVELOD_CAMEL} ${WAVELOD_COW})
+foreach(path ${WAVELOD_BUNNY} ${WAVELOD_ASSIMP_MODELS} ${WAVELOD_FANDISK} ${WAVELOD_CAMEL} ${WAVELOD_COW}
+            ${WAVELOD_DRAGON})
   if(NOT EXISTS ${path})
     message(WARNING "test data ${path} is missing: run scripts/setup (the tests that need it will fail)")
   endif()
@@ -28,6 +33,7 @@ function(wavelod_test_data target)
                              WAVELOD_FANDISK_PATH="${WAVELOD_FANDISK}"
                              WAVELOD_CAMEL_PATH="${WAVELOD_CAMEL}"
                              WAVELOD_COW_PATH="${WAVELOD_COW}"
+                             WAVELOD_DRAGON_PATH="${WAVELOD_DRAGON}"
                              WAVELOD_ASSIMP_MODELS_DIR="${WAVELOD_ASSIMP_MODELS}"
                              WAVELOD_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 endfunction()

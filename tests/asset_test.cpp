@@ -1708,6 +1708,32 @@ TEST_CASE("asset: where no base follows the input with automatic levels, the clo
     CHECK(repeated >= 2); // 478 triangles from 1 % to 8 %
 }
 
+TEST_CASE("asset: the smallest prediction is the smaller of those that follow the input")
+{
+    // The dragon's base grows to 3,200 triangles, where the butterfly's finest level is within the
+    // fidelity target and the midpoint's, a few percent smaller, is not: the smaller that misses
+    // it must not be kept (it was, and the base then grew on to 6,398 triangles and 38,712 bytes).
+    const Mesh dragon = readMesh(test::dragonPath());
+    CookReport butterfly_report, report;
+    const std::vector<uint8_t> butterfly = cookAsset(dragon, CookOptions(), &butterfly_report);
+    CookOptions options;
+    options.smallest_prediction = true;
+    const std::vector<uint8_t> smallest = cookAsset(dragon, options, &report);
+    MESSAGE("dragon: butterfly " << butterfly.size() << " B at " << butterfly_report.base_triangles
+                                 << " base triangles, smallest " << smallest.size() << " B ("
+                                 << (report.prediction == Prediction::Butterfly ? "butterfly" : "midpoint")
+                                 << ", the other " << report.other_prediction_bytes << " B) at "
+                                 << report.base_triangles);
+    REQUIRE(butterfly_report.finest_rms <= butterfly_report.fidelity_target);
+    CHECK(report.finest_rms <= report.fidelity_target);
+    CHECK(smallest.size() <= butterfly.size());
+    CHECK(report.total_bytes == smallest.size());
+    // Every try was cooked both ways and measured on the kept one's figures.
+    for (const CookReport::BaseTry& t : report.base_tries)
+        CHECK(t.rms() > 0.0);
+    CHECK(report.base_tries.back().rms() == report.finest_rms);
+}
+
 TEST_CASE("asset: fandisk keeps its creases at every level")
 {
     const Mesh fandisk = readMesh(test::fandiskPath());

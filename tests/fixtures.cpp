@@ -164,6 +164,10 @@ std::string cowPath()
 {
     return WAVELOD_COW_PATH;
 }
+std::string dragonPath()
+{
+    return WAVELOD_DRAGON_PATH;
+}
 
 std::string testDataPath(const std::string& name)
 {

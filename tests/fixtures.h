@@ -37,7 +37,8 @@ Mesh merged(const Mesh& a, const Mesh& b);
 std::string bunnyPath();   // glmark2-data: the Stanford bunny, OBJ
 std::string fandiskPath(); // libcgal-demo data.tar.gz, extracted at configure time: fandisk.off
 std::string camelPath();   // the same archive's camel.off
-std::string cowPath();     // and cow.off
+std::string cowPath();     // cow.off
+std::string dragonPath();  // and ChineseDragon-10kv.off
 std::string testDataPath(const std::string& name); // tests/data: small meshes that found defects
 std::string assimpModelsDir();                     // assimp-testmodels
 

@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <cstring>
 #include <new>
+#include <string>
 #include <unistd.h>
 
 namespace wavelod::cli
@@ -114,7 +115,8 @@ const Command kCommands[] = {
      "then levels coarse to fine, so every level prefix is a valid coarser asset. P is the\n"
      "quantization step relative to the bounding-box diagonal (default 2^-12 = 0.000244).\n"
      "New vertices are predicted by the butterfly stencil (default) or the edge midpoint;\n"
-     "'smallest' cooks the levels with both and keeps the smaller asset (the regular mesh twice).\n"
+     "'smallest' cooks the levels with both and keeps the smaller of those that follow the input\n"
+     "(--fidelity), else the closer (the regular mesh twice).\n"
      "A level comes in up to N chunks (default 8, one per 192 bytes of it; 1: none), each a\n"
      "prefix point that a streaming runtime draws with the rest of the level predicted; the\n"
      "edges whose ends moved most come first, and each chunk takes G times the bytes of the one\n"
@@ -215,23 +217,28 @@ void noteBaseGrowth(const CookReport& report)
     const std::vector<CookReport::BaseTry>& tries = report.base_tries;
     const size_t repeated =
         size_t(std::count_if(tries.begin(), tries.end(), [](const CookReport::BaseTry& t) { return t.repeated; }));
-    if (tries.size() > 1)
+    const std::string cooks = std::to_string(tries.size() - repeated) + " cooks" +
+                              (repeated == 0 ? std::string()
+                                             : ", " + std::to_string(repeated) + " larger target" +
+                                                   (repeated > 1 ? "s" : "") + " stopping at the same base");
+    if (tries.size() > 1 && report.base_triangles != tries.front().base_triangles)
         std::fprintf(stderr,
-                     "note: the base grew from %zu to %zu triangles, %zu levels (%zu cooks%s): at %zu the "
-                     "finest level was %.3g of the diagonal from the input (RMS), over the fidelity "
-                     "target %.3g\n",
-                     tries.front().base_triangles, report.base_triangles, report.levels, tries.size() - repeated,
-                     repeated == 0 ? ""
-                                   : (", " + std::to_string(repeated) + " larger target" + (repeated > 1 ? "s" : "") +
-                                      " stopping at the same base")
-                                         .c_str(),
+                     "note: the base grew from %zu to %zu triangles, %zu levels (%s): at %zu the finest level "
+                     "was %.3g of the diagonal from the input (RMS), over the fidelity target %.3g\n",
+                     tries.front().base_triangles, report.base_triangles, report.levels, cooks.c_str(),
                      tries.front().base_triangles, tries.front().rms(), report.fidelity_target);
-    if (report.finest_rms > report.fidelity_target)
+    else if (tries.size() > 1 && report.levels != tries.front().levels)
         std::fprintf(stderr,
-                     "warning: the finest level is %.3g of the diagonal from the input (RMS), over the "
-                     "fidelity target %.3g; a larger base (--base-ratio, --base-triangles) may follow "
-                     "it better\n",
-                     report.finest_rms, report.fidelity_target);
+                     "note: the base stayed at %zu triangles with %zu levels instead of %zu (%s): no larger base "
+                     "followed the input as closely\n",
+                     report.base_triangles, report.levels, tries.front().levels, cooks.c_str());
+    if (report.finest_rms > report.fidelity_target)
+        std::fprintf(stderr, "warning: the finest level is %.3g of the diagonal from the input (RMS), over the "
+                             "fidelity target %.3g%s\n",
+                     report.finest_rms, report.fidelity_target,
+                     report.base_triangles < report.input_triangles
+                         ? "; a larger base (--base-ratio, --base-triangles) may follow it better"
+                         : "");
 }
 
 void levelCheckJson(JsonWriter& j, const RegularMeshReport& report)
