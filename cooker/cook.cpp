@@ -523,14 +523,12 @@ double inputSideRms(const Mesh& input, const RegularMesh& regular, double diagon
     return diagonal > 0.0 ? side.rms / diagonal : 0.0;
 }
 
-} // namespace
-
-std::vector<uint8_t> cookAsset(const Mesh& input, const CookOptions& options, CookReport* report_out,
-                               RegularMesh* regular_out)
+// The cook with options.regular.prediction, its base grown until the finest level follows the
+// input (CookOptions::fidelity).
+std::vector<uint8_t> cookGrowing(const Mesh& input, const CookOptions& options, CookReport* report_out,
+                                 RegularMesh* regular_out)
 {
     const auto start = Clock::now();
-    if (!(options.precision > 0.0) || options.precision > 0.5)
-        throw Error("the precision must lie in (0, 0.5] of the diagonal");
     const double target = options.fidelity > 0.0 ? options.fidelity : 2.0 * options.precision;
     // Only a base given as a ratio of the input grows: one asked for by its count is kept.
     const bool grows = options.max_base_growths > 0 && options.decimate.target_triangles == 0 &&
@@ -541,48 +539,14 @@ std::vector<uint8_t> cookAsset(const Mesh& input, const CookOptions& options, Co
     std::vector<CookReport::BaseTry> tries;
     // One cook, kept when it is the closest so far (a larger base that is no closer, or a shape no
     // base follows better, does not replace it); true when it is within the target.
-    // One cook with one prediction, its finest level measured against the input both ways.
-    auto measuredCook = [&](const CookOptions& attempt, Decimated decimated, CookReport& report, RegularMesh& regular)
-    {
-        std::vector<uint8_t> out = cookOnce(input, attempt, std::move(decimated), &report, &regular);
-        report.regular_side_rms = report.regular.level_rms.empty() ? 0.0 : report.regular.level_rms.back();
-        report.input_side_rms = inputSideRms(input, regular, report.diagonal);
-        report.finest_rms = std::max(report.regular_side_rms, report.input_side_rms);
-        if (!regular_out)
-            regular = RegularMesh(); // its memory, for the next cook
-        return out;
-    };
     auto tryCook = [&](const CookOptions& attempt, Decimated decimated)
     {
         CookReport report;
         RegularMesh regular;
-        std::vector<uint8_t> out;
-        if (!attempt.smallest_prediction)
-            out = measuredCook(attempt, std::move(decimated), report, regular);
-        else
-        {
-            // Both predictions on this base: of those within the target the smaller (ties keep the
-            // butterfly); if neither is, the closer, as the base's growth compares the closest.
-            CookOptions butterfly = attempt, midpoint = attempt;
-            butterfly.regular.prediction = Prediction::Butterfly;
-            midpoint.regular.prediction = Prediction::Midpoint;
-            out = measuredCook(butterfly, decimated, report, regular);
-            CookReport other_report;
-            RegularMesh other_regular;
-            std::vector<uint8_t> other = measuredCook(midpoint, std::move(decimated), other_report, other_regular);
-            report.other_prediction_bytes = other.size();
-            other_report.other_prediction_bytes = out.size();
-            const bool within = report.finest_rms <= target, other_within = other_report.finest_rms <= target;
-            const bool take_other = within != other_within ? other_within
-                                    : within               ? other.size() < out.size()
-                                                           : other_report.finest_rms < report.finest_rms;
-            if (take_other)
-            {
-                out.swap(other);
-                report = std::move(other_report);
-                regular = std::move(other_regular);
-            }
-        }
+        std::vector<uint8_t> out = cookOnce(input, attempt, std::move(decimated), &report, &regular);
+        report.regular_side_rms = report.regular.level_rms.empty() ? 0.0 : report.regular.level_rms.back();
+        report.input_side_rms = inputSideRms(input, regular, report.diagonal);
+        report.finest_rms = std::max(report.regular_side_rms, report.input_side_rms);
         CookReport::BaseTry t;
         t.base_ratio = attempt.decimate.target_ratio;
         t.base_triangles = report.base_triangles;
@@ -661,6 +625,51 @@ std::vector<uint8_t> cookAsset(const Mesh& input, const CookOptions& options, Co
     if (regular_out)
         *regular_out = std::move(best_regular);
     return best;
+}
+
+} // namespace
+
+std::vector<uint8_t> cookAsset(const Mesh& input, const CookOptions& options, CookReport* report_out,
+                               RegularMesh* regular_out)
+{
+    if (!(options.precision > 0.0) || options.precision > 0.5)
+        throw Error("the precision must lie in (0, 0.5] of the diagonal");
+    if (!options.smallest_prediction)
+        return cookGrowing(input, options, report_out, regular_out);
+    // Both predictions, each with its own growth (a base that one follows the other may not, and
+    // the smaller asset may come from a larger base: homer's butterfly cook at 788 base triangles
+    // is smaller than its midpoint cook at 394, the first within the target). Of the two within
+    // the target the smaller, ties keeping the butterfly; if neither is, the closer.
+    const auto start = Clock::now();
+    CookOptions butterfly = options, midpoint = options;
+    butterfly.regular.prediction = Prediction::Butterfly;
+    midpoint.regular.prediction = Prediction::Midpoint;
+    CookReport report, other_report;
+    RegularMesh regular, other_regular;
+    std::vector<uint8_t> out = cookGrowing(input, butterfly, &report, regular_out ? &regular : nullptr);
+    std::vector<uint8_t> other =
+        cookGrowing(input, midpoint, &other_report, regular_out ? &other_regular : nullptr);
+    report.other_prediction_bytes = other.size();
+    other_report.other_prediction_bytes = out.size();
+    const bool within = report.finest_rms <= report.fidelity_target;
+    const bool other_within = other_report.finest_rms <= other_report.fidelity_target;
+    const bool take_other = within != other_within ? other_within
+                            : within               ? other.size() < out.size()
+                                                   : other_report.finest_rms < report.finest_rms;
+    if (take_other)
+    {
+        out.swap(other);
+        report = std::move(other_report);
+        regular = std::move(other_regular);
+    }
+    report.seconds_total = secondsSince(start);
+    report.seconds_checks = std::max(0.0, report.seconds_total - report.seconds_base - report.seconds_regular -
+                                              report.seconds_encode);
+    if (report_out)
+        *report_out = std::move(report);
+    if (regular_out)
+        *regular_out = std::move(regular);
+    return out;
 }
 
 } // namespace wavelod

@@ -1710,9 +1710,10 @@ TEST_CASE("asset: where no base follows the input with automatic levels, the clo
 
 TEST_CASE("asset: the smallest prediction is the smaller of those that follow the input")
 {
-    // The dragon's base grows to 3,200 triangles, where the butterfly's finest level is within the
-    // fidelity target and the midpoint's, a few percent smaller, is not: the smaller that misses
-    // it must not be kept (it was, and the base then grew on to 6,398 triangles and 38,712 bytes).
+    // The dragon's butterfly cook grows its base to 3,200 triangles and is within the fidelity
+    // target there; the midpoint cook on that base is 4 % smaller but misses it, and grows on to
+    // 38,712 bytes. The smaller that misses the target must not be kept (it was, when the choice
+    // was made on each base by bytes alone: 38,712 bytes). Each prediction now grows on its own.
     const Mesh dragon = readMesh(test::dragonPath());
     CookReport butterfly_report, report;
     const std::vector<uint8_t> butterfly = cookAsset(dragon, CookOptions(), &butterfly_report);
@@ -1728,10 +1729,7 @@ TEST_CASE("asset: the smallest prediction is the smaller of those that follow th
     CHECK(report.finest_rms <= report.fidelity_target);
     CHECK(smallest.size() <= butterfly.size());
     CHECK(report.total_bytes == smallest.size());
-    // Every try was cooked both ways and measured on the kept one's figures.
-    for (const CookReport::BaseTry& t : report.base_tries)
-        CHECK(t.rms() > 0.0);
-    CHECK(report.base_tries.back().rms() == report.finest_rms);
+    CHECK((report.prediction == Prediction::Butterfly) == (smallest == butterfly));
 }
 
 TEST_CASE("asset: fandisk keeps its creases at every level")
