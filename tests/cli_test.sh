@@ -299,6 +299,18 @@ check "convert a file without triangles" 1 "$wavelod" convert "$tmp/nothing.obj"
 contains "convert says why" "$tmp/err" "no triangles"
 checks=$((checks + 1))
 if [ -e "$tmp/nothing.ply" ]; then echo "FAIL: convert wrote an empty mesh"; failures=$((failures + 1)); fi
+# The commands that need a surface say so in one line, not a warning and then an error.
+for command in cook base remesh scan; do
+  out="$tmp/nothing.$command"
+  [ "$command" = cook ] && out="$tmp/nothing.wlod"
+  [ "$command" = base ] || [ "$command" = remesh ] && out="$tmp/nothing.$command.obj"
+  check "$command of a file without triangles" 1 "$wavelod" "$command" "$tmp/nothing.obj" -o "$out"
+  contains "$command says why" "$tmp/err" "nothing.obj: the file holds no triangles"
+  checks=$((checks + 1))
+  if [ "$(wc -l <"$tmp/err")" -ne 1 ]; then echo "FAIL: $command of nothing: message is not one line"; failures=$((failures + 1)); fi
+  checks=$((checks + 1))
+  if [ -e "$out" ]; then echo "FAIL: $command of nothing wrote $out"; failures=$((failures + 1)); fi
+done
 check "compare against a mesh without area" 1 "$wavelod" compare "$tmp/flat.obj" "$bunny"
 contains "compare says why" "$tmp/err" "no area"
 check "mesh-from-scans that keeps nothing" 1 "$wavelod" mesh-from-scans "$tmp/ring/fandisk.conf" -o "$tmp/none.ply" --min-weight 1e9

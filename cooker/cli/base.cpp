@@ -31,6 +31,7 @@ int runBase(const std::vector<std::string>& argv)
 
     ImportReport import;
     Mesh mesh = readMesh(in, &import);
+    requireTriangles(in, mesh);
     DecimateReport report;
     BaseMesh base;
     {

@@ -12,6 +12,7 @@ class JsonWriter;
 struct DecimateOptions;
 struct RegularMeshReport;
 struct CookReport;
+struct Mesh;
 } // namespace wavelod
 
 namespace wavelod::cli
@@ -43,6 +44,8 @@ extern const size_t kCommandCount;
 
 // Prints an import's warnings to stderr, one line each.
 void printWarnings(const std::vector<std::string>& warnings);
+// For the commands that need a surface: one error, before the reader's warnings.
+void requireTriangles(const std::string& path, const Mesh& mesh);
 
 // A number as a person writes it: 0.5, 1e-07, 1e+30 (%g).
 std::string formatNumber(double x);

@@ -209,6 +209,7 @@ int runCook(const std::vector<std::string>& argv)
     {
         ImportReport import;
         mesh = readMesh(in, &import);
+        requireTriangles(in, mesh);
         if (!args.flag("json"))
             printWarnings(import.warnings);
     }

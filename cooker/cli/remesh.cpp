@@ -34,6 +34,7 @@ int runRemesh(const std::vector<std::string>& argv)
 
     ImportReport import;
     const Mesh mesh = readMesh(in, &import);
+    requireTriangles(in, mesh);
     DecimateReport decimate_report;
     BaseMesh base;
     {

@@ -54,6 +54,7 @@ int runScan(const std::vector<std::string>& argv)
 
     ImportReport import;
     Mesh mesh = readMesh(in, &import);
+    requireTriangles(in, mesh);
     ScanSet scans = withContext(in, [&] { return scanMesh(mesh, views, options); });
     std::string stem = fileName(in);
     stem = stem.substr(0, stem.find_last_of('.'));

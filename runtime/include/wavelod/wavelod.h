@@ -255,8 +255,9 @@ inline Camera makeCamera(const float view_projection[16], float viewport_width, 
 // is the same as deciding every vertex again); a camera equal to the last call's returns at once.
 // A new tolerance or a zoom counts as motion; another hysteresis, another kind of select call in
 // between, or a level streamed in since decide everything again. A camera whose matrix, viewport
-// or tolerance is not a finite number (or overflows the tests) gives the base mesh; a tolerance of
-// 0 refines everything in view.
+// or tolerance is not a finite number (or overflows the tests) gives the base mesh; the matrix's
+// clip z row (view_projection[2], [6], [10], [14]) is not read, so it may hold anything. A
+// tolerance of 0 refines everything in view.
 LodStats selectByView(Lod* lod, const Camera& camera);
 
 // Triangles of the current selection, at most lodTriangleBound(asset) of them.
