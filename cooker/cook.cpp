@@ -614,6 +614,7 @@ std::vector<uint8_t> cookGrowing(const Mesh& input, const CookOptions& options, 
     {
         closest.regular.levels = int(closest_levels + 1);
         tryCook(closest, std::move(closest_base));
+        tries.back().level_more = true;
     }
     best_report.fidelity_target = target;
     best_report.base_tries = std::move(tries);

@@ -131,6 +131,7 @@ struct CookReport
     {
         double base_ratio = 0.0; // the base asked for (DecimateOptions::target_ratio)
         bool repeated = false;
+        bool level_more = false; // the closest base again, with a level more
         size_t base_triangles = 0, levels = 0, bytes = 0;
         double regular_side_rms = 0.0, input_side_rms = 0.0;
         double rms() const { return std::max(regular_side_rms, input_side_rms); }

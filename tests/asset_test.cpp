@@ -1678,6 +1678,8 @@ TEST_CASE("asset: where no base follows the input with automatic levels, the clo
         CHECK(report.base_tries[i].rms() > report.fidelity_target);
     CHECK(last.base_triangles == closest.base_triangles);
     CHECK(last.levels == closest.levels + 1);
+    CHECK(last.level_more);
+    CHECK(!closest.level_more);
     CHECK(report.levels == last.levels);
     CHECK(report.finest_rms <= report.fidelity_target);
     CHECK(r.relative(r.rms) < 1.0 / 2048.0);
