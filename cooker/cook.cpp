@@ -254,6 +254,12 @@ Decimated decimateForCook(const Mesh& input, const CookOptions& options)
     return d;
 }
 
+// The finest level's RMS distance to the input that the cook aims for (CookOptions::fidelity).
+double fidelityTarget(const CookOptions& options)
+{
+    return options.fidelity > 0.0 ? options.fidelity : 2.0 * options.precision;
+}
+
 template <typename T> bool sameBytes(const std::vector<T>& a, const std::vector<T>& b)
 {
     return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
@@ -485,9 +491,12 @@ std::vector<uint8_t> cookOnce(const Mesh& input, const CookOptions& options, Dec
         CookReport one_r = before;
         RegularMesh one_regular;
         std::vector<uint8_t> one = levelsOnce(prediction, 1.0, one_r, one_regular, stage);
+        // Nor where they would take the finest level past the fidelity target that one step meets
+        // (the base would grow for it).
         const double coarse_rms = r.regular.level_rms.back(), one_rms = one_r.regular.level_rms.back();
+        const double target = fidelityTarget(options);
         const bool keep = r.levels == one_r.levels && double(coarse.size()) <= 1.01 * double(one.size()) &&
-                          coarse_rms <= 1.02 * one_rms;
+                          coarse_rms <= 1.02 * one_rms && !(coarse_rms > target && one_rms <= target);
         r.coarse_steps = keep;
         r.one_step_bytes = one.size();
         one_r.coarse_steps = false;
@@ -529,7 +538,7 @@ std::vector<uint8_t> cookGrowing(const Mesh& input, const CookOptions& options, 
                                  RegularMesh* regular_out)
 {
     const auto start = Clock::now();
-    const double target = options.fidelity > 0.0 ? options.fidelity : 2.0 * options.precision;
+    const double target = fidelityTarget(options);
     // Only a base given as a ratio of the input grows: one asked for by its count is kept.
     const bool grows = options.max_base_growths > 0 && options.decimate.target_triangles == 0 &&
                        options.decimate.target_ratio > 0.0;

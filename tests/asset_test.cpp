@@ -1710,6 +1710,30 @@ TEST_CASE("asset: where no base follows the input with automatic levels, the clo
     CHECK(repeated >= 2); // 478 triangles from 1 % to 8 %
 }
 
+TEST_CASE("asset: coarse steps are left out where they would take the finest level past the fidelity target")
+{
+    // The bunny keeps its coarse steps, their finest level 0.7 % farther from the input than one
+    // step's. With the target between the two, the coarse steps would make the base grow; one
+    // step meets it at the first base.
+    const Mesh bunny = readMesh(test::bunnyPath());
+    CookOptions one_step;
+    one_step.regular.coarse_step_growth = 1.0;
+    CookReport coarse_report, one_report, report;
+    cookAsset(bunny, CookOptions(), &coarse_report);
+    const std::vector<uint8_t> one = cookAsset(bunny, one_step, &one_report);
+    REQUIRE(coarse_report.coarse_steps);
+    REQUIRE(coarse_report.base_tries.size() == 1);
+    REQUIRE(coarse_report.regular_side_rms > one_report.regular_side_rms);
+    REQUIRE(one_report.input_side_rms < one_report.regular_side_rms);
+    CookOptions options;
+    options.fidelity = 0.5 * (coarse_report.regular_side_rms + one_report.regular_side_rms);
+    const std::vector<uint8_t> bytes = cookAsset(bunny, options, &report);
+    CHECK_FALSE(report.coarse_steps);
+    CHECK(report.base_tries.size() == 1);
+    CHECK(report.finest_rms <= options.fidelity);
+    CHECK(bytes == one);
+}
+
 TEST_CASE("asset: the smallest prediction is the smaller of those that follow the input")
 {
     // The dragon's butterfly cook grows its base to 3,200 triangles and is within the fidelity
