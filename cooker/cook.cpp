@@ -533,9 +533,10 @@ double inputSideRms(const Mesh& input, const RegularMesh& regular, double diagon
 }
 
 // The cook with options.regular.prediction, its base grown until the finest level follows the
-// input (CookOptions::fidelity).
+// input (CookOptions::fidelity). `bases`, when given, keeps the base of each growth for a cook
+// whose options differ only in the prediction (the decimation does not read it).
 std::vector<uint8_t> cookGrowing(const Mesh& input, const CookOptions& options, CookReport* report_out,
-                                 RegularMesh* regular_out)
+                                 RegularMesh* regular_out, std::vector<Decimated>* bases = nullptr)
 {
     const auto start = Clock::now();
     const double target = fidelityTarget(options);
@@ -579,7 +580,15 @@ std::vector<uint8_t> cookGrowing(const Mesh& input, const CookOptions& options, 
     bool within = false;
     for (int growth = 0;; ++growth)
     {
-        Decimated decimated = decimateForCook(input, attempt);
+        Decimated decimated;
+        if (bases && size_t(growth) < bases->size())
+            decimated = (*bases)[size_t(growth)];
+        else
+        {
+            decimated = decimateForCook(input, attempt);
+            if (bases)
+                bases->push_back(decimated);
+        }
         // A decimation that stops short of its target (no vertex left that may go: the cow's stops at
         // 478 triangles for 1 % to 8 %) gives the base of the try before: that cook is known.
         if (growth > 0 && sameBase(decimated.base, previous))
@@ -656,9 +665,11 @@ std::vector<uint8_t> cookAsset(const Mesh& input, const CookOptions& options, Co
     midpoint.regular.prediction = Prediction::Midpoint;
     CookReport report, other_report;
     RegularMesh regular, other_regular;
-    std::vector<uint8_t> out = cookGrowing(input, butterfly, &report, regular_out ? &regular : nullptr);
+    std::vector<Decimated> bases; // the same for both
+    std::vector<uint8_t> out = cookGrowing(input, butterfly, &report, regular_out ? &regular : nullptr, &bases);
     std::vector<uint8_t> other =
-        cookGrowing(input, midpoint, &other_report, regular_out ? &other_regular : nullptr);
+        cookGrowing(input, midpoint, &other_report, regular_out ? &other_regular : nullptr, &bases);
+    bases.clear();
     report.other_prediction_bytes = other.size();
     other_report.other_prediction_bytes = out.size();
     const bool within = report.finest_rms <= report.fidelity_target;
