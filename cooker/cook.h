@@ -48,9 +48,9 @@ struct CookOptions
     // Cook the levels with both predictions (butterfly and midpoint) and keep the smaller asset,
     // ignoring regular.prediction: the better one depends on the mesh (fandisk at a base of 2-3 %
     // of its triangles codes smaller with midpoints, the bunny always with the butterfly). The
-    // whole cook then runs twice, each prediction with its own growth of the base (fidelity,
-    // below): of the two whose finest level is within the fidelity target the smaller, ties
-    // keeping the butterfly; if neither is, the closer.
+    // cook after the decimation then runs twice, each prediction with its own growth of the base
+    // (fidelity, below; the bases are made once): of the two whose finest level is within the
+    // fidelity target the smaller, ties keeping the butterfly; if neither is, the closer.
     bool smallest_prediction = false;
     // Levels in chunks, each a prefix point that a stream with kLoadPartialLevels draws (the rest
     // of the level at its predictions): a level comes in one chunk per min_chunk_bytes of its

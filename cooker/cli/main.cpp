@@ -116,7 +116,7 @@ const Command kCommands[] = {
      "quantization step relative to the bounding-box diagonal (default 2^-12 = 0.000244).\n"
      "New vertices are predicted by the butterfly stencil (default) or the edge midpoint;\n"
      "'smallest' cooks the levels with both and keeps the smaller of those that follow the input\n"
-     "(--fidelity), else the closer (the whole cook twice).\n"
+     "(--fidelity), else the closer (the cook after the base mesh twice).\n"
      "A level comes in up to N chunks (default 8, one per 192 bytes of it; 1: none), each a\n"
      "prefix point that a streaming runtime draws with the rest of the level predicted; the\n"
      "edges whose ends moved most come first, and each chunk takes G times the bytes of the one\n"
