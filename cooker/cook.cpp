@@ -601,10 +601,12 @@ std::vector<uint8_t> cookGrowing(const Mesh& input, const CookOptions& options, 
         else
         {
             const double before = best_report.finest_rms;
-            previous = decimated.base;
-            Decimated tried;
+            Decimated tried; // copies for the growths after this one, when there are any
             if (grows)
+            {
+                previous = decimated.base;
                 tried = decimated;
+            }
             within = tryCook(attempt, std::move(decimated));
             if (tries.size() == 1 || best_report.finest_rms < before)
             {
