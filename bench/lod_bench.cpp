@@ -9,14 +9,18 @@
 //   halving ratios) whose measured error (two-sided Hausdorff to the input) passes the same pixel
 //   tolerance, beside the view-dependent mesh's;
 // - the same flythrough with the asset loaded with kLoadExactBounds (measured error bounds), and
-//   its timed paths at 3840x2160, where its frames pass through 200,000 triangles.
+//   its timed paths at 3840x2160, where its frames pass through 200,000 triangles;
+// - on request, wavelod's decimator as discrete LODs along the same path, beside the chain.
 //
 //   build/bin/lod_bench [google benchmark flags]
 //   WAVELOD_BENCH_BASE_RATIO=0.001 build/bin/lod_bench   (the base at 0.1 % instead of the default: 1 %, at
 //   most 2,000)
+//   WAVELOD_BENCH_DECIMATOR_CHAIN=1 build/bin/lod_bench  (also wavelod's decimator as discrete LODs along
+//   the flythrough: a few minutes more)
 #include "bench_meshes.h"
 #include "bench_report.h"
 #include "cook.h"
+#include "decimate.h"
 #include "distance.h"
 #include "lod_internal.h"
 
@@ -34,6 +38,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <tuple>
@@ -224,6 +229,32 @@ std::vector<DiscreteLod> lodChain(const Mesh& m)
     return chain;
 }
 
+// What a better simplifier would do as discrete LODs: wavelod's own decimator (the base mesh's, run
+// to the chain's counts and to 1/sqrt(2) of each, from the input every time), each level measured
+// like the chain's. Only for the levels of at most 300,000 triangles: the close frames are the
+// view-dependent mesh's already. It takes a few minutes, so only with WAVELOD_BENCH_DECIMATOR_CHAIN
+// set.
+std::vector<DiscreteLod> decimatorChain(const Mesh& m, const std::vector<DiscreteLod>& chain)
+{
+    std::vector<DiscreteLod> levels{{m.triangleCount(), 0.0f, 0.0f}};
+    std::printf("\nwavelod's decimator as discrete LODs (two-sided Hausdorff to the input, %d samples a side):\n",
+                200000);
+    std::printf("%10s %14s\n", "triangles", "measured");
+    for (const DiscreteLod& l : chain)
+        for (const double fraction : {1.0, 0.5 * std::sqrt(2.0)})
+        {
+            if (l.triangles > 300000 || l.triangles == m.triangleCount())
+                continue;
+            DecimateOptions options;
+            options.target_triangles = size_t(double(l.triangles) * fraction);
+            const BaseMesh base = decimate(m, options);
+            const double hausdorff = compareMeshes(m, base.mesh, {200000}).hausdorff;
+            levels.push_back({base.mesh.triangleCount(), 0.0f, float(hausdorff)});
+            std::printf("%10zu %14.6g\n", base.mesh.triangleCount(), hausdorff);
+        }
+    return levels;
+}
+
 struct Frame
 {
     glm::vec3 eye;
@@ -325,6 +356,8 @@ void flythroughTable()
         timeFlythrough(s.exact, kFrames, false, false, kHeight, 1.0f);
 
     const std::vector<DiscreteLod> chain = lodChain(s.input);
+    const std::vector<DiscreteLod> decimated =
+        std::getenv("WAVELOD_BENCH_DECIMATOR_CHAIN") ? decimatorChain(s.input, chain) : std::vector<DiscreteLod>();
     {
         // The view-dependent mesh's error bound is relative to the finest level; how far that is
         // from the input, measured the same way as the chain.
@@ -342,7 +375,11 @@ void flythroughTable()
     std::printf("%6s %10s %12s %12s %10s %14s %10s %14s %8s %14s %10s %8s %14s\n", "frame", "distance",
                 "wavelod", "meshopt LOD", "ratio", "(by estimate)", "update ms", "dirty patches", "changed",
                 "no hysteresis", "measured", "m. ratio", "no hysteresis");
+    if (!decimated.empty())
+        std::printf("(last two columns: wavelod's decimator as discrete LODs, and the fewer of it and the measured "
+                    "bounds' mesh)\n");
     size_t worse = 0, worse_by_estimate = 0, worse_no_hysteresis = 0, worse_exact = 0, worse_exact_plain = 0;
+    size_t worse_decimated = 0, worse_hybrid = 0;
     std::vector<double> frame_ms;
     std::vector<size_t> frame_triangles;
     for (int f = 0; f < kFrames; ++f)
@@ -363,6 +400,10 @@ void flythroughTable()
             if (l.estimate * pixels_per_unit / d <= kTolerance)
                 by_estimate = l.triangles;
         }
+        size_t ours = decimated.empty() ? 0 : decimated.front().triangles;
+        for (const DiscreteLod& l : decimated)
+            if (l.hausdorff * pixels_per_unit / d <= kTolerance)
+                ours = std::min(ours, l.triangles);
         const uint32_t plain = frames_no_hysteresis[size_t(f)].stats.triangles;
         const uint32_t measured = exact[size_t(f)].stats.triangles,
                        measured_plain = exact_no_hysteresis[size_t(f)].stats.triangles;
@@ -371,12 +412,19 @@ void flythroughTable()
         worse_no_hysteresis += plain * 2 > discrete;
         worse_exact += measured * 2 > discrete;
         worse_exact_plain += measured_plain * 2 > discrete;
+        worse_decimated += ours * 2 > discrete;
+        worse_hybrid += std::min<size_t>(ours, measured) * 2 > discrete;
         if (f % 10 == 0 || f == kFrames - 1)
-            std::printf("%6d %10.2f %12u %12zu %10.2f %14zu %10.3f %14u %8u %14u %10u %8.2f %14u\n", f,
+        {
+            std::printf("%6d %10.2f %12u %12zu %10.2f %14zu %10.3f %14u %8u %14u %10u %8.2f %14u", f,
                         glm::length(frame.eye - s.center) / s.diagonal, stats.triangles, discrete,
                         double(stats.triangles) / double(discrete), by_estimate, frame.ms,
                         stats.dirty_patches, stats.activated + stats.deactivated, plain, measured,
                         double(measured) / double(discrete), measured_plain);
+            if (!decimated.empty())
+                std::printf(" %10zu %10zu", ours, std::min<size_t>(ours, measured));
+            std::printf("\n");
+        }
     }
     // The figure: frames with about 200,000 triangles, against deciding everything again.
     for (const TimedPath& t : timed)
@@ -406,6 +454,10 @@ void flythroughTable()
         "with measured bounds (kLoadExactBounds): more than half the discrete LOD's triangles in %zu of %d "
         "frames (%zu without hysteresis); load %.0f ms against %.0f ms\n",
         worse_exact, kFrames, worse_exact_plain, s.exact_load_ms, s.load_ms);
+    if (!decimated.empty())
+        std::printf("wavelod's decimator as discrete LODs: more than half the meshoptimizer chain's triangles in "
+                    "%zu of %d frames; the fewer of it and the measured bounds' mesh, in %zu\n",
+                    worse_decimated, kFrames, worse_hybrid);
 }
 
 // Streaming the asset from its base section on: every level as it completes (kLoadPrefix), or
