@@ -201,7 +201,7 @@ struct DiscreteLod
 };
 
 // A meshoptimizer LOD chain: the input, then each level simplified to half of the one before,
-// each measured against the input as every distance in the project is (docs/DESIGN.md): its
+// each measured against the input as every distance in the project is (`compareMeshes`): its
 // estimate is printed beside, but is not what a level is judged by (it comes out 1.8-5.3 times
 // below the measured distance on this input).
 std::vector<DiscreteLod> lodChain(const Mesh& m)

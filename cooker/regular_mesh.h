@@ -10,7 +10,8 @@
 //
 // Connectivity, prediction and normals are the runtime's own (runtime/src/subdivision.h), and with a
 // coefficient step the analysis runs in a closed loop with the runtime's reconstruction: every
-// vertex is placed where the runtime will put it, quantization included (DESIGN.md).
+// vertex is placed where the runtime will put it, quantization included (docs/format.md,
+// "Floating point and the closed loop").
 #pragma once
 
 #include "decimate.h"

@@ -144,7 +144,8 @@ const Command kCommands[] = {
      "  .glb, .gltf, .off):\n"
      "  --level J      the uniform mesh of level J (0 = base, max = finest; the default)\n"
      "  --ratio R      the mesh of at most R times the finest level's triangles, vertices chosen\n"
-     "                 by the size of their error (closed and crack-free for any R)\n"
+     "                 by the size of their error (closed and crack-free for any R; never fewer\n"
+     "                 than the base mesh's triangles)\n"
      "  --triangles N  the same with a triangle count\n"
      "  --camera ...   the view-dependent mesh for that camera: every vertex whose error projects\n"
      "                 above the tolerance (default 1 pixel) is in, the rest of the view and what\n"
@@ -295,7 +296,9 @@ void printUsage(FILE* out)
              "commands:\n");
     for (size_t i = 0; i < kCommandCount; ++i)
         std::fprintf(out, "  %-9s %s\n", kCommands[i].name, kCommands[i].summary);
-    std::fprintf(out, "\n'wavelod help COMMAND' or 'wavelod COMMAND --help' describes one command.\n");
+    std::fprintf(out, "\n'wavelod help COMMAND' or 'wavelod COMMAND --help' describes one command.\n"
+                      "Options take their value as '--name VALUE' or '--name=VALUE'; '-o' is also '--output'.\n"
+                      "'wavelod --version' prints the version.\n");
 }
 
 const Command* findCommand(const char* name)

@@ -1,6 +1,6 @@
 // The regular mesh's connectivity and the reconstruction of its vertices: what the runtime does to
 // rebuild every level and what the cooker calls, unchanged, to compute the coefficients against
-// the mesh as the runtime rebuilds it (DESIGN.md, "Closed-loop coding").
+// the mesh as the runtime rebuilds it (docs/format.md, "Floating point and the closed loop").
 //
 // Level j+1 follows from level j by structure alone, with no search or hashing:
 //

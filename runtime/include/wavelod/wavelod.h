@@ -6,8 +6,8 @@
 // - Untrusted input is safe: every count, offset and stream of an asset is checked before it is
 //   used, and no allocation is sized by a count the file could not back with its own bytes
 //   (but for the level a caller asks for with kLoadSmoothLevel, four times the finest declared).
-// - Memory is taken only while loading or streaming in a level, through the allocator hook below;
-//   the query functions never allocate.
+// - Memory is taken only while loading, streaming in a level or making a Lod (createLod), through
+//   the allocator hook below; the selections, emissions and queries never allocate.
 // - An Asset is immutable once loaded (or between stream calls): any number of threads may read it.
 //
 // Positions are in the units of the cooked mesh. Error bounds are distances in the same units.
@@ -64,7 +64,7 @@ enum LoadFlags : uint32_t
     // With kLoadPrefix (and streamAsset): also load the level after the last complete one, its
     // vertices at their predictions (the subdivision's smoothing, zero coefficients) until their
     // coefficients arrive. The prefix then draws a surface one level finer for the same bytes
-    // (bunny: 50.3 dB instead of 48.2 from the base section; docs/runtime.md, "Streaming"). When
+    // (bunny: 50.3 dB instead of 48.2 from the base section; docs/runtime.md, "Loading and streaming"). When
     // its section arrives its vertices move to their coded places: after a stream call that
     // changed the asset (AssetInfo::revision), upload positions and normals again.
     kLoadPartialLevels = 1u << 2,
@@ -269,8 +269,8 @@ size_t emitTriangles(const Lod* lod, uint32_t* indices);
 
 // Per-patch output for renderers that upload only what changed. The lodPatchCount(asset) patches
 // are the faces of one level: the base triangles when there are at least 4,096 of them (or no
-// level above them), otherwise the first finer level with that many faces (at most the level
-// above the finest), so that a
+// level above them), otherwise the first finer level with that many faces (at most one level
+// coarser than the finest), so that a
 // small change rewrites a small patch. Patch p owns indices [3 * p * lodPatchCapacity(asset),
 // 3 * (p + 1) * lodPatchCapacity(asset)), and its first counts[p] triangles are valid (a patch
 // inside a coarser face that is drawn whole holds none: the first patch of that face draws it).
