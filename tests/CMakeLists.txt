@@ -42,7 +42,7 @@ add_executable(wavelod_tests test_main.cpp fixtures.cpp mesh_io_test.cpp mesh_re
                distance_test.cpp
                decimate_test.cpp range_image_test.cpp reconstruct_test.cpp
                regular_mesh_test.cpp asset_test.cpp lod_test.cpp json_test.cpp patch_gap_test.cpp
-               nearest_triangle_test.cpp nearest_triangle_scalar.cpp)
+               nearest_triangle_test.cpp nearest_triangle_scalar.cpp heap_count.cpp)
 target_link_libraries(wavelod_tests PRIVATE wavelod_cooker doctest::doctest meshoptimizer::meshoptimizer wavelod_warnings)
 wavelod_test_data(wavelod_tests)
 doctest_discover_tests(wavelod_tests)

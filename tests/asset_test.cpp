@@ -2,6 +2,7 @@
 // loop), every damaged or truncated file gets its own status, and the real meshes meet the
 // fidelity bars of the asset issue.
 #include "fixtures.h"
+#include "heap_count.h"
 
 #include "bvh.h"
 #include "cook.h"
@@ -1459,9 +1460,23 @@ TEST_CASE("asset: every runtime allocation goes through the hook, and a failing 
     const std::vector<uint8_t>& bytes = smallAsset();
     setAllocator(countingAllocate, countingFree);
     {
-        AssetPointer asset = load(bytes, bytes.size(), 0);
+        // The hook's calls are all there is: nothing through the global operator new (the hook
+        // itself takes malloc).
+        Asset* loaded = nullptr;
+        Lod* lod = nullptr;
+        size_t heap_calls = 0;
+        {
+            test::HeapCount heap;
+            if (loadAsset(bytes.data(), bytes.size(), kLoadExactBounds, &loaded, nullptr) == Status::ok)
+                createLod(loaded, &lod, nullptr);
+            heap_calls = heap.calls();
+        }
+        AssetPointer asset(loaded);
         CHECK(asset);
+        CHECK(lod);
         CHECK(g_calls > 0);
+        CHECK(heap_calls == 0);
+        destroyLod(lod);
     }
     CHECK(g_live == 0);
     setAllocator([](size_t) -> void* { return nullptr; }, [](void*) {});

@@ -1,6 +1,7 @@
 // Runtime level of detail: crack-free output for any budget and any camera, error falling with the
 // budget, stable selections under a still camera, and patch output equal to the compact output.
 #include "fixtures.h"
+#include "heap_count.h"
 
 #include "bvh.h"
 #include "cook.h"
@@ -207,11 +208,24 @@ TEST_CASE(
 TEST_CASE("lod: the RMS error falls monotonically with the triangle ratio (Fig. 7: 0, 20, 40, 60, 100%)")
 {
     const Mesh input = readMesh(test::bunnyPath());
+    // The uniform levels' distances: a budget chosen by the size of the errors must be at least as
+    // close as the finest uniform level it has the triangles for (a selection that took the
+    // vertices in any other order, smallest errors first, is several times farther at 20 %).
+    std::vector<double> level_rms;
+    {
+        Loaded& b = bunny();
+        for (uint32_t j = 0; j <= getAssetInfo(b.asset).level_count; ++j)
+        {
+            selectLevel(b.lod, j);
+            level_rms.push_back(compareMeshes(input, output(b.asset, b.lod), {100000}).rms);
+        }
+    }
     for (Loaded* loaded : bothBounds())
     {
         Loaded& b = *loaded;
         CAPTURE(exactBounds(b));
-        const size_t finest = levelTriangleCount(b.asset, getAssetInfo(b.asset).level_count);
+        const uint32_t levels = getAssetInfo(b.asset).level_count;
+        const size_t finest = levelTriangleCount(b.asset, levels);
         double previous = INFINITY;
         for (double ratio : {0.0, 0.2, 0.4, 0.6, 1.0})
         {
@@ -219,10 +233,16 @@ TEST_CASE("lod: the RMS error falls monotonically with the triangle ratio (Fig. 
                               std::max(levelTriangleCount(b.asset, 0), size_t(ratio * double(finest))));
             const Mesh m = output(b.asset, b.lod);
             const DistanceReport r = compareMeshes(input, m, {100000});
+            uint32_t uniform = 0;
+            while (uniform < levels && levelTriangleCount(b.asset, uniform + 1) <= m.triangleCount())
+                ++uniform;
             MESSAGE(std::string(exactBounds(b) ? "exact bounds, " : "")
                     << "ratio " << ratio << ": " << m.triangleCount() << " triangles, RMS "
-                    << r.relative(r.rms) << " of the diagonal, " << r.psnr() << " dB");
+                    << r.relative(r.rms) << " of the diagonal, " << r.psnr() << " dB (level " << uniform
+                    << ": " << r.relative(level_rms[uniform]) << ")");
             CHECK(r.rms < previous);
+            CAPTURE(uniform);
+            CHECK(r.rms <= level_rms[uniform] * (1.0 + 1e-9));
             previous = r.rms;
         }
     }
@@ -1278,6 +1298,8 @@ TEST_CASE("lod: selecting and emitting never allocate, even when everything is w
     std::vector<uint32_t> changed(lodVertexBound(b.asset));
     g_allocations = 0;
     setAllocator(countedAllocate, countedFree);
+    // And nothing past the hook: a plain std::vector or new in the runtime would not call it.
+    test::HeapCount heap;
     for (float tolerance : {0.0f, 0.01f, 1.0f, 100.0f})
     {
         selectByView(b.lod, cameraAt(c + glm::vec3(0.1f, 0.2f, 1.5f), c, tolerance));
@@ -1289,6 +1311,8 @@ TEST_CASE("lod: selecting and emitting never allocate, even when everything is w
         selectByTriangles(b.lod, size_t(ratio * double(lodTriangleBound(b.asset))));
     for (uint32_t level = 0; level <= getAssetInfo(b.asset).level_count; ++level)
         selectLevel(b.lod, level);
+    const size_t heap_calls = heap.calls();
     setAllocator(nullptr, nullptr);
     CHECK(g_allocations == 0);
+    CHECK(heap_calls == 0);
 }
