@@ -56,16 +56,18 @@ Status loadStatus(const std::vector<uint8_t>& bytes, size_t size, uint32_t flags
 }
 
 // A small asset: an icosphere's 1,280 triangles over a 40-triangle base, 3 levels.
+std::vector<uint8_t> cookSmallAsset()
+{
+    CookOptions options;
+    options.decimate.target_triangles = 40;
+    options.decimate.target_ratio = 0.0;
+    options.always_coarse_steps = true; // level 1 on a coarser step: the step codes are read
+    return cookAsset(test::icosphere(3), options);
+}
+
 const std::vector<uint8_t>& smallAsset()
 {
-    static const std::vector<uint8_t> bytes = []
-    {
-        CookOptions options;
-        options.decimate.target_triangles = 40;
-        options.decimate.target_ratio = 0.0;
-        options.always_coarse_steps = true; // level 1 on a coarser step: the step codes are read
-        return cookAsset(test::icosphere(3), options);
-    }();
+    static const std::vector<uint8_t> bytes = cookSmallAsset();
     return bytes;
 }
 
@@ -351,14 +353,18 @@ TEST_CASE("asset: cooking is deterministic")
     options.decimate.target_ratio = 0.02;
     const Mesh fandisk = readMesh(test::fandiskPath());
     CHECK(cookAsset(fandisk, options) == cookAsset(fandisk, options));
-    CHECK(smallAsset() ==
-          []
-          {
-              CookOptions o;
-              o.decimate.target_triangles = 40;
-              o.decimate.target_ratio = 0.0;
-              return cookAsset(test::icosphere(3), o);
-          }());
+    CHECK(smallAsset() == cookSmallAsset());
+    // Whatever the decimation's threads: with its regional rounds forced on (a large mesh's path),
+    // the halves, the plans ahead and the cover sets' parts split the work otherwise.
+    options.decimate.regional_min_vertices = 0;
+    options.decimate.threads = 1;
+    const std::vector<uint8_t> one = cookAsset(fandisk, options);
+    for (unsigned threads : {2u, 8u})
+    {
+        CAPTURE(threads);
+        options.decimate.threads = threads;
+        CHECK(cookAsset(fandisk, options) == one);
+    }
 }
 
 TEST_CASE("asset: the smallest prediction is whichever of the two cooks smaller, byte for byte")
@@ -1143,19 +1149,51 @@ TEST_CASE("asset: a damaged chunk or chunk directory is named, and a bad directo
 TEST_CASE("asset: a flipped byte anywhere gets a distinct error, trailing bytes too")
 {
     const std::vector<uint8_t>& bytes = smallAsset();
+    const format::Header header = headerOf(bytes);
+    const size_t table_end = sizeof(format::Header) + format::tableBytes(header.level_count, header.flags);
+    // The part of the file a byte at i is in (0 the header, 1 the table, 2 + s section s) and how
+    // a message names it.
+    auto region = [&](size_t i) -> std::pair<size_t, std::string>
+    {
+        if (i < sizeof(format::Header))
+            return {0, "header:"};
+        if (i < table_end)
+            return {1, "section table:"};
+        for (uint32_t s = 0; s <= header.level_count; ++s)
+        {
+            const format::SectionEntry e = sectionOf(bytes, s);
+            if (i >= e.offset && i < size_t(e.offset) + e.size)
+                return {2 + s, s == 0 ? "base section" : "level " + std::to_string(s) + " section"};
+        }
+        return {0, "(no section)"};
+    };
+    std::vector<size_t> named(header.level_count + 3, 0); // bytes damaged per region
     for (size_t i = 0; i < bytes.size(); ++i)
     {
         std::vector<uint8_t> damaged = bytes;
         damaged[i] ^= 0xFF;
         CAPTURE(i);
-        const Status s = loadStatus(damaged, damaged.size());
+        ErrorInfo error;
+        Asset* asset = nullptr;
+        const Status s = loadAsset(damaged.data(), damaged.size(), 0, &asset, &error);
+        destroyAsset(asset);
         if (i < 4)
             REQUIRE(s == Status::bad_magic);
         else if (i < 6)
             REQUIRE(s == Status::unknown_version);
         else
-            REQUIRE(s == Status::checksum_mismatch); // header, table or the section the byte is in
+        {
+            REQUIRE(s == Status::checksum_mismatch);
+            // The message names the header, the table or the section the byte is in.
+            const auto [index, name] = region(i);
+            const std::string message = error.message;
+            CAPTURE(message);
+            REQUIRE(message.compare(0, name.size(), name) == 0);
+            ++named[index];
+        }
     }
+    for (size_t count : named)
+        CHECK(count > 0); // every region was damaged somewhere
     std::vector<uint8_t> longer = bytes;
     longer.push_back(0);
     CHECK(loadStatus(longer, longer.size()) == Status::trailing_bytes);
@@ -1763,7 +1801,7 @@ TEST_CASE("asset: the smallest prediction is the smaller of those that follow th
     const std::vector<uint8_t> smallest = cookAsset(dragon, options, &report);
     MESSAGE("dragon: butterfly " << butterfly.size() << " B at " << butterfly_report.base_triangles
                                  << " base triangles, smallest " << smallest.size() << " B ("
-                                 << (report.prediction == Prediction::Butterfly ? "butterfly" : "midpoint")
+                                 << std::string(report.prediction == Prediction::Butterfly ? "butterfly" : "midpoint")
                                  << ", the other " << report.other_prediction_bytes << " B) at "
                                  << report.base_triangles);
     REQUIRE(butterfly_report.finest_rms <= butterfly_report.fidelity_target);

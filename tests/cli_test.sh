@@ -74,12 +74,13 @@ for model in glTF2/BoxTextured-glTF/BoxTextured.gltf glTF2/BoxTextured-glTF-Embe
 done
 
 # A simplified bunny is measurably different; the figures are deterministic for a seed
-check "compare bunny with a cube" 0 "$wavelod" compare "$bunny" "$tmp/fandisk.glb" --samples 5000 --json
+check "compare bunny with a cube" 0 "$wavelod" compare "$bunny" "$tmp/fandisk.glb" --samples 5000 --json --threads 4
 cp "$tmp/out" "$tmp/first.json"
 check "repeat compare" 0 "$wavelod" compare "$bunny" "$tmp/fandisk.glb" --samples 5000 --json --threads 1
 checks=$((checks + 1))
-if [ "$(grep -o '"rms":[^,]*' "$tmp/first.json")" != "$(grep -o '"rms":[^,]*' "$tmp/out")" ]; then
-  echo "FAIL: compare is not deterministic across thread counts"; failures=$((failures + 1))
+first_rms=$(grep -o '"rms":[^,]*' "$tmp/first.json")
+if [ -z "$first_rms" ] || [ "$first_rms" != "$(grep -o '"rms":[^,]*' "$tmp/out")" ]; then
+  echo "FAIL: compare is not deterministic across thread counts ('$first_rms')"; failures=$((failures + 1))
 fi
 
 # Base mesh: 1% by default, the topology kept, a JSON report, bad stop criteria refused

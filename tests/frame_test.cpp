@@ -138,6 +138,7 @@ TEST_CASE("frame: geomorphing vertices leave no crack either")
 {
     Fixture f;
     const Pass facing{WAVELOD_MODE_FACING, {1, 1, 1, 1}, false};
+    size_t midway = 0; // vertices drawn partway between their origin and their place, over the frames
     for (int i = 0; i < 6; ++i)
     {
         // Each step brings the camera closer: new vertices appear and start at their origins.
@@ -148,8 +149,13 @@ TEST_CASE("frame: geomorphing vertices leave no crack either")
         drawFrame(f.renderer, f.mesh, &vp[0][0], &facing, 1, kBlack, &image);
         CAPTURE(i);
         CAPTURE(stats.activated);
+        const float* t = lodMorphWeights(f.scene.lod);
+        for (size_t v = 0; v < lodVertexBound(f.scene.asset); ++v)
+            midway += t[v] > 0.0f && t[v] < 1.0f;
+        REQUIRE(countPixels(image, 255, 255, 255) > 1000); // the model is in view
         CHECK(countPixels(image, 255, 0, 0) == 0);
     }
+    CHECK(midway > 0); // the frames did draw geomorphing vertices
 }
 
 TEST_CASE("frame: the crack test sees a hole: patches left out show their back faces")

@@ -152,6 +152,46 @@ TEST_CASE("lod: every triangle budget gives a closed, consistent mesh, nested in
     }
 }
 
+TEST_CASE("lod: random budgets, in any order, give closed meshes on the bunny, fandisk and a saddled torus")
+{
+    // The budgets above grow; these jump up and down, with both kinds of bounds, on a shape with
+    // creases (fandisk, cooked with the defaults) and one whose saddles make the crack fix draw
+    // faces through a single raised vertex (the flat torus of the test below, at two levels).
+    CookOptions torus_options;
+    torus_options.decimate.target_ratio = 0.0;
+    torus_options.decimate.max_error = 0.00013683395577653818;
+    torus_options.decimate.feature_angle = 179.0;
+    torus_options.regular.levels = 2;
+    const std::vector<uint8_t> fandisk = cookAsset(readMesh(test::fandiskPath()), CookOptions());
+    const std::vector<uint8_t> torus =
+        cookAsset(readMesh(test::testDataPath("flat_torus_saddles.obj")), torus_options);
+    std::mt19937 random(20261225);
+    size_t checked = 0;
+    const std::vector<uint8_t>* assets[] = {&bunny().bytes, &fandisk, &torus};
+    for (const std::vector<uint8_t>* bytes : assets)
+        for (const uint32_t flags : {0u, uint32_t(kLoadExactBounds)})
+        {
+            Loaded l(*bytes, flags);
+            const size_t base = levelTriangleCount(l.asset, 0);
+            const size_t finest = levelTriangleCount(l.asset, getAssetInfo(l.asset).level_count);
+            std::uniform_int_distribution<size_t> budget_of(base, finest);
+            for (int i = 0; i < 10; ++i)
+            {
+                const size_t budget = budget_of(random);
+                CAPTURE(bytes->size());
+                CAPTURE(flags);
+                CAPTURE(budget);
+                const LodStats stats = selectByTriangles(l.lod, budget);
+                const Mesh m = output(l.asset, l.lod);
+                CHECK(m.triangleCount() == stats.triangles);
+                CHECK(stats.triangles <= budget);
+                checkWatertight(m);
+                ++checked;
+            }
+        }
+    CHECK(checked == 60);
+}
+
 TEST_CASE(
     "lod: a budget's mesh is within the largest bound of the vertices it leaves out, crack fix included")
 {
@@ -492,6 +532,7 @@ TEST_CASE("lod: a hysteresis that is not a number means none, as 1 does")
         CHECK(n.triangles == a.triangles);
         CHECK(n.activated == a.activated);
         CHECK(n.deactivated == a.deactivated);
+        CHECK(output(b.asset, nan).indices == output(b.asset, none).indices);
     }
     destroyLod(none);
     destroyLod(nan);
@@ -760,12 +801,10 @@ std::vector<glm::vec3> finestSamples(const Asset* asset, Lod* lod)
     return samples;
 }
 
-// The largest screen-space distance (pixels) from a sample in view to the Lod's mesh.
-float worstPixels(const Asset* asset, const Lod* lod, const std::vector<glm::vec3>& samples,
-                  const Camera& camera, size_t* seen)
+// The largest screen-space distance (pixels) from a sample in view to `mesh`.
+float worstPixelsTo(const Mesh& mesh, const std::vector<glm::vec3>& samples, const Camera& camera, size_t* seen)
 {
-    const Mesh coarse = output(asset, lod);
-    const TriangleBvh bvh(coarse);
+    const TriangleBvh bvh(mesh);
     glm::mat4 vp;
     std::memcpy(&vp[0][0], camera.view_projection, sizeof(camera.view_projection));
     const float scale =
@@ -785,6 +824,13 @@ float worstPixels(const Asset* asset, const Lod* lod, const std::vector<glm::vec
         worst = std::max(worst, d * scale / std::max(clip.w - d, 1e-6f));
     }
     return worst;
+}
+
+// The same to the Lod's mesh.
+float worstPixels(const Asset* asset, const Lod* lod, const std::vector<glm::vec3>& samples,
+                  const Camera& camera, size_t* seen)
+{
+    return worstPixelsTo(output(asset, lod), samples, camera, seen);
 }
 
 // The bunny's asset loaded from its prefix up to `level` (kLoadPrefix, and `flags`), and a Lod on it.
@@ -1172,6 +1218,67 @@ TEST_CASE("lod: the view-dependent mesh stays within the pixel tolerance of the 
             CHECK(worst <= tolerance * 1.001f + 1e-4f);
         }
     }
+}
+
+TEST_CASE("lod: close cameras that see part of the bunny or of fandisk stay within the tolerance, both ways")
+{
+    // Each camera stands 0.2-0.6 diagonals from a point of the surface and looks at it: much of the
+    // object lies outside the view or behind the camera. Both ways: the finest level's points to
+    // the LOD mesh, and the LOD mesh's points (vertices and centroids) to the finest level.
+    const std::vector<uint8_t> fandisk = cookAsset(readMesh(test::fandiskPath()), CookOptions());
+    const std::vector<uint8_t>* assets[] = {&bunny().bytes, &fandisk};
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<float> unit(-1.0f, 1.0f);
+    for (const std::vector<uint8_t>* bytes : assets)
+        for (const uint32_t flags : {0u, uint32_t(kLoadExactBounds)})
+        {
+            Loaded l(*bytes, flags);
+            CAPTURE(bytes->size());
+            CAPTURE(flags);
+            const AssetInfo info = getAssetInfo(l.asset);
+            const float diagonal =
+                glm::length(glm::vec3(info.bounds_max[0], info.bounds_max[1], info.bounds_max[2]) -
+                            glm::vec3(info.bounds_min[0], info.bounds_min[1], info.bounds_min[2]));
+            const std::vector<glm::vec3> samples = finestSamples(l.asset, l.lod);
+            const Mesh finest = output(l.asset, l.lod);
+            size_t partial = 0;
+            for (int trial = 0; trial < 8; ++trial)
+            {
+                CAPTURE(trial);
+                const glm::vec3 at = samples[std::uniform_int_distribution<size_t>(0, samples.size() - 1)(rng)];
+                const glm::vec3 direction = glm::normalize(glm::vec3(unit(rng), unit(rng), unit(rng)) + 0.01f);
+                const glm::vec3 eye = at + direction * diagonal * (0.4f + 0.2f * unit(rng));
+                const float tolerance = trial % 2 ? 1.0f : 2.0f;
+                const Camera camera = cameraAt(eye, at, tolerance);
+                const LodStats stats = selectByView(l.lod, camera);
+                size_t seen = 0;
+                const float worst = worstPixels(l.asset, l.lod, samples, camera, &seen);
+                // The other way: the LOD mesh's points against the finest level.
+                const Mesh coarse = output(l.asset, l.lod);
+                std::vector<glm::vec3> coarse_samples;
+                for (size_t t = 0; t < coarse.triangleCount(); ++t)
+                    for (int k = 0; k < 4; ++k)
+                        coarse_samples.push_back(
+                            k < 3 ? coarse.positions[coarse.indices[t * 3 + size_t(k)]]
+                                  : (coarse.positions[coarse.indices[t * 3]] +
+                                     coarse.positions[coarse.indices[t * 3 + 1]] +
+                                     coarse.positions[coarse.indices[t * 3 + 2]]) /
+                                        3.0f);
+                size_t coarse_seen = 0;
+                const float back = worstPixelsTo(finest, coarse_samples, camera, &coarse_seen);
+                MESSAGE((std::string(flags ? "exact bounds, " : "") + (bytes == &fandisk ? "fandisk" : "bunny"))
+                        << " camera " << trial << ": "
+                        << stats.triangles << " triangles, " << seen << " of " << samples.size()
+                        << " finest points in view, worst " << worst << " px, the other way " << back
+                        << " px (tolerance " << tolerance << ")");
+                CHECK(seen > 0);
+                CHECK(coarse_seen > 0);
+                CHECK(worst <= tolerance * 1.001f + 1e-4f);
+                CHECK(back <= tolerance * 1.001f + 1e-4f);
+                partial += seen < samples.size();
+            }
+            CHECK(partial >= 4); // most of the cameras see the object in part
+        }
 }
 
 TEST_CASE("lod: the finest level's normals measure better than the LOD mesh's own, clearly so when coarse")

@@ -95,6 +95,35 @@ TEST_CASE("regular mesh: fandisk keeps its creases at every level")
         CHECK(r.hausdorff <= previous * 1.05);
         previous = r.hausdorff;
     }
+    // And the creases themselves: every new vertex on a crease edge lies on the input's crease
+    // curves (unquantized here: up to float rounding), at every level.
+    Mesh creases; // the input's crease segments, as degenerate triangles for closest-point queries
+    creases.positions = fandisk.positions;
+    for (size_t i = 0; i + 1 < base.input_feature_edges.size(); i += 2)
+        creases.indices.insert(creases.indices.end(), {base.input_feature_edges[i], base.input_feature_edges[i + 1],
+                                                       base.input_feature_edges[i + 1]});
+    REQUIRE(!creases.indices.empty());
+    const TriangleBvh crease_bvh(creases);
+    const float diagonal = float(computeBounds(fandisk).diagonal());
+    float farthest = 0.0f;
+    for (size_t level = 1; level <= report.levels; ++level)
+    {
+        CAPTURE(level);
+        const detail::Level& coarse = regular.topology[level - 1];
+        const size_t first = regular.vertexCount(level - 1);
+        size_t on_crease = 0;
+        for (size_t e = 0; e < coarse.edges.size(); ++e)
+        {
+            if (!coarse.edges[e].crease)
+                continue;
+            ++on_crease;
+            const glm::vec3 p = regular.positions[first + e];
+            farthest = std::max(farthest, glm::length(crease_bvh.closestPoint(p, INFINITY).point - p));
+        }
+        CHECK(on_crease > 0);
+    }
+    MESSAGE("fandisk: crease vertices within " << farthest / diagonal << " of the diagonal of the input's creases");
+    CHECK(farthest <= 1e-5f * diagonal);
 }
 
 TEST_CASE("regular mesh: automatic levels stop before a level that moves away from the input")
