@@ -1220,6 +1220,40 @@ TEST_CASE("lod: the view-dependent mesh stays within the pixel tolerance of the 
     }
 }
 
+TEST_CASE("lod: along a path in and out again, with the default hysteresis, every frame is within the tolerance")
+{
+    // The hysteresis keeps vertices past the point where they would be chosen; the frames on the
+    // way out must still be within the tolerance (they keep more, not less), and so the frames in.
+    Loaded& b = bunny();
+    const AssetInfo info = getAssetInfo(b.asset);
+    const glm::vec3 c = center(b.asset);
+    const float diagonal = glm::length(glm::vec3(info.bounds_max[0], info.bounds_max[1], info.bounds_max[2]) -
+                                       glm::vec3(info.bounds_min[0], info.bounds_min[1], info.bounds_min[2]));
+    const std::vector<glm::vec3> samples = finestSamples(b.asset, b.lod);
+    Lod* lod = nullptr;
+    REQUIRE(createLod(b.asset, &lod, nullptr) == Status::ok);
+    float worst_out = 0.0f;
+    for (int f = 0; f < 12; ++f)
+    {
+        const float t = f < 6 ? float(f) / 5.0f : float(11 - f) / 5.0f; // 0 -> 1 -> 0
+        const float distance = diagonal * (3.0f - 2.4f * t);
+        const glm::vec3 eye = c + distance * glm::normalize(glm::vec3(0.5f + 0.1f * float(f), 0.3f, 1.0f));
+        Camera camera = cameraAt(eye, c, 1.0f);
+        REQUIRE(camera.hysteresis < 1.0f); // the default's
+        const LodStats stats = selectByView(lod, camera);
+        size_t seen = 0;
+        const float worst = worstPixels(b.asset, lod, samples, camera, &seen);
+        CAPTURE(f);
+        CAPTURE(stats.triangles);
+        CHECK(seen > 0);
+        CHECK(worst <= camera.tolerance * 1.001f + 1e-4f);
+        if (f >= 6)
+            worst_out = std::max(worst_out, worst);
+    }
+    MESSAGE("on the way out, worst " << worst_out << " px at 1 px");
+    destroyLod(lod);
+}
+
 TEST_CASE("lod: close cameras that see part of the bunny or of fandisk stay within the tolerance, both ways")
 {
     // Each camera stands 0.2-0.6 diagonals from a point of the surface and looks at it: much of the
