@@ -185,6 +185,83 @@ void resealHeader(std::vector<uint8_t>& bytes, format::Header h)
 
 } // namespace
 
+TEST_CASE("asset: a prefix gets its smooth level even where the whole asset's would pass the format's limits")
+{
+    // fandisk's asset (130 base triangles, 4 levels) declared with 9: 130 * 4^10 triangles would
+    // pass format::kMaxTriangles, so the whole asset has no smooth level, but a prefix's is one of
+    // its own declared levels. Levels 5-9 are filler that no prefix below reaches. (A fix: the
+    // prefixes of such an asset had no smooth level either.)
+    CookOptions options;
+    options.decimate.target_ratio = 0.01;
+    const std::vector<uint8_t> bytes = cookAsset(readMesh(test::fandiskPath()), options);
+    format::Header h = headerOf(bytes);
+    const uint32_t levels = h.level_count, declared = 9;
+    REQUIRE(levels == 4);
+    REQUIRE((uint64_t(h.base_triangle_count) << (2 * declared)) <= format::kMaxTriangles);
+    REQUIRE((uint64_t(h.base_triangle_count) << (2 * (declared + 1))) > format::kMaxTriangles);
+    std::vector<format::SectionEntry> table;
+    for (uint32_t s = 0; s <= levels; ++s)
+        table.push_back(sectionOf(bytes, s));
+    const size_t table_bytes = format::tableBytes(levels, h.flags);
+    std::vector<uint8_t> steps(bytes.begin() + long(sizeof(format::Header) + (levels + 1) * 12),
+                               bytes.begin() + long(sizeof(format::Header) + table_bytes));
+    steps.resize((h.flags & format::kFlagLevelSteps) ? declared : 0, 0); // the filler on the finest step
+    std::vector<uint8_t> out(sizeof(format::Header) + format::tableBytes(declared, h.flags));
+    std::vector<format::SectionEntry> entries;
+    uint64_t edges = h.base_edge_count, faces = h.base_triangle_count;
+    for (uint32_t s = 0; s <= declared; ++s)
+    {
+        format::SectionEntry e{uint32_t(out.size()), 0, 0};
+        if (s <= levels)
+        {
+            e.size = table[s].size;
+            e.crc = table[s].crc;
+            out.insert(out.end(), bytes.begin() + long(table[s].offset),
+                       bytes.begin() + long(table[s].offset + table[s].size));
+        }
+        else
+        {
+            // As few bytes as its vertices (level s - 1's edges) allow: 1,024 to a byte.
+            std::vector<uint8_t> filler(size_t(edges / 1024 + 1), 0x55);
+            e.size = uint32_t(filler.size());
+            e.crc = detail::crc32(filler.data(), filler.size());
+            out.insert(out.end(), filler.begin(), filler.end());
+        }
+        entries.push_back(e);
+        if (s >= 1)
+        {
+            edges = 2 * edges + 3 * faces; // level s's edges, from level s - 1's
+            faces *= 4;
+        }
+    }
+    std::memcpy(out.data() + sizeof(format::Header), entries.data(), entries.size() * 12);
+    std::memcpy(out.data() + sizeof(format::Header) + entries.size() * 12, steps.data(), steps.size());
+    h.level_count = uint8_t(declared);
+    h.file_size = uint32_t(out.size());
+    resealHeader(out, h);
+    AssetInfo peeked{};
+    REQUIRE(peekAsset(out.data(), out.size(), &peeked, nullptr) == Status::ok);
+    REQUIRE(peeked.level_count == declared);
+    for (const uint32_t flags : {uint32_t(kLoadPrefix | kLoadSmoothLevel),
+                                 uint32_t(kLoadPrefix | kLoadPartialLevels | kLoadSmoothLevel)})
+    {
+        CAPTURE(flags);
+        const size_t size = size_t(levelPrefixBytes(out.data(), out.size(), levels));
+        AssetPointer redeclared = load(out, size, flags), original = load(bytes, bytes.size(), flags);
+        REQUIRE(redeclared);
+        REQUIRE(original);
+        const AssetInfo a = getAssetInfo(redeclared.get());
+        CHECK(a.levels_complete == levels);
+        // Levels 0-4 and level 5 at its predictions (with kLoadPartialLevels, level 5 is the partial
+        // level, and the smooth one is level 6).
+        REQUIRE(a.levels_loaded == levels + ((flags & kLoadPartialLevels) ? 2u : 1u));
+        // The whole original has its smooth level at 5 too: the same positions.
+        const size_t common = levelVertexCount(original.get(), levels + 1);
+        REQUIRE(getAssetInfo(original.get()).levels_loaded == levels + 1);
+        CHECK(std::memcmp(assetPositions(redeclared.get()), assetPositions(original.get()), common * 12) == 0);
+    }
+}
+
 TEST_CASE("asset: the range coder's streams decode back, end in the fewest bytes that do, and a short one "
           "overruns")
 {

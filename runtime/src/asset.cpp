@@ -793,8 +793,7 @@ Status placeLevelsPastData(Asset& asset, uint32_t last, ErrorInfo* error, bool* 
     const bool stale = asset.stale_from != 0;
     Status s = repredict(asset, error);
     *changed = *changed || stale;
-    const uint32_t want =
-        std::min(last + (asset.level_limit > asset.header.level_count ? 1u : 0u), asset.level_limit);
+    const uint32_t want = std::min(last + (asset.smooth_level ? 1u : 0u), asset.level_limit);
     for (uint32_t k = asset.levels_loaded + 1; k <= want && s == Status::ok; ++k)
     {
         s = placeLevel(asset, k, nullptr, nullptr, 0, false, true, 0, 0, 0, error);
@@ -957,6 +956,7 @@ Status loadAsset(const void* data, size_t size, uint32_t flags, Asset** out, Err
                 const bool prefix = (flags & kLoadPrefix) != 0;
                 asset->exact_bounds = (flags & kLoadExactBounds) != 0;
                 asset->partial_levels = prefix && (flags & kLoadPartialLevels) != 0;
+                asset->smooth_level = (flags & kLoadSmoothLevel) != 0;
                 const format::Header& h = asset->header;
                 const bool smooth =
                     (flags & kLoadSmoothLevel) != 0 && h.level_count < format::kMaxLevels &&

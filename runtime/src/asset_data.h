@@ -56,6 +56,9 @@ struct Asset
     uint64_t received = 0;           // bytes of the file given so far (loadAsset, then streamAsset)
     bool exact_bounds = false;       // kLoadExactBounds: measureErrorBounds instead of computeErrorBounds
     bool partial_levels = false;     // kLoadPartialLevels: the level after the complete ones, predicted
+    // kLoadSmoothLevel: one level past the data, predicted. Asked for even where the whole asset's
+    // level L + 1 would pass the format's limits (level_limit is then L): a prefix's is within them.
+    bool smooth_level = false;
     uint32_t total_vertex_count = 0; // of the whole asset, all levels (from the section table)
     // The levels above the base the asset may reach: the header's, one more with kLoadSmoothLevel.
     uint32_t level_limit = 0;

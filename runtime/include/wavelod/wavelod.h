@@ -166,8 +166,9 @@ struct LevelInfo
                                // 1 for a level in one stream; 0 for a predicted level whose chunk
                                // directory has not arrived; for the base 2 when its positions come
                                // coarse first (format.md, "Base refinement"), else 1
-    float coefficient_step;    // quantization step of its coefficients (0 for the base, and for a
-                               // level past the data's, kLoadSmoothLevel's, which has none)
+    float coefficient_step;    // quantization step of its coefficients (0 for the base, and for
+                               // the whole asset's level L + 1, kLoadSmoothLevel's, which has none;
+                               // a prefix's predicted levels report the step their data will have)
 };
 
 // Statistics of a loaded level; false when `level` is not loaded.
