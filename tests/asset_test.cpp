@@ -235,7 +235,8 @@ TEST_CASE("asset: a prefix gets its smooth level even where the whole asset's wo
         }
     }
     std::memcpy(out.data() + sizeof(format::Header), entries.data(), entries.size() * 12);
-    std::memcpy(out.data() + sizeof(format::Header) + entries.size() * 12, steps.data(), steps.size());
+    if (!steps.empty())
+        std::memcpy(out.data() + sizeof(format::Header) + entries.size() * 12, steps.data(), steps.size());
     h.level_count = uint8_t(declared);
     h.file_size = uint32_t(out.size());
     resealHeader(out, h);
@@ -1242,7 +1243,8 @@ TEST_CASE("asset: a flipped byte anywhere gets a distinct error, trailing bytes 
             if (i >= e.offset && i < size_t(e.offset) + e.size)
                 return {2 + s, s == 0 ? "base section" : "level " + std::to_string(s) + " section"};
         }
-        return {0, "(no section)"};
+        FAIL("byte " << i << " lies in no section");
+        return {0, ""};
     };
     std::vector<size_t> named(header.level_count + 3, 0); // bytes damaged per region
     for (size_t i = 0; i < bytes.size(); ++i)

@@ -1,5 +1,6 @@
 #include "heap_count.h"
 
+#include <algorithm>
 #include <cstdlib>
 #include <new>
 
@@ -12,6 +13,15 @@ void* allocate(std::size_t n)
     if (t_calls)
         ++*t_calls;
     return std::malloc(n ? n : 1);
+}
+
+void* allocateAligned(std::size_t n, std::align_val_t alignment)
+{
+    if (t_calls)
+        ++*t_calls;
+    const std::size_t a = std::max(std::size_t(alignment), sizeof(void*));
+    void* p = nullptr;
+    return posix_memalign(&p, a, n ? n : 1) == 0 ? p : nullptr;
 }
 } // namespace
 
@@ -27,8 +37,8 @@ HeapCount::~HeapCount()
 }
 } // namespace wavelod::test
 
-// The replacements: malloc and free underneath, counted while a HeapCount lives on this thread.
-// The aligned forms are left to the library, which pairs them with its own aligned delete.
+// The replacements: malloc (posix_memalign for the aligned forms) and free underneath, counted
+// while a HeapCount lives on this thread.
 void* operator new(std::size_t n)
 {
     if (void* p = allocate(n))
@@ -70,6 +80,50 @@ void operator delete(void* p, const std::nothrow_t&) noexcept
     std::free(p);
 }
 void operator delete[](void* p, const std::nothrow_t&) noexcept
+{
+    std::free(p);
+}
+void* operator new(std::size_t n, std::align_val_t a)
+{
+    if (void* p = allocateAligned(n, a))
+        return p;
+    throw std::bad_alloc();
+}
+void* operator new[](std::size_t n, std::align_val_t a)
+{
+    if (void* p = allocateAligned(n, a))
+        return p;
+    throw std::bad_alloc();
+}
+void* operator new(std::size_t n, std::align_val_t a, const std::nothrow_t&) noexcept
+{
+    return allocateAligned(n, a);
+}
+void* operator new[](std::size_t n, std::align_val_t a, const std::nothrow_t&) noexcept
+{
+    return allocateAligned(n, a);
+}
+void operator delete(void* p, std::align_val_t) noexcept
+{
+    std::free(p);
+}
+void operator delete[](void* p, std::align_val_t) noexcept
+{
+    std::free(p);
+}
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept
+{
+    std::free(p);
+}
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept
+{
+    std::free(p);
+}
+void operator delete(void* p, std::align_val_t, const std::nothrow_t&) noexcept
+{
+    std::free(p);
+}
+void operator delete[](void* p, std::align_val_t, const std::nothrow_t&) noexcept
 {
     std::free(p);
 }

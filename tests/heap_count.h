@@ -1,4 +1,4 @@
-// Counts the global operator new calls of this thread, for the tests that the runtime allocates
+// Counts the global operator new calls of this thread (every form, aligned too), for the tests that the runtime allocates
 // only through its hook (wavelod::setAllocator) and never per frame: a plain std::vector or new in
 // the runtime bypasses the hook, so counting the hook's calls alone cannot see it. The test binary
 // replaces the global operator new and delete (heap_count.cpp); other threads are not counted.

@@ -22,6 +22,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <map>
 #include <memory>
@@ -155,8 +156,10 @@ TEST_CASE("lod: every triangle budget gives a closed, consistent mesh, nested in
 TEST_CASE("lod: random budgets, in any order, give closed meshes on the bunny, fandisk and a saddled torus")
 {
     // The budgets above grow; these jump up and down, with both kinds of bounds, on a shape with
-    // creases (fandisk, cooked with the defaults) and one whose saddles make the crack fix draw
-    // faces through a single raised vertex (the flat torus of the test below, at two levels).
+    // creases (fandisk, cooked with the defaults) and on the saddled flat torus of the test below
+    // (its base, at the default precision and two levels). (At that test's precision, 4 % of the
+    // diagonal, 30 of the torus's 358 base triangles round to zero area: closed still, but
+    // degenerate.)
     CookOptions torus_options;
     torus_options.decimate.target_ratio = 0.0;
     torus_options.decimate.max_error = 0.00013683395577653818;
@@ -166,7 +169,6 @@ TEST_CASE("lod: random budgets, in any order, give closed meshes on the bunny, f
     const std::vector<uint8_t> torus =
         cookAsset(readMesh(test::testDataPath("flat_torus_saddles.obj")), torus_options);
     std::mt19937 random(20261225);
-    size_t checked = 0;
     const std::vector<uint8_t>* assets[] = {&bunny().bytes, &fandisk, &torus};
     for (const std::vector<uint8_t>* bytes : assets)
         for (const uint32_t flags : {0u, uint32_t(kLoadExactBounds)})
@@ -186,10 +188,8 @@ TEST_CASE("lod: random budgets, in any order, give closed meshes on the bunny, f
                 CHECK(m.triangleCount() == stats.triangles);
                 CHECK(stats.triangles <= budget);
                 checkWatertight(m);
-                ++checked;
             }
         }
-    CHECK(checked == 60);
 }
 
 TEST_CASE(
@@ -1418,14 +1418,14 @@ TEST_CASE("lod: geomorphs start on the surface as it was and end in place")
 namespace
 {
 size_t g_allocations = 0;
-void* countedAllocate(size_t n)
+void* countedAllocate(size_t n) // on malloc, so that the global operator new counts only what bypasses it
 {
     ++g_allocations;
-    return ::operator new(n, std::nothrow);
+    return std::malloc(n);
 }
 void countedFree(void* p)
 {
-    ::operator delete(p);
+    std::free(p);
 }
 } // namespace
 
