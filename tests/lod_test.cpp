@@ -129,6 +129,24 @@ glm::vec3 center(const Asset* asset)
            0.5f;
 }
 
+float diagonalOf(const Asset* asset)
+{
+    const AssetInfo info = getAssetInfo(asset);
+    return glm::length(glm::vec3(info.bounds_max[0], info.bounds_max[1], info.bounds_max[2]) -
+                       glm::vec3(info.bounds_min[0], info.bounds_min[1], info.bounds_min[2]));
+}
+
+// The saddled flat torus's decimation: a base whose crack fix draws faces through one raised
+// vertex (a fuzz's case; the bounds test below).
+CookOptions flatTorusOptions()
+{
+    CookOptions options;
+    options.decimate.target_ratio = 0.0;
+    options.decimate.max_error = 0.00013683395577653818;
+    options.decimate.feature_angle = 179.0;
+    return options;
+}
+
 } // namespace
 
 TEST_CASE("lod: every triangle budget gives a closed, consistent mesh, nested in the larger ones")
@@ -160,10 +178,7 @@ TEST_CASE("lod: random budgets, in any order, give closed meshes on the bunny, f
     // (its base, at the default precision and two levels). (At that test's precision, 4 % of the
     // diagonal, 30 of the torus's 358 base triangles round to zero area: closed still, but
     // degenerate.)
-    CookOptions torus_options;
-    torus_options.decimate.target_ratio = 0.0;
-    torus_options.decimate.max_error = 0.00013683395577653818;
-    torus_options.decimate.feature_angle = 179.0;
+    CookOptions torus_options = flatTorusOptions();
     torus_options.regular.levels = 2;
     const std::vector<uint8_t> fandisk = cookAsset(readMesh(test::fandiskPath()), CookOptions());
     const std::vector<uint8_t> torus =
@@ -199,10 +214,7 @@ TEST_CASE(
     // drawn through the one that is up (the crack fix), the face strayed from the finest level by
     // up to 1.43 times the largest bound left out (a fuzz of cook and runtime), when the bound
     // counted only the displacements.
-    CookOptions options;
-    options.decimate.target_ratio = 0.0;
-    options.decimate.max_error = 0.00013683395577653818;
-    options.decimate.feature_angle = 179.0;
+    CookOptions options = flatTorusOptions();
     options.decimate.max_normal_angle = 34.712423967402017;
     options.decimate.min_triangle_quality = 0.05;
     options.regular.levels = 1;
@@ -293,8 +305,7 @@ TEST_CASE("lod: measured error bounds are never above the summed ones, and mostl
     // Each way of drawing a face goes to the same vertex in both, and its measured distance is at
     // most the summed rule's term for it.
     const AssetInfo info = getAssetInfo(bunny().asset);
-    const float diagonal = glm::length(glm::vec3(info.bounds_max[0], info.bounds_max[1], info.bounds_max[2]) -
-                                       glm::vec3(info.bounds_min[0], info.bounds_min[1], info.bounds_min[2]));
+    const float diagonal = diagonalOf(bunny().asset);
     const size_t vertices = levelVertexCount(bunny().asset, info.level_count);
     const float* summed = vertexErrorBounds(bunny().asset);
     const float* measured = vertexErrorBounds(bunnyExact().asset);
@@ -321,8 +332,7 @@ TEST_CASE("lod: a budget selection stays within the largest error bound it leave
     // an edge vertex it leaves out, so no point of the finest surface is farther from the
     // selection than the largest bound of an inactive vertex.
     const AssetInfo info = getAssetInfo(bunny().asset);
-    const float diagonal = glm::length(glm::vec3(info.bounds_max[0], info.bounds_max[1], info.bounds_max[2]) -
-                                       glm::vec3(info.bounds_min[0], info.bounds_min[1], info.bounds_min[2]));
+    const float diagonal = diagonalOf(bunny().asset);
     const size_t vertices = levelVertexCount(bunny().asset, info.level_count);
     for (Loaded* loaded : bothBounds())
     {
@@ -477,10 +487,7 @@ TEST_CASE("lod: random cameras give closed, consistent meshes; a still camera ch
         Loaded& b = *loaded;
         CAPTURE(exactBounds(b));
         const glm::vec3 c = center(b.asset);
-        const AssetInfo info = getAssetInfo(b.asset);
-        const float diagonal =
-            glm::length(glm::vec3(info.bounds_max[0], info.bounds_max[1], info.bounds_max[2]) -
-                        glm::vec3(info.bounds_min[0], info.bounds_min[1], info.bounds_min[2]));
+        const float diagonal = diagonalOf(b.asset);
         std::mt19937 rng(3);
         std::uniform_real_distribution<float> unit(-1.0f, 1.0f);
         for (int trial = 0; trial < 40; ++trial)
@@ -1191,11 +1198,8 @@ TEST_CASE("lod: the view-dependent mesh stays within the pixel tolerance of the 
     {
         Loaded& b = *loaded;
         CAPTURE(exactBounds(b));
-        const AssetInfo info = getAssetInfo(b.asset);
         const glm::vec3 c = center(b.asset);
-        const float diagonal =
-            glm::length(glm::vec3(info.bounds_max[0], info.bounds_max[1], info.bounds_max[2]) -
-                        glm::vec3(info.bounds_min[0], info.bounds_min[1], info.bounds_min[2]));
+        const float diagonal = diagonalOf(b.asset);
         const std::vector<glm::vec3> samples = finestSamples(b.asset, b.lod);
         std::mt19937 rng(11);
         std::uniform_real_distribution<float> unit(-1.0f, 1.0f);
@@ -1225,10 +1229,8 @@ TEST_CASE("lod: along a path in and out again, with the default hysteresis, ever
     // The hysteresis keeps vertices past the point where they would be chosen; the frames on the
     // way out must still be within the tolerance (they keep more, not less), and so the frames in.
     Loaded& b = bunny();
-    const AssetInfo info = getAssetInfo(b.asset);
     const glm::vec3 c = center(b.asset);
-    const float diagonal = glm::length(glm::vec3(info.bounds_max[0], info.bounds_max[1], info.bounds_max[2]) -
-                                       glm::vec3(info.bounds_min[0], info.bounds_min[1], info.bounds_min[2]));
+    const float diagonal = diagonalOf(b.asset);
     const std::vector<glm::vec3> samples = finestSamples(b.asset, b.lod);
     Lod* lod = nullptr;
     REQUIRE(createLod(b.asset, &lod, nullptr) == Status::ok);
@@ -1269,10 +1271,7 @@ TEST_CASE("lod: close cameras that see part of the bunny or of fandisk stay with
             Loaded l(*bytes, flags);
             CAPTURE(bytes->size());
             CAPTURE(flags);
-            const AssetInfo info = getAssetInfo(l.asset);
-            const float diagonal =
-                glm::length(glm::vec3(info.bounds_max[0], info.bounds_max[1], info.bounds_max[2]) -
-                            glm::vec3(info.bounds_min[0], info.bounds_min[1], info.bounds_min[2]));
+            const float diagonal = diagonalOf(l.asset);
             const std::vector<glm::vec3> samples = finestSamples(l.asset, l.lod);
             const Mesh finest = output(l.asset, l.lod);
             size_t partial = 0;

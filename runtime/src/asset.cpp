@@ -959,7 +959,7 @@ Status loadAsset(const void* data, size_t size, uint32_t flags, Asset** out, Err
                 asset->smooth_level = (flags & kLoadSmoothLevel) != 0;
                 const format::Header& h = asset->header;
                 const bool smooth =
-                    (flags & kLoadSmoothLevel) != 0 && h.level_count < format::kMaxLevels &&
+                    asset->smooth_level && h.level_count < format::kMaxLevels &&
                     (uint64_t(h.base_triangle_count) << (2 * (h.level_count + 1))) <= format::kMaxTriangles;
                 asset->level_limit = h.level_count + (smooth ? 1u : 0u);
                 // A base in two chunks draws from its first with kLoadPartialLevels (its directory

@@ -64,9 +64,9 @@ enum LoadFlags : uint32_t
     // With kLoadPrefix (and streamAsset): also load the level after the last complete one, its
     // vertices at their predictions (the subdivision's smoothing, zero coefficients) until their
     // coefficients arrive. The prefix then draws a surface one level finer for the same bytes
-    // (bunny: 50.3 dB instead of 48.2 from the base section; docs/runtime.md, "Loading and streaming"). When
-    // its section arrives its vertices move to their coded places: after a stream call that
-    // changed the asset (AssetInfo::revision), upload positions and normals again.
+    // (bunny: 50.3 dB instead of 48.2 from the base section; docs/runtime.md, "Loading and
+    // streaming"). When its section arrives its vertices move to their coded places: after a
+    // stream call that changed the asset (AssetInfo::revision), upload positions and normals again.
     kLoadPartialLevels = 1u << 2,
     // Draw one level more than the data reaches, at its predictions alone: the subdivision's
     // smoothing of the finest level drawn, with four times its triangles. Of the whole asset, level
